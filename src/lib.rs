@@ -1,0 +1,18 @@
+//! pontus: a ship's collision-avoidance gateway.
+//!
+//! The data path, in the order the modules are declared:
+//!
+//! ```text
+//! bytes ─▶ nmea (frames, sentences) ─▶ state (own ship, targets) ─▶ plan (Problem ─▶ Plan)
+//!        ─▶ orders (Plan ─▶ sentences) ─▶ nmea encode ─▶ io ─▶ bytes
+//! ```
+//!
+//! `units`, `geo` and `model` are shared by all of them; `scenario` feeds the
+//! planners from files. See ARCHITECTURE.md for who owns what and the
+//! invariants.
+
+pub mod geo;
+pub mod model;
+pub mod plan;
+pub mod scenario;
+pub mod units;

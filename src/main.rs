@@ -1,0 +1,64 @@
+//! The `pontus` command: parses the command line and dispatches. No logic.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(version, about = "Safe-trajectory gateway: NMEA 0183 in, rudder order and advisories out")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Plans a safe manoeuvre for a scenario file and writes the plan files.
+    Plan {
+        scenario: PathBuf,
+        #[arg(long, default_value = "pmp")]
+        method: String,
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+}
+
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("pontus: {e:#}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Plan { scenario, method, csv, json } => {
+            let s = pontus::scenario::Scenario::load(&scenario)?;
+            let problem = pontus::plan::Problem::from_scenario(&s);
+            let mut planner: Box<dyn pontus::plan::Planner> = match method.as_str() {
+                "hold" => Box::new(pontus::plan::HoldCourse),
+                other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
+            };
+            let started = std::time::Instant::now();
+            let mut plan = planner.plan(&problem);
+            plan.solve_ms = started.elapsed().as_secs_f64() * 1e3;
+            if let Some(p) = csv {
+                std::fs::write(&p, pontus::plan::output::csv(&plan))
+                    .with_context(|| format!("writing {}", p.display()))?;
+            }
+            let j = serde_json::to_string_pretty(&pontus::plan::output::json(&plan))?;
+            match json {
+                Some(p) => {
+                    std::fs::write(&p, j + "\n").with_context(|| format!("writing {}", p.display()))?
+                }
+                None => println!("{j}"),
+            }
+            Ok(())
+        }
+    }
+}

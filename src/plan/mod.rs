@@ -1,0 +1,116 @@
+//! Planners: pure functions from a [`Problem`] to a [`Plan`]. No I/O, no
+//! NMEA, no clock (the caller times a solve and writes `solve_ms`).
+//!
+//! Every planner returns its rudder schedule to [`finish`], which flies it
+//! through the one model at the plan-file step and measures the figures
+//! (path loss, deviation, every closest approach) on that flown path, so
+//! what a plan reports is true of the rows it hands out.
+
+pub mod flown;
+pub mod output;
+pub mod problem;
+
+pub use flown::{ROW_STEP_S, finish};
+pub use problem::Problem;
+
+use crate::model::Sample;
+
+/// Which planner made a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The maximum-principle planner.
+    Pmp,
+    /// Bellman dynamic programming on a lattice.
+    Dp,
+    /// No planner: the course held (no target threatens, or a monitor only).
+    Hold,
+}
+
+impl Method {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Pmp => "pmp",
+            Method::Dp => "dp",
+            Method::Hold => "hold",
+        }
+    }
+}
+
+/// The closest approach to one target along the flown plan and its
+/// straight continuation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Passing {
+    pub target_id: u32,
+    /// Smallest distance, metres.
+    pub min_distance: f64,
+    /// When it occurs, seconds from the plan's start (may lie after tf).
+    pub at: f64,
+    /// The distance this target must be kept at, metres (Dreq of PROBLEM.md,
+    /// in the domain's own measure for a non-circular domain).
+    pub required: f64,
+    /// Smallest clearance to the domain, metres: positive outside it, the
+    /// shortfall below `required` when negative.
+    pub margin: f64,
+}
+
+/// A planned manoeuvre, flown through the model and measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub method: Method,
+    /// Every target kept at its required distance (0.5 % of Ds tolerance).
+    pub feasible: bool,
+    /// Speed held from t = 0 to tf, m/s.
+    pub speed: f64,
+    /// Rows from t = 0 to tf at [`ROW_STEP_S`]; each row's rudder is held to
+    /// the next row.
+    pub rows: Vec<Sample>,
+    /// tf, seconds.
+    pub return_time: f64,
+    /// J of PROBLEM.md, metres.
+    pub path_loss: f64,
+    /// Cross-track offset at tf, positive to starboard, metres.
+    pub final_deviation: f64,
+    pub passings: Vec<Passing>,
+    /// Planner-specific figures (iterations, residuals, Hamiltonian, ...).
+    pub diagnostics: serde_json::Map<String, serde_json::Value>,
+    /// Wall time of the solve, milliseconds, written by the caller.
+    pub solve_ms: f64,
+}
+
+impl Plan {
+    /// The rudder ordered now (the plan's control at t = 0), radians.
+    pub fn rudder_now(&self) -> f64 {
+        self.rows.first().map_or(0.0, |s| s.rudder)
+    }
+    /// The smallest margin to any target's domain, metres (infinite with no
+    /// targets).
+    pub fn smallest_margin(&self) -> f64 {
+        self.passings.iter().map(|p| p.margin).fold(f64::INFINITY, f64::min)
+    }
+    /// Whether the plan alters course at all.
+    pub fn is_manoeuvre(&self) -> bool {
+        self.rows.iter().any(|s| s.rudder != 0.0)
+    }
+}
+
+/// A planner: one problem in, its best plan out, never nothing.
+pub trait Planner {
+    fn method(&self) -> Method;
+    /// Plans for `problem`. A planner may keep state between calls (a warm
+    /// start from the previous cycle); it must still answer any problem.
+    fn plan(&mut self, problem: &Problem) -> Plan;
+}
+
+/// The planner that never manoeuvres: the course held, measured like any
+/// plan. The daemon's CPA monitor runs this until a real planner is chosen.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct HoldCourse;
+
+impl Planner for HoldCourse {
+    fn method(&self) -> Method {
+        Method::Hold
+    }
+    fn plan(&mut self, problem: &Problem) -> Plan {
+        finish(problem, Method::Hold, problem.speed, &[], Default::default())
+    }
+}

@@ -1,0 +1,68 @@
+//! The problem every planner solves (PROBLEM.md), built from a scenario file
+//! or from the daemon's snapshot of the live state.
+
+use crate::geo::Vec2;
+use crate::model::{Domain, ShipParams, ShipState, Target};
+use crate::scenario::{Mode, Scenario};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    pub ship: ShipParams,
+    /// Own ship at t = 0 (position normally the origin).
+    pub start: ShipState,
+    /// V0, m/s: the scenario's speed, the one path loss is measured against.
+    pub speed: f64,
+    /// psi0, radians: the course to return to.
+    pub course: f64,
+    pub mode: Mode,
+    /// Ds, metres.
+    pub safe_distance: f64,
+    pub domain: Domain,
+    pub targets: Vec<Target>,
+}
+
+impl Problem {
+    pub fn from_scenario(s: &Scenario) -> Problem {
+        Problem {
+            ship: s.ship,
+            start: ShipState { pos: Vec2::ZERO, psi: s.own_course, r: 0.0 },
+            speed: s.own_speed,
+            course: s.own_course,
+            mode: s.mode,
+            safe_distance: s.safe_distance,
+            domain: s.domain,
+            targets: s.targets.clone(),
+        }
+    }
+
+    /// The relative position own minus target `j` in the domain's unit
+    /// coordinates, for own ship at `own` at time `t`.
+    pub fn normalised(&self, j: usize, own: Vec2, t: f64) -> Vec2 {
+        let tg = &self.targets[j];
+        self.domain.normalise(own - tg.at(t), tg.course)
+    }
+
+    /// The required normalised clearance of target `j`: 1 (the domain's
+    /// boundary), or less for a target already inside it at t = 0, which
+    /// must then come no closer (`Dreq = min(Ds, d(0))`).
+    pub fn required(&self, j: usize) -> f64 {
+        self.normalised(j, self.start.pos, 0.0).norm().min(1.0)
+    }
+
+    /// The unit vector of the original course.
+    pub fn course_dir(&self) -> Vec2 {
+        Vec2::from_heading(self.course)
+    }
+
+    /// Cross-track offset of a position from the original track, positive
+    /// to starboard (`east cos psi0 - north sin psi0` about the start).
+    pub fn cross_track(&self, pos: Vec2) -> f64 {
+        let d = pos - self.start.pos;
+        d.east * self.course.cos() - d.north * self.course.sin()
+    }
+
+    /// Along-track progress of a position, metres.
+    pub fn along_track(&self, pos: Vec2) -> f64 {
+        (pos - self.start.pos).dot(self.course_dir())
+    }
+}

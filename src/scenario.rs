@@ -1,0 +1,317 @@
+//! Scenario files: the TOML of PROBLEM.md, read into a [`Scenario`] in SI
+//! units. Errors name the key and the line. Knows nothing of planners.
+
+use crate::geo::Vec2;
+use crate::model::{Domain, ShipParams, Target};
+use crate::units::{Degrees, Knots, NauticalMiles};
+use serde::Deserialize;
+use toml::Spanned;
+
+/// How a manoeuvre ends (PROBLEM.md, "Two terminal modes").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Back on the original course, rudder amidships.
+    #[default]
+    ReturnToCourse,
+    /// Back on the original course and on the original track line.
+    ReturnToRoute,
+}
+
+impl Mode {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::ReturnToCourse => "return-to-course",
+            Mode::ReturnToRoute => "return-to-route",
+        }
+    }
+    pub fn parse(s: &str) -> Option<Mode> {
+        match s {
+            "return-to-course" => Some(Mode::ReturnToCourse),
+            "return-to-route" => Some(Mode::ReturnToRoute),
+            _ => None,
+        }
+    }
+}
+
+/// A situation to plan in, SI inside. Positions are relative to own ship's
+/// start, which is the origin of the local plane.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub safe_distance: f64,
+    pub mode: Mode,
+    /// Own ship's speed through the water, m/s.
+    pub own_speed: f64,
+    /// Own ship's course (and initial heading), radians.
+    pub own_course: f64,
+    pub ship: ShipParams,
+    pub domain: Domain,
+    pub targets: Vec<Target>,
+}
+
+/// What was wrong with a scenario file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// The TOML did not parse, or a key was unknown, missing or mistyped.
+    #[error("{0}")]
+    Toml(String),
+    /// A value parsed but is out of range.
+    #[error("line {line}: `{key}`: {message}")]
+    Value { key: String, line: usize, message: String },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: String,
+    safe_distance_nm: Spanned<f64>,
+    mode: Option<Spanned<String>>,
+    own_ship: RawOwnShip,
+    #[serde(default)]
+    targets: Vec<RawTarget>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOwnShip {
+    east_nm: Spanned<f64>,
+    north_nm: Spanned<f64>,
+    speed_kn: Spanned<f64>,
+    course_deg: Spanned<f64>,
+    nomoto: Option<RawNomoto>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNomoto {
+    time_constant_s: Option<Spanned<f64>>,
+    gain_per_s: Option<Spanned<f64>>,
+    nonlinearity_s: Option<Spanned<f64>>,
+    max_rudder_deg: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTarget {
+    id: Spanned<i64>,
+    east_nm: Spanned<f64>,
+    north_nm: Spanned<f64>,
+    speed_kn: Spanned<f64>,
+    course_deg: Spanned<f64>,
+}
+
+/// The 1-based line of a byte offset in `text`.
+fn line_of(text: &str, offset: usize) -> usize {
+    text.as_bytes()[..offset.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1
+}
+
+struct Checker<'a> {
+    text: &'a str,
+}
+
+impl Checker<'_> {
+    fn err<T>(&self, key: &str, span: std::ops::Range<usize>, message: String) -> Result<T, ScenarioError> {
+        Err(ScenarioError::Value { key: key.to_string(), line: line_of(self.text, span.start), message })
+    }
+    fn finite(&self, key: &str, v: &Spanned<f64>) -> Result<f64, ScenarioError> {
+        let x = *v.get_ref();
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            self.err(key, v.span(), format!("must be a finite number, found {x}"))
+        }
+    }
+    fn range(&self, key: &str, v: &Spanned<f64>, lo: f64, hi: f64, what: &str) -> Result<f64, ScenarioError> {
+        let x = self.finite(key, v)?;
+        if x >= lo && x <= hi { Ok(x) } else { self.err(key, v.span(), format!("{what}, found {x}")) }
+    }
+    fn course(&self, key: &str, v: &Spanned<f64>) -> Result<f64, ScenarioError> {
+        let x = self.finite(key, v)?;
+        if (0.0..360.0).contains(&x) {
+            Ok(x)
+        } else {
+            self.err(key, v.span(), format!("a course in degrees must lie in [0, 360), found {x}"))
+        }
+    }
+}
+
+impl Scenario {
+    /// Reads a scenario from the text of a TOML file.
+    pub fn from_toml(text: &str) -> Result<Scenario, ScenarioError> {
+        let raw: RawScenario = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| format!("line {}: ", line_of(text, s.start))).unwrap_or_default();
+            ScenarioError::Toml(format!("{line}{}", e.message().trim_end()))
+        })?;
+        let c = Checker { text };
+        let safe_nm =
+            c.range("safe_distance_nm", &raw.safe_distance_nm, 1e-3, 20.0, "must lie in [0.001, 20] nm")?;
+        let mode = match &raw.mode {
+            None => Mode::ReturnToCourse,
+            Some(m) => match Mode::parse(m.get_ref()) {
+                Some(mode) => mode,
+                None => {
+                    return c.err(
+                        "mode",
+                        m.span(),
+                        format!(
+                            "must be \"return-to-course\" or \"return-to-route\", found {:?}",
+                            m.get_ref()
+                        ),
+                    );
+                }
+            },
+        };
+        let o = &raw.own_ship;
+        let own_e = c.range("own_ship.east_nm", &o.east_nm, -1e4, 1e4, "must lie within 10000 nm")?;
+        let own_n = c.range("own_ship.north_nm", &o.north_nm, -1e4, 1e4, "must lie within 10000 nm")?;
+        let speed_kn =
+            c.range("own_ship.speed_kn", &o.speed_kn, 0.5, 60.0, "own speed must lie in [0.5, 60] kn")?;
+        let course_deg = c.course("own_ship.course_deg", &o.course_deg)?;
+        let d = ShipParams::DEFAULT;
+        let ship = match &o.nomoto {
+            None => d,
+            Some(n) => {
+                let get = |key: &str, v: &Option<Spanned<f64>>, default: f64, lo: f64, hi: f64| match v {
+                    None => Ok(default),
+                    Some(v) => c.range(key, v, lo, hi, &format!("must lie in [{lo}, {hi}]")),
+                };
+                let t =
+                    get("own_ship.nomoto.time_constant_s", &n.time_constant_s, d.time_constant, 0.1, 1000.0)?;
+                let k = get("own_ship.nomoto.gain_per_s", &n.gain_per_s, d.gain, 1e-4, 10.0)?;
+                let a = get("own_ship.nomoto.nonlinearity_s", &n.nonlinearity_s, d.nonlinearity, 0.0, 1e4)?;
+                let m = get(
+                    "own_ship.nomoto.max_rudder_deg",
+                    &n.max_rudder_deg,
+                    d.max_rudder.to_degrees(),
+                    1.0,
+                    90.0,
+                )?;
+                ShipParams::new(t, k, a, Degrees(m).radians()).map_err(|e| ScenarioError::Value {
+                    key: "own_ship.nomoto".into(),
+                    line: 0,
+                    message: e.to_string(),
+                })?
+            }
+        };
+        let origin = Vec2::new(NauticalMiles(own_e).metres(), NauticalMiles(own_n).metres());
+        let mut targets = Vec::with_capacity(raw.targets.len());
+        for (i, t) in raw.targets.iter().enumerate() {
+            let key = |k: &str| format!("targets[{i}].{k}");
+            let id = *t.id.get_ref();
+            if !(0..=u32::MAX as i64).contains(&id) {
+                return c.err(
+                    &key("id"),
+                    t.id.span(),
+                    format!("must be a whole number of 0 or more, found {id}"),
+                );
+            }
+            if targets.iter().any(|x: &Target| x.id == id as u32) {
+                return c.err(&key("id"), t.id.span(), format!("target id {id} is given twice"));
+            }
+            let e = c.range(&key("east_nm"), &t.east_nm, -1e4, 1e4, "must lie within 10000 nm")?;
+            let n = c.range(&key("north_nm"), &t.north_nm, -1e4, 1e4, "must lie within 10000 nm")?;
+            let v = c.range(&key("speed_kn"), &t.speed_kn, 0.0, 100.0, "must lie in [0, 100] kn")?;
+            let cog = c.course(&key("course_deg"), &t.course_deg)?;
+            let pos = Vec2::new(NauticalMiles(e).metres(), NauticalMiles(n).metres()) - origin;
+            targets.push(Target::new(id as u32, pos, Knots(v).mps(), Degrees(cog).radians()));
+        }
+        let safe_distance = NauticalMiles(safe_nm).metres();
+        Ok(Scenario {
+            name: raw.name,
+            safe_distance,
+            mode,
+            own_speed: Knots(speed_kn).mps(),
+            own_course: Degrees(course_deg).radians(),
+            ship,
+            domain: Domain::Circle { radius: safe_distance },
+            targets,
+        })
+    }
+
+    /// Reads a scenario file; the error names the file.
+    pub fn load(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Toml(format!("{}: {e}", path.display())))?;
+        Scenario::from_toml(&text).map_err(|e| match e {
+            ScenarioError::Toml(m) => ScenarioError::Toml(format!("{}: {m}", path.display())),
+            ScenarioError::Value { key, line, message } => {
+                ScenarioError::Value { key: format!("{}: {key}", path.display()), line, message }
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const J2: &str = r#"
+name = "Lisowski 2024, Table 1 (j = 2)"
+safe_distance_nm = 1.0
+
+[own_ship]
+east_nm = 0.0
+north_nm = 0.0
+speed_kn = 20.0
+course_deg = 0.0
+
+[[targets]]
+id = 1
+east_nm = -2.8
+north_nm = 2.4
+speed_kn = 20.0
+course_deg = 95.0
+"#;
+
+    #[test]
+    fn reads_the_example() {
+        let s = Scenario::from_toml(J2).unwrap();
+        assert_eq!(s.mode, Mode::ReturnToCourse);
+        assert_eq!(s.safe_distance, 1852.0);
+        assert_eq!(s.targets.len(), 1);
+        assert!((s.targets[0].pos.east + 2.8 * 1852.0).abs() < 1e-9);
+        assert!((s.own_speed - 20.0 * 1852.0 / 3600.0).abs() < 1e-12);
+        assert_eq!(s.ship, ShipParams::DEFAULT);
+    }
+
+    #[test]
+    fn unknown_key_names_key_and_line() {
+        let text = J2.replace("course_deg = 95.0", "course_deg = 95.0\nsped_kn = 3.0");
+        let e = Scenario::from_toml(&text).unwrap_err().to_string();
+        assert!(e.contains("sped_kn") && e.contains("line 17"), "{e}");
+    }
+
+    #[test]
+    fn bad_values_name_key_and_line() {
+        let e = Scenario::from_toml(&J2.replace("course_deg = 95.0", "course_deg = 400.0")).unwrap_err();
+        assert_eq!(
+            e,
+            ScenarioError::Value {
+                key: "targets[0].course_deg".into(),
+                line: 16,
+                message: "a course in degrees must lie in [0, 360), found 400".into()
+            }
+        );
+        let e = Scenario::from_toml(
+            &J2.replace("speed_kn = 20.0\ncourse_deg = 0.0", "speed_kn = -1.0\ncourse_deg = 0.0"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("own_ship.speed_kn") && e.contains("line 8"), "{e}");
+        let e = Scenario::from_toml(&J2.replace("name = ", "nme = ")).unwrap_err().to_string();
+        assert!(e.contains("nme"), "{e}");
+        let e = Scenario::from_toml(&J2.replace("safe_distance_nm = 1.0\n", "")).unwrap_err().to_string();
+        assert!(e.contains("safe_distance_nm"), "{e}");
+        let dup = format!(
+            "{J2}\n[[targets]]\nid = 1\neast_nm = 0.0\nnorth_nm = 1.0\nspeed_kn = 1.0\ncourse_deg = 0.0\n"
+        );
+        let e = Scenario::from_toml(&dup).unwrap_err().to_string();
+        assert!(e.contains("given twice"), "{e}");
+    }
+
+    #[test]
+    fn no_targets_is_a_valid_situation() {
+        let text = J2.split("[[targets]]").next().unwrap();
+        assert!(Scenario::from_toml(text).unwrap().targets.is_empty());
+    }
+}
