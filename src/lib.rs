@@ -13,6 +13,7 @@
 
 pub mod geo;
 pub mod model;
+pub mod nmea;
 pub mod plan;
 pub mod scenario;
 pub mod units;

@@ -12,6 +12,8 @@ use std::f64::consts::{PI, TAU};
 pub const METRES_PER_NM: f64 = 1852.0;
 /// Metres per second in one knot.
 pub const MPS_PER_KNOT: f64 = 1852.0 / 3600.0;
+/// Metres in one statute mile (TTM unit `S`).
+pub const METRES_PER_STATUTE_MILE: f64 = 1609.344;
 
 /// A distance in nautical miles, as files and sentences give it.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
@@ -22,6 +24,9 @@ pub struct Knots(pub f64);
 /// An angle in degrees (a course, a heading, a bearing or a rudder angle).
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
 pub struct Degrees(pub f64);
+/// A speed in kilometres per hour (VHW field 7, TTM unit `K`).
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+pub struct KmPerHour(pub f64);
 /// A rate of turn in degrees per minute, the unit of NMEA ROT.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
 pub struct DegPerMin(pub f64);
@@ -44,6 +49,15 @@ impl Knots {
     }
     pub fn from_mps(v: f64) -> Self {
         Knots(v / MPS_PER_KNOT)
+    }
+}
+
+impl KmPerHour {
+    pub fn mps(self) -> f64 {
+        self.0 / 3.6
+    }
+    pub fn from_mps(v: f64) -> Self {
+        KmPerHour(v * 3.6)
     }
 }
 

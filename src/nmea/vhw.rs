@@ -1,0 +1,80 @@
+//! VHW: water speed and heading. Own ship's speed through water from the
+//! log; speed logs usually leave the headings empty.
+
+use super::fields::{FieldCursor, FieldWriter};
+use super::{DecodeError, DecodeOptions, EncodeError};
+use crate::units::{Degrees, KmPerHour, Knots};
+
+/// `$--VHW,x.x,T,x.x,M,x.x,N,x.x,K*hh`
+///
+/// ```text
+/// 1 heading true       degrees   2 T
+/// 3 heading magnetic   degrees   4 M
+/// 5 speed              knots     6 N
+/// 7 speed              km/h      8 K
+/// ```
+/// The reference letters may be empty (marnav's `$IIVHW,,,211.0,M,...`);
+/// a wrong letter is an error. Written with one decimal, each letter only
+/// beside its value.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Vhw {
+    pub heading_true: Option<Degrees>,
+    pub heading_magnetic: Option<Degrees>,
+    pub speed: Option<Knots>,
+    pub speed_kmh: Option<KmPerHour>,
+}
+
+impl Vhw {
+    pub fn decode(c: &mut FieldCursor<'_>, _: &DecodeOptions) -> Result<Vhw, DecodeError> {
+        let heading_true = c.angle("heading true")?;
+        c.literal("heading true reference", b'T', "T")?;
+        let heading_magnetic = c.angle("heading magnetic")?;
+        c.literal("heading magnetic reference", b'M', "M")?;
+        let speed = c.unsigned("speed knots")?.map(Knots);
+        c.literal("speed knots unit", b'N', "N")?;
+        let speed_kmh = c.unsigned("speed km/h")?.map(KmPerHour);
+        c.literal("speed km/h unit", b'K', "K")?;
+        Ok(Vhw { heading_true, heading_magnetic, speed, speed_kmh })
+    }
+
+    pub fn encode(&self, w: &mut FieldWriter) -> Result<(), EncodeError> {
+        w.angle("heading true", self.heading_true)?;
+        w.letter(self.heading_true.map(|_| b'T'));
+        w.angle("heading magnetic", self.heading_magnetic)?;
+        w.letter(self.heading_magnetic.map(|_| b'M'));
+        w.unsigned("speed knots", self.speed.map(|v| v.0), 1)?;
+        w.letter(self.speed.map(|_| b'N'));
+        w.unsigned("speed km/h", self.speed_kmh.map(|v| v.0), 1)?;
+        w.letter(self.speed_kmh.map(|_| b'K'));
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nmea::{Sentence, decode_line, tests_support::line};
+
+    #[test]
+    fn decodes() {
+        assert_eq!(
+            line("$IIVHW,,T,,M,06.12,N,11.33,K*50"),
+            Sentence::Vhw(Vhw {
+                speed: Some(Knots(6.12)),
+                speed_kmh: Some(KmPerHour(11.33)),
+                ..Vhw::default()
+            })
+        );
+        assert_eq!(
+            line("$IIVHW,,,211.0,M,0.00,N,0.00,K*2D"),
+            Sentence::Vhw(Vhw {
+                heading_magnetic: Some(Degrees(211.0)),
+                speed: Some(Knots(0.0)),
+                speed_kmh: Some(KmPerHour(0.0)),
+                ..Vhw::default()
+            })
+        );
+        let e = decode_line("$VWVHW,T,45.0,43.0,M,3.5,N,6.4,K*56", &Default::default(), &Default::default());
+        assert!(e.unwrap_err().detail.contains("VHW field 1 (heading true)"));
+    }
+}
