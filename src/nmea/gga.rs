@@ -73,7 +73,9 @@ impl FixQuality {
 /// 13 DGPS age            x.x seconds
 /// 14 DGPS station        0000-1023
 /// ```
-/// Exactly 14 fields (a Raytheon RN300 15th field is refused, as marnav does).
+/// 14 fields; 13 are accepted without the DGPS station, as the Saab R4 in
+/// gpsd's saab-r4.log sends them. A Raytheon RN300 15th field is refused, as
+/// marnav does.
 /// Written: lat/lon with 4 decimals of minutes, metres and HDOP with 1
 /// decimal, the unit letters only beside a value.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -299,7 +299,7 @@ macro_rules! spec {
 /// Every sentence pontus decodes and encodes. Dispatch, the supported list
 /// and the tests all read this table.
 pub static SENTENCES: &[SentenceSpec] = &[
-    spec!("GGA", 14..=14, Input, Gga, Gga, "GPS fix: time, position, quality"),
+    spec!("GGA", 13..=14, Input, Gga, Gga, "GPS fix: time, position, quality"),
     spec!("HDT", 2..=2, Input, Hdt, Hdt, "heading, true"),
     spec!("THS", 2..=2, Input, Ths, Ths, "true heading and status"),
     spec!("ROT", 2..=2, Input, Rot, Rot, "rate of turn"),
