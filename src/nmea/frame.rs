@@ -319,21 +319,25 @@ fn hex_value(b: u8) -> Option<u8> {
     }
 }
 
-/// The checksum digits after the last `*`: Ok(Some(value)) for a complete
-/// checksum (two digits, or one when allowed), Err with the problem otherwise.
-fn read_checksum(digits: &[u8], one_digit_ok: bool) -> Result<u8, String> {
+/// The checksum digits after the last `*`: the value for a complete
+/// checksum (two digits, or one when allowed), else the reason and problem.
+fn read_checksum(digits: &[u8], one_digit_ok: bool) -> Result<u8, (RejectReason, String)> {
+    let bad = |what: String| Err((RejectReason::Checksum, what));
     match digits {
-        [a, b] => match (hex_value(*a), hex_value(*b)) {
-            (Some(h), Some(l)) => Ok(h << 4 | l),
-            _ => Err(format!("checksum `*{}` is not two hex digits", excerpt(digits))),
-        },
+        [a, b, rest @ ..] if hex_value(*a).is_some() && hex_value(*b).is_some() => {
+            if rest.is_empty() {
+                Ok(hex_value(*a).unwrap_or(0) << 4 | hex_value(*b).unwrap_or(0))
+            } else {
+                Err((RejectReason::Framing, format!("`{}` after the checksum", excerpt(rest))))
+            }
+        }
         [a] => match hex_value(*a) {
             Some(v) if one_digit_ok => Ok(v),
-            Some(_) => Err(format!("one-digit checksum `*{}`", *a as char)),
-            None => Err(format!("checksum `*{}` is not hex", excerpt(digits))),
+            Some(_) => bad(format!("one-digit checksum `*{}`", *a as char)),
+            None => bad(format!("checksum `*{}` is not hex", excerpt(digits))),
         },
-        [] => Err("`*` without checksum digits".to_string()),
-        _ => Err(format!("checksum `*{}` has more than two digits", excerpt(digits))),
+        [] => bad("`*` without checksum digits".to_string()),
+        _ => bad(format!("checksum `*{}` is not two hex digits", excerpt(digits))),
     }
 }
 
@@ -578,7 +582,7 @@ impl Framer {
         let (body_end, checksum) = match star {
             Some(s) => {
                 let found = read_checksum(&bytes[s + 1..], self.options.accept_one_digit_checksum)
-                    .map_err(|d| Reject::new(RejectReason::Checksum, d, bytes))?;
+                    .map_err(|(reason, d)| Reject::new(reason, d, bytes))?;
                 let computed = checksum(&bytes[1..s]);
                 if found != computed {
                     return Err(Reject::new(
@@ -685,7 +689,8 @@ mod tests {
         check("$HEHDT,274.07,T\n", &["checksum"]);
         check("$HEHDT,274.07,T*1\n", &["checksum"]);
         check("$HEHDT,274.07,T*1G\n", &["checksum"]);
-        check("$HEHDT,274.07,T*190\n", &["checksum"]);
+        check("$HEHDT,274.07,T*190\n", &["framing"]);
+        check("$IIRSA,-16,A,,*2b<0x0D>\n", &["framing"]);
         check("$RAOSD,179.0,xA,179.0,M,00.0,M,,,N*0e\n", &["ok:$RAOSD,179.0,xA,179.0,M,00.0,M,,,N*0e"]);
         check(
             "$GPRMC,173138.000,V,3145.5214,N,09704.5057,W,000.0,000.0,170318,000.0,E,N*00\n",
