@@ -73,8 +73,11 @@ fn run(bytes: &[u8], framing: FramerOptions) -> (Tally, Vec<(Frame, Sentence)>) 
 /// - unknown sentence: everything pontus does not read (RMC, GSV, AIS, ...);
 /// - accepted = the GGA/HDT/THS/ROT/VHW/TTM/RSA/TXT lines SOURCES.md counts,
 ///   per sentence in the last column.
+/// (file, accepted, framing, length, checksum, unknown, bad field, accepted per sentence).
+type Pinned = (&'static str, u64, u64, u64, u64, u64, u64, &'static str);
+
 #[rustfmt::skip]
-const PINNED: &[(&str, u64, u64, u64, u64, u64, u64, &str)] = &[
+const PINNED: &[Pinned] = &[
     ("gpsd/saab-r4.log", 36, 4, 0, 0, 86, 0, "GGA 12, HDT 12, ROT 12"),
     ("gpsd/pypilot.log", 7, 4, 0, 1, 22, 0, "ROT 7"),
     ("gpsd/hemi.log", 430, 2, 0, 0, 323, 0, "GGA 215, HDT 215"),
