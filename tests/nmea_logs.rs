@@ -55,6 +55,9 @@ fn run(bytes: &[u8], framing: FramerOptions) -> (Tally, Vec<(Frame, Sentence)>) 
     (tally, decoded)
 }
 
+/// One row of [`PINNED`].
+type Pinned = (&'static str, u64, u64, u64, u64, u64, u64, &'static str);
+
 /// (file, accepted, framing, length, checksum, unknown sentence, bad field),
 /// with the default options (checksum required, 2 hex digits, 120 bytes).
 /// Computed once and checked against the logs by reading them:
@@ -73,9 +76,6 @@ fn run(bytes: &[u8], framing: FramerOptions) -> (Tally, Vec<(Frame, Sentence)>) 
 /// - unknown sentence: everything pontus does not read (RMC, GSV, AIS, ...);
 /// - accepted = the GGA/HDT/THS/ROT/VHW/TTM/RSA/TXT lines SOURCES.md counts,
 ///   per sentence in the last column.
-/// (file, accepted, framing, length, checksum, unknown, bad field, accepted per sentence).
-type Pinned = (&'static str, u64, u64, u64, u64, u64, u64, &'static str);
-
 #[rustfmt::skip]
 const PINNED: &[Pinned] = &[
     ("gpsd/saab-r4.log", 36, 4, 0, 0, 86, 0, "GGA 12, HDT 12, ROT 12"),
