@@ -336,3 +336,49 @@ fn real_corrupt_lines() {
         "{vlw:?}"
     );
 }
+
+/// The `nmea` crate (AeroRust) as an independent reader of GGA, HDT and VHW:
+/// on every such line of every log that we accept, it must agree with us.
+#[test]
+fn cross_check_with_the_nmea_crate() {
+    let mut compared = BTreeMap::<&str, usize>::new();
+    let mut failures = Vec::new();
+    for &(file, ..) in PINNED {
+        let (_, decoded) = run(&read(file), FramerOptions::default());
+        for (frame, sentence) in decoded {
+            let theirs = nmea::parse_str(frame.raw()).map_err(|e| e.to_string());
+            let close = |a: Option<f64>, b: Option<f64>, tol: f64| match (a, b) {
+                (Some(a), Some(b)) => (a - b).abs() <= tol,
+                (None, None) => true,
+                _ => false,
+            };
+            let agree = match (&sentence, &theirs) {
+                (Sentence::Gga(g), Ok(nmea::ParseResult::GGA(t))) => {
+                    close(g.latitude.map(|d| d.0), t.latitude, 1e-9)
+                        && close(g.longitude.map(|d| d.0), t.longitude, 1e-9)
+                        && close(g.altitude_m, t.altitude.map(f64::from), 1e-3)
+                        && g.satellites == t.fix_satellites
+                }
+                (Sentence::Hdt(h), Ok(nmea::ParseResult::HDT(t))) => {
+                    close(h.heading.map(|d| d.0), t.heading.map(f64::from), 1e-4)
+                }
+                (Sentence::Vhw(v), Ok(nmea::ParseResult::VHW(t))) => {
+                    close(v.heading_true.map(|d| d.0), t.heading_true, 1e-9)
+                        && close(v.heading_magnetic.map(|d| d.0), t.heading_magnetic, 1e-9)
+                        && close(v.speed.map(|s| s.0), t.relative_speed_knots, 1e-9)
+                        && close(v.speed_kmh.map(|s| s.0), t.relative_speed_kmph, 1e-9)
+                }
+                (Sentence::Gga(_) | Sentence::Hdt(_) | Sentence::Vhw(_), _) => false,
+                _ => continue,
+            };
+            if agree {
+                *compared.entry(sentence.id()).or_default() += 1;
+            } else {
+                failures.push(format!("{file}: {}: ours {sentence:?}, nmea crate {theirs:?}", frame.raw()));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
+    let want: BTreeMap<&str, usize> = [("GGA", 745), ("HDT", 617), ("VHW", 946)].into_iter().collect();
+    assert_eq!(compared, want);
+}

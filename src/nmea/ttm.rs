@@ -77,13 +77,20 @@ impl DistanceUnit {
             DistanceUnit::StatuteMiles => METRES_PER_STATUTE_MILE,
         }
     }
-    /// A distance (or a speed per hour) in this unit, as nautical miles (knots).
+    /// A distance (or a speed per hour) in this unit, as nautical miles
+    /// (knots). Nautical miles pass unchanged, without a rounding step.
     pub fn to_nm(self, v: f64) -> f64 {
-        NauticalMiles::from_metres(v * self.metres()).0
+        match self {
+            DistanceUnit::NauticalMiles => v,
+            _ => NauticalMiles::from_metres(v * self.metres()).0,
+        }
     }
     /// Nautical miles (knots) into this unit.
     pub fn from_nm(self, nm: f64) -> f64 {
-        NauticalMiles(nm).metres() / self.metres()
+        match self {
+            DistanceUnit::NauticalMiles => nm,
+            _ => NauticalMiles(nm).metres() / self.metres(),
+        }
     }
 }
 
