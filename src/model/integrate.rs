@@ -3,6 +3,8 @@
 //! checks, the simulator) comes out of [`fly`] or [`rk4_step`].
 
 use super::nomoto::{ShipParams, ShipState};
+use super::sensitivity::Scalar;
+use crate::geo::Vec2;
 
 /// A stretch of time with the rudder held: `duration` seconds at `rudder`
 /// radians (positive to starboard).
@@ -22,17 +24,69 @@ pub struct Sample {
     pub rudder: f64,
 }
 
+/// Own ship's state over any [`Scalar`]: plain numbers, or numbers that
+/// carry their sensitivities to a schedule's parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateOf<S> {
+    pub east: S,
+    pub north: S,
+    pub psi: S,
+    pub r: S,
+}
+
+impl<S: Scalar> StateOf<S> {
+    fn derivative(&self, p: &ShipParams, speed: f64, rudder: f64) -> StateOf<S> {
+        let d = rudder.clamp(-p.max_rudder, p.max_rudder);
+        StateOf {
+            east: self.psi.sin() * speed,
+            north: self.psi.cos() * speed,
+            psi: self.r,
+            r: (-self.r - self.r * self.r.abs() * p.nonlinearity + S::constant(p.gain * d))
+                * (1.0 / p.time_constant),
+        }
+    }
+    fn axpy(&self, k: S, d: &StateOf<S>) -> StateOf<S> {
+        StateOf {
+            east: self.east + k * d.east,
+            north: self.north + k * d.north,
+            psi: self.psi + k * d.psi,
+            r: self.r + k * d.r,
+        }
+    }
+}
+
+impl From<ShipState> for StateOf<f64> {
+    fn from(x: ShipState) -> Self {
+        StateOf { east: x.pos.east, north: x.pos.north, psi: x.psi, r: x.r }
+    }
+}
+
+impl From<StateOf<f64>> for ShipState {
+    fn from(x: StateOf<f64>) -> Self {
+        ShipState { pos: Vec2::new(x.east, x.north), psi: x.psi, r: x.r }
+    }
+}
+
+/// One RK4 step of `dt` seconds at constant speed and rudder, over any
+/// scalar: the one integrator of pontus.
+pub fn rk4<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: f64, dt: S) -> StateOf<S> {
+    let half = dt * 0.5;
+    let k1 = x.derivative(p, speed, rudder);
+    let k2 = x.axpy(half, &k1).derivative(p, speed, rudder);
+    let k3 = x.axpy(half, &k2).derivative(p, speed, rudder);
+    let k4 = x.axpy(dt, &k3).derivative(p, speed, rudder);
+    let w = dt * (1.0 / 6.0);
+    StateOf {
+        east: x.east + w * (k1.east + k2.east * 2.0 + k3.east * 2.0 + k4.east),
+        north: x.north + w * (k1.north + k2.north * 2.0 + k3.north * 2.0 + k4.north),
+        psi: x.psi + w * (k1.psi + k2.psi * 2.0 + k3.psi * 2.0 + k4.psi),
+        r: x.r + w * (k1.r + k2.r * 2.0 + k3.r * 2.0 + k4.r),
+    }
+}
+
 /// One RK4 step of `dt` seconds at constant speed and rudder.
 pub fn rk4_step(p: &ShipParams, x: &ShipState, speed: f64, rudder: f64, dt: f64) -> ShipState {
-    let k1 = x.derivative(p, speed, rudder);
-    let k2 = x.axpy(dt / 2.0, &k1).derivative(p, speed, rudder);
-    let k3 = x.axpy(dt / 2.0, &k2).derivative(p, speed, rudder);
-    let k4 = x.axpy(dt, &k3).derivative(p, speed, rudder);
-    ShipState {
-        pos: x.pos + (k1.pos + k2.pos * 2.0 + k3.pos * 2.0 + k4.pos) * (dt / 6.0),
-        psi: x.psi + (k1.psi + 2.0 * k2.psi + 2.0 * k3.psi + k4.psi) * (dt / 6.0),
-        r: x.r + (k1.r + 2.0 * k2.r + 2.0 * k3.r + k4.r) * (dt / 6.0),
-    }
+    rk4(p, &StateOf::from(*x), speed, rudder, dt).into()
 }
 
 /// Integrates `arcs` from `start` at `speed`, in steps of at most `max_step`
@@ -85,5 +139,45 @@ mod tests {
         let e2 = (fly(&p, s, 8.0, &arcs, 1.0).last().unwrap().state.psi - reference.psi).abs();
         assert!(e2 < e1 / 10.0, "errors {e1} {e2}");
         assert!(e1 < 1e-4);
+    }
+}
+
+#[cfg(test)]
+mod sensitivity_tests {
+    use super::*;
+    use crate::model::sensitivity::Dual;
+
+    // The sensitivity of a turn's end state to its duration, carried by the
+    // integrator in Dual numbers, against a finite difference of the same
+    // integrator.
+    #[test]
+    fn dual_flight_gives_the_jacobian() {
+        let p = ShipParams::DEFAULT;
+        let run = |t1: Dual| {
+            let mut x = StateOf {
+                east: Dual::constant(0.0),
+                north: Dual::constant(0.0),
+                psi: Dual::constant(0.2),
+                r: Dual::constant(0.0),
+            };
+            for _ in 0..10 {
+                x = rk4(&p, &x, 9.0, p.max_rudder, t1 * 0.1);
+            }
+            x
+        };
+        let t = 14.0;
+        let x = run(Dual::param(t, 0));
+        let h = 1e-5;
+        let xp = run(Dual::constant(t + h));
+        let xm = run(Dual::constant(t - h));
+        for (a, b, c) in [
+            (x.east, xp.east, xm.east),
+            (x.north, xp.north, xm.north),
+            (x.psi, xp.psi, xm.psi),
+            (x.r, xp.r, xm.r),
+        ] {
+            let fd = (b.v - c.v) / (2.0 * h);
+            assert!((a.d[0] - fd).abs() < 1e-6 * (1.0 + fd.abs()), "{} vs {}", a.d[0], fd);
+        }
     }
 }

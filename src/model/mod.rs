@@ -8,6 +8,7 @@ pub mod approach;
 pub mod domain;
 pub mod integrate;
 pub mod nomoto;
+pub mod sensitivity;
 pub mod target;
 
 pub use approach::{Closest, closest_on_ray, closest_on_segment};

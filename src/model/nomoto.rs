@@ -109,9 +109,6 @@ impl ShipState {
     pub fn derivative(&self, p: &ShipParams, speed: f64, delta: f64) -> ShipState {
         ShipState { pos: Vec2::velocity(speed, self.psi), psi: self.r, r: p.yaw_acceleration(self.r, delta) }
     }
-    pub(crate) fn axpy(&self, k: f64, d: &ShipState) -> ShipState {
-        ShipState { pos: self.pos + d.pos * k, psi: self.psi + d.psi * k, r: self.r + d.r * k }
-    }
     pub fn is_finite(&self) -> bool {
         self.pos.is_finite() && self.psi.is_finite() && self.r.is_finite()
     }
