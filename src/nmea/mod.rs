@@ -440,7 +440,7 @@ mod tests {
         let e = decode_line("$GPGGA,171537,3350.975,N,11823.991,W,2,07,1.1,-25.8,M,,M,1.8,,D*17", &f, &o)
             .unwrap_err();
         assert_eq!(e.reason, RejectReason::BadField);
-        assert!(e.detail.contains("GGA has 15 fields, expected 14"), "{e}");
+        assert!(e.detail.contains("GGA has 15 fields, expected 13 to 14"), "{e}");
         let e = decode_line("$HEROT,x,A*7D", &f, &o).unwrap_err();
         assert_eq!(e.detail, "ROT field 1 (rate of turn): `x` is not a number");
         let e = decode_line("$PXXX*08", &f, &o).unwrap_err();
