@@ -42,6 +42,7 @@ fn run(cli: Cli) -> Result<()> {
             let problem = pontus::plan::Problem::from_scenario(&s);
             let mut planner: Box<dyn pontus::plan::Planner> = match method.as_str() {
                 "hold" => Box::new(pontus::plan::HoldCourse),
+                "pmp" => Box::new(pontus::plan::pmp::Pmp::default()),
                 other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
             };
             let started = std::time::Instant::now();

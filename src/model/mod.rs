@@ -13,6 +13,6 @@ pub mod target;
 
 pub use approach::{Closest, closest_on_ray, closest_on_segment};
 pub use domain::Domain;
-pub use integrate::{RudderArc, Sample, fly, rk4_step};
+pub use integrate::{RudderArc, Sample, StateOf, fly, rk4, rk4_step};
 pub use nomoto::{ShipParams, ShipState};
 pub use target::Target;

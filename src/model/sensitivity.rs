@@ -10,7 +10,7 @@
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// The most parameters a [`Dual`] carries derivatives for.
-pub const MAX_PARAMS: usize = 12;
+pub const MAX_PARAMS: usize = 8;
 
 /// What the integrator needs of a number.
 pub trait Scalar:

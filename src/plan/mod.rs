@@ -114,3 +114,4 @@ impl Planner for HoldCourse {
         finish(problem, Method::Hold, problem.speed, &[], Default::default())
     }
 }
+pub mod pmp;

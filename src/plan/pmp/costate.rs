@@ -1,0 +1,168 @@
+//! The costates of a solved manoeuvre, computed on their own from the
+//! solution, and what the maximum principle says of them.
+//!
+//! With lambda0 = -1 and the running cost `V0 - V cos(psi - psi0)` (path
+//! loss, PROBLEM.md) the position costate is constant between touches and
+//! jumps at each touch i by `nu_i grad rho_i` (outward, `nu_i >= 0`); after
+//! the last touch it is zero. Here `nu_i` is the touch's KKT multiplier in
+//! metres of path loss per unit of normalised clearance. From it:
+//! - the Hamiltonian on every straight leg, which must be constant between
+//!   touches and 0 after the last (free final time);
+//! - the singular-arc condition dH/dpsi = 0 on every leg;
+//! - the heading and rate costates through every turn, integrated backward
+//!   from the junction with the next leg (where they vanish), and the
+//!   switching function k l_r / T, whose sign must be the rudder's.
+
+use super::manoeuvre::{Part, Point, arcs, fly};
+use super::shooting::Outcome;
+use crate::geo::Vec2;
+use crate::plan::Problem;
+use serde_json::{Map, Value, json};
+
+/// One touch's costate jump: time and the jump vector.
+struct Jump {
+    t: f64,
+    jump: Vec2,
+}
+
+fn own_at(problem: &Problem, pts: &[Point<f64>], t: f64) -> Vec2 {
+    let Some(last) = pts.last() else { return problem.start.pos };
+    if t >= last.t {
+        return Vec2::new(last.x.east, last.x.north)
+            + Vec2::velocity(problem.speed, problem.course) * (t - last.t);
+    }
+    let i = pts.partition_point(|p| p.t <= t).clamp(1, pts.len() - 1);
+    let (a, b) = (&pts[i - 1], &pts[i]);
+    let s = if b.t > a.t { (t - a.t) / (b.t - a.t) } else { 0.0 };
+    Vec2::new(a.x.east + (b.x.east - a.x.east) * s, a.x.north + (b.x.north - a.x.north) * s)
+}
+
+fn jumps(problem: &Problem, pts: &[Point<f64>], o: &Outcome) -> Vec<Jump> {
+    let ds = problem.safe_distance;
+    o.multipliers
+        .iter()
+        .map(|(touch, mu)| {
+            let tg = problem.targets[touch.target];
+            let rel = own_at(problem, pts, touch.t) - tg.at(touch.t);
+            let d = problem.domain;
+            let q = d.normalise(rel, tg.course);
+            let origin = d.normalise(Vec2::ZERO, tg.course);
+            let me = d.normalise(Vec2::new(1.0, 0.0), tg.course) - origin;
+            let mn = d.normalise(Vec2::new(0.0, 1.0), tg.course) - origin;
+            let qn = q * (1.0 / q.norm().max(1e-12));
+            // grad rho = M' q / |q|, and nu = mu * Ds (mu is per Ds of loss).
+            let grad = Vec2::new(me.dot(qn), mn.dot(qn));
+            Jump { t: touch.t, jump: grad * (mu * ds) }
+        })
+        .collect()
+}
+
+fn position_costate(jumps: &[Jump], t: f64) -> Vec2 {
+    jumps.iter().filter(|j| j.t > t).fold(Vec2::ZERO, |acc, j| acc + j.jump)
+}
+
+/// Writes the costate checks of `o` into `diag`.
+pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
+    let sched = arcs(problem, &o.layout, &o.z);
+    let pts = fly(problem, o.speed, &sched);
+    let jumps = jumps(problem, &pts, o);
+    let (v0, v, psi0) = (problem.speed, o.speed, problem.course);
+    let p = &problem.ship;
+    let hamiltonian_leg =
+        |lam: Vec2, psi: f64| -(v0 - v * (psi - psi0).cos()) + v * lam.dot(Vec2::from_heading(psi));
+    let dh_dpsi =
+        |lam: Vec2, psi: f64| -v * (psi - psi0).sin() + v * (lam.east * psi.cos() - lam.north * psi.sin());
+
+    // Walk the arcs: straight legs give H and the singular residual, turns
+    // are integrated backward for the switching function.
+    let mut legs = Vec::new();
+    let mut h_values = Vec::new();
+    let mut switching_ok = 0.0;
+    let mut switching_all = 0.0;
+    let mut t0 = 0.0;
+    let mut turn_start: Option<f64> = None;
+    let mut idx = 0;
+    for a in &sched {
+        let t1 = t0 + a.duration;
+        let steps = if a.straight && pts.get(idx).is_some_and(|q| q.x.r == 0.0) { 1 } else { 10 };
+        let seg = &pts[idx.min(pts.len() - 1)..(idx + steps + 1).min(pts.len())];
+        idx += steps;
+        if a.straight {
+            // A hold of zero length (a bound) has no Hamiltonian to speak of.
+            if a.duration > 1e-6 {
+                let psi = seg.first().map_or(psi0, |q| q.x.psi);
+                let (la, lb) = (position_costate(&jumps, t0 + 1e-9), position_costate(&jumps, t1 - 1e-9));
+                let (ha, hb) = (hamiltonian_leg(la, psi), hamiltonian_leg(lb, psi));
+                h_values.extend([ha, hb]);
+                legs.push(json!({
+                    "from_s": t0, "to_s": t1, "heading_deg": crate::units::Degrees::course_from_radians(psi).0,
+                    "hamiltonian_start": ha, "hamiltonian_end": hb,
+                    "singular_residual_start": dh_dpsi(la, psi) / v, "singular_residual_end": dh_dpsi(lb, psi) / v,
+                }));
+            }
+            turn_start = None;
+        } else {
+            turn_start.get_or_insert(t0);
+        }
+        t0 = t1;
+        // At the end of a turn (next arc straight or the end), integrate the
+        // heading and rate costates backward through it from zero.
+        let ends_turn = a.ends_at_rest;
+        if ends_turn && let Some(ts) = turn_start.take() {
+            let (first, last) = (
+                pts.partition_point(|q| q.t < ts - 1e-9),
+                pts.partition_point(|q| q.t <= t1 + 1e-9).saturating_sub(1),
+            );
+            let (mut l_psi, mut l_r) = (0.0, 0.0);
+            for i in (first + 1..=last).rev() {
+                let (qa, qb) = (&pts[i - 1], &pts[i]);
+                let dt = qb.t - qa.t;
+                let lam = position_costate(&jumps, 0.5 * (qa.t + qb.t));
+                let mid_psi = 0.5 * (qa.x.psi + qb.x.psi);
+                let mid_r = 0.5 * (qa.x.r + qb.x.r);
+                // Backward Euler-midpoint on l_psi' = -dH/dpsi, l_r' = -l_psi + l_r (1 + 2a|r|)/T.
+                let dpsi = -dh_dpsi(lam, mid_psi);
+                let dr = -l_psi + l_r * (1.0 + 2.0 * p.nonlinearity * mid_r.abs()) / p.time_constant;
+                l_psi -= dpsi * dt;
+                l_r -= dr * dt;
+                // The rudder held on this step is the arc's whose end is qb.
+                let rudder = sched_rudder_at(&sched, 0.5 * (qa.t + qb.t));
+                if rudder != 0.0 {
+                    switching_all += dt;
+                    if l_r * rudder > 0.0 || l_r.abs() < 1e-12 {
+                        switching_ok += dt;
+                    }
+                }
+            }
+        }
+    }
+    let lam0 = position_costate(&jumps, 0.0);
+    let (hmin, hmax) =
+        h_values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| (a.min(h), b.max(h)));
+    diag.insert("initial_position_costate".into(), json!({"east": lam0.east, "north": lam0.north}));
+    diag.insert("hamiltonian_range".into(), if hmin.is_finite() { json!([hmin, hmax]) } else { Value::Null });
+    diag.insert(
+        "jump_multipliers_nonnegative".into(),
+        json!(o.multipliers.iter().all(|(_, mu)| *mu >= -1e-9)),
+    );
+    diag.insert(
+        "continuation_touches".into(),
+        json!(o.multipliers.iter().filter(|(t, _)| t.part == Part::Continuation).count()),
+    );
+    diag.insert(
+        "switching_function_agreement".into(),
+        if switching_all > 0.0 { json!(switching_ok / switching_all) } else { Value::Null },
+    );
+    diag.insert("legs".into(), Value::Array(legs));
+}
+
+fn sched_rudder_at(sched: &[super::manoeuvre::Arc<f64>], t: f64) -> f64 {
+    let mut t0 = 0.0;
+    for a in sched {
+        if t < t0 + a.duration {
+            return a.rudder;
+        }
+        t0 += a.duration;
+    }
+    0.0
+}

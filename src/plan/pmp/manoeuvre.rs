@@ -1,0 +1,304 @@
+//! The extremal's arc structure and its evaluation.
+//!
+//! By the maximum principle (PROBLEM.md) an optimal path is a chain of
+//! straight legs (singular arcs) joined by full-rudder turns, the headings
+//! changing where the path meets a moving domain. A [`Layout`] fixes that
+//! structure: an optional initial hold, then `legs` legs, each a turn to an
+//! alteration from the original course and a hold on it, then the turn back
+//! to the original course. The decision vector `z` holds the alterations
+//! (radians) and the holds (in [`HOLD_UNIT`] seconds); the switching times
+//! of every turn follow from it in closed form ([`super::turn`]), so the
+//! terminal conditions psi(tf) = psi0 and r(tf) = 0 hold by construction.
+//!
+//! Evaluation flies the schedule through the model's RK4 over any
+//! [`Scalar`]: in `f64` to measure every target, in `Dual` to get the exact
+//! sensitivities of the few constraints that matter.
+
+use super::turn::turn;
+use crate::geo::Vec2;
+use crate::model::closest_on_ray;
+use crate::model::integrate::{StateOf, rk4};
+use crate::model::sensitivity::Scalar;
+use crate::model::{RudderArc, closest_on_segment};
+use crate::plan::Problem;
+use crate::units::wrap_pi;
+
+/// Seconds in one unit of a hold variable (keeps `z` well scaled).
+pub const HOLD_UNIT: f64 = 100.0;
+/// RK4 steps per full-rudder arc (fixed, so the path is smooth in `z`).
+const TURN_STEPS: usize = 10;
+/// Below this rate of turn (rad/s) own ship counts as steady at t = 0.
+pub const STEADY_RATE: f64 = 1e-4;
+
+/// The arc structure of a manoeuvre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    /// Whether the manoeuvre may wait on the present heading first (only
+    /// when own ship is steady).
+    pub initial_hold: bool,
+    pub legs: usize,
+}
+
+impl Layout {
+    pub fn len(&self) -> usize {
+        self.initial_hold as usize + 2 * self.legs
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    pub fn initial_hold_index(&self) -> Option<usize> {
+        self.initial_hold.then_some(0)
+    }
+    pub fn alteration_index(&self, leg: usize) -> usize {
+        self.initial_hold as usize + 2 * leg
+    }
+    pub fn hold_index(&self, leg: usize) -> usize {
+        self.alteration_index(leg) + 1
+    }
+    pub fn is_hold(&self, i: usize) -> bool {
+        (self.initial_hold && i == 0)
+            || (i >= self.initial_hold as usize && (i - self.initial_hold as usize) % 2 == 1)
+    }
+}
+
+/// One arc of the schedule: the rudder held (radians) for a duration.
+#[derive(Debug, Clone, Copy)]
+pub struct Arc<S> {
+    pub rudder: f64,
+    pub duration: S,
+    /// A straight leg (singular arc) rather than a full-rudder arc.
+    pub straight: bool,
+    /// The arc ends a turn: the closed form puts the rate at zero here, and
+    /// the flight takes that exactly rather than RK4's 1e-12 remainder.
+    pub ends_at_rest: bool,
+}
+
+/// The schedule of arcs for decision vector `z`.
+pub fn arcs<S: Scalar>(problem: &Problem, layout: &Layout, z: &[S]) -> Vec<Arc<S>> {
+    let p = &problem.ship;
+    let mut out = Vec::with_capacity(3 * layout.legs + 3);
+    let mut heading = S::constant(problem.start.psi);
+    let mut rate = problem.start.r;
+    let push_turn = |out: &mut Vec<Arc<S>>, heading: S, rate: f64, target: S| {
+        // The short way round: headings are not wrapped, changes are.
+        let raw = target - heading;
+        let change = raw + (wrap_pi(raw.value()) - raw.value());
+        let t = turn(p, rate, change);
+        out.push(Arc {
+            rudder: t.sign * p.max_rudder,
+            duration: t.first,
+            straight: false,
+            ends_at_rest: false,
+        });
+        out.push(Arc {
+            rudder: -t.sign * p.max_rudder,
+            duration: t.second,
+            straight: false,
+            ends_at_rest: true,
+        });
+    };
+    if let Some(i) = layout.initial_hold_index() {
+        out.push(Arc { rudder: 0.0, duration: z[i] * HOLD_UNIT, straight: true, ends_at_rest: false });
+    }
+    for leg in 0..layout.legs {
+        let target = z[layout.alteration_index(leg)] + problem.course;
+        push_turn(&mut out, heading, rate, target);
+        out.push(Arc {
+            rudder: 0.0,
+            duration: z[layout.hold_index(leg)] * HOLD_UNIT,
+            straight: true,
+            ends_at_rest: false,
+        });
+        heading = target;
+        rate = 0.0;
+    }
+    if layout.legs > 0 || rate.abs() > STEADY_RATE || wrap_pi(heading.value() - problem.course).abs() > 1e-9 {
+        push_turn(&mut out, heading, rate, S::constant(problem.course));
+    }
+    out
+}
+
+/// The schedule as rudder arcs for [`crate::plan::finish`].
+pub fn rudder_arcs(arcs: &[Arc<f64>]) -> Vec<RudderArc> {
+    arcs.iter().map(|a| RudderArc { duration: a.duration.max(0.0), rudder: a.rudder }).collect()
+}
+
+/// A point of the flown schedule.
+#[derive(Debug, Clone, Copy)]
+pub struct Point<S> {
+    pub t: S,
+    pub x: StateOf<S>,
+}
+
+/// Flies the schedule at `speed`: every RK4 step point, starting at t = 0.
+pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Point<S>> {
+    let s = problem.start;
+    let mut x = StateOf {
+        east: S::constant(s.pos.east),
+        north: S::constant(s.pos.north),
+        psi: S::constant(s.psi),
+        r: S::constant(s.r),
+    };
+    let mut t = S::constant(0.0);
+    let mut out = Vec::with_capacity(arcs.len() * TURN_STEPS + 1);
+    out.push(Point { t, x });
+    for a in arcs {
+        // A straight leg at rest is exact in one step; one that starts with
+        // a (small) rate needs steps short against T for RK4 to stay stable.
+        let n = if !a.straight {
+            TURN_STEPS
+        } else if x.r.value() == 0.0 {
+            1
+        } else {
+            (a.duration.value() / 5.0).ceil().clamp(1.0, 1000.0) as usize
+        };
+        let dt = a.duration * (1.0 / n as f64);
+        for _ in 0..n {
+            x = rk4(&problem.ship, &x, speed, a.rudder, dt);
+            t = t + dt;
+            out.push(Point { t, x });
+        }
+        if a.ends_at_rest {
+            x.r = S::constant(0.0);
+            if let Some(last) = out.last_mut() {
+                last.x.r = x.r;
+            }
+        }
+    }
+    out
+}
+
+/// Where a constraint is measured: on the manoeuvre, or on the straight
+/// continuation at psi0 and V0 after it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Part {
+    Manoeuvre,
+    Continuation,
+}
+
+/// The closest approach to one target on one part: the constraint
+/// `rho >= required` in the domain's unit measure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Touch {
+    pub target: usize,
+    pub part: Part,
+    /// Normalised distance at the closest approach.
+    pub rho: f64,
+    /// Segment index of the closest approach (the last point for the
+    /// continuation).
+    pub seg: usize,
+    pub t: f64,
+}
+
+/// The affine domain map of target `j` as (offset, east column, north column).
+fn domain_map(problem: &Problem, j: usize) -> (Vec2, Vec2, Vec2) {
+    let c = problem.targets[j].course;
+    let d = problem.domain;
+    let o = d.normalise(Vec2::ZERO, c);
+    (o, d.normalise(Vec2::new(1.0, 0.0), c) - o, d.normalise(Vec2::new(0.0, 1.0), c) - o)
+}
+
+fn unit<S: Scalar>(map: &(Vec2, Vec2, Vec2), e: S, n: S) -> (S, S) {
+    let (o, me, mn) = map;
+    (e * me.east + n * mn.east + o.east, e * me.north + n * mn.north + o.north)
+}
+
+/// Every target's closest approach on both parts, in `f64`.
+pub fn touches(problem: &Problem, points: &[Point<f64>]) -> Vec<Touch> {
+    let Some(last) = points.last() else { return Vec::new() };
+    let v_after = Vec2::velocity(problem.speed, problem.course);
+    let mut out = Vec::with_capacity(2 * problem.targets.len());
+    for (j, tg) in problem.targets.iter().enumerate() {
+        let map = domain_map(problem, j);
+        let rel = |p: &Point<f64>| {
+            let q = tg.at(p.t);
+            let (e, n) = unit(&map, p.x.east - q.east, p.x.north - q.north);
+            Vec2::new(e, n)
+        };
+        let mut best = (f64::INFINITY, 0usize, 0.0);
+        let mut prev = rel(&points[0]);
+        for (i, w) in points.windows(2).enumerate() {
+            let next = rel(&w[1]);
+            let c = closest_on_segment(w[0].t, prev, w[1].t, next);
+            // Own ship's start is data, not a touch: a target inside its
+            // domain at t = 0 is measured by where it comes closest after.
+            let at_start = i == 0 && c.t <= w[0].t;
+            if c.distance() < best.0 && !at_start {
+                best = (c.distance(), i, c.t);
+            }
+            prev = next;
+        }
+        if points.len() == 1 {
+            best = (prev.norm(), 0, 0.0);
+        }
+        out.push(Touch { target: j, part: Part::Manoeuvre, rho: best.0, seg: best.1, t: best.2 });
+        let w = v_after - tg.vel;
+        let (we, wn) = unit(&map, w.east, w.north);
+        let wv = Vec2::new(we - map.0.east, wn - map.0.north);
+        let c = closest_on_ray(last.t, prev, wv);
+        out.push(Touch {
+            target: j,
+            part: Part::Continuation,
+            rho: c.distance(),
+            seg: points.len() - 1,
+            t: c.t,
+        });
+    }
+    out
+}
+
+/// The normalised distance of one touch, recomputed in the scalar type on
+/// the same segment (so a `Dual` carries the constraint's gradient).
+pub fn touch_rho<S: Scalar>(problem: &Problem, points: &[Point<S>], touch: &Touch) -> S {
+    let tg = problem.targets[touch.target];
+    let map = domain_map(problem, touch.target);
+    let rel = |p: &Point<S>| {
+        let e = p.x.east - p.t * tg.vel.east + (-tg.pos.east);
+        let n = p.x.north - p.t * tg.vel.north + (-tg.pos.north);
+        unit(&map, e, n)
+    };
+    let dot = |a: (S, S), b: (S, S)| a.0 * b.0 + a.1 * b.1;
+    let closest = |r0: (S, S), d: (S, S), ray: bool| {
+        let dd = dot(d, d).value();
+        let s = if dd > 0.0 { -(dot(r0, d)) / dot(d, d) } else { S::constant(0.0) };
+        let sv = s.value();
+        let s = if sv < 0.0 || (!ray && sv > 1.0) || dd == 0.0 {
+            S::constant(if !ray && sv > 1.0 { 1.0 } else { 0.0 })
+        } else {
+            s
+        };
+        let q = (r0.0 + d.0 * s, r0.1 + d.1 * s);
+        dot(q, q).sqrt()
+    };
+    match touch.part {
+        Part::Manoeuvre => {
+            if points.len() < 2 {
+                let r = rel(&points[0]);
+                return dot(r, r).sqrt();
+            }
+            let (a, b) = (rel(&points[touch.seg]), rel(&points[touch.seg + 1]));
+            closest(a, (b.0 - a.0, b.1 - a.1), false)
+        }
+        Part::Continuation => {
+            let a = rel(&points[points.len() - 1]);
+            let w = Vec2::velocity(problem.speed, problem.course) - tg.vel;
+            let (we, wn) = unit(&map, S::constant(w.east), S::constant(w.north));
+            closest(a, (we + (-map.0.east), wn + (-map.0.north)), true)
+        }
+    }
+}
+
+/// Path loss of a flown schedule, metres: `V0 tf - along-track progress`.
+pub fn path_loss<S: Scalar>(problem: &Problem, points: &[Point<S>]) -> S {
+    let Some(last) = points.last() else { return S::constant(0.0) };
+    let u = problem.course_dir();
+    let s = problem.start.pos;
+    last.t * problem.speed - ((last.x.east + (-s.east)) * u.east + (last.x.north + (-s.north)) * u.north)
+}
+
+/// Cross-track offset at tf, metres, positive to starboard.
+pub fn final_deviation<S: Scalar>(problem: &Problem, points: &[Point<S>]) -> S {
+    let Some(last) = points.last() else { return S::constant(0.0) };
+    let s = problem.start.pos;
+    (last.x.east + (-s.east)) * problem.course.cos() - (last.x.north + (-s.north)) * problem.course.sin()
+}

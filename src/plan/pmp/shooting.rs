@@ -1,0 +1,454 @@
+//! Newton steps on the conditions of the maximum principle for one arc
+//! structure.
+//!
+//! With the structure fixed ([`super::manoeuvre::Layout`]), the unknowns are
+//! the leg headings and hold times — the switching and junction times of the
+//! extremal — and the conditions are those of the maximum principle with a
+//! state constraint: at each touch point the path meets the domain (`rho =
+//! required`), the costate jumps there by a multiplier `nu >= 0` along the
+//! outward normal, and between touches the Hamiltonian's stationarity in
+//! each switching time holds. In the finite-dimensional form these are the
+//! KKT conditions `grad J = sum nu_i grad rho_i`, `rho_i = required`,
+//! `nu_i >= 0`, and they are solved by Newton steps on the KKT system with
+//! an active set of touches (a sequential quadratic programming iteration),
+//! a quasi-Newton (damped BFGS) curvature, a trust region and a line search
+//! on an exact-penalty merit. The Jacobians are exact: forward sensitivities
+//! of the flown schedule ([`crate::model::sensitivity`]).
+
+use super::manoeuvre::{
+    Layout, Part, Point, Touch, arcs, final_deviation, fly, path_loss, touch_rho, touches,
+};
+use crate::model::sensitivity::{Dual, MAX_PARAMS};
+use crate::plan::Problem;
+use nalgebra::{DMatrix, DVector};
+
+/// Largest course alteration a leg may take, radians.
+pub const MAX_ALTERATION: f64 = 100.0 * std::f64::consts::PI / 180.0;
+/// Longest hold of one leg, in hold units (see `HOLD_UNIT`): 2 hours.
+const MAX_HOLD: f64 = 72.0;
+
+/// What one solve is asked to do.
+#[derive(Debug, Clone)]
+pub struct Spec<'a> {
+    pub problem: &'a Problem,
+    pub layout: Layout,
+    /// Speed held during the manoeuvre, m/s.
+    pub speed: f64,
+    /// Per target, how far below its required clearance it may come
+    /// (normalised units): zero unless no plan keeps every distance.
+    pub allowance: Vec<f64>,
+    /// Carry the largest shortfall as an extra variable, minimised first
+    /// (with a heavy weight) and path loss second: the elastic form, whose
+    /// steps exist even from an infeasible guess. Without it the touches
+    /// are hard constraints.
+    pub shortfall_first: bool,
+    /// Extra clearance planned for, normalised units, so the plan-file rows
+    /// keep the required distance too.
+    pub margin: f64,
+    pub max_iterations: usize,
+}
+
+/// A constraint `c >= 0` (or `c = 0`) at the current point.
+#[derive(Debug, Clone)]
+struct Constraint {
+    key: Key,
+    c: f64,
+    grad: Vec<f64>,
+    equality: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Key {
+    Touch(usize, Part),
+    Lower(usize),
+    Upper(usize),
+    Route,
+}
+
+/// The result of one solve.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub layout: Layout,
+    pub z: Vec<f64>,
+    pub speed: f64,
+    /// Path loss, metres.
+    pub path_loss: f64,
+    /// Largest shortfall below any required clearance, normalised (<= 0
+    /// when every target is kept).
+    pub worst: f64,
+    /// Active touches and their multipliers (the costate jumps).
+    pub multipliers: Vec<(Touch, f64)>,
+    pub iterations: usize,
+    /// Norm of the KKT stationarity residual at the end.
+    pub stationarity: f64,
+    pub converged: bool,
+}
+
+struct Eval {
+    f: f64,
+    grad: Vec<f64>,
+    cons: Vec<Constraint>,
+    /// Sum of constraint violations (inequalities below 0, equalities off 0).
+    violation: f64,
+    worst: f64,
+    touches: Vec<Touch>,
+}
+
+/// Constraints closer than this to binding (normalised units) are
+/// linearised in each step; the rest only count in the merit.
+const WATCH: f64 = 0.35;
+const ACTIVE: f64 = 1e-5;
+/// Weight of the shortfall variable against path loss (per Ds of path loss).
+const SHORTFALL_WEIGHT: f64 = 1e3;
+
+impl Spec<'_> {
+    fn n(&self) -> usize {
+        self.layout.len() + self.shortfall_first as usize
+    }
+
+    fn bounds(&self, i: usize) -> (f64, f64) {
+        if i >= self.layout.len() {
+            (0.0, 10.0)
+        } else if self.layout.is_hold(i) {
+            (0.0, MAX_HOLD)
+        } else {
+            (-MAX_ALTERATION, MAX_ALTERATION)
+        }
+    }
+
+    fn project(&self, z: &mut [f64]) {
+        for (i, x) in z.iter_mut().enumerate() {
+            let (lo, hi) = self.bounds(i);
+            *x = x.clamp(lo, hi);
+        }
+    }
+
+    fn required(&self, j: usize) -> f64 {
+        let req = self.problem.required(j);
+        // A target inside its domain at t = 0 must only come no closer: its
+        // start is on the limit, so no margin can be asked there.
+        let margin = if req >= 1.0 { self.margin } else { 0.0 };
+        req + margin - self.allowance.get(j).copied().unwrap_or(0.0)
+    }
+
+    /// Flies `z` in Dual numbers: objective, watched constraints and their
+    /// exact gradients, and every target's touch values.
+    fn eval(&self, z: &[f64]) -> Eval {
+        let n = self.n();
+        let nl = self.layout.len();
+        let zd: Vec<Dual> = z[..nl].iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
+        let sched = arcs(self.problem, &self.layout, &zd);
+        let pts: Vec<Point<Dual>> = fly(self.problem, self.speed, &sched);
+        let pts_f: Vec<Point<f64>> = pts.iter().map(value_point).collect();
+        let all = touches(self.problem, &pts_f);
+        let ds = self.problem.safe_distance;
+        let j = path_loss(self.problem, &pts);
+        let mut grad: Vec<f64> = (0..n).map(|i| if i < nl { j.d[i] / ds } else { 0.0 }).collect();
+        let mut f = j.v / ds;
+        let s = if self.shortfall_first { z[nl] } else { 0.0 };
+        if self.shortfall_first {
+            f += SHORTFALL_WEIGHT * s;
+            grad[nl] = SHORTFALL_WEIGHT;
+        }
+        let mut cons = Vec::new();
+        let mut violation = 0.0;
+        let mut worst = f64::NEG_INFINITY;
+        for t in &all {
+            let req = self.required(t.target);
+            worst = worst.max(self.problem.required(t.target) - t.rho);
+            let c = t.rho - req + s;
+            if c < 0.0 {
+                violation -= c;
+            }
+            if c < WATCH {
+                let rho = touch_rho(self.problem, &pts, t);
+                let mut g: Vec<f64> = (0..n).map(|i| if i < nl { rho.d[i] } else { 0.0 }).collect();
+                // A touch that no decision moves (own ship's start) is data,
+                // not a constraint to steer by.
+                if g.iter().all(|x| x.abs() < 1e-12) {
+                    continue;
+                }
+                if self.shortfall_first {
+                    g[nl] = 1.0;
+                }
+                cons.push(Constraint { key: Key::Touch(t.target, t.part), c, grad: g, equality: false });
+            }
+        }
+        if self.problem.mode == crate::scenario::Mode::ReturnToRoute {
+            let e = final_deviation(self.problem, &pts);
+            let c = e.v / ds;
+            violation += c.abs();
+            let g = (0..n).map(|i| if i < nl { e.d[i] / ds } else { 0.0 }).collect();
+            cons.push(Constraint { key: Key::Route, c, grad: g, equality: true });
+        }
+        for i in 0..n {
+            let (lo, hi) = self.bounds(i);
+            let mut e = vec![0.0; n];
+            e[i] = 1.0;
+            if z[i] - lo < WATCH {
+                cons.push(Constraint { key: Key::Lower(i), c: z[i] - lo, grad: e.clone(), equality: false });
+            }
+            if hi - z[i] < WATCH {
+                cons.push(Constraint {
+                    key: Key::Upper(i),
+                    c: hi - z[i],
+                    grad: e.iter().map(|x| -x).collect(),
+                    equality: false,
+                });
+            }
+        }
+        Eval { f, grad, cons, violation, worst, touches: all }
+    }
+
+    /// The merit's parts at `z` without sensitivities: objective and the
+    /// sum of violations (for the line search).
+    fn eval_merit(&self, z: &[f64]) -> (f64, f64) {
+        let nl = self.layout.len();
+        let sched = arcs(self.problem, &self.layout, &z[..nl]);
+        let pts = fly(self.problem, self.speed, &sched);
+        let ds = self.problem.safe_distance;
+        let mut f = path_loss(self.problem, &pts) / ds;
+        let s = if self.shortfall_first { z[nl] } else { 0.0 };
+        f += SHORTFALL_WEIGHT * s;
+        let mut violation: f64 =
+            touches(self.problem, &pts).iter().map(|t| (self.required(t.target) - s - t.rho).max(0.0)).sum();
+        if self.problem.mode == crate::scenario::Mode::ReturnToRoute {
+            violation += (final_deviation(self.problem, &pts) / ds).abs();
+        }
+        (f, violation)
+    }
+
+    /// Solves from `z0` (projected onto the bounds first).
+    pub fn solve(&self, z0: &[f64]) -> Outcome {
+        let n = self.n();
+        debug_assert!(self.layout.len() <= MAX_PARAMS);
+        let mut z: Vec<f64> = z0.to_vec();
+        z.resize(n, 0.0);
+        if self.shortfall_first {
+            // Start the shortfall at what the initial guess needs.
+            let e = self.eval(&z);
+            z[n - 1] = e.worst.max(0.0) + self.margin;
+        }
+        self.project(&mut z);
+        let mut b = DMatrix::<f64>::identity(n, n);
+        let mut mu: f64 = 10.0;
+        let mut ev = self.eval(&z);
+        let mut working: Vec<Key> = Vec::new();
+        let mut lambdas: Vec<(Key, f64)> = Vec::new();
+        let mut converged = false;
+        let mut iterations = 0;
+        let mut stationarity = f64::INFINITY;
+        // Nothing to choose: the structure alone fixes the path.
+        let max_iterations = if n == 0 { 0 } else { self.max_iterations };
+        for it in 0..max_iterations {
+            iterations = it + 1;
+            // The working set: what binds now, what bound before, and what is violated.
+            let mut w: Vec<usize> = ev
+                .cons
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.equality || c.c < ACTIVE || working.contains(&c.key))
+                .map(|(i, _)| i)
+                .collect();
+            let mut changes = 0;
+            let (p, lam) = loop {
+                let (p, lam) = kkt_step(&b, &ev.grad, &ev.cons, &w);
+                // Active-set changes are bounded so a degenerate set cannot cycle.
+                changes += 1;
+                if changes > 4 * (n + 2) {
+                    break (p, lam);
+                }
+                // Drop the inequality with the most negative multiplier.
+                if let Some((k, _)) = w
+                    .iter()
+                    .zip(&lam)
+                    .enumerate()
+                    .filter(|(_, (ci, l))| !ev.cons[**ci].equality && **l < -1e-12)
+                    .min_by(|a, b| a.1.1.total_cmp(b.1.1))
+                {
+                    w.remove(k);
+                    continue;
+                }
+                // Add the most violated linearisation outside the set.
+                let worst = ev
+                    .cons
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| !w.contains(i))
+                    .map(|(i, c)| (i, c.c + dot(&c.grad, &p)))
+                    .filter(|&(_, v)| v < -1e-9)
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                match worst {
+                    Some((i, _)) if w.len() < n + 2 => w.push(i),
+                    _ => break (p, lam),
+                }
+            };
+            working = w.iter().map(|&i| ev.cons[i].key).collect();
+            lambdas = w.iter().zip(&lam).map(|(&i, &l)| (ev.cons[i].key, l)).collect();
+            // Stationarity of the Lagrangian: grad f - sum lambda grad c.
+            let mut lag = ev.grad.clone();
+            for (&i, &l) in w.iter().zip(&lam) {
+                for (g, a) in lag.iter_mut().zip(&ev.cons[i].grad) {
+                    *g -= l * a;
+                }
+            }
+            stationarity = lag.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let step = p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            if std::env::var_os("PONTUS_TRACE").is_some() {
+                eprintln!(
+                    "it {it} f {:.6} viol {:.2e} step {step:.2e} stat {stationarity:.2e} z {:?} w {:?} lam {:?}",
+                    ev.f, ev.violation, z, working, lam
+                );
+            }
+            if step < 1e-7 && ev.violation < 1e-7 {
+                converged = true;
+                break;
+            }
+            mu = mu.max(2.0 * lam.iter().fold(0.0f64, |m, l| m.max(l.abs())));
+            // Trust region: alterations by 0.35 rad, holds by 2 units at most.
+            let scale = p
+                .iter()
+                .fold(1.0f64, |s, x| s.min(0.35 / x.abs().max(1e-300)).min(2.0 / x.abs().max(1e-300)));
+            let merit0 = ev.f + mu * ev.violation;
+            let slope = dot(&ev.grad, &p) - mu * ev.violation;
+            let mut alpha = scale.min(1.0);
+            let mut accepted = None;
+            for _ in 0..12 {
+                let mut zn: Vec<f64> = z.iter().zip(&p).map(|(a, b)| a + alpha * b).collect();
+                self.project(&mut zn);
+                let (f, violation) = self.eval_merit(&zn);
+                let merit = f + mu * violation;
+                if merit <= merit0 + 1e-4 * alpha * slope.min(0.0) || (merit < merit0 && alpha < 1e-2) {
+                    let en = self.eval(&zn);
+                    accepted = Some((zn, en));
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            let Some((zn, en)) = accepted else {
+                // No decrease along the step: a stationary point of the merit.
+                converged = ev.violation < 1e-6;
+                break;
+            };
+            // Damped BFGS on the Lagrangian's gradient, multipliers held.
+            let s: Vec<f64> = zn.iter().zip(&z).map(|(a, b)| a - b).collect();
+            let grad_lag = |e: &Eval| {
+                let mut g = e.grad.clone();
+                for (key, l) in &lambdas {
+                    if let Some(c) = e.cons.iter().find(|c| c.key == *key) {
+                        for (gi, ai) in g.iter_mut().zip(&c.grad) {
+                            *gi -= l * ai;
+                        }
+                    }
+                }
+                g
+            };
+            let (g0, g1) = (grad_lag(&ev), grad_lag(&en));
+            let y: Vec<f64> = g1.iter().zip(&g0).map(|(a, b)| a - b).collect();
+            bfgs_update(&mut b, &s, &y);
+            z = zn;
+            ev = en;
+        }
+        let sched = arcs(self.problem, &self.layout, &z[..self.layout.len()]);
+        let pts = fly(self.problem, self.speed, &sched);
+        let multipliers = lambdas
+            .iter()
+            .filter_map(|(k, l)| match k {
+                Key::Touch(j, part) => {
+                    ev.touches.iter().find(|t| t.target == *j && t.part == *part).map(|t| (*t, *l))
+                }
+                _ => None,
+            })
+            .collect();
+        Outcome {
+            layout: self.layout,
+            z: z[..self.layout.len()].to_vec(),
+            speed: self.speed,
+            path_loss: path_loss(self.problem, &pts),
+            worst: ev.worst,
+            multipliers,
+            iterations,
+            stationarity,
+            converged,
+        }
+    }
+
+    /// The largest shortfall and the path loss of `z`, without solving.
+    pub fn score(&self, z: &[f64]) -> (f64, f64) {
+        let sched = arcs(self.problem, &self.layout, z);
+        let pts = fly(self.problem, self.speed, &sched);
+        let worst = touches(self.problem, &pts)
+            .iter()
+            .map(|t| self.problem.required(t.target) - t.rho)
+            .fold(f64::NEG_INFINITY, f64::max);
+        (worst, path_loss(self.problem, &pts))
+    }
+}
+
+fn value_point(p: &Point<Dual>) -> Point<f64> {
+    Point {
+        t: p.t.v,
+        x: crate::model::StateOf { east: p.x.east.v, north: p.x.north.v, psi: p.x.psi.v, r: p.x.r.v },
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Solves the KKT system of the working set `w`:
+/// `B p - A' lambda = -g`, `A p = -c`. Dependent rows are regularised.
+fn kkt_step(b: &DMatrix<f64>, g: &[f64], cons: &[Constraint], w: &[usize]) -> (Vec<f64>, Vec<f64>) {
+    let n = g.len();
+    let m = w.len();
+    if n == 0 {
+        return (Vec::new(), vec![0.0; m]);
+    }
+    let mut k = DMatrix::<f64>::zeros(n + m, n + m);
+    let mut rhs = DVector::<f64>::zeros(n + m);
+    k.view_mut((0, 0), (n, n)).copy_from(b);
+    for i in 0..n {
+        rhs[i] = -g[i];
+    }
+    for (r, &ci) in w.iter().enumerate() {
+        for (j, a) in cons[ci].grad.iter().enumerate() {
+            k[(n + r, j)] = *a;
+            k[(j, n + r)] = -*a;
+        }
+        rhs[n + r] = -cons[ci].c;
+        // A tiny regularisation keeps dependent touches solvable.
+        k[(n + r, n + r)] = -1e-10;
+    }
+    match k.lu().solve(&rhs) {
+        Some(x) if x.iter().all(|v| v.is_finite()) => {
+            (x.rows(0, n).iter().copied().collect(), x.rows(n, m).iter().copied().collect())
+        }
+        _ => (g.iter().map(|x| -x * 0.1).collect(), vec![0.0; m]),
+    }
+}
+
+/// Powell-damped BFGS update, keeping `b` positive definite.
+fn bfgs_update(b: &mut DMatrix<f64>, s: &[f64], y: &[f64]) {
+    let n = s.len();
+    let sv = DVector::from_column_slice(s);
+    let mut yv = DVector::from_column_slice(y);
+    let bs = &*b * &sv;
+    let sbs = sv.dot(&bs);
+    if sbs <= 1e-16 {
+        return;
+    }
+    let sy = sv.dot(&yv);
+    if sy < 0.2 * sbs {
+        let theta = 0.8 * sbs / (sbs - sy);
+        yv = &yv * theta + &bs * (1.0 - theta);
+    }
+    let sy = sv.dot(&yv);
+    if sy <= 1e-16 {
+        return;
+    }
+    let upd = -(&bs * bs.transpose()) / sbs + (&yv * yv.transpose()) / sy;
+    *b += upd;
+    for i in 0..n {
+        b[(i, i)] = b[(i, i)].max(1e-8);
+    }
+}

@@ -1,0 +1,207 @@
+//! The bang-bang turn between two straight legs, with its switching time
+//! in closed form.
+//!
+//! Away from the constraints the maximum principle gives full rudder,
+//! `delta = delta_max sign(l_r)`, or a singular arc (`l_r = 0`, `r = 0`: a
+//! straight leg). Going from one leg (or from the initial rate) to the next
+//! leg's heading therefore takes one full-rudder arc towards the new heading
+//! and one full counter-rudder arc that brings the rate back to zero exactly
+//! on the new heading. With the rudder held, the Nomoto equation
+//! `T dr/dt = k delta - r - a r|r|` separates, so the time and the heading
+//! change of an arc from rate r_a to r_b are integrals of `1/Q(r)` and
+//! `r/Q(r)` with Q quadratic: known in closed form. The peak rate r1 at the
+//! switch is the root of `heading change(r1) = wanted change`, found by a
+//! safeguarded Newton iteration, and its sensitivity to the wanted change
+//! follows from the implicit function theorem, so durations come out as
+//! [`Scalar`]s carrying their derivatives.
+
+use crate::model::ShipParams;
+use crate::model::sensitivity::Scalar;
+
+/// One full-rudder turn: `first` seconds at `sign * max_rudder`, then
+/// `second` seconds of counter rudder.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Turn<S> {
+    /// +1 for a first arc to starboard, -1 to port.
+    pub sign: f64,
+    pub first: S,
+    pub second: S,
+    /// Peak rate of turn at the switch, rad/s (signed).
+    pub peak_rate: f64,
+}
+
+/// The quadratic `alpha r^2 + beta r + gamma` with its two integrals.
+#[derive(Clone, Copy)]
+struct Quadratic {
+    alpha: f64,
+    beta: f64,
+    gamma: f64,
+}
+
+impl Quadratic {
+    fn at<S: Scalar>(&self, r: S) -> S {
+        r * r * self.alpha + r * self.beta + self.gamma
+    }
+    /// An antiderivative of 1/Q.
+    fn f0<S: Scalar>(&self, r: S) -> S {
+        let Quadratic { alpha, beta, gamma } = *self;
+        if alpha == 0.0 {
+            return if beta == 0.0 {
+                r * (1.0 / gamma)
+            } else {
+                (r * beta + gamma).abs().ln() * (1.0 / beta)
+            };
+        }
+        let disc = beta * beta - 4.0 * alpha * gamma;
+        if disc < 0.0 {
+            let q = (-disc).sqrt();
+            ((r * (2.0 * alpha) + beta) * (1.0 / q)).atan() * (2.0 / q)
+        } else if disc > 0.0 {
+            let q = disc.sqrt();
+            let u = r * (2.0 * alpha) + beta;
+            ((u + (-q)) / (u + q)).abs().ln() * (1.0 / q)
+        } else {
+            // A double root r0: the antiderivative of 1/(alpha (r - r0)^2).
+            -(S::constant(2.0) / (r * (2.0 * alpha) + beta))
+        }
+    }
+    /// An antiderivative of r/Q.
+    fn f1<S: Scalar>(&self, r: S) -> S {
+        let Quadratic { alpha, beta, gamma } = *self;
+        if alpha == 0.0 {
+            if beta == 0.0 {
+                return r * r * (0.5 / gamma);
+            }
+            return r * (1.0 / beta) - (r * beta + gamma).abs().ln() * (gamma / (beta * beta));
+        }
+        self.at(r).abs().ln() * (0.5 / alpha) - self.f0(r) * (beta / (2.0 * alpha))
+    }
+}
+
+/// Time and heading change of an arc at constant rudder `delta` while the
+/// rate goes from `ra` to `rb` without changing sign (both >= 0 or <= 0).
+fn arc<S: Scalar>(p: &ShipParams, delta: f64, ra: S, rb: S) -> (S, S) {
+    let a = p.nonlinearity;
+    let c = p.gain * delta;
+    // T dr/dt = c - r - a r|r| = Q(r) on one side of r = 0.
+    let nonneg = ra.value() + rb.value() >= 0.0;
+    let q = Quadratic { alpha: if nonneg { -a } else { a }, beta: -1.0, gamma: c };
+    let t = p.time_constant;
+    ((q.f0(rb) - q.f0(ra)) * t, (q.f1(rb) - q.f1(ra)) * t)
+}
+
+/// The same, splitting at r = 0 when the rate changes sign on the way.
+fn arc_any<S: Scalar>(p: &ShipParams, delta: f64, ra: S, rb: S) -> (S, S) {
+    if ra.value() * rb.value() < 0.0 {
+        let zero = S::constant(0.0);
+        let (t1, h1) = arc(p, delta, ra, zero);
+        let (t2, h2) = arc(p, delta, zero, rb);
+        (t1 + t2, h1 + h2)
+    } else {
+        arc(p, delta, ra, rb)
+    }
+}
+
+/// Heading change and its derivative with respect to the peak rate, for a
+/// starboard-first turn from rate `rs` peaking at `r1` (> max(rs, 0)).
+fn change_for_peak(p: &ShipParams, rs: f64, r1: f64) -> (f64, f64) {
+    let m = p.max_rudder;
+    let (_, h1) = arc_any(p, m, rs, r1);
+    let (_, h2) = arc(p, -m, r1, 0.0);
+    let q1 = p.gain * m - r1 - p.nonlinearity * r1 * r1.abs();
+    let q2 = -p.gain * m - r1 - p.nonlinearity * r1 * r1.abs();
+    let d = p.time_constant * r1 * (1.0 / q1 - 1.0 / q2);
+    (h1 + h2, d)
+}
+
+/// The full-rudder turn from rate `rate` (rad/s) that changes the heading by
+/// `change` (radians, signed) and ends with the rate at zero.
+///
+/// `change` may carry derivatives; the durations then carry theirs. The
+/// initial rate is data (a constant).
+pub fn turn<S: Scalar>(p: &ShipParams, rate: f64, change: S) -> Turn<S> {
+    // Mirror a port turn into a starboard one: the model is odd in (r, delta).
+    let starboard = {
+        let stop =
+            if rate >= 0.0 { arc(p, -p.max_rudder, rate, 0.0).1 } else { arc(p, p.max_rudder, rate, 0.0).1 };
+        change.value() >= stop
+    };
+    let sign = if starboard { 1.0 } else { -1.0 };
+    let (rs, want) = (rate * sign, change * sign);
+    let m = p.max_rudder;
+    let r_inf = p.steady_rate(m);
+    // The peak lies in (lo, r_inf); the heading change grows without bound
+    // towards r_inf, so a root exists. Safeguarded Newton on the closed form.
+    let lo = rs.max(0.0);
+    let (mut a, mut b) = (lo, r_inf);
+    let mut r1 = lo + 0.5 * (r_inf - lo);
+    for _ in 0..100 {
+        let (h, dh) = change_for_peak(p, rs, r1);
+        let f = h - want.value();
+        if f.abs() < 1e-13 {
+            break;
+        }
+        if f > 0.0 {
+            b = r1;
+        } else {
+            a = r1;
+        }
+        let newton = r1 - f / dh;
+        r1 = if dh > 0.0 && newton > a && newton < b { newton } else { 0.5 * (a + b) };
+        if b - a < 1e-15 {
+            break;
+        }
+    }
+    // One Newton step in the scalar type carries d(r1)/d(change).
+    let (h, dh) = change_for_peak(p, rs, r1);
+    let peak = S::constant(r1) + (want + (-h)) * (1.0 / dh.max(1e-300));
+    let (first, _) = arc_any(p, m, S::constant(rs), peak);
+    let (second, _) = arc(p, -m, peak, S::constant(0.0));
+    Turn { sign, first, second, peak_rate: r1 * sign }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::integrate::{StateOf, rk4};
+    use crate::model::sensitivity::Dual;
+
+    fn fly_turn(p: &ShipParams, psi: f64, rate: f64, t: &Turn<f64>) -> StateOf<f64> {
+        let mut x = StateOf { east: 0.0, north: 0.0, psi, r: rate };
+        for (d, dur) in [(t.sign * p.max_rudder, t.first), (-t.sign * p.max_rudder, t.second)] {
+            let n = 2000;
+            for _ in 0..n {
+                x = rk4(p, &x, 8.0, d, dur / n as f64);
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn turns_end_on_the_new_heading_at_rest() {
+        for p in [ShipParams::DEFAULT, ShipParams::new(30.0, 0.1, 0.0, 0.6).unwrap()] {
+            for (rate, change) in
+                [(0.0, 0.6), (0.0, -0.3), (0.0, 0.02), (0.01, 1.2), (0.02, -0.4), (-0.03, 0.1), (0.0, 2.5)]
+            {
+                let t = turn(&p, rate, change);
+                assert!(t.first >= 0.0 && t.second >= 0.0, "{t:?}");
+                let end = fly_turn(&p, 0.3, rate, &t);
+                assert!((end.psi - 0.3 - change).abs() < 1e-9, "{rate} {change}: {}", end.psi - 0.3);
+                assert!(end.r.abs() < 1e-10, "{rate} {change}: r {}", end.r);
+            }
+        }
+    }
+
+    #[test]
+    fn durations_carry_their_derivatives() {
+        let p = ShipParams::DEFAULT;
+        let c = 0.7;
+        let t = turn(&p, 0.0, Dual::param(c, 0));
+        let h = 1e-6;
+        let (tp, tm) = (turn(&p, 0.0, c + h), turn(&p, 0.0, c - h));
+        let d1 = (tp.first - tm.first) / (2.0 * h);
+        let d2 = (tp.second - tm.second) / (2.0 * h);
+        assert!((t.first.d[0] - d1).abs() < 1e-4 * d1.abs().max(1.0), "{} {}", t.first.d[0], d1);
+        assert!((t.second.d[0] - d2).abs() < 1e-4 * d2.abs().max(1.0), "{} {}", t.second.d[0], d2);
+    }
+}
