@@ -1,0 +1,216 @@
+//! The maximum-principle planner, checked from outside: every plan is
+//! re-integrated and re-measured independently (tests/common), on the
+//! paper's scenarios, on a seeded random family, against a brute-force
+//! search over its manoeuvre family, and under mirroring.
+
+mod common;
+
+use common::{random_scenario, verify};
+use pontus::plan::pmp::Pmp;
+use pontus::plan::{HoldCourse, Planner, Problem};
+use pontus::scenario::{Mode, Scenario};
+use std::path::Path;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenarios").join(name))
+        .expect("scenario loads")
+}
+
+fn plan(problem: &Problem) -> pontus::plan::Plan {
+    Pmp::default().plan(problem)
+}
+
+#[test]
+fn paper_j2_is_passed_safely_and_back_on_course() {
+    let p = Problem::from_scenario(&scenario("lisowski2024-j2.toml"));
+    let plan = plan(&p);
+    let c = verify(&p, &plan);
+    assert!(plan.feasible, "j2 has a feasible plan");
+    assert!(plan.is_manoeuvre());
+    // Target 1 crosses from port on a collision course: it sets the path.
+    assert!(c.min_distance[0] >= 1852.0 * 0.995);
+    // The manoeuvre costs far less than a wide detour (about 1.1 km here).
+    assert!(c.path_loss > 100.0 && c.path_loss < 1500.0, "path loss {}", c.path_loss);
+    let diag = &plan.diagnostics;
+    assert_eq!(diag["jump_multipliers_nonnegative"], serde_json::json!(true));
+    assert!(diag["iterations"].as_u64().unwrap_or(0) > 0);
+}
+
+#[test]
+fn paper_j18_is_feasible() {
+    let p = Problem::from_scenario(&scenario("lisowski2024-j18.toml"));
+    let plan = plan(&p);
+    verify(&p, &plan);
+    assert!(plan.feasible, "j18 has a feasible plan");
+}
+
+#[test]
+fn paper_j34_is_best_effort_and_says_so() {
+    let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
+    let plan = plan(&p);
+    let c = verify(&p, &plan);
+    // Target 13 starts 0.985 nm away and closing (PROBLEM.md): no plan
+    // keeps every distance, and the planner must say so.
+    assert!(!plan.feasible);
+    let hold = HoldCourse.plan(&p);
+    let h = verify(&p, &hold);
+    assert!(
+        c.worst_shortfall < h.worst_shortfall,
+        "best effort {} is no better than holding course {}",
+        c.worst_shortfall,
+        h.worst_shortfall
+    );
+}
+
+#[test]
+fn no_threat_means_no_manoeuvre() {
+    let mut s = scenario("lisowski2024-j2.toml");
+    s.targets.retain(|t| t.id == 2);
+    let p = Problem::from_scenario(&s);
+    let plan = plan(&p);
+    verify(&p, &plan);
+    assert!(plan.feasible && !plan.is_manoeuvre() && plan.path_loss == 0.0);
+    s.targets.clear();
+    let p = Problem::from_scenario(&s);
+    let plan = Pmp::default().plan(&p);
+    assert!(plan.feasible && !plan.is_manoeuvre());
+}
+
+#[test]
+fn return_to_route_comes_back_to_the_track() {
+    let mut s = scenario("lisowski2024-j2.toml");
+    s.mode = Mode::ReturnToRoute;
+    let p = Problem::from_scenario(&s);
+    let plan = plan(&p);
+    let c = verify(&p, &plan);
+    assert!(plan.feasible);
+    assert!(c.final_deviation.abs() <= 50.0);
+}
+
+#[test]
+fn seeded_random_family() {
+    let mut feasible = 0;
+    let cases = [1usize, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
+    for (i, &n) in cases.iter().enumerate() {
+        let s = random_scenario(1000 + i as u64, n);
+        let p = Problem::from_scenario(&s);
+        let plan = plan(&p);
+        let c = verify(&p, &plan);
+        let h = verify(&p, &HoldCourse.plan(&p));
+        if plan.feasible {
+            feasible += 1;
+        } else {
+            // Best effort is never worse than doing nothing.
+            assert!(
+                c.worst_shortfall <= h.worst_shortfall + 1.0,
+                "seed {}: {} vs hold {}",
+                1000 + i,
+                c.worst_shortfall,
+                h.worst_shortfall
+            );
+        }
+    }
+    assert!(feasible >= cases.len() / 2, "only {feasible} of {} random situations feasible", cases.len());
+}
+
+/// A brute-force search over turn-hold-return manoeuvres (wait, turn by an
+/// alteration, hold, return) for one- and two-target situations must not
+/// find a feasible plan with less path loss than the planner (1 % slack).
+#[test]
+fn brute_force_finds_nothing_better() {
+    use pontus::plan::pmp::manoeuvre::{Layout, arcs, rudder_arcs};
+    use pontus::plan::pmp::shooting::Spec;
+    let mut cases: Vec<Scenario> = Vec::new();
+    let mut j2 = scenario("lisowski2024-j2.toml");
+    cases.push(j2.clone());
+    j2.targets.retain(|t| t.id == 1);
+    cases.push(j2);
+    for seed in [7u64, 11, 23] {
+        cases.push(random_scenario(seed, 1));
+        cases.push(random_scenario(seed + 100, 2));
+    }
+    for s in &cases {
+        let p = Problem::from_scenario(s);
+        let plan = plan(&p);
+        if !plan.feasible || !plan.is_manoeuvre() {
+            continue;
+        }
+        let layout = Layout { initial_hold: true, legs: 1 };
+        let spec = Spec {
+            problem: &p,
+            layout,
+            speed: p.speed,
+            allowance: vec![],
+            shortfall_first: false,
+            margin: 0.0,
+            max_iterations: 0,
+        };
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        for h0 in [0.0, 0.3, 0.6, 1.0, 1.5, 2.5] {
+            for a in (-90..=90).filter(|a| *a != 0) {
+                for h in (1..=100).map(|k| k as f64 * 0.15) {
+                    let z = [h0, (a as f64).to_radians(), h];
+                    let (worst, loss) = spec.score(&z);
+                    if worst <= 0.0 && best.as_ref().is_none_or(|b| loss < b.0) {
+                        best = Some((loss, z.to_vec()));
+                    }
+                }
+            }
+        }
+        if let Some((_, z)) = best {
+            // Measure the brute-force optimum exactly as a plan is measured.
+            let sched = arcs(&p, &layout, &z);
+            let bf = pontus::plan::finish(
+                &p,
+                pontus::plan::Method::Pmp,
+                p.speed,
+                &rudder_arcs(&sched),
+                Default::default(),
+            );
+            if bf.feasible {
+                assert!(
+                    plan.path_loss <= bf.path_loss * 1.01 + 1.0,
+                    "{}: brute force {} beats pmp {}",
+                    s.name,
+                    bf.path_loss,
+                    plan.path_loss
+                );
+            }
+        }
+    }
+}
+
+/// A scenario mirrored about own course gives the mirrored plan.
+#[test]
+fn mirror_gives_the_mirrored_plan() {
+    for s in [scenario("lisowski2024-j2.toml"), random_scenario(5, 3)] {
+        let mut m = s.clone();
+        let c = s.own_course;
+        for t in &mut m.targets {
+            // Reflect position and course about the line through the origin at psi0.
+            let u = pontus::geo::Vec2::from_heading(c);
+            let along = t.pos.dot(u);
+            let across = t.pos - u * along;
+            t.pos = u * along - across;
+            let v_along = t.vel.dot(u);
+            let v_across = t.vel - u * v_along;
+            t.vel = u * v_along - v_across;
+            t.course = (2.0 * c - t.course).rem_euclid(std::f64::consts::TAU);
+        }
+        let (p, pm) = (Problem::from_scenario(&s), Problem::from_scenario(&m));
+        let (a, b) = (plan(&p), plan(&pm));
+        verify(&p, &a);
+        verify(&pm, &b);
+        assert_eq!(a.feasible, b.feasible);
+        assert!(
+            (a.path_loss - b.path_loss).abs() <= 0.005 * a.path_loss.abs() + 1.0,
+            "{} vs {}",
+            a.path_loss,
+            b.path_loss
+        );
+        assert!((a.final_deviation + b.final_deviation).abs() <= 0.01 * a.final_deviation.abs() + 2.0);
+        for (ra, rb) in a.rows.iter().zip(&b.rows) {
+            assert!((ra.rudder + rb.rudder).abs() < 1e-3, "rudder at {} s not mirrored", ra.t);
+        }
+    }
+}
