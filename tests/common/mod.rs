@@ -64,7 +64,7 @@ pub fn verify(problem: &Problem, plan: &Plan) -> Checked {
     let sub = 20;
     let mut x = ShipState { pos: Vec2::ZERO, psi: problem.course, r: 0.0 };
     let mut min_d = vec![f64::INFINITY; problem.targets.len()];
-    let mut sample = |x: &ShipState, t: f64, min_d: &mut Vec<f64>| {
+    let sample = |x: &ShipState, t: f64, min_d: &mut Vec<f64>| {
         for (j, tg) in problem.targets.iter().enumerate() {
             let d = (x.pos - tg.at(t)).norm();
             if d < min_d[j] {
