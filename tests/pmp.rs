@@ -136,15 +136,7 @@ fn brute_force_finds_nothing_better() {
             continue;
         }
         let layout = Layout { initial_hold: true, legs: 1 };
-        let spec = Spec {
-            problem: &p,
-            layout,
-            speed: p.speed,
-            allowance: vec![],
-            shortfall_first: false,
-            margin: 0.0,
-            max_iterations: 0,
-        };
+        let spec = Spec::new(&p, layout, p.speed);
         let mut best: Option<(f64, Vec<f64>)> = None;
         for h0 in [0.0, 0.3, 0.6, 1.0, 1.5, 2.5] {
             for a in (-90..=90).filter(|a| *a != 0) {

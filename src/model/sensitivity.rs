@@ -60,24 +60,24 @@ impl Scalar for f64 {
     }
 }
 
-/// A value with its gradient with respect to the parameters.
+/// A value with its gradient with respect to `N` parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dual {
+pub struct Dual<const N: usize = MAX_PARAMS> {
     pub v: f64,
-    pub d: [f64; MAX_PARAMS],
+    pub d: [f64; N],
 }
 
-impl Dual {
+impl<const N: usize> Dual<N> {
     /// Parameter number `i` with value `v`.
-    pub fn param(v: f64, i: usize) -> Dual {
-        let mut d = [0.0; MAX_PARAMS];
-        if i < MAX_PARAMS {
+    pub fn param(v: f64, i: usize) -> Self {
+        let mut d = [0.0; N];
+        if i < N {
             d[i] = 1.0;
         }
         Dual { v, d }
     }
     /// A value whose derivatives are `f'(v)` times this one's (chain rule).
-    fn chain(self, v: f64, dv: f64) -> Dual {
+    fn chain(self, v: f64, dv: f64) -> Self {
         let mut d = self.d;
         for x in &mut d {
             *x *= dv;
@@ -86,9 +86,9 @@ impl Dual {
     }
 }
 
-impl Add for Dual {
-    type Output = Dual;
-    fn add(self, o: Dual) -> Dual {
+impl<const N: usize> Add for Dual<N> {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
         let mut d = self.d;
         for (x, y) in d.iter_mut().zip(o.d) {
             *x += y;
@@ -96,9 +96,9 @@ impl Add for Dual {
         Dual { v: self.v + o.v, d }
     }
 }
-impl Sub for Dual {
-    type Output = Dual;
-    fn sub(self, o: Dual) -> Dual {
+impl<const N: usize> Sub for Dual<N> {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
         let mut d = self.d;
         for (x, y) in d.iter_mut().zip(o.d) {
             *x -= y;
@@ -106,50 +106,50 @@ impl Sub for Dual {
         Dual { v: self.v - o.v, d }
     }
 }
-impl Mul for Dual {
-    type Output = Dual;
-    fn mul(self, o: Dual) -> Dual {
-        let mut d = [0.0; MAX_PARAMS];
+impl<const N: usize> Mul for Dual<N> {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        let mut d = [0.0; N];
         for (i, x) in d.iter_mut().enumerate() {
             *x = self.d[i] * o.v + self.v * o.d[i];
         }
         Dual { v: self.v * o.v, d }
     }
 }
-impl Div for Dual {
-    type Output = Dual;
-    fn div(self, o: Dual) -> Dual {
+impl<const N: usize> Div for Dual<N> {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
         let inv = 1.0 / o.v;
         let v = self.v * inv;
-        let mut d = [0.0; MAX_PARAMS];
+        let mut d = [0.0; N];
         for (i, x) in d.iter_mut().enumerate() {
             *x = (self.d[i] - v * o.d[i]) * inv;
         }
         Dual { v, d }
     }
 }
-impl Neg for Dual {
-    type Output = Dual;
-    fn neg(self) -> Dual {
+impl<const N: usize> Neg for Dual<N> {
+    type Output = Self;
+    fn neg(self) -> Self {
         self.chain(-self.v, -1.0)
     }
 }
-impl Add<f64> for Dual {
-    type Output = Dual;
-    fn add(self, o: f64) -> Dual {
+impl<const N: usize> Add<f64> for Dual<N> {
+    type Output = Self;
+    fn add(self, o: f64) -> Self {
         Dual { v: self.v + o, d: self.d }
     }
 }
-impl Mul<f64> for Dual {
-    type Output = Dual;
-    fn mul(self, o: f64) -> Dual {
+impl<const N: usize> Mul<f64> for Dual<N> {
+    type Output = Self;
+    fn mul(self, o: f64) -> Self {
         self.chain(self.v * o, o)
     }
 }
 
-impl Scalar for Dual {
+impl<const N: usize> Scalar for Dual<N> {
     fn constant(v: f64) -> Self {
-        Dual { v, d: [0.0; MAX_PARAMS] }
+        Dual { v, d: [0.0; N] }
     }
     fn value(&self) -> f64 {
         self.v
@@ -189,7 +189,7 @@ mod tests {
     #[test]
     fn derivatives_match_finite_differences() {
         for &(x, y) in &[(0.3, -1.2), (-2.0, 0.7), (1.5, 2.5)] {
-            let g = f(Dual::param(x, 0), Dual::param(y, 1));
+            let g = f(Dual::<2>::param(x, 0), Dual::<2>::param(y, 1));
             let h = 1e-6;
             let dx = (f(x + h, y) - f(x - h, y)) / (2.0 * h);
             let dy = (f(x, y + h) - f(x, y - h)) / (2.0 * h);

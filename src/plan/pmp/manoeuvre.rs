@@ -203,11 +203,26 @@ fn unit<S: Scalar>(map: &(Vec2, Vec2, Vec2), e: S, n: S) -> (S, S) {
     (e * me.east + n * mn.east + o.east, e * me.north + n * mn.north + o.north)
 }
 
+/// Normalised distance beyond which a touch is not worth locating exactly.
+const FAR: f64 = 1.6;
+
 /// Every target's closest approach on both parts, in `f64`.
 pub fn touches(problem: &Problem, points: &[Point<f64>]) -> Vec<Touch> {
     let Some(last) = points.last() else { return Vec::new() };
     let v_after = Vec2::velocity(problem.speed, problem.course);
     let mut out = Vec::with_capacity(2 * problem.targets.len());
+    // Own ship's bounding box over the manoeuvre: a target whose own box
+    // stays far from it cannot touch there, and is not scanned.
+    let (mut lo, mut hi) =
+        (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+    for p in points {
+        lo = Vec2::new(lo.east.min(p.x.east), lo.north.min(p.x.north));
+        hi = Vec2::new(hi.east.max(p.x.east), hi.north.max(p.x.north));
+    }
+    let (reach, shift) = match problem.domain {
+        crate::model::Domain::Circle { radius } => (radius, 0.0),
+        crate::model::Domain::Ellipse { along, across, ahead } => (along.max(across), ahead.abs()),
+    };
     for (j, tg) in problem.targets.iter().enumerate() {
         let map = domain_map(problem, j);
         let rel = |p: &Point<f64>| {
@@ -215,19 +230,30 @@ pub fn touches(problem: &Problem, points: &[Point<f64>]) -> Vec<Touch> {
             let (e, n) = unit(&map, p.x.east - q.east, p.x.north - q.north);
             Vec2::new(e, n)
         };
+        let (a, b) = (tg.pos, tg.at(last.t));
+        let gap_e = (a.east.min(b.east) - hi.east).max(lo.east - a.east.max(b.east)).max(0.0);
+        let gap_n = (a.north.min(b.north) - hi.north).max(lo.north - a.north.max(b.north)).max(0.0);
+        let bound = (gap_e.hypot(gap_n) - shift) / reach;
         let mut best = (f64::INFINITY, 0usize, 0.0);
         let mut prev = rel(&points[0]);
-        for (i, w) in points.windows(2).enumerate() {
+        if bound > FAR {
+            // A lower bound stands in for the distance: far beyond any watch.
+            prev = rel(last);
+        }
+        for (i, w) in points.windows(2).enumerate().take(if bound > FAR { 0 } else { usize::MAX }) {
             let next = rel(&w[1]);
             let c = closest_on_segment(w[0].t, prev, w[1].t, next);
             // Own ship's start is data, not a touch: a target inside its
             // domain at t = 0 is measured by where it comes closest after.
             let at_start = i == 0 && c.t <= w[0].t;
-            if c.distance() < best.0 && !at_start {
-                best = (c.distance(), i, c.t);
+            let d2 = c.rel.norm2();
+            if d2 < best.0 && !at_start {
+                best = (d2, i, c.t);
             }
             prev = next;
         }
+        // Squared distances were compared; the touch keeps the distance.
+        best.0 = if bound > FAR { bound } else { best.0.sqrt() };
         if points.len() == 1 {
             best = (prev.norm(), 0, 0.0);
         }

@@ -55,7 +55,7 @@ impl Default for Settings {
             max_iterations: 40,
             speed_factors: vec![1.0, 0.75, 0.5, 0.3],
             margin_m: 2.0,
-            starts_per_side: 2,
+            starts_per_side: 1,
         }
     }
 }
@@ -90,6 +90,7 @@ fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
 
 struct Search<'a> {
     problem: &'a Problem,
+    required: Vec<f64>,
     settings: &'a Settings,
     tol: f64,
     margin: f64,
@@ -107,6 +108,7 @@ impl<'a> Search<'a> {
             shortfall_first: false,
             margin: self.margin,
             max_iterations: self.settings.max_iterations,
+            required: self.required.clone(),
         }
     }
 
@@ -190,8 +192,8 @@ impl<'a> Search<'a> {
             }
         }
         let deg = std::f64::consts::PI / 180.0;
-        let alterations = [10.0, 20.0, 30.0, 45.0, 60.0, 75.0, 90.0];
-        let holds = [0.3, 0.6, 1.2, 2.4, 4.8, 9.6, 15.0];
+        let alterations = [12.0, 25.0, 40.0, 60.0, 90.0];
+        let holds = [0.4, 1.2, 3.0, 7.0, 15.0];
         let first_legs = if route { 2 } else { 1 };
         for legs in first_legs..=self.settings.max_legs {
             let layout = Layout { initial_hold: steady, legs };
@@ -254,6 +256,37 @@ impl<'a> Search<'a> {
         })
     }
 
+    /// The speed-change branch: the best course-only structure and a fresh
+    /// one-leg search, both at `speed`.
+    fn slower(&mut self, speed: f64, full: &Outcome) -> Outcome {
+        let mut best = None;
+        if !full.layout.is_empty() {
+            let spec = self.spec(full.layout, speed);
+            best = Some(self.solve(&spec, &full.z));
+        }
+        let steady = self.problem.start.r.abs() <= STEADY_RATE;
+        let layout = Layout {
+            initial_hold: steady,
+            legs: if self.problem.mode == crate::scenario::Mode::ReturnToRoute { 2 } else { 1 },
+        };
+        let deg = std::f64::consts::PI / 180.0;
+        let mut guesses = Vec::new();
+        for side in [1.0, -1.0] {
+            for a in [30.0, 60.0, 90.0] {
+                for h in [1.0, 4.0] {
+                    let mut z: Vec<f64> = if steady { vec![0.0] } else { Vec::new() };
+                    z.extend([side * a * deg, h]);
+                    if layout.legs == 2 {
+                        z.extend([-side * a * deg, h]);
+                    }
+                    guesses.push(z);
+                }
+            }
+        }
+        self.refine(layout, speed, guesses, &mut best);
+        best.unwrap_or_else(|| full.clone())
+    }
+
     /// No plan keeps every distance: the largest shortfall first, then the
     /// path loss with only the targets that set it allowed that shortfall.
     fn best_effort(&mut self, o: Outcome) -> Outcome {
@@ -293,22 +326,28 @@ impl Planner for Pmp {
         let ds = problem.safe_distance;
         let mut search = Search {
             problem,
+            required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
             settings: &self.settings,
             tol: 0.0,
             margin: self.settings.margin_m / problem.domain.nominal_radius(),
             solves: 0,
             iterations: 0,
         };
-        let mut chosen: Option<Outcome> = None;
-        for &f in &self.settings.speed_factors {
-            let speed = problem.speed * f;
-            let o = search.at_speed(speed, if f == 1.0 { self.warm.as_ref() } else { None });
-            let feasible = o.worst <= 0.0;
-            if chosen.as_ref().is_none_or(|c| better(&o, c, 0.0)) {
-                chosen = Some(o);
-            }
-            if feasible {
-                break;
+        // Course alteration first; a lower speed only when no alteration
+        // keeps every distance (the paper's "change of speed" branch),
+        // searched from the best course-only structure.
+        let full = search.at_speed(problem.speed, self.warm.as_ref());
+        let mut chosen = Some(full.clone());
+        if full.worst > 0.0 {
+            for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
+                let o = search.slower(problem.speed * f, &full);
+                let feasible = o.worst <= 0.0;
+                if chosen.as_ref().is_none_or(|c| better(&o, c, 0.0)) {
+                    chosen = Some(o);
+                }
+                if feasible {
+                    break;
+                }
             }
         }
         let mut best = match chosen {

@@ -46,6 +46,9 @@ pub struct Spec<'a> {
     /// keep the required distance too.
     pub margin: f64,
     pub max_iterations: usize,
+    /// Each target's required normalised clearance (`Problem::required`),
+    /// computed once.
+    pub required: Vec<f64>,
 }
 
 /// A constraint `c >= 0` (or `c = 0`) at the current point.
@@ -101,7 +104,21 @@ const ACTIVE: f64 = 1e-5;
 /// Weight of the shortfall variable against path loss (per Ds of path loss).
 const SHORTFALL_WEIGHT: f64 = 1e3;
 
-impl Spec<'_> {
+impl<'a> Spec<'a> {
+    /// A hard-constrained solve of `layout` at `speed` with default settings.
+    pub fn new(problem: &'a Problem, layout: Layout, speed: f64) -> Spec<'a> {
+        Spec {
+            problem,
+            layout,
+            speed,
+            allowance: Vec::new(),
+            shortfall_first: false,
+            margin: 0.0,
+            max_iterations: 40,
+            required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
+        }
+    }
+
     fn n(&self) -> usize {
         self.layout.len() + self.shortfall_first as usize
     }
@@ -123,8 +140,8 @@ impl Spec<'_> {
         }
     }
 
-    fn required(&self, j: usize) -> f64 {
-        let req = self.problem.required(j);
+    fn wanted(&self, j: usize) -> f64 {
+        let req = self.required[j];
         // A target inside its domain at t = 0 must only come no closer: its
         // start is on the limit, so no margin can be asked there.
         let margin = if req >= 1.0 { self.margin } else { 0.0 };
@@ -134,11 +151,22 @@ impl Spec<'_> {
     /// Flies `z` in Dual numbers: objective, watched constraints and their
     /// exact gradients, and every target's touch values.
     fn eval(&self, z: &[f64]) -> Eval {
+        // Carry only as many derivatives as the structure has unknowns.
+        match self.layout.len() {
+            0..=1 => self.eval_n::<1>(z),
+            2 => self.eval_n::<2>(z),
+            3 => self.eval_n::<3>(z),
+            4..=5 => self.eval_n::<5>(z),
+            _ => self.eval_n::<MAX_PARAMS>(z),
+        }
+    }
+
+    fn eval_n<const N: usize>(&self, z: &[f64]) -> Eval {
         let n = self.n();
         let nl = self.layout.len();
-        let zd: Vec<Dual> = z[..nl].iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
+        let zd: Vec<Dual<N>> = z[..nl].iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
         let sched = arcs(self.problem, &self.layout, &zd);
-        let pts: Vec<Point<Dual>> = fly(self.problem, self.speed, &sched);
+        let pts: Vec<Point<Dual<N>>> = fly(self.problem, self.speed, &sched);
         let pts_f: Vec<Point<f64>> = pts.iter().map(value_point).collect();
         let all = touches(self.problem, &pts_f);
         let ds = self.problem.safe_distance;
@@ -154,8 +182,8 @@ impl Spec<'_> {
         let mut violation = 0.0;
         let mut worst = f64::NEG_INFINITY;
         for t in &all {
-            let req = self.required(t.target);
-            worst = worst.max(self.problem.required(t.target) - t.rho);
+            let req = self.wanted(t.target);
+            worst = worst.max(self.required[t.target] - t.rho);
             let c = t.rho - req + s;
             if c < 0.0 {
                 violation -= c;
@@ -211,7 +239,7 @@ impl Spec<'_> {
         let s = if self.shortfall_first { z[nl] } else { 0.0 };
         f += SHORTFALL_WEIGHT * s;
         let mut violation: f64 =
-            touches(self.problem, &pts).iter().map(|t| (self.required(t.target) - s - t.rho).max(0.0)).sum();
+            touches(self.problem, &pts).iter().map(|t| (self.wanted(t.target) - s - t.rho).max(0.0)).sum();
         if self.problem.mode == crate::scenario::Mode::ReturnToRoute {
             violation += (final_deviation(self.problem, &pts) / ds).abs();
         }
@@ -379,13 +407,13 @@ impl Spec<'_> {
         let pts = fly(self.problem, self.speed, &sched);
         let worst = touches(self.problem, &pts)
             .iter()
-            .map(|t| self.problem.required(t.target) - t.rho)
+            .map(|t| self.required[t.target] - t.rho)
             .fold(f64::NEG_INFINITY, f64::max);
         (worst, path_loss(self.problem, &pts))
     }
 }
 
-fn value_point(p: &Point<Dual>) -> Point<f64> {
+fn value_point<const N: usize>(p: &Point<Dual<N>>) -> Point<f64> {
     Point {
         t: p.t.v,
         x: crate::model::StateOf { east: p.x.east.v, north: p.x.north.v, psi: p.x.psi.v, r: p.x.r.v },

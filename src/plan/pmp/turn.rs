@@ -134,11 +134,14 @@ pub fn turn<S: Scalar>(p: &ShipParams, rate: f64, change: S) -> Turn<S> {
     // towards r_inf, so a root exists. Safeguarded Newton on the closed form.
     let lo = rs.max(0.0);
     let (mut a, mut b) = (lo, r_inf);
-    let mut r1 = lo + 0.5 * (r_inf - lo);
+    // First guess from the small-turn limit, where each arc changes the
+    // heading by about T r1^2 / (2 k delta_max).
+    let small = (p.gain * m * want.value().max(0.0) / p.time_constant).sqrt();
+    let mut r1 = small.clamp(lo + 0.05 * (r_inf - lo), lo + 0.95 * (r_inf - lo));
+    let (mut h, mut dh) = change_for_peak(p, rs, r1);
     for _ in 0..100 {
-        let (h, dh) = change_for_peak(p, rs, r1);
         let f = h - want.value();
-        if f.abs() < 1e-13 {
+        if f.abs() < 1e-12 {
             break;
         }
         if f > 0.0 {
@@ -151,9 +154,9 @@ pub fn turn<S: Scalar>(p: &ShipParams, rate: f64, change: S) -> Turn<S> {
         if b - a < 1e-15 {
             break;
         }
+        (h, dh) = change_for_peak(p, rs, r1);
     }
     // One Newton step in the scalar type carries d(r1)/d(change).
-    let (h, dh) = change_for_peak(p, rs, r1);
     let peak = S::constant(r1) + (want + (-h)) * (1.0 / dh.max(1e-300));
     let (first, _) = arc_any(p, m, S::constant(rs), peak);
     let (second, _) = arc(p, -m, peak, S::constant(0.0));
