@@ -199,7 +199,7 @@ mod tests {
     fn durations_carry_their_derivatives() {
         let p = ShipParams::DEFAULT;
         let c = 0.7;
-        let t = turn(&p, 0.0, Dual::param(c, 0));
+        let t = turn(&p, 0.0, Dual::<1>::param(c, 0));
         let h = 1e-6;
         let (tp, tm) = (turn(&p, 0.0, c + h), turn(&p, 0.0, c - h));
         let d1 = (tp.first - tm.first) / (2.0 * h);
