@@ -13,8 +13,9 @@ use super::{Method, Passing, Plan, Problem};
 use crate::geo::Vec2;
 use crate::model::{RudderArc, Sample, closest_on_ray, closest_on_segment, fly};
 
-/// The step of plan rows, seconds (PROBLEM.md: at most 1 s).
-pub const ROW_STEP_S: f64 = 1.0;
+/// The step of plan rows, seconds (PROBLEM.md: at most 1 s). Half a second
+/// keeps the held-rudder rows within a few metres of the planned path.
+pub const ROW_STEP_S: f64 = 0.5;
 /// RK4 steps per row when flying the rows.
 const SUBSTEPS: usize = 4;
 /// Feasibility tolerance as a fraction of Ds (PROBLEM.md: 0.5 %).

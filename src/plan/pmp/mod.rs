@@ -65,7 +65,18 @@ impl Default for Settings {
 #[derive(Debug, Clone, Default)]
 pub struct Pmp {
     pub settings: Settings,
-    warm: Option<(Layout, Vec<f64>)>,
+    warm: Option<Warm>,
+}
+
+/// The previous cycle's solution.
+#[derive(Debug, Clone)]
+struct Warm {
+    layout: Layout,
+    z: Vec<f64>,
+    /// Speed as a fraction of V0.
+    speed_factor: f64,
+    /// Its largest shortfall, normalised.
+    worst: f64,
 }
 
 impl Pmp {
@@ -169,7 +180,7 @@ impl<'a> Search<'a> {
     }
 
     /// One speed: the multi-stage search over arc structures.
-    fn at_speed(&mut self, speed: f64, warm: Option<&(Layout, Vec<f64>)>) -> Outcome {
+    fn at_speed(&mut self, speed: f64) -> Outcome {
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
         let route = self.problem.mode == crate::scenario::Mode::ReturnToRoute;
         let mut best: Option<Outcome> = None;
@@ -181,15 +192,6 @@ impl<'a> Search<'a> {
                 return o;
             }
             best = Some(o);
-        }
-        if let Some((layout, z)) = warm
-            && (layout.initial_hold == steady || !layout.initial_hold)
-        {
-            let spec = self.spec(*layout, speed);
-            let o = self.solve(&spec, z);
-            if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
-                best = Some(o);
-            }
         }
         let deg = std::f64::consts::PI / 180.0;
         let alterations = [12.0, 25.0, 40.0, 60.0, 90.0];
@@ -256,6 +258,23 @@ impl<'a> Search<'a> {
         })
     }
 
+    /// Last cycle's solution, re-solved for this cycle's situation: once
+    /// own ship has started to turn its initial hold is over and drops out.
+    fn warm(&mut self, w: &Warm) -> Outcome {
+        let steady = self.problem.start.r.abs() <= STEADY_RATE;
+        let (layout, z) = match (w.layout.initial_hold, steady) {
+            (true, false) => (Layout { initial_hold: false, legs: w.layout.legs }, w.z[1..].to_vec()),
+            (false, true) => {
+                let mut z = vec![0.0];
+                z.extend_from_slice(&w.z);
+                (Layout { initial_hold: true, legs: w.layout.legs }, z)
+            }
+            _ => (w.layout, w.z.clone()),
+        };
+        let spec = self.spec(layout, self.problem.speed * w.speed_factor);
+        self.solve(&spec, &z)
+    }
+
     /// The speed-change branch: the best course-only structure and a fresh
     /// one-leg search, both at `speed`.
     fn slower(&mut self, speed: f64, full: &Outcome) -> Outcome {
@@ -285,6 +304,27 @@ impl<'a> Search<'a> {
         }
         self.refine(layout, speed, guesses, &mut best);
         best.unwrap_or_else(|| full.clone())
+    }
+
+    /// The whole search: course alteration first; a lower speed only when
+    /// no alteration keeps every distance (the paper's "change of speed"
+    /// branch), searched from the best course-only structure.
+    fn full(&mut self) -> Outcome {
+        let full = self.at_speed(self.problem.speed);
+        let mut chosen = full.clone();
+        if full.worst > 0.0 {
+            for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
+                let o = self.slower(self.problem.speed * f, &full);
+                let feasible = o.worst <= 0.0;
+                if better(&o, &chosen, 0.0) {
+                    chosen = o;
+                }
+                if feasible {
+                    break;
+                }
+            }
+        }
+        chosen
     }
 
     /// No plan keeps every distance: the largest shortfall first, then the
@@ -333,31 +373,35 @@ impl Planner for Pmp {
             solves: 0,
             iterations: 0,
         };
-        // Course alteration first; a lower speed only when no alteration
-        // keeps every distance (the paper's "change of speed" branch),
-        // searched from the best course-only structure.
-        let full = search.at_speed(problem.speed, self.warm.as_ref());
-        let mut chosen = Some(full.clone());
-        if full.worst > 0.0 {
-            for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
-                let o = search.slower(problem.speed * f, &full);
-                let feasible = o.worst <= 0.0;
-                if chosen.as_ref().is_none_or(|c| better(&o, c, 0.0)) {
-                    chosen = Some(o);
-                }
-                if feasible {
-                    break;
-                }
+        // A replan starts from last cycle's solution: when it still keeps
+        // every distance it kept (the situation moved on by one cycle, not
+        // its structure), it is the plan; otherwise the full search runs.
+        let mut chosen = None;
+        let mut warm_used = false;
+        if let Some(w) = self.warm.clone() {
+            let o = search.warm(&w);
+            if o.worst <= w.worst.max(0.0) + 1.0 / ds {
+                chosen = Some(o);
+                warm_used = true;
             }
+        }
+        if chosen.is_none() {
+            chosen = Some(search.full());
         }
         let mut best = match chosen {
             Some(o) => o,
             None => return finish(problem, Method::Pmp, problem.speed, &[], Map::new()),
         };
-        if best.worst > 0.0 {
+        // (A warm start already carries last cycle's best effort.)
+        if best.worst > 0.0 && !warm_used {
             best = search.best_effort(best);
         }
-        self.warm = (best.layout.legs > 0).then(|| (best.layout, best.z.clone()));
+        self.warm = (best.layout.legs > 0).then(|| Warm {
+            layout: best.layout,
+            z: best.z.clone(),
+            speed_factor: best.speed / problem.speed,
+            worst: best.worst,
+        });
         let sched = arcs(problem, &best.layout, &best.z);
         let mut diag = Map::new();
         diag.insert(
@@ -365,6 +409,7 @@ impl Planner for Pmp {
             json!({"initial_hold": best.layout.initial_hold, "legs": best.layout.legs}),
         );
         diag.insert("solves".into(), json!(search.solves));
+        diag.insert("warm_start".into(), json!(warm_used));
         diag.insert("iterations".into(), json!(search.iterations));
         diag.insert("converged".into(), json!(best.converged));
         diag.insert("stationarity_residual".into(), json!(best.stationarity));
