@@ -10,8 +10,14 @@
 //!   touches and 0 after the last (free final time);
 //! - the singular-arc condition dH/dpsi = 0 on every leg;
 //! - the heading and rate costates through every turn, integrated backward
-//!   from the junction with the next leg (where they vanish), and the
-//!   switching function k l_r / T, whose sign must be the rudder's.
+//!   from the junction with the next leg (where they vanish; at tf they are
+//!   the free multipliers of psi(tf) = psi0, r(tf) = 0, chosen so the last
+//!   turn joins its leg), the residual of the junction at the turn's start,
+//!   and the switching function k l_r / T, whose sign must be the rudder's.
+//!
+//! The arc structure is imposed (rest-to-rest turns, touches at or between
+//! legs), so these are measures of how nearly the solution satisfies the
+//! continuous conditions, reported as found, not assumed.
 
 use super::manoeuvre::{Part, Point, arcs, fly};
 use super::shooting::Outcome;
@@ -76,6 +82,8 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
     // Walk the arcs: straight legs give H and the singular residual, turns
     // are integrated backward for the switching function.
     let mut legs = Vec::new();
+    let mut turns = Vec::new();
+    let tf: f64 = sched.iter().map(|a| a.duration).sum();
     let mut h_values = Vec::new();
     let mut switching_ok = 0.0;
     let mut switching_all = 0.0;
@@ -107,33 +115,66 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
         t0 = t1;
         // At the end of a turn (next arc straight or the end), integrate the
         // heading and rate costates backward through it from zero.
-        let ends_turn = a.ends_at_rest;
-        if ends_turn && let Some(ts) = turn_start.take() {
+        if a.ends_at_rest
+            && let Some(ts) = turn_start.take()
+        {
             let (first, last) = (
                 pts.partition_point(|q| q.t < ts - 1e-9),
                 pts.partition_point(|q| q.t <= t1 + 1e-9).saturating_sub(1),
             );
-            let (mut l_psi, mut l_r) = (0.0, 0.0);
-            for i in (first + 1..=last).rev() {
-                let (qa, qb) = (&pts[i - 1], &pts[i]);
-                let dt = qb.t - qa.t;
-                let lam = position_costate(&jumps, 0.5 * (qa.t + qb.t));
-                let mid_psi = 0.5 * (qa.x.psi + qb.x.psi);
-                let mid_r = 0.5 * (qa.x.r + qb.x.r);
-                // Backward Euler-midpoint on l_psi' = -dH/dpsi, l_r' = -l_psi + l_r (1 + 2a|r|)/T.
-                let dpsi = -dh_dpsi(lam, mid_psi);
-                let dr = -l_psi + l_r * (1.0 + 2.0 * p.nonlinearity * mid_r.abs()) / p.time_constant;
-                l_psi -= dpsi * dt;
-                l_r -= dr * dt;
-                // The rudder held on this step is the arc's whose end is qb.
-                let rudder = sched_rudder_at(&sched, 0.5 * (qa.t + qb.t));
-                if rudder != 0.0 {
-                    switching_all += dt;
-                    if l_r * rudder > 0.0 || l_r.abs() < 1e-12 {
-                        switching_ok += dt;
+            // (l_psi, l_r) obey a linear ODE backward from the turn's end;
+            // returns their values at the turn's start and the time on which
+            // the switching function k l_r / T has the rudder's sign.
+            let backward = |end: (f64, f64)| {
+                let (mut l_psi, mut l_r) = end;
+                let (mut agree, mut total) = (0.0, 0.0);
+                for i in (first + 1..=last).rev() {
+                    let (qa, qb) = (&pts[i - 1], &pts[i]);
+                    let dt = qb.t - qa.t;
+                    let mid = 0.5 * (qa.t + qb.t);
+                    let lam = position_costate(&jumps, mid);
+                    let mid_psi = 0.5 * (qa.x.psi + qb.x.psi);
+                    let mid_r = 0.5 * (qa.x.r + qb.x.r);
+                    // l_psi' = -dH/dpsi, l_r' = -l_psi + l_r (1 + 2a|r|)/T.
+                    let d_psi = -dh_dpsi(lam, mid_psi);
+                    let g = (1.0 + 2.0 * p.nonlinearity * mid_r.abs()) / p.time_constant;
+                    l_psi -= d_psi * dt;
+                    l_r -= (-l_psi + l_r * g) * dt;
+                    let rudder = sched_rudder_at(&sched, mid);
+                    if rudder != 0.0 {
+                        total += dt;
+                        if l_r * rudder > 0.0 {
+                            agree += dt;
+                        }
                     }
                 }
-            }
+                (l_psi, l_r, agree, total)
+            };
+            let is_last = t1 >= tf - 1e-6;
+            let is_first = ts <= 1e-6;
+            // The end of the manoeuvre is a terminal constraint (psi, r fixed):
+            // l_psi(tf), l_r(tf) are free and set so the turn joins the leg
+            // before it (l_psi = l_r = 0 there). Every other turn ends on a
+            // singular leg, where both vanish.
+            let end = if is_last && !is_first {
+                let a0 = backward((0.0, 0.0));
+                let a1 = backward((1.0, 0.0));
+                let a2 = backward((0.0, 1.0));
+                let m = nalgebra::Matrix2::new(a1.0 - a0.0, a2.0 - a0.0, a1.1 - a0.1, a2.1 - a0.1);
+                m.lu().solve(&nalgebra::Vector2::new(-a0.0, -a0.1)).map_or((0.0, 0.0), |x| (x[0], x[1]))
+            } else {
+                (0.0, 0.0)
+            };
+            let (l_psi0, l_r0, agree, total) = backward(end);
+            switching_ok += agree;
+            switching_all += total;
+            turns.push(json!({
+                "from_s": ts, "to_s": t1,
+                "switching_agreement": if total > 0.0 { json!(agree / total) } else { Value::Null },
+                // The first turn starts from the given initial state (its
+                // costates are free there); any other must join its leg.
+                "junction_residual": if is_first { Value::Null } else { json!(l_psi0.hypot(l_r0)) },
+            }));
         }
     }
     let lam0 = position_costate(&jumps, 0.0);
@@ -154,6 +195,7 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
         if switching_all > 0.0 { json!(switching_ok / switching_all) } else { Value::Null },
     );
     diag.insert("legs".into(), Value::Array(legs));
+    diag.insert("turns".into(), Value::Array(turns));
 }
 
 fn sched_rudder_at(sched: &[super::manoeuvre::Arc<f64>], t: f64) -> f64 {
