@@ -11,6 +11,7 @@
 //! planners from files. See ARCHITECTURE.md for who owns what and the
 //! invariants.
 
+pub mod config;
 pub mod geo;
 pub mod model;
 pub mod plan;

@@ -1,0 +1,877 @@
+//! The daemon's configuration: `pontus.toml` read into a validated
+//! [`Config`] in SI units.
+//!
+//! Parsing is in two steps, as ripgrep does with its flags: serde reads the
+//! text into `Raw*` structs that keep every value's place in the file, then
+//! [`Config::from_toml`] checks each value and converts it. Unknown keys and
+//! bad values are errors that name the key and its line. Knows nothing of
+//! sockets or devices: an address here is only text that parsed.
+
+use crate::model::ShipParams;
+use crate::scenario::Mode;
+use crate::units::{Degrees, NauticalMiles};
+use serde::Deserialize;
+use std::net::{IpAddr, SocketAddr};
+use std::path::PathBuf;
+use toml::Spanned;
+
+/// The configuration shipped as `config/pontus.toml`: the defaults, used by
+/// `pontus demo` and as the base of `pontus replay` without `--config`.
+pub const DEFAULT_TOML: &str = include_str!("../config/pontus.toml");
+
+/// Which planner the daemon runs every cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlannerKind {
+    /// The maximum-principle planner (`plan::pmp`).
+    Pmp,
+    /// Bellman dynamic programming (`plan::dp`).
+    Dp,
+    /// The CPA monitor: course held, alarms and advisories, no rudder order.
+    Monitor,
+}
+
+impl PlannerKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlannerKind::Pmp => "pmp",
+            PlannerKind::Dp => "dp",
+            PlannerKind::Monitor => "monitor",
+        }
+    }
+}
+
+/// How an input's checksums are treated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChecksumPolicy {
+    /// A sentence without `*hh` is rejected (the default).
+    Required,
+    /// A sentence without `*hh` is accepted; a wrong one is still rejected.
+    Optional,
+}
+
+/// The unit an input's ROT sentences are in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RotUnit {
+    /// Degrees per minute, as NMEA 0183 defines ROT.
+    DegPerMin,
+    /// Degrees per second, as some sources (pypilot) send.
+    DegPerSec,
+}
+
+/// Where an input's bytes come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum InputKind {
+    /// A serial device, opened exclusively.
+    Serial { path: PathBuf, baud: u32 },
+    /// UDP datagrams received on `bind`, from anyone or from `allow` only.
+    Udp { bind: SocketAddr, allow: Vec<IpAddr> },
+    /// A TCP client to `host:port` (kplex, Signal K, OpenCPN serve 10110).
+    Tcp { connect: String },
+    /// The process's standard input.
+    Stdin,
+}
+
+/// One input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputConfig {
+    /// Names the input in logs, alarms and recordings (TAG block `s:`).
+    pub name: String,
+    pub kind: InputKind,
+    pub checksum: ChecksumPolicy,
+    pub rot_unit: RotUnit,
+    /// Seconds without a line after which the input counts as lost (and a
+    /// serial port or TCP connection is reopened).
+    pub silence_s: f64,
+}
+
+/// Where an output's sentences go.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OutputKind {
+    Serial {
+        path: PathBuf,
+        baud: u32,
+    },
+    /// UDP datagrams to `to`; `broadcast` allows a broadcast address.
+    Udp {
+        to: SocketAddr,
+        broadcast: bool,
+    },
+    /// A TCP server that clients (OpenCPN) connect to.
+    Tcp {
+        listen: SocketAddr,
+    },
+    Stdout,
+}
+
+/// One output.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputConfig {
+    pub name: String,
+    pub kind: OutputKind,
+}
+
+/// Freshness limits, seconds: older data is stale and not used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Freshness {
+    pub position_s: f64,
+    pub heading_s: f64,
+    pub rate_s: f64,
+    pub speed_s: f64,
+    pub target_s: f64,
+}
+
+/// Which GGA fix qualities besides 1-5 count as a valid position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct GgaPolicy {
+    /// Quality 6, dead reckoning.
+    pub allow_dead_reckoning: bool,
+    /// Quality 7, manual input.
+    pub allow_manual: bool,
+    /// Quality 8, simulator.
+    pub allow_simulator: bool,
+}
+
+/// The recording of every input line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordConfig {
+    /// The file written to; rotated copies get `.1`, `.2`, ... appended.
+    pub path: PathBuf,
+    /// Size at which the file is rotated, bytes.
+    pub max_bytes: u64,
+    /// Rotated files kept besides the current one.
+    pub keep: u32,
+}
+
+/// The validated configuration, SI inside.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// Seconds between planning cycles.
+    pub cycle_s: f64,
+    pub planner: PlannerKind,
+    /// Seconds a planner may take before its result is discarded.
+    pub planner_budget_s: f64,
+    /// Seconds the last valid plan stays in force without a new one.
+    pub plan_valid_s: f64,
+    /// The talker of every sentence sent (two characters).
+    pub talker: String,
+    /// Ds, metres.
+    pub safe_distance: f64,
+    /// A target whose TCPA lies within this many seconds is alarmed on.
+    pub horizon_s: f64,
+    pub mode: Mode,
+    /// The reference course, radians; `None`: the heading when a manoeuvre
+    /// starts.
+    pub course: Option<f64>,
+    pub ship: ShipParams,
+    pub freshness: Freshness,
+    pub gga: GgaPolicy,
+    pub inputs: Vec<InputConfig>,
+    pub outputs: Vec<OutputConfig>,
+    pub record: Option<RecordConfig>,
+    /// Lines per second when a replayed log carries no time at all.
+    pub replay_line_rate: f64,
+}
+
+/// What was wrong with a configuration.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// The TOML did not parse, or a key was unknown, missing or mistyped.
+    #[error("{0}")]
+    Toml(String),
+    /// A value parsed but is not allowed.
+    #[error("line {line}: `{key}`: {message}")]
+    Value { key: String, line: usize, message: String },
+}
+
+type S<T> = Spanned<T>;
+
+/// A number that may be written `1` or `1.0`: TOML tells them apart, a
+/// person writing a configuration should not have to.
+#[derive(Debug, Clone, Copy)]
+struct Num(f64);
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = Num;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<Num, E> {
+                Ok(Num(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The key a TOML error points at: `table.key` of the line its span starts
+/// on, found in the text (toml's own message names the type, not the key).
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[start..].lines().next().unwrap_or("");
+    let key = line.split_once('=')?.0.trim();
+    if key.is_empty() || key.starts_with('[') {
+        return None;
+    }
+    let table = text[..start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    Some(match table {
+        Some(t) => format!("{t}.{key}"),
+        None => key.to_string(),
+    })
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawConfig {
+    cycle_s: Option<S<Num>>,
+    planner: Option<S<String>>,
+    planner_budget_s: Option<S<Num>>,
+    plan_valid_s: Option<S<Num>>,
+    talker: Option<S<String>>,
+    #[serde(default)]
+    safety: RawSafety,
+    #[serde(default)]
+    own_ship: RawOwnShip,
+    #[serde(default)]
+    freshness: RawFreshness,
+    #[serde(default)]
+    gga: RawGga,
+    #[serde(default)]
+    input: Vec<RawPort>,
+    #[serde(default)]
+    output: Vec<RawPort>,
+    record: Option<RawRecord>,
+    #[serde(default)]
+    replay: RawReplay,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawSafety {
+    safe_distance_nm: Option<S<Num>>,
+    horizon_min: Option<S<Num>>,
+    mode: Option<S<String>>,
+    course_deg: Option<S<Num>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawOwnShip {
+    time_constant_s: Option<S<Num>>,
+    gain_per_s: Option<S<Num>>,
+    nonlinearity_s: Option<S<Num>>,
+    max_rudder_deg: Option<S<Num>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawFreshness {
+    position_s: Option<S<Num>>,
+    heading_s: Option<S<Num>>,
+    rate_s: Option<S<Num>>,
+    speed_s: Option<S<Num>>,
+    target_s: Option<S<Num>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawGga {
+    allow_dead_reckoning: Option<bool>,
+    allow_manual: Option<bool>,
+    allow_simulator: Option<bool>,
+}
+
+/// An `[[input]]` or `[[output]]` table: one flat struct, so that every
+/// key keeps its span (serde's tagged enums lose it) and a key that does
+/// not belong to the kind can be named.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPort {
+    name: S<String>,
+    kind: S<String>,
+    path: Option<S<String>>,
+    baud: Option<S<i64>>,
+    bind: Option<S<String>>,
+    allow: Option<S<Vec<String>>>,
+    connect: Option<S<String>>,
+    to: Option<S<String>>,
+    broadcast: Option<S<bool>>,
+    listen: Option<S<String>>,
+    checksum: Option<S<String>>,
+    rot_unit: Option<S<String>>,
+    silence_s: Option<S<Num>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRecord {
+    enabled: Option<bool>,
+    path: Option<S<String>>,
+    max_bytes: Option<S<i64>>,
+    keep: Option<S<i64>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawReplay {
+    line_rate: Option<S<Num>>,
+}
+
+/// The 1-based line of a byte offset in `text`.
+fn line_of(text: &str, offset: usize) -> usize {
+    text.as_bytes()[..offset.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1
+}
+
+struct Checker<'a> {
+    text: &'a str,
+}
+
+impl Checker<'_> {
+    fn err<T>(&self, key: &str, span: std::ops::Range<usize>, message: String) -> Result<T, ConfigError> {
+        Err(ConfigError::Value { key: key.to_string(), line: line_of(self.text, span.start), message })
+    }
+    /// A number in `[lo, hi]`, or `default` when the key is absent.
+    fn num(&self, key: &str, v: &Option<S<Num>>, default: f64, lo: f64, hi: f64) -> Result<f64, ConfigError> {
+        let Some(v) = v else { return Ok(default) };
+        let x = v.get_ref().0;
+        if x.is_finite() && x >= lo && x <= hi {
+            Ok(x)
+        } else {
+            self.err(key, v.span(), format!("must be a number in [{lo}, {hi}], found {x}"))
+        }
+    }
+    fn int(&self, key: &str, v: &Option<S<i64>>, default: i64, lo: i64, hi: i64) -> Result<i64, ConfigError> {
+        let Some(v) = v else { return Ok(default) };
+        let x = *v.get_ref();
+        if (lo..=hi).contains(&x) {
+            Ok(x)
+        } else {
+            self.err(key, v.span(), format!("must be a whole number in [{lo}, {hi}], found {x}"))
+        }
+    }
+    /// One of `choices`, or `default` when absent.
+    fn choice<T: Copy>(
+        &self,
+        key: &str,
+        v: &Option<S<String>>,
+        default: T,
+        choices: &[(&str, T)],
+    ) -> Result<T, ConfigError> {
+        let Some(v) = v else { return Ok(default) };
+        match choices.iter().find(|(name, _)| *name == v.get_ref()) {
+            Some((_, t)) => Ok(*t),
+            None => {
+                let names: Vec<String> = choices.iter().map(|(n, _)| format!("{n:?}")).collect();
+                self.err(
+                    key,
+                    v.span(),
+                    format!("must be one of {}, found {:?}", names.join(", "), v.get_ref()),
+                )
+            }
+        }
+    }
+    fn socket_addr(&self, key: &str, v: &S<String>) -> Result<SocketAddr, ConfigError> {
+        v.get_ref().parse().or_else(|_| {
+            self.err(
+                key,
+                v.span(),
+                format!("must be an address and port such as \"127.0.0.1:10110\", found {:?}", v.get_ref()),
+            )
+        })
+    }
+}
+
+/// Every key an input or output table may hold, by kind: anything else is
+/// named in the error.
+fn keys_of(direction: &str, kind: &str) -> Option<&'static [&'static str]> {
+    const COMMON_IN: [&str; 5] = ["name", "kind", "checksum", "rot_unit", "silence_s"];
+    match (direction, kind) {
+        ("input", "serial") => Some(&["name", "kind", "checksum", "rot_unit", "silence_s", "path", "baud"]),
+        ("input", "udp") => Some(&["name", "kind", "checksum", "rot_unit", "silence_s", "bind", "allow"]),
+        ("input", "tcp") => Some(&["name", "kind", "checksum", "rot_unit", "silence_s", "connect"]),
+        ("input", "stdin") => Some(&COMMON_IN),
+        ("output", "serial") => Some(&["name", "kind", "path", "baud"]),
+        ("output", "udp") => Some(&["name", "kind", "to", "broadcast"]),
+        ("output", "tcp") => Some(&["name", "kind", "listen"]),
+        ("output", "stdout") => Some(&["name", "kind"]),
+        _ => None,
+    }
+}
+
+impl RawPort {
+    /// The keys present, with the start of their spans.
+    fn present(&self) -> Vec<(&'static str, usize)> {
+        let mut v = Vec::new();
+        let mut add = |k: &'static str, s: Option<std::ops::Range<usize>>| {
+            if let Some(s) = s {
+                v.push((k, s.start));
+            }
+        };
+        add("path", self.path.as_ref().map(|x| x.span()));
+        add("baud", self.baud.as_ref().map(|x| x.span()));
+        add("bind", self.bind.as_ref().map(|x| x.span()));
+        add("allow", self.allow.as_ref().map(|x| x.span()));
+        add("connect", self.connect.as_ref().map(|x| x.span()));
+        add("to", self.to.as_ref().map(|x| x.span()));
+        add("broadcast", self.broadcast.as_ref().map(|x| x.span()));
+        add("listen", self.listen.as_ref().map(|x| x.span()));
+        add("checksum", self.checksum.as_ref().map(|x| x.span()));
+        add("rot_unit", self.rot_unit.as_ref().map(|x| x.span()));
+        add("silence_s", self.silence_s.as_ref().map(|x| x.span()));
+        v
+    }
+}
+
+/// A name fit for a TAG block source (`s:`) and a log line.
+fn valid_name(s: &str) -> bool {
+    !s.is_empty()
+        && s.len() <= 15
+        && s.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_' || b == b'.')
+}
+
+impl Config {
+    /// Reads and checks a configuration from the text of a TOML file.
+    pub fn from_toml(text: &str) -> Result<Config, ConfigError> {
+        let raw: RawConfig = toml::from_str(text).map_err(|e| {
+            let at = e.span().map(|s| {
+                let key = key_at(text, s.start).map(|k| format!("`{k}`: ")).unwrap_or_default();
+                format!("line {}: {key}", line_of(text, s.start))
+            });
+            ConfigError::Toml(format!("{}{}", at.unwrap_or_default(), e.message().trim_end()))
+        })?;
+        let c = Checker { text };
+        let cycle_s = c.num("cycle_s", &raw.cycle_s, 1.0, 0.01, 60.0)?;
+        let planner = c.choice(
+            "planner",
+            &raw.planner,
+            PlannerKind::Monitor,
+            &[("pmp", PlannerKind::Pmp), ("dp", PlannerKind::Dp), ("monitor", PlannerKind::Monitor)],
+        )?;
+        let planner_budget_s = c.num("planner_budget_s", &raw.planner_budget_s, 0.8, 0.001, 600.0)?;
+        let plan_valid_s = c.num("plan_valid_s", &raw.plan_valid_s, 10.0, 0.0, 3600.0)?;
+        let talker = match &raw.talker {
+            None => "II".to_string(),
+            Some(t) => {
+                let s = t.get_ref();
+                if s.len() == 2 && s.bytes().all(|b| b.is_ascii_uppercase() || b.is_ascii_digit()) {
+                    s.clone()
+                } else {
+                    return c.err(
+                        "talker",
+                        t.span(),
+                        format!("must be two upper-case letters or digits, found {s:?}"),
+                    );
+                }
+            }
+        };
+
+        let s = &raw.safety;
+        let safe_nm = c.num("safety.safe_distance_nm", &s.safe_distance_nm, 1.0, 0.001, 20.0)?;
+        let horizon_min = c.num("safety.horizon_min", &s.horizon_min, 20.0, 0.1, 600.0)?;
+        let mode = c.choice(
+            "safety.mode",
+            &s.mode,
+            Mode::ReturnToCourse,
+            &[("return-to-course", Mode::ReturnToCourse), ("return-to-route", Mode::ReturnToRoute)],
+        )?;
+        let course = match &s.course_deg {
+            None => None,
+            Some(v) if (0.0..360.0).contains(&v.get_ref().0) => Some(Degrees(v.get_ref().0).radians()),
+            Some(v) => {
+                return c.err(
+                    "safety.course_deg",
+                    v.span(),
+                    format!("a course in degrees must lie in [0, 360), found {}", v.get_ref().0),
+                );
+            }
+        };
+
+        let o = &raw.own_ship;
+        let d = ShipParams::DEFAULT;
+        let ship = ShipParams::new(
+            c.num("own_ship.time_constant_s", &o.time_constant_s, d.time_constant, 0.1, 1000.0)?,
+            c.num("own_ship.gain_per_s", &o.gain_per_s, d.gain, 1e-4, 10.0)?,
+            c.num("own_ship.nonlinearity_s", &o.nonlinearity_s, d.nonlinearity, 0.0, 1e4)?,
+            Degrees(c.num(
+                "own_ship.max_rudder_deg",
+                &o.max_rudder_deg,
+                d.max_rudder.to_degrees(),
+                1.0,
+                90.0,
+            )?)
+            .radians(),
+        )
+        .map_err(|e| ConfigError::Value {
+            key: "own_ship".into(),
+            line: 0,
+            message: e.to_string(),
+        })?;
+
+        let f = &raw.freshness;
+        let freshness = Freshness {
+            position_s: c.num("freshness.position_s", &f.position_s, 5.0, 0.1, 3600.0)?,
+            heading_s: c.num("freshness.heading_s", &f.heading_s, 2.0, 0.1, 3600.0)?,
+            rate_s: c.num("freshness.rate_s", &f.rate_s, 2.0, 0.1, 3600.0)?,
+            speed_s: c.num("freshness.speed_s", &f.speed_s, 10.0, 0.1, 3600.0)?,
+            target_s: c.num("freshness.target_s", &f.target_s, 30.0, 0.1, 3600.0)?,
+        };
+        let gga = GgaPolicy {
+            allow_dead_reckoning: raw.gga.allow_dead_reckoning.unwrap_or(false),
+            allow_manual: raw.gga.allow_manual.unwrap_or(false),
+            allow_simulator: raw.gga.allow_simulator.unwrap_or(false),
+        };
+
+        let mut names: Vec<String> = Vec::new();
+        let mut inputs = Vec::with_capacity(raw.input.len());
+        for (i, p) in raw.input.iter().enumerate() {
+            inputs.push(c.input(i, p, &mut names)?);
+        }
+        let mut outputs = Vec::with_capacity(raw.output.len());
+        names.clear();
+        for (i, p) in raw.output.iter().enumerate() {
+            outputs.push(c.output(i, p, &mut names)?);
+        }
+
+        let record = match &raw.record {
+            None => None,
+            Some(r) => {
+                let path = match &r.path {
+                    Some(p) if !p.get_ref().is_empty() => PathBuf::from(p.get_ref()),
+                    Some(p) => return c.err("record.path", p.span(), "must not be empty".into()),
+                    None => PathBuf::from("/var/lib/pontus/record/pontus.nmea"),
+                };
+                let max_bytes = c.int("record.max_bytes", &r.max_bytes, 16 << 20, 4096, 1 << 40)? as u64;
+                let keep = c.int("record.keep", &r.keep, 8, 0, 10_000)? as u32;
+                r.enabled.unwrap_or(false).then_some(RecordConfig { path, max_bytes, keep })
+            }
+        };
+        let replay_line_rate = c.num("replay.line_rate", &raw.replay.line_rate, 10.0, 0.001, 1e6)?;
+
+        Ok(Config {
+            cycle_s,
+            planner,
+            planner_budget_s,
+            plan_valid_s,
+            talker,
+            safe_distance: NauticalMiles(safe_nm).metres(),
+            horizon_s: horizon_min * 60.0,
+            mode,
+            course,
+            ship,
+            freshness,
+            gga,
+            inputs,
+            outputs,
+            record,
+            replay_line_rate,
+        })
+    }
+
+    /// Reads a configuration file; the error names the file.
+    pub fn load(path: &std::path::Path) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::Toml(format!("{}: {e}", path.display())))?;
+        Config::from_toml(&text).map_err(|e| match e {
+            ConfigError::Toml(m) => ConfigError::Toml(format!("{}: {m}", path.display())),
+            ConfigError::Value { key, line, message } => {
+                ConfigError::Value { key: format!("{}: {key}", path.display()), line, message }
+            }
+        })
+    }
+
+    /// The shipped defaults (`config/pontus.toml`).
+    pub fn default_config() -> Result<Config, ConfigError> {
+        Config::from_toml(DEFAULT_TOML)
+    }
+}
+
+impl Checker<'_> {
+    /// The checks every input and output share: name and kind, and that
+    /// every key present belongs to the kind.
+    fn port_kind<'p>(
+        &self,
+        dir: &str,
+        i: usize,
+        p: &'p RawPort,
+        names: &mut Vec<String>,
+    ) -> Result<&'p str, ConfigError> {
+        let name = p.name.get_ref();
+        if !valid_name(name) {
+            return self.err(
+                &format!("{dir}[{i}].name"),
+                p.name.span(),
+                format!("must be 1 to 15 letters, digits, '-', '_' or '.', found {name:?}"),
+            );
+        }
+        if names.contains(name) {
+            return self.err(&format!("{dir}[{i}].name"), p.name.span(), format!("{name:?} is used twice"));
+        }
+        names.push(name.clone());
+        let kind = p.kind.get_ref().as_str();
+        let Some(allowed) = keys_of(dir, kind) else {
+            let kinds = if dir == "input" {
+                "\"serial\", \"udp\", \"tcp\", \"stdin\""
+            } else {
+                "\"serial\", \"udp\", \"tcp\", \"stdout\""
+            };
+            return self.err(
+                &format!("{dir}[{i}].kind"),
+                p.kind.span(),
+                format!("must be one of {kinds}, found {kind:?}"),
+            );
+        };
+        for (key, at) in p.present() {
+            if !allowed.contains(&key) {
+                return self.err(
+                    &format!("{dir}[{i}].{key}"),
+                    at..at,
+                    format!("is not an option of a {kind} {dir} (its options: {})", allowed.join(", ")),
+                );
+            }
+        }
+        Ok(kind)
+    }
+
+    fn required<'p, T>(&self, key: &str, v: &'p Option<S<T>>, p: &RawPort) -> Result<&'p S<T>, ConfigError> {
+        match v {
+            Some(v) => Ok(v),
+            None => self.err(key, p.kind.span(), format!("is required for a {} port", p.kind.get_ref())),
+        }
+    }
+
+    fn path(&self, key: &str, v: &S<String>) -> Result<PathBuf, ConfigError> {
+        if v.get_ref().is_empty() {
+            return self.err(key, v.span(), "must not be empty".into());
+        }
+        Ok(PathBuf::from(v.get_ref()))
+    }
+
+    fn input(&self, i: usize, p: &RawPort, names: &mut Vec<String>) -> Result<InputConfig, ConfigError> {
+        let kind = self.port_kind("input", i, p, names)?;
+        let key = |k: &str| format!("input[{i}].{k}");
+        let kind = match kind {
+            "serial" => InputKind::Serial {
+                path: self.path(&key("path"), self.required(&key("path"), &p.path, p)?)?,
+                baud: self.int(&key("baud"), &p.baud, 4800, 50, 4_000_000)? as u32,
+            },
+            "udp" => {
+                // A bare port binds the loopback address: nothing from other
+                // hosts arrives unless the configuration says so.
+                let b = self.required(&key("bind"), &p.bind, p)?;
+                let bind = match b.get_ref().parse::<u16>() {
+                    Ok(port) => SocketAddr::from(([127, 0, 0, 1], port)),
+                    Err(_) => self.socket_addr(&key("bind"), b)?,
+                };
+                let mut allow = Vec::new();
+                if let Some(a) = &p.allow {
+                    for s in a.get_ref() {
+                        match s.parse() {
+                            Ok(ip) => allow.push(ip),
+                            Err(_) => {
+                                return self.err(
+                                    &key("allow"),
+                                    a.span(),
+                                    format!("must list IP addresses such as \"127.0.0.1\", found {s:?}"),
+                                );
+                            }
+                        }
+                    }
+                }
+                InputKind::Udp { bind, allow }
+            }
+            "tcp" => {
+                let c = self.required(&key("connect"), &p.connect, p)?;
+                let ok = c
+                    .get_ref()
+                    .rsplit_once(':')
+                    .is_some_and(|(h, port)| !h.is_empty() && port.parse::<u16>().is_ok());
+                if !ok {
+                    return self.err(
+                        &key("connect"),
+                        c.span(),
+                        format!("must be host:port, found {:?}", c.get_ref()),
+                    );
+                }
+                InputKind::Tcp { connect: c.get_ref().clone() }
+            }
+            _ => InputKind::Stdin,
+        };
+        Ok(InputConfig {
+            name: p.name.get_ref().clone(),
+            kind,
+            checksum: self.choice(
+                &key("checksum"),
+                &p.checksum,
+                ChecksumPolicy::Required,
+                &[("required", ChecksumPolicy::Required), ("optional", ChecksumPolicy::Optional)],
+            )?,
+            rot_unit: self.choice(
+                &key("rot_unit"),
+                &p.rot_unit,
+                RotUnit::DegPerMin,
+                &[("deg/min", RotUnit::DegPerMin), ("deg/s", RotUnit::DegPerSec)],
+            )?,
+            silence_s: self.num(&key("silence_s"), &p.silence_s, 10.0, 0.1, 86_400.0)?,
+        })
+    }
+
+    fn output(&self, i: usize, p: &RawPort, names: &mut Vec<String>) -> Result<OutputConfig, ConfigError> {
+        let kind = self.port_kind("output", i, p, names)?;
+        let key = |k: &str| format!("output[{i}].{k}");
+        let kind = match kind {
+            "serial" => OutputKind::Serial {
+                path: self.path(&key("path"), self.required(&key("path"), &p.path, p)?)?,
+                baud: self.int(&key("baud"), &p.baud, 4800, 50, 4_000_000)? as u32,
+            },
+            "udp" => {
+                let to = match &p.to {
+                    Some(t) => self.socket_addr(&key("to"), t)?,
+                    None => SocketAddr::from(([127, 0, 0, 1], 10110)),
+                };
+                let broadcast = p.broadcast.as_ref().is_some_and(|b| *b.get_ref());
+                if let (SocketAddr::V4(a), false) = (to, broadcast)
+                    && (a.ip().is_broadcast() || a.ip().octets()[3] == 255)
+                {
+                    let span = p.to.as_ref().map_or(p.kind.span(), |t| t.span());
+                    return self.err(
+                        &key("to"),
+                        span,
+                        format!("{to} looks like a broadcast address: set broadcast = true"),
+                    );
+                }
+                OutputKind::Udp { to, broadcast }
+            }
+            "tcp" => OutputKind::Tcp {
+                listen: match &p.listen {
+                    Some(l) => self.socket_addr(&key("listen"), l)?,
+                    None => SocketAddr::from(([127, 0, 0, 1], 10110)),
+                },
+            },
+            _ => OutputKind::Stdout,
+        };
+        Ok(OutputConfig { name: p.name.get_ref().clone(), kind })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integers_serve_as_numbers() {
+        assert_eq!(Config::from_toml("cycle_s = 2\n").unwrap().cycle_s, 2.0);
+    }
+
+    #[test]
+    fn the_shipped_file_passes_and_holds_the_defaults() {
+        let c = Config::default_config().unwrap();
+        let empty = Config::from_toml("").unwrap();
+        // Every default in the file is the default of the code.
+        assert_eq!(c.cycle_s, empty.cycle_s);
+        assert_eq!(c.planner, empty.planner);
+        assert_eq!(c.planner_budget_s, empty.planner_budget_s);
+        assert_eq!(c.plan_valid_s, empty.plan_valid_s);
+        assert_eq!(c.talker, empty.talker);
+        assert_eq!(c.safe_distance, empty.safe_distance);
+        assert_eq!(c.horizon_s, empty.horizon_s);
+        assert_eq!(c.mode, empty.mode);
+        assert_eq!(c.course, empty.course);
+        assert_eq!(c.ship, empty.ship);
+        assert_eq!(c.freshness, empty.freshness);
+        assert_eq!(c.gga, empty.gga);
+        assert_eq!(c.record, empty.record);
+        assert_eq!(c.replay_line_rate, empty.replay_line_rate);
+        assert_eq!(c.freshness.position_s, 5.0);
+        assert_eq!(c.freshness.heading_s, 2.0);
+        assert_eq!(c.freshness.target_s, 30.0);
+        assert_eq!(c.talker, "II");
+        assert!(!c.inputs.is_empty() && !c.outputs.is_empty());
+    }
+
+    fn err(text: &str) -> String {
+        Config::from_toml(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn unknown_keys_are_named() {
+        for (text, key, line) in [
+            ("cycle_z = 1.0\n", "cycle_z", 1),
+            ("[freshness]\nposition_s = 1.0\nheadng_s = 2.0\n", "headng_s", 3),
+            ("[[input]]\nname = \"a\"\nkind = \"udp\"\nbind = \"1\"\nbaud = 4800\n", "input[0].baud", 5),
+            ("[[output]]\nname = \"a\"\nkind = \"stdout\"\nto = \"1.2.3.4:1\"\n", "output[0].to", 4),
+            ("[[input]]\nname = \"a\"\nkind = \"stdin\"\nfoo = 1\n", "foo", 4),
+        ] {
+            let e = err(text);
+            assert!(e.contains(key) && e.contains(&format!("line {line}")), "{text:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        for (text, key) in [
+            ("cycle_s = 0.0\n", "cycle_s"),
+            ("planner = \"pnp\"\n", "planner"),
+            ("talker = \"ii\"\n", "talker"),
+            ("[safety]\ncourse_deg = 360.0\n", "safety.course_deg"),
+            ("[safety]\nmode = \"route\"\n", "safety.mode"),
+            ("[own_ship]\nmax_rudder_deg = 0.0\n", "own_ship.max_rudder_deg"),
+            ("[[input]]\nname = \"a\"\nkind = \"serial\"\n", "input[0].path"),
+            ("[[input]]\nname = \"a\"\nkind = \"udp\"\nbind = \"localhost\"\n", "input[0].bind"),
+            ("[[input]]\nname = \"a\"\nkind = \"udp\"\nbind = \"1\"\nallow = [\"x\"]\n", "input[0].allow"),
+            ("[[input]]\nname = \"a\"\nkind = \"udp\"\n", "input[0].bind"),
+            ("[[input]]\nname = \"a\"\nkind = \"tcp\"\nconnect = \"host\"\n", "input[0].connect"),
+            ("[[input]]\nname = \"a\"\nkind = \"usb\"\n", "input[0].kind"),
+            ("[[input]]\nname = \"a b\"\nkind = \"stdin\"\n", "input[0].name"),
+            ("[[input]]\nname = \"a\"\nkind = \"stdin\"\nrot_unit = \"rpm\"\n", "input[0].rot_unit"),
+            (
+                "[[input]]\nname = \"a\"\nkind = \"stdin\"\n[[input]]\nname = \"a\"\nkind = \"stdin\"\n",
+                "input[1].name",
+            ),
+            ("[[output]]\nname = \"a\"\nkind = \"udp\"\nto = \"192.168.1.255:10110\"\n", "output[0].to"),
+            ("[record]\nkeep = -1\n", "record.keep"),
+            ("cycle_s = \"fast\"\n", "cycle_s"),
+            ("[freshness]\nrate_s = true\n", "freshness.rate_s"),
+            ("[[input]]\nname = \"a\"\nkind = \"serial\"\npath = \"/dev/x\"\nbaud = 1.5\n", "input.baud"),
+        ] {
+            let e = err(text);
+            assert!(e.contains(key), "{text:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn ports_read_with_their_defaults() {
+        let c = Config::from_toml(
+            "[[input]]\nname = \"gps\"\nkind = \"serial\"\npath = \"/dev/ttyUSB0\"\n\
+             [[input]]\nname = \"pilot\"\nkind = \"udp\"\nbind = \"10110\"\nallow = [\"127.0.0.1\"]\nrot_unit = \"deg/s\"\n\
+             [[output]]\nname = \"bcast\"\nkind = \"udp\"\nto = \"192.168.1.255:10110\"\nbroadcast = true\n\
+             [record]\nenabled = true\npath = \"/tmp/x.nmea\"\n",
+        )
+        .unwrap();
+        assert_eq!(c.inputs[0].kind, InputKind::Serial { path: "/dev/ttyUSB0".into(), baud: 4800 });
+        assert_eq!(c.inputs[0].checksum, ChecksumPolicy::Required);
+        assert_eq!(c.inputs[1].rot_unit, RotUnit::DegPerSec);
+        assert_eq!(
+            c.inputs[1].kind,
+            InputKind::Udp {
+                bind: "127.0.0.1:10110".parse().unwrap(),
+                allow: vec!["127.0.0.1".parse().unwrap()]
+            }
+        );
+        assert!(matches!(c.outputs[0].kind, OutputKind::Udp { broadcast: true, .. }));
+        assert_eq!(c.record.unwrap().max_bytes, 16 << 20);
+    }
+}
