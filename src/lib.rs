@@ -13,6 +13,7 @@
 
 pub mod config;
 pub mod geo;
+pub mod io;
 pub mod model;
 pub mod plan;
 pub mod scenario;
