@@ -15,6 +15,7 @@ pub mod config;
 pub mod geo;
 pub mod io;
 pub mod model;
+pub mod nmea;
 pub mod plan;
 pub mod scenario;
 pub mod units;
