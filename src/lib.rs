@@ -18,4 +18,5 @@ pub mod model;
 pub mod nmea;
 pub mod plan;
 pub mod scenario;
+pub mod state;
 pub mod units;

@@ -1,0 +1,451 @@
+//! What we believe now: own ship and the targets, from decoded sentences.
+//!
+//! [`Tracker::apply`] takes one sentence, the input it came from and the
+//! time it arrived; [`Tracker::snapshot`] gives the consistent [`World`] at
+//! one instant that the planner, the alarms and the advisories all use.
+//! Pure: `now` (seconds on the daemon's clock, which in a replay is the
+//! log's) is always an argument, so a replay is exact and tests need no
+//! sleeps. Knows inputs only as a [`SourceId`], never a device; knows no
+//! planner. SI inside; the sentences' units are converted on the way in.
+
+pub mod freshness;
+pub mod own_ship;
+pub mod targets;
+
+pub use freshness::{Reading, Timed};
+pub use own_ship::{Fix, OwnShip, OwnState, Quantity};
+pub use targets::{TargetKey, Tracking};
+
+use crate::config::{Freshness, GgaPolicy};
+use crate::geo::{Cpa, LatLon, Vec2, cpa};
+use crate::nmea::Sentence;
+use own_ship::OwnTrack;
+use targets::{TargetChange, Targets};
+
+/// Which input a sentence came from: its index among the configured inputs
+/// (or among the sources of a replayed log).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SourceId(pub u16);
+
+/// What a sentence changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Changed {
+    /// An own-ship quantity was updated.
+    OwnShip(Quantity),
+    Target(TargetKey),
+    TargetRemoved(TargetKey),
+    /// The bridge acknowledged one of our alarms.
+    Acknowledged(u16),
+    /// The sentence was read but changed nothing, and why.
+    Ignored(Ignored),
+}
+
+/// Why a decoded sentence changed nothing (counted, logged at debug).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Ignored {
+    /// Not a sentence the state uses (RSA, OSD, our own outputs coming back).
+    NotUsed,
+    /// The value field was empty or not a number, or the sensor said invalid.
+    NoValue,
+    /// GGA fix quality 0, or 6/7/8 not allowed.
+    FixQuality,
+    /// An invalid report from one input while another's value is fresh.
+    InvalidFromOtherSource,
+    /// A TTM without a target number.
+    NoTargetNumber,
+    /// A TTM reference target (R): not a ship to avoid.
+    ReferenceTarget,
+    /// A relative TTM bearing while own heading is not fresh.
+    NeedsOwnHeading,
+}
+
+impl Ignored {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Ignored::NotUsed => "not used",
+            Ignored::NoValue => "no valid value",
+            Ignored::FixQuality => "fix quality not accepted",
+            Ignored::InvalidFromOtherSource => "invalid report while another input's value is fresh",
+            Ignored::NoTargetNumber => "TTM without target number",
+            Ignored::ReferenceTarget => "TTM reference target",
+            Ignored::NeedsOwnHeading => "relative TTM bearing without own heading",
+        }
+    }
+}
+
+/// A target as the snapshot sees it, at the snapshot's instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetView {
+    pub key: TargetKey,
+    /// [`TargetKey::id`]: the number plans and alarms use.
+    pub id: u32,
+    pub name: Option<String>,
+    pub tracking: Tracking,
+    /// Target minus own position, metres.
+    pub rel: Vec2,
+    /// True velocity over the water, m/s (None: no usable vector).
+    pub vel: Option<Vec2>,
+    /// Seconds since the last report.
+    pub age: f64,
+    /// CPA and TCPA on straight courses (None without own or target motion).
+    pub cpa: Option<Cpa>,
+}
+
+impl TargetView {
+    /// Range, metres.
+    pub fn range(&self) -> f64 {
+        self.rel.norm()
+    }
+    /// Whether a plan must avoid this target.
+    pub fn is_planned(&self) -> bool {
+        self.tracking == Tracking::Tracked && self.vel.is_some()
+    }
+}
+
+/// One consistent picture at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct World {
+    /// The instant, seconds on the daemon's clock.
+    pub now: f64,
+    pub own: OwnShip,
+    /// The plane's origin (the first valid fix).
+    pub origin: Option<LatLon>,
+    /// Every live target, in key order.
+    pub targets: Vec<TargetView>,
+}
+
+/// The state: latest reports of own ship and every target.
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    freshness: Freshness,
+    gga: GgaPolicy,
+    own: OwnTrack,
+    targets: Targets,
+}
+
+impl Tracker {
+    pub fn new(freshness: Freshness, gga: GgaPolicy) -> Tracker {
+        Tracker { freshness, gga, own: OwnTrack::default(), targets: Targets::default() }
+    }
+
+    /// Applies one sentence from input `src`, received at `now`.
+    pub fn apply(&mut self, sentence: &Sentence, src: SourceId, now: f64) -> Changed {
+        let f = &self.freshness;
+        let own = |r: Result<(), Ignored>, q| match r {
+            Ok(()) => Changed::OwnShip(q),
+            Err(why) => Changed::Ignored(why),
+        };
+        match sentence {
+            Sentence::Gga(g) => own(self.own.apply_gga(g, src, now, &self.gga, f), Quantity::Position),
+            Sentence::Hdt(h) => own(self.own.apply_hdt(h, src, now, f), Quantity::Heading),
+            Sentence::Ths(t) => own(self.own.apply_ths(t, src, now, f), Quantity::Heading),
+            Sentence::Rot(r) => own(self.own.apply_rot(r, src, now, f), Quantity::Rate),
+            Sentence::Vhw(v) => own(self.own.apply_vhw(v, src, now, f), Quantity::Speed),
+            Sentence::Ttm(t) => {
+                let o = self.own.at(now, f);
+                self.targets.expire(now, f.target_s);
+                match self.targets.apply_ttm(t, src, now, o.heading.fresh(), o.velocity()) {
+                    Ok(TargetChange::Updated(k)) => Changed::Target(k),
+                    Ok(TargetChange::Removed(k)) => Changed::TargetRemoved(k),
+                    Err(why) => Changed::Ignored(why),
+                }
+            }
+            Sentence::Ack(a) => Changed::Acknowledged(a.alarm),
+            _ => Changed::Ignored(Ignored::NotUsed),
+        }
+    }
+
+    /// The world at `now`: own ship read against the freshness limits, every
+    /// target carried forward to `now` with its CPA and TCPA.
+    pub fn snapshot(&self, now: f64) -> World {
+        let f = &self.freshness;
+        let own = self.own.at(now, f);
+        let own_vel = own.velocity();
+        let targets = self
+            .targets
+            .live(now, f.target_s)
+            .map(|(key, t)| {
+                let dt = now - t.at;
+                let rel = match t.rel_vel {
+                    Some(rv) if dt > 0.0 => t.rel + rv * dt,
+                    _ => t.rel,
+                };
+                let cpa = match (t.vel, own_vel) {
+                    (Some(v), Some(ov)) => Some(cpa(rel, v - ov)),
+                    _ => None,
+                };
+                TargetView {
+                    key: *key,
+                    id: key.id(),
+                    name: t.name.clone(),
+                    tracking: t.tracking,
+                    rel,
+                    vel: t.vel,
+                    age: dt.max(0.0),
+                    cpa,
+                }
+            })
+            .collect();
+        World { now, own, origin: self.own.frame().map(|fr| fr.origin()), targets }
+    }
+
+    /// Targets held (live or not yet expired).
+    pub fn target_count(&self) -> usize {
+        self.targets.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nmea::tests_support::line;
+    use crate::units::{Knots, NauticalMiles};
+
+    /// A checksummed sentence from its body.
+    pub(crate) fn sentence(body: &str) -> String {
+        format!("${body}*{:02X}", crate::nmea::checksum(body.as_bytes()))
+    }
+
+    fn tracker() -> Tracker {
+        let c = crate::config::Config::from_toml("").unwrap();
+        Tracker::new(c.freshness, c.gga)
+    }
+
+    fn feed(t: &mut Tracker, lines: &[&str], now: f64) -> Vec<Changed> {
+        lines.iter().map(|l| t.apply(&line(&sentence(l)), SourceId(0), now)).collect()
+    }
+
+    const OWN_000_10KN: [&str; 4] = [
+        "GPGGA,120000.00,5430.0000,N,01840.0000,E,1,08,0.9,10.0,M,30.0,M,,",
+        "HEHDT,0.0,T",
+        "TIROT,0.0,A",
+        "VWVHW,,T,,M,10.0,N,18.5,K",
+    ];
+
+    #[test]
+    fn own_ship_fresh_then_stale_per_quantity() {
+        let mut t = tracker();
+        let ch = feed(&mut t, &OWN_000_10KN, 100.0);
+        assert_eq!(
+            ch,
+            [
+                Changed::OwnShip(Quantity::Position),
+                Changed::OwnShip(Quantity::Heading),
+                Changed::OwnShip(Quantity::Rate),
+                Changed::OwnShip(Quantity::Speed)
+            ]
+        );
+        let w = t.snapshot(101.0);
+        let s = w.own.valid().expect("all fresh");
+        assert_eq!(s.heading, 0.0);
+        assert!((s.speed - Knots(10.0).mps()).abs() < 1e-12);
+        // Dead-reckoned one second north from the origin fix.
+        assert!((s.pos.north - Knots(10.0).mps()).abs() < 1e-9 && s.pos.east.abs() < 1e-9);
+        assert!((w.origin.unwrap().lat_deg - 54.5).abs() < 1e-12);
+        // Heading and rate go stale after 2 s, position after 5 s, speed after 10 s.
+        let w = t.snapshot(102.5);
+        assert!(w.own.valid().is_none());
+        let p: Vec<Quantity> = w.own.problems().into_iter().map(|(q, _)| q).collect();
+        assert_eq!(p, [Quantity::Heading, Quantity::Rate]);
+        let p = t.snapshot(111.0).own.problems();
+        assert_eq!(p.len(), 4);
+        assert!(p.iter().all(|(_, why)| *why == "STALE"));
+    }
+
+    #[test]
+    fn invalid_reports() {
+        let mut t = tracker();
+        feed(&mut t, &OWN_000_10KN, 0.0);
+        // Quality 0, and 6 (dead reckoning) unless allowed: invalid.
+        for gga in [
+            "GPGGA,120001.00,5430.0000,N,01840.0000,E,0,08,0.9,10.0,M,30.0,M,,",
+            "GPGGA,120001.00,5430.0000,N,01840.0000,E,6,08,0.9,10.0,M,30.0,M,,",
+            "GPGGA,120001.00,5430.0000,N,01840.0000,E,8,08,0.9,10.0,M,30.0,M,,",
+        ] {
+            feed(&mut t, &OWN_000_10KN, 0.0);
+            assert_eq!(feed(&mut t, &[gga], 0.5), [Changed::Ignored(Ignored::FixQuality)]);
+            assert!(matches!(t.snapshot(0.5).own.position, Reading::Invalid { .. }), "{gga}");
+        }
+        let c = crate::config::Config::from_toml("[gga]\nallow_dead_reckoning = true\n").unwrap();
+        let mut dr = Tracker::new(c.freshness, c.gga);
+        let ch = feed(&mut dr, &["GPGGA,120001.00,5430.0000,N,01840.0000,E,6,08,0.9,10.0,M,30.0,M,,"], 0.0);
+        assert_eq!(ch, [Changed::OwnShip(Quantity::Position)]);
+        // Empty HDT, THS mode V, ROT status V: the quantity is invalid.
+        feed(&mut t, &OWN_000_10KN, 1.0);
+        feed(&mut t, &["HEHDT,,T", "TIROT,3.0,V"], 1.5);
+        let o = t.snapshot(1.5).own;
+        assert!(matches!(o.heading, Reading::Invalid { .. }) && matches!(o.rate, Reading::Invalid { .. }));
+        feed(&mut t, &["GNTHS,12.0,A"], 1.6);
+        assert!((t.snapshot(1.6).own.heading.fresh().unwrap() - 12f64.to_radians()).abs() < 1e-12);
+        feed(&mut t, &["GNTHS,12.0,V"], 1.7);
+        assert!(!t.snapshot(1.7).own.heading.is_fresh());
+        // An invalid report from a second input does not blank a fresh value.
+        feed(&mut t, &OWN_000_10KN, 2.0);
+        let hdt = line(&sentence("HEHDT,,T"));
+        assert_eq!(t.apply(&hdt, SourceId(1), 2.1), Changed::Ignored(Ignored::InvalidFromOtherSource));
+        assert!(t.snapshot(2.1).own.heading.is_fresh());
+    }
+
+    #[test]
+    fn rot_and_vhw_units() {
+        let mut t = tracker();
+        feed(&mut t, &["TIROT,-30.0,A", "VWVHW,,T,,M,,N,18.52,K"], 0.0);
+        let o = t.snapshot(0.0).own;
+        assert!((o.rate.fresh().unwrap() + 0.5f64.to_radians()).abs() < 1e-12);
+        assert!((o.speed.fresh().unwrap() - 18.52 / 3.6).abs() < 1e-12);
+    }
+
+    /// TTM from own ship's figures: range and bearing, and the target's
+    /// vector as the true one (`T`) or the relative motion vector (`R`).
+    fn ttm(
+        n: u16,
+        range_nm: f64,
+        brg: f64,
+        spd_kn: f64,
+        crs: f64,
+        refs: (char, char),
+        status: char,
+    ) -> String {
+        format!(
+            "RATTM,{n:02},{range_nm:.3},{brg:.1},{},{spd_kn:.2},{crs:.1},{},,,N,,{status},,,A",
+            refs.0, refs.1
+        )
+    }
+
+    /// Own ship at `course`/`speed`, and one target on a relative course and
+    /// speed, sent both as its true vector and as the relative one.
+    fn arpa_case(
+        own_course: f64,
+        own_kn: f64,
+        range_nm: f64,
+        brg: f64,
+        rel_course: f64,
+        rel_kn: f64,
+    ) -> [Cpa; 2] {
+        let own_v = Vec2::velocity(Knots(own_kn).mps(), own_course.to_radians());
+        let rel_v = Vec2::velocity(Knots(rel_kn).mps(), rel_course.to_radians());
+        let true_v = own_v + rel_v;
+        let (tc, tk) = (true_v.bearing().to_degrees(), Knots::from_mps(true_v.norm()).0);
+        let own = [
+            "GPGGA,120000.00,5430.0000,N,01840.0000,E,1,08,0.9,10.0,M,30.0,M,,".to_string(),
+            format!("HEHDT,{own_course:.1},T"),
+            "TIROT,0.0,A".to_string(),
+            format!("VWVHW,,T,,M,{own_kn:.1},N,,K"),
+        ];
+        let mut out = [Cpa { distance: 0.0, tcpa: 0.0 }; 2];
+        let rel_c = crate::units::wrap_course((rel_course - own_course).to_radians()).to_degrees();
+        for (i, l) in [
+            ttm(1, range_nm, brg, tk, tc, ('T', 'T'), 'T'),
+            ttm(1, range_nm, brg, rel_kn, rel_c, ('T', 'R'), 'T'),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let mut t = tracker();
+            let own: Vec<&str> = own.iter().map(String::as_str).collect();
+            feed(&mut t, &own, 0.0);
+            assert_eq!(
+                feed(&mut t, &[l], 0.0),
+                [Changed::Target(TargetKey { source: SourceId(0), number: 1 })]
+            );
+            out[i] = t.snapshot(0.0).targets[0].cpa.expect("cpa");
+        }
+        out
+    }
+
+    // The four test scenarios of the IMO ARPA performance standard
+    // (resolution A.823(19), Annex 1; kept by MSC.192(79)): own course and
+    // speed, target range and bearing, and the target's relative course and
+    // speed. The expected CPA and TCPA follow in closed form.
+    #[test]
+    fn imo_arpa_test_scenarios() {
+        let nm = NauticalMiles(1.0).metres();
+        for (own_c, own_kn, range, brg, rel_c, rel_kn, cpa_nm, tcpa_min) in [
+            // 1: own 000/10 kn, target 8 nm ahead closing at 20 kn on 180: collision in 24 min.
+            (0.0, 10.0, 8.0, 0.0, 180.0, 20.0, 0.0, 24.0),
+            // 2: own 000/10 kn, target 1 nm ahead moving 090 at 10 kn relative: CPA now, 1 nm.
+            (0.0, 10.0, 1.0, 0.0, 90.0, 10.0, 1.0, 0.0),
+            // 3: own 000/5 kn, target 8 nm on 045 closing on 225 at 20 kn.
+            (0.0, 5.0, 8.0, 45.0, 225.0, 20.0, 0.0, 24.0),
+            // 4: own 000/25 kn, the same relative motion.
+            (0.0, 25.0, 8.0, 45.0, 225.0, 20.0, 0.0, 24.0),
+            // And with own heading 090 (relative vectors turn with it).
+            (
+                90.0,
+                12.0,
+                6.0,
+                30.0,
+                250.0,
+                15.0,
+                6.0 * (40f64.to_radians()).sin(),
+                6.0 * 40f64.to_radians().cos() / 15.0 * 60.0,
+            ),
+        ] {
+            for c in arpa_case(own_c, own_kn, range, brg, rel_c, rel_kn) {
+                // The TTM fields carry 3 decimals of nm and 0.1 degree.
+                assert!((c.distance - cpa_nm * nm).abs() < 20.0, "{own_c} {brg}: cpa {} m", c.distance);
+                assert!((c.tcpa - tcpa_min * 60.0).abs() < 3.0, "{own_c} {brg}: tcpa {} s", c.tcpa);
+            }
+        }
+    }
+
+    #[test]
+    fn target_lifecycle() {
+        let mut t = tracker();
+        feed(&mut t, &OWN_000_10KN, 0.0);
+        let k = |n| TargetKey { source: SourceId(0), number: n };
+        // Relative bearing: 10 deg to starboard of heading 000.
+        let l = ttm(3, 2.0, 10.0, 10.0, 180.0, ('R', 'T'), 'T');
+        assert_eq!(feed(&mut t, &[&l], 0.0), [Changed::Target(k(3))]);
+        let w = t.snapshot(0.0);
+        assert!((w.targets[0].rel.bearing().to_degrees() - 10.0).abs() < 1e-9);
+        assert!(w.targets[0].is_planned());
+        // Carried forward: 10 kn south against own 10 kn north, 20 s later.
+        let w = t.snapshot(20.0);
+        let closing = 2.0 * Knots(10.0).mps() * 20.0;
+        assert!((w.targets[0].rel.north - (2.0 * 1852.0 * 10f64.to_radians().cos() - closing)).abs() < 1e-6);
+        // Q: shown, not planned.
+        feed(&mut t, &[&ttm(4, 3.0, 90.0, 5.0, 270.0, ('T', 'T'), 'Q')], 1.0);
+        let w = t.snapshot(1.0);
+        assert_eq!(w.targets.len(), 2);
+        assert!(!w.targets[1].is_planned() && w.targets[1].tracking == Tracking::Acquiring);
+        // L removes; R (reference target) is refused and removes.
+        assert_eq!(
+            feed(&mut t, &[&ttm(3, 2.0, 10.0, 10.0, 180.0, ('T', 'T'), 'L')], 2.0),
+            [Changed::TargetRemoved(k(3))]
+        );
+        let r = "RATTM,04,3.0,90.0,T,0.0,0.0,T,,,N,,T,R,,A";
+        assert_eq!(feed(&mut t, &[r], 2.0), [Changed::Ignored(Ignored::ReferenceTarget)]);
+        assert!(t.snapshot(2.0).targets.is_empty());
+        // Timeout: 30 s by default.
+        feed(&mut t, &[&ttm(5, 3.0, 90.0, 5.0, 270.0, ('T', 'T'), 'T')], 10.0);
+        assert_eq!(t.snapshot(40.0).targets.len(), 1);
+        assert!(t.snapshot(40.5).targets.is_empty());
+        // Targets of two inputs with the same number are two targets.
+        let l = line(&sentence(&ttm(5, 1.0, 0.0, 1.0, 0.0, ('T', 'T'), 'T')));
+        assert_eq!(
+            t.apply(&l, SourceId(1), 11.0),
+            Changed::Target(TargetKey { source: SourceId(1), number: 5 })
+        );
+        let ids: Vec<u32> = t.snapshot(11.0).targets.iter().map(|x| x.id).collect();
+        assert_eq!(ids, [5, 1005]);
+    }
+
+    #[test]
+    fn relative_bearing_needs_own_heading() {
+        let mut t = tracker();
+        let l = ttm(3, 2.0, 10.0, 10.0, 180.0, ('R', 'T'), 'T');
+        assert_eq!(feed(&mut t, &[&l], 0.0), [Changed::Ignored(Ignored::NeedsOwnHeading)]);
+        // A true target without own motion: placed, but no CPA.
+        feed(&mut t, &[&ttm(3, 2.0, 10.0, 10.0, 180.0, ('T', 'T'), 'T')], 0.0);
+        let w = t.snapshot(0.0);
+        assert!(w.targets[0].cpa.is_none() && w.targets[0].vel.is_some());
+    }
+
+    #[test]
+    fn ack_and_unused() {
+        let mut t = tracker();
+        assert_eq!(feed(&mut t, &["BNACK,101"], 0.0), [Changed::Acknowledged(101)]);
+        assert_eq!(feed(&mut t, &["IIRSA,10.5,A,,V"], 0.0), [Changed::Ignored(Ignored::NotUsed)]);
+    }
+}
