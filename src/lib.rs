@@ -16,6 +16,7 @@ pub mod geo;
 pub mod io;
 pub mod model;
 pub mod nmea;
+pub mod orders;
 pub mod plan;
 pub mod scenario;
 pub mod state;

@@ -10,6 +10,7 @@
 //!   bearing, from own heading. The true velocity is own velocity (heading
 //!   and speed through water) plus that vector: adding own heading to the
 //!   course alone, as OpenCPN does, is wrong for the speed.
+//!
 //! An empty reference letter is taken as true (radar_pi leaves it empty).
 //! Status `L` removes a target (radar_pi also sends L for a target merged
 //! with AIS: it is gone from the radar's list either way); `Q` keeps it

@@ -1,0 +1,652 @@
+//! Sentences out: the plan in force and the world at one instant become
+//! the rudder order (HTC in steering mode R, and ROR), the planned heading
+//! (HSC), the alarms (ALR), the advisory a watch officer reads at a glance
+//! (TXT) and the plan detail ($PPNT). The only place plans become
+//! sentences; pure: the time is an argument.
+//!
+//! **Fail-safe:** no rudder order, and no heading to steer, unless own
+//! ship's position, heading, rate of turn and speed are all fresh, a plan
+//! is in force and the mode allows it; instead an alarm says why. Every
+//! value passes `nmea::encode`, which refuses NaN and infinity, so none can
+//! reach the wire.
+//!
+//! Alarm numbers are fixed per condition, so the bridge can acknowledge
+//! and filter them:
+//!
+//! | number    | condition                                             |
+//! |-----------|-------------------------------------------------------|
+//! | 001       | replay mode: the data is a recording, not live        |
+//! | 002       | planner infeasible: no plan keeps every target at Ds   |
+//! | 003       | no valid plan in force (planner late or failing)      |
+//! | 010-013   | own-ship position, heading, rate of turn, speed invalid or stale |
+//! | 020-099   | input lost: 020 + the input's index in the config     |
+//! | 100-999   | a target with CPA below Ds and TCPA within the horizon: 100 + its number when free |
+
+use crate::nmea::{AlarmCondition, Alr, Hsc, Htc, PlanMethod, Ppnt, Ror, Sentence, Txt, UtcTime};
+use crate::plan::{Method, Plan, ROW_STEP_S};
+use crate::state::{Quantity, TargetKey, TargetView, World};
+use crate::units::{Degrees, NauticalMiles, wrap_pi};
+use std::collections::{BTreeMap, HashMap};
+
+/// Whether the data is live or a recording.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Live,
+    /// A replay emits no rudder order unless `allow_orders`, and says it is
+    /// a replay with alarm 001.
+    Replay {
+        allow_orders: bool,
+    },
+}
+
+pub const ALARM_REPLAY: u16 = 1;
+pub const ALARM_INFEASIBLE: u16 = 2;
+pub const ALARM_NO_PLAN: u16 = 3;
+/// Own-ship quantities: position, heading, rate, speed.
+pub const ALARM_OWN_SHIP: u16 = 10;
+/// Input `i` lost: 20 + i.
+pub const ALARM_INPUT: u16 = 20;
+/// The most inputs that get an alarm number of their own.
+pub const MAX_INPUTS: usize = 80;
+/// The first alarm number of targets.
+pub const ALARM_TARGET: u16 = 100;
+
+/// Turn rates below this count as steady, rad/s (0.05 deg/s, PROBLEM.md's
+/// return tolerance).
+const STEADY_RATE: f64 = 0.05 * std::f64::consts::PI / 180.0;
+
+/// The limits the orders and alarms use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Ds, metres.
+    pub safe_distance: f64,
+    /// TCPA horizon of the target alarms, seconds.
+    pub horizon_s: f64,
+    /// The rudder limit sent in HTC, radians.
+    pub max_rudder: f64,
+}
+
+/// The plan in force, how long ago it was planned, and the course it
+/// returns to.
+#[derive(Debug, Clone, Copy)]
+pub struct InForce<'a> {
+    pub plan: &'a Plan,
+    /// Seconds since the plan's t = 0 (its snapshot).
+    pub elapsed: f64,
+    /// psi0, radians.
+    pub reference_course: f64,
+}
+
+/// Everything one cycle's sentences are made from.
+#[derive(Debug, Clone, Copy)]
+pub struct Situation<'a> {
+    pub world: &'a World,
+    /// None: no valid plan in force.
+    pub plan: Option<InForce<'a>>,
+    pub mode: Mode,
+    /// The configured planner steers (pmp, dp); false for the monitor.
+    pub steering: bool,
+    /// UTC now, seconds since the Unix epoch (only the time of day is sent).
+    pub utc: f64,
+    /// Inputs lost: index in the configuration and name.
+    pub inputs_lost: &'a [(usize, &'a str)],
+}
+
+/// A target that threatens: CPA below Ds within the horizon, or already
+/// inside Ds.
+pub fn is_threat(t: &TargetView, limits: &Limits) -> bool {
+    if !t.is_planned() {
+        return false;
+    }
+    let closing = t
+        .cpa
+        .is_some_and(|c| c.distance < limits.safe_distance && c.tcpa >= 0.0 && c.tcpa <= limits.horizon_s);
+    closing || t.range() < limits.safe_distance
+}
+
+/// The rudder of a plan `elapsed` seconds into it, radians: each row's
+/// rudder holds to the next row, amidships after the last.
+pub fn rudder_at(plan: &Plan, elapsed: f64) -> f64 {
+    if elapsed.is_nan() || elapsed < 0.0 {
+        return plan.rudder_now();
+    }
+    let i = (elapsed / ROW_STEP_S) as usize;
+    match plan.rows.get(i) {
+        Some(s) if i + 1 < plan.rows.len() => s.rudder,
+        _ => 0.0,
+    }
+}
+
+/// The heading to steer `elapsed` seconds into a plan: the heading of the
+/// steady leg the ship is on, or the one the current turn ends on; the
+/// reference course once the plan is done.
+pub fn planned_heading(plan: &Plan, elapsed: f64, reference: f64) -> f64 {
+    let i = (elapsed.max(0.0) / ROW_STEP_S) as usize;
+    plan.rows
+        .iter()
+        .skip(i)
+        .find(|s| s.rudder == 0.0 && s.state.r.abs() < STEADY_RATE)
+        .map_or(reference, |s| s.state.psi)
+}
+
+/// The largest heading change from the reference along the plan, signed
+/// (positive to starboard), radians.
+pub fn alteration(plan: &Plan, reference: f64) -> f64 {
+    plan.rows
+        .iter()
+        .map(|s| wrap_pi(s.state.psi - reference))
+        .fold(0.0, |a: f64, d| if d.abs() > a.abs() { d } else { a })
+}
+
+/// A course as a watch officer reads it: three digits, 000-359.
+fn course3(rad: f64) -> String {
+    let d = Degrees::course_from_radians(rad).0.round() as i64;
+    format!("{:03}", d.rem_euclid(360))
+}
+
+/// hh:mm of a Unix time.
+fn hhmm(utc: f64) -> String {
+    let s = utc.rem_euclid(86_400.0) as u64;
+    format!("{:02}:{:02}", s / 3600, s / 60 % 60)
+}
+
+fn utc_time(utc: f64) -> Option<UtcTime> {
+    UtcTime::from_seconds_of_day(utc.rem_euclid(86_400.0))
+}
+
+fn nm(m: f64) -> f64 {
+    NauticalMiles::from_metres(m).0
+}
+
+/// One alarm's state.
+#[derive(Debug, Clone, PartialEq)]
+struct AlarmState {
+    active: bool,
+    acknowledged: bool,
+    /// UTC of the last change of condition.
+    changed: f64,
+    text: String,
+    /// A cleared alarm is sent once as not exceeded, then forgotten.
+    announce_clear: bool,
+}
+
+/// The alarms: which are active, since when, and which the bridge has
+/// acknowledged (ACK). An alarm that clears and comes back must be
+/// acknowledged again.
+#[derive(Debug, Clone, Default)]
+pub struct Alarms {
+    book: BTreeMap<u16, AlarmState>,
+    targets: HashMap<TargetKey, u16>,
+}
+
+impl Alarms {
+    /// Acknowledges alarm `n`; false if it is not active.
+    pub fn acknowledge(&mut self, n: u16) -> bool {
+        match self.book.get_mut(&n) {
+            Some(a) if a.active => {
+                a.acknowledged = true;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The alarm number of a target: 100 + its number when that is free,
+    /// else the lowest free one, kept while the alarm lives.
+    fn target_number(&mut self, key: TargetKey) -> u16 {
+        if let Some(n) = self.targets.get(&key) {
+            return *n;
+        }
+        let taken: Vec<u16> = self.targets.values().copied().collect();
+        let preferred = ALARM_TARGET + key.number % (1000 - ALARM_TARGET);
+        let n = if !taken.contains(&preferred) {
+            preferred
+        } else {
+            (ALARM_TARGET..=999).find(|n| !taken.contains(n)).unwrap_or(999)
+        };
+        self.targets.insert(key, n);
+        n
+    }
+
+    /// Sets the active alarms to `active` (number and text) at `utc` and
+    /// returns the ALR sentences to send: every active alarm, and each one
+    /// that cleared since the last call, once.
+    fn update(&mut self, active: &[(u16, String)], utc: f64) -> Vec<Alr> {
+        for a in self.book.values_mut() {
+            a.announce_clear = false;
+        }
+        for (n, a) in self.book.iter_mut() {
+            if a.active && !active.iter().any(|(m, _)| m == n) {
+                a.active = false;
+                a.acknowledged = false;
+                a.changed = utc;
+                a.announce_clear = true;
+            }
+        }
+        for (n, text) in active {
+            let a = self.book.entry(*n).or_insert(AlarmState {
+                active: false,
+                acknowledged: false,
+                changed: utc,
+                text: String::new(),
+                announce_clear: false,
+            });
+            if !a.active {
+                a.active = true;
+                a.acknowledged = false;
+                a.changed = utc;
+            }
+            a.text.clone_from(text);
+        }
+        let out = self
+            .book
+            .iter()
+            .filter(|(_, a)| a.active || a.announce_clear)
+            .map(|(n, a)| Alr {
+                time: utc_time(a.changed),
+                alarm: *n,
+                condition: if a.active { AlarmCondition::Exceeded } else { AlarmCondition::NotExceeded },
+                acknowledged: a.acknowledged,
+                text: a.text.clone(),
+            })
+            .collect();
+        self.book.retain(|_, a| a.active || a.announce_clear);
+        let live: Vec<u16> = self.book.keys().copied().collect();
+        self.targets.retain(|_, n| live.contains(n));
+        out
+    }
+
+    /// Active alarm numbers.
+    pub fn active(&self) -> Vec<u16> {
+        self.book.iter().filter(|(_, a)| a.active).map(|(n, _)| *n).collect()
+    }
+}
+
+/// Turns situations into sentences, remembering the alarms between cycles.
+#[derive(Debug, Clone)]
+pub struct Orders {
+    limits: Limits,
+    alarms: Alarms,
+}
+
+/// The key a sentence waits under in a sampled output: one per kind, one
+/// per alarm number.
+pub fn key(s: &Sentence) -> String {
+    match s {
+        Sentence::Alr(a) => format!("ALR:{:03}", a.alarm),
+        Sentence::Txt(t) => format!("TXT:{}", t.id),
+        other => other.id().to_string(),
+    }
+}
+
+impl Orders {
+    pub fn new(limits: Limits) -> Orders {
+        Orders { limits, alarms: Alarms::default() }
+    }
+
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// An ACK from the bridge.
+    pub fn acknowledge(&mut self, alarm: u16) -> bool {
+        self.alarms.acknowledge(alarm)
+    }
+
+    pub fn alarms(&self) -> &Alarms {
+        &self.alarms
+    }
+
+    /// The rudder to order now, radians, or None when none may be sent.
+    pub fn rudder_order(&self, s: &Situation) -> Option<f64> {
+        let allowed = match s.mode {
+            Mode::Live => true,
+            Mode::Replay { allow_orders } => allow_orders,
+        };
+        if !allowed || !s.steering {
+            return None;
+        }
+        s.world.own.valid()?;
+        let f = s.plan?;
+        let r = rudder_at(f.plan, f.elapsed).clamp(-self.limits.max_rudder, self.limits.max_rudder);
+        r.is_finite().then_some(r)
+    }
+
+    /// This cycle's sentences, rudder order first.
+    pub fn cycle(&mut self, s: &Situation) -> Vec<Sentence> {
+        let mut out = Vec::new();
+        if let (Some(rudder), Some(f)) = (self.rudder_order(s), s.plan) {
+            let deg = Degrees::from_radians(rudder);
+            out.push(Sentence::Htc(Htc::rudder_order(deg, Degrees::from_radians(self.limits.max_rudder))));
+            out.push(Sentence::Ror(Ror::single(deg)));
+            let h = planned_heading(f.plan, f.elapsed, f.reference_course);
+            out.push(Sentence::Hsc(Hsc {
+                heading_true: Some(Degrees::course_from_radians(h)),
+                heading_magnetic: None,
+            }));
+        }
+        let active = self.conditions(s);
+        out.extend(self.alarms.update(&active, s.utc).into_iter().map(Sentence::Alr));
+        out.push(Sentence::Txt(Txt::new(1, 1, 1, self.advisory(s))));
+        if let Some(f) = s.plan {
+            out.push(Sentence::Ppnt(ppnt(f)));
+        }
+        out
+    }
+
+    /// The alarm conditions that hold now, with their texts.
+    fn conditions(&mut self, s: &Situation) -> Vec<(u16, String)> {
+        let mut v = Vec::new();
+        if let Mode::Replay { allow_orders } = s.mode {
+            let orders = if allow_orders { "ORDERS ON" } else { "NO ORDERS" };
+            v.push((ALARM_REPLAY, format!("PONTUS REPLAY: NOT LIVE DATA, {orders}")));
+        }
+        let own_valid = s.world.own.valid().is_some();
+        if let Some(f) = s.plan
+            && !f.plan.feasible
+            && own_valid
+        {
+            v.push((ALARM_INFEASIBLE, "PLANNER INFEASIBLE: SAFE DISTANCE NOT KEPT".to_string()));
+        }
+        if s.plan.is_none() && own_valid {
+            v.push((ALARM_NO_PLAN, "NO VALID PLAN IN FORCE".to_string()));
+        }
+        for (q, why) in s.world.own.problems() {
+            let n = ALARM_OWN_SHIP
+                + match q {
+                    Quantity::Position => 0,
+                    Quantity::Heading => 1,
+                    Quantity::Rate => 2,
+                    Quantity::Speed => 3,
+                };
+            v.push((n, format!("OWN SHIP {} {why}: NO RUDDER ORDER", q.as_str())));
+        }
+        for (i, name) in s.inputs_lost {
+            if *i < MAX_INPUTS {
+                v.push((ALARM_INPUT + *i as u16, format!("INPUT {name} LOST")));
+            }
+        }
+        for t in s.world.targets.iter().filter(|t| is_threat(t, &self.limits)) {
+            let n = self.alarms.target_number(t.key);
+            let text = match t.cpa {
+                Some(c) if c.tcpa >= 0.0 => {
+                    format!("TGT {} CPA {:.2}NM TCPA {:.1}MIN", t.id, nm(c.distance), c.tcpa / 60.0)
+                }
+                _ => format!("TGT {} INSIDE SAFE DISTANCE {:.2}NM", t.id, nm(t.range())),
+            };
+            v.push((n, text));
+        }
+        v.sort_by_key(|(n, _)| *n);
+        v.dedup_by_key(|(n, _)| *n);
+        v
+    }
+
+    /// The advisory: what to do, in a watch officer's words (at most 61
+    /// characters, TXT's limit).
+    fn advisory(&self, s: &Situation) -> String {
+        let problems = s.world.own.problems();
+        if let Some((q, why)) = problems.first() {
+            return format!("NO ADVICE: OWN SHIP {} {why}", q.as_str());
+        }
+        let worst = s.world.targets.iter().filter(|t| is_threat(t, &self.limits)).min_by(|a, b| {
+            a.cpa.map_or(a.range(), |c| c.distance).total_cmp(&b.cpa.map_or(b.range(), |c| c.distance))
+        });
+        let Some(f) = s.plan else {
+            return match worst {
+                Some(t) => format!("NO PLAN, {}", threat_words(t)),
+                None => "NO PLAN".to_string(),
+            };
+        };
+        let steps = f.plan.rows.len().saturating_sub(1) as f64 * ROW_STEP_S;
+        if f.plan.is_manoeuvre() && f.elapsed < steps {
+            let alt = alteration(f.plan, f.reference_course);
+            let side = if alt >= 0.0 { "STBD" } else { "PORT" };
+            let back = s.utc - f.elapsed + f.plan.return_time;
+            let mut text = format!(
+                "ALTER {:03.0} {side}, BACK ON {} AT {}, DEV {:.1}NM",
+                Degrees::from_radians(alt.abs()).0.round(),
+                course3(f.reference_course),
+                hhmm(back),
+                nm(f.plan.final_deviation.abs()),
+            );
+            if !f.plan.feasible {
+                text.push_str(", UNSAFE");
+            }
+            return text;
+        }
+        let hold = course3(f.reference_course);
+        match worst {
+            Some(t) => format!("HOLD {hold}, {}", threat_words(t)),
+            None => {
+                let n = s.world.targets.len();
+                format!("CLEAR, HOLD {hold}, {n} TGT{}", if n == 1 { "" } else { "S" })
+            }
+        }
+    }
+}
+
+fn threat_words(t: &TargetView) -> String {
+    match t.cpa {
+        Some(c) if c.tcpa >= 0.0 => {
+            format!("TGT {} CPA {:.2}NM IN {:.0}MIN", t.id, nm(c.distance), (c.tcpa / 60.0).ceil())
+        }
+        _ => format!("TGT {} AT {:.2}NM", t.id, nm(t.range())),
+    }
+}
+
+/// The plan detail of the plan in force, times counted from now.
+fn ppnt(f: InForce) -> Ppnt {
+    let p = f.plan;
+    let manoeuvre = p.is_manoeuvre();
+    let start = p.rows.iter().find(|s| s.rudder != 0.0).map(|s| (s.t - f.elapsed).max(0.0));
+    let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+    Ppnt {
+        alteration: Degrees(finite(Degrees::from_radians(alteration(p, f.reference_course)).0)),
+        time_to_start_s: if manoeuvre { start.map(finite) } else { None },
+        time_to_return_s: if manoeuvre { Some(finite((p.return_time - f.elapsed).max(0.0))) } else { None },
+        final_deviation_m: finite(p.final_deviation),
+        path_loss_m: finite(p.path_loss),
+        method: match p.method {
+            Method::Pmp => PlanMethod::Pmp,
+            Method::Dp => PlanMethod::Dp,
+            Method::Hold => PlanMethod::Hold,
+        },
+        solve_ms: finite(p.solve_ms.max(0.0)),
+        feasible: p.feasible,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{RudderArc, ShipParams, ShipState, Target};
+    use crate::nmea::{FramerOptions, Talker, decode_line, encode};
+    use crate::plan::{HoldCourse, Planner, Problem, finish};
+    use crate::scenario::Mode as EndMode;
+    use crate::state::{SourceId, Tracker};
+
+    const LIMITS: Limits =
+        Limits { safe_distance: 1852.0, horizon_s: 1200.0, max_rudder: 35.0 * std::f64::consts::PI / 180.0 };
+
+    fn sentence(body: &str) -> Sentence {
+        let l = format!("${body}*{:02X}", crate::nmea::checksum(body.as_bytes()));
+        decode_line(&l, &FramerOptions::default(), &Default::default()).unwrap()
+    }
+
+    /// A world: own ship 000 at 10 kn, fresh at t = 0, and the given TTMs.
+    fn world(ttms: &[&str], at: f64) -> World {
+        let c = crate::config::Config::from_toml("").unwrap();
+        let mut t = Tracker::new(c.freshness, c.gga);
+        for b in [
+            "GPGGA,120000.00,5430.0000,N,01840.0000,E,1,08,0.9,10.0,M,30.0,M,,",
+            "HEHDT,0.0,T",
+            "TIROT,0.0,A",
+            "VWVHW,,T,,M,10.0,N,,K",
+        ]
+        .iter()
+        .chain(ttms)
+        {
+            t.apply(&sentence(b), SourceId(0), 0.0);
+        }
+        t.snapshot(at)
+    }
+
+    fn problem(w: &World) -> Problem {
+        let own = w.own.valid().unwrap();
+        Problem {
+            ship: ShipParams::DEFAULT,
+            start: ShipState { pos: crate::geo::Vec2::ZERO, psi: own.heading, r: own.rate },
+            speed: own.speed,
+            course: own.heading,
+            mode: EndMode::ReturnToCourse,
+            safe_distance: 1852.0,
+            domain: crate::model::Domain::Circle { radius: 1852.0 },
+            targets: w
+                .targets
+                .iter()
+                .filter(|t| t.is_planned())
+                .filter_map(|t| Some(Target { id: t.id, pos: t.rel, vel: t.vel?, course: t.vel?.bearing() }))
+                .collect(),
+        }
+    }
+
+    /// A plan that turns to starboard for 20 s, back for 20 s.
+    fn turn(p: &Problem) -> Plan {
+        let arcs = [
+            RudderArc { duration: 20.0, rudder: 0.3 },
+            RudderArc { duration: 20.0, rudder: -0.3 },
+            RudderArc { duration: 60.0, rudder: 0.0 },
+        ];
+        finish(p, Method::Pmp, p.speed, &arcs, Default::default())
+    }
+
+    const COLLISION: &str = "RATTM,07,3.000,0.0,T,10.00,180.0,T,,,N,,T,,,A";
+
+    fn wire(s: &[Sentence]) -> Vec<String> {
+        let ii = Talker::new("II").unwrap();
+        s.iter().map(|x| encode(x, &ii).unwrap_or_else(|e| panic!("{x:?}: {e}"))).collect()
+    }
+
+    #[test]
+    fn collision_course_raises_its_alarm_and_orders_follow_the_plan() {
+        let w = world(&[COLLISION], 0.0);
+        let plan = turn(&problem(&w));
+        let mut o = Orders::new(LIMITS);
+        let s = Situation {
+            world: &w,
+            plan: Some(InForce { plan: &plan, elapsed: 0.0, reference_course: 0.0 }),
+            mode: Mode::Live,
+            steering: true,
+            utc: 12.0 * 3600.0 + 40.0 * 60.0,
+            inputs_lost: &[],
+        };
+        let out = wire(&o.cycle(&s));
+        assert!(out[0].starts_with("$IIHTC,V,17.2,R,R,,35.0,,,,,,,T,C*"), "{out:?}");
+        assert!(out[1].starts_with("$IIROR,17.2,A,,V,B*"), "{out:?}");
+        assert!(out[2].starts_with("$IIHSC,"), "{out:?}");
+        assert!(
+            out.iter().any(|l| l.starts_with("$IIALR,124000,107,A,V,TGT 7 CPA 0.00NM TCPA 9.0MIN")),
+            "{out:?}"
+        );
+        let txt = out.iter().find(|l| l.starts_with("$IITXT")).unwrap();
+        assert!(txt.contains("ALTER ") && txt.contains(" STBD^2C BACK ON 000 AT 12:4"), "{txt}");
+        assert!(out.last().unwrap().starts_with("$PPNT,"), "{out:?}");
+        for l in &out {
+            assert!(l.len() <= 82, "{l}");
+            decode_line(l, &FramerOptions::default(), &Default::default()).unwrap();
+        }
+        // Acknowledged: the next ALR says so; cleared: sent once as V, then gone.
+        assert!(o.acknowledge(107));
+        let out = wire(&o.cycle(&s));
+        assert!(out.iter().any(|l| l.starts_with("$IIALR,124000,107,A,A,")), "{out:?}");
+        let clear = world(&[], 0.0);
+        let s2 = Situation { world: &clear, utc: s.utc + 5.0, ..s };
+        let out = wire(&o.cycle(&s2));
+        assert!(out.iter().any(|l| l.starts_with("$IIALR,124005,107,V,V,")), "{out:?}");
+        let out = wire(&o.cycle(&s2));
+        assert!(!out.iter().any(|l| l.contains(",107,")), "{out:?}");
+        assert!(out.iter().any(|l| l.contains(",002,A,V,PLANNER INFEASIBLE")), "{out:?}");
+        assert!(!o.acknowledge(107));
+    }
+
+    #[test]
+    fn no_rudder_order_without_valid_own_ship_or_in_replay() {
+        let w = world(&[COLLISION], 0.0);
+        let plan = turn(&problem(&w));
+        let stale = world(&[COLLISION], 3.0);
+        let mut o = Orders::new(LIMITS);
+        let f = InForce { plan: &plan, elapsed: 0.0, reference_course: 0.0 };
+        let live = Situation {
+            world: &w,
+            plan: Some(f),
+            mode: Mode::Live,
+            steering: true,
+            utc: 0.0,
+            inputs_lost: &[],
+        };
+        for (s, alarm) in [
+            (Situation { world: &stale, ..live }, "OWN SHIP HEADING STALE: NO RUDDER ORDER"),
+            (Situation { mode: Mode::Replay { allow_orders: false }, ..live }, "PONTUS REPLAY"),
+            (Situation { plan: None, ..live }, "NO VALID PLAN IN FORCE"),
+            (Situation { inputs_lost: &[(2, "gps")], steering: false, ..live }, "INPUT gps LOST"),
+        ] {
+            let out = wire(&o.cycle(&s));
+            assert!(
+                !out.iter().any(|l| l.contains("HTC") || l.contains("ROR") || l.contains("HSC")),
+                "{out:?}"
+            );
+            assert!(out.iter().any(|l| l.contains("ALR") && l.contains(alarm)), "{alarm}: {out:?}");
+        }
+        let replay = Situation { mode: Mode::Replay { allow_orders: true }, ..live };
+        let out = wire(&o.cycle(&replay));
+        assert!(
+            out[0].contains("HTC") && out.iter().any(|l| l.contains(",001,A,V,PONTUS REPLAY")),
+            "{out:?}"
+        );
+        // The lost input's alarm is 020 + its index.
+        let s = Situation { inputs_lost: &[(2, "gps")], ..live };
+        assert!(wire(&o.cycle(&s)).iter().any(|l| l.contains(",022,A,V,INPUT gps LOST")));
+    }
+
+    #[test]
+    fn monitor_holds_course_and_advises() {
+        let w = world(&[COLLISION, "RATTM,08,6.000,90.0,T,0.00,0.0,T,,,N,,T,,,A"], 0.0);
+        let plan = HoldCourse.plan(&problem(&w));
+        let mut o = Orders::new(LIMITS);
+        let s = Situation {
+            world: &w,
+            plan: Some(InForce { plan: &plan, elapsed: 0.0, reference_course: 0.0 }),
+            mode: Mode::Live,
+            steering: false,
+            utc: 0.0,
+            inputs_lost: &[],
+        };
+        let out = wire(&o.cycle(&s));
+        assert!(!out.iter().any(|l| l.contains("HTC")));
+        let txt = out.iter().find(|l| l.contains("TXT")).unwrap();
+        assert!(txt.contains("HOLD 000^2C TGT 7 CPA 0.00NM IN 9MIN"), "{txt}");
+        let ppnt = out.iter().find(|l| l.starts_with("$PPNT")).unwrap();
+        assert!(ppnt.starts_with("$PPNT,0.0,,,0.0,0.0,hold,0.0,V*"), "{ppnt}");
+        // Target 8 is stationary 6 nm abeam: no alarm for it.
+        assert!(!out.iter().any(|l| l.contains(",108,")));
+    }
+
+    #[test]
+    fn plan_rows_in_time() {
+        let w = world(&[COLLISION], 0.0);
+        let plan = turn(&problem(&w));
+        assert_eq!(rudder_at(&plan, 0.5), plan.rows[0].rudder);
+        assert_eq!(rudder_at(&plan, 25.0), plan.rows[25].rudder);
+        assert_eq!(rudder_at(&plan, 1e6), 0.0);
+        assert_eq!(rudder_at(&plan, f64::NAN), plan.rows[0].rudder);
+        // Turning: the heading the turn ends on, on the first steady row.
+        let steady = plan.rows.iter().position(|s| s.rudder == 0.0 && s.state.r.abs() < STEADY_RATE).unwrap();
+        assert!(steady > 40, "{steady}");
+        assert_eq!(planned_heading(&plan, 0.0, 0.0), plan.rows[steady].state.psi);
+        assert!(alteration(&plan, 0.0) > 0.0);
+        assert_eq!(planned_heading(&plan, 1e6, 0.25), 0.25);
+        assert_eq!(course3(-1e-9), "000");
+        assert_eq!(course3(359.6f64.to_radians()), "000");
+        assert_eq!(hhmm(86_400.0 + 3600.0 * 12.0 + 41.0 * 60.0 + 59.0), "12:41");
+    }
+}
