@@ -12,6 +12,7 @@
 //! invariants.
 
 pub mod config;
+pub mod daemon;
 pub mod geo;
 pub mod io;
 pub mod model;

@@ -1,0 +1,378 @@
+//! The gateway's core, without I/O: bytes of each input through its
+//! framer, the decoder and the tracker; every cycle a snapshot, a problem
+//! for the planner, and the sentences out. The live daemon and the replay
+//! both drive this one type, so a replay goes through the same pipeline.
+//! Pure: every time is an argument (`now` on the daemon's clock, `utc` the
+//! wall time written into sentences).
+
+use super::steering::{PlanSettings, Steering};
+use crate::config::{ChecksumPolicy, Config, InputConfig, RotUnit};
+use crate::nmea::{
+    self, DecodeOptions, Frame, Framer, FramerOptions, Reject, RejectCounts, RejectReason, TagBlock, TagTime,
+    Talker,
+};
+use crate::orders::{Limits, Mode, Orders, Situation};
+use crate::plan::{Plan, Problem};
+use crate::state::{Changed, Ignored, SourceId, Tracker, World};
+use std::collections::HashMap;
+
+/// Rejects of one reason logged at warn per input before the rest go to
+/// debug.
+pub const WARN_REJECTS: u64 = 5;
+
+/// One input as the core sees it.
+#[derive(Debug)]
+struct Input {
+    name: String,
+    framer: Framer,
+    decode: DecodeOptions,
+    silence_s: f64,
+    rejects: RejectCounts,
+    /// Open now (device present, socket bound, connected).
+    open: bool,
+    /// Whether an open has been tried (READY waits for every input's try).
+    tried: bool,
+    /// The input ended for good (end of standard input).
+    ended: bool,
+    /// Since when the input is open.
+    opened_at: f64,
+    last_line: Option<f64>,
+}
+
+impl Input {
+    fn new(cfg: &InputConfig) -> Input {
+        let framing = FramerOptions {
+            require_checksum: cfg.checksum == ChecksumPolicy::Required,
+            ..FramerOptions::default()
+        };
+        let rot_unit = match cfg.rot_unit {
+            RotUnit::DegPerMin => nmea::RotUnit::DegPerMin,
+            RotUnit::DegPerSec => nmea::RotUnit::DegPerSec,
+        };
+        Input {
+            name: cfg.name.clone(),
+            framer: Framer::new(framing),
+            decode: DecodeOptions { rot_unit },
+            silence_s: cfg.silence_s,
+            rejects: RejectCounts::new(),
+            open: false,
+            tried: false,
+            ended: false,
+            opened_at: 0.0,
+            last_line: None,
+        }
+    }
+
+    /// Lost: gone, or open but silent past its limit.
+    fn lost(&self, now: f64) -> bool {
+        if !self.tried {
+            return false;
+        }
+        if !self.open || self.ended {
+            return true;
+        }
+        now - self.last_line.unwrap_or(self.opened_at).max(self.opened_at) > self.silence_s
+    }
+}
+
+/// Counters the daemon logs and reports.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Stats {
+    pub frames: u64,
+    pub sentences: u64,
+    pub rejects: RejectCounts,
+    pub ignored: HashMap<&'static str, u64>,
+    pub cycles: u64,
+    pub plans: u64,
+    pub overruns: u64,
+    pub refused_plans: u64,
+    /// Sentences `nmea::encode` refused (should stay 0).
+    pub encode_errors: u64,
+    pub acks: u64,
+}
+
+/// One sentence ready for the outputs: the key it waits under and the line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Outgoing {
+    pub key: String,
+    pub line: String,
+}
+
+/// The pipeline's state between events.
+#[derive(Debug)]
+pub struct Gateway {
+    inputs: Vec<Input>,
+    tracker: Tracker,
+    orders: Orders,
+    steering: Steering,
+    mode: Mode,
+    steering_planner: bool,
+    talker: Talker,
+    record: bool,
+    stats: Stats,
+}
+
+impl Gateway {
+    /// A gateway for `config`'s inputs. `steering_planner`: the planner
+    /// orders the rudder (pmp, dp), not only monitors.
+    pub fn new(config: &Config, mode: Mode, steering_planner: bool) -> Gateway {
+        Gateway {
+            inputs: config.inputs.iter().map(Input::new).collect(),
+            tracker: Tracker::new(config.freshness, config.gga),
+            orders: Orders::new(Limits {
+                safe_distance: config.safe_distance,
+                horizon_s: config.horizon_s,
+                max_rudder: config.ship.max_rudder,
+            }),
+            steering: Steering::new(PlanSettings::from_config(config)),
+            mode,
+            steering_planner,
+            // The config checked it: two upper-case letters or digits.
+            talker: Talker::new(&config.talker).unwrap_or(Talker::Standard(*b"II")),
+            record: config.record.is_some(),
+            stats: Stats::default(),
+        }
+    }
+
+    /// Adds an input (a source found in a replayed log); returns its index.
+    pub fn add_input(&mut self, cfg: &InputConfig, now: f64) -> usize {
+        let mut i = Input::new(cfg);
+        i.open = true;
+        i.tried = true;
+        i.opened_at = now;
+        self.inputs.push(i);
+        self.inputs.len() - 1
+    }
+
+    pub fn input_count(&self) -> usize {
+        self.inputs.len()
+    }
+
+    pub fn input_name(&self, i: usize) -> Option<&str> {
+        self.inputs.get(i).map(|x| x.name.as_str())
+    }
+
+    /// Whether every input has had its first try at opening.
+    pub fn all_tried(&self) -> bool {
+        self.inputs.iter().all(|i| i.tried)
+    }
+
+    pub fn input_up(&mut self, input: usize, now: f64) {
+        if let Some(i) = self.inputs.get_mut(input) {
+            if !i.open {
+                tracing::info!(input = %i.name, "input open");
+            }
+            i.open = true;
+            i.tried = true;
+            i.opened_at = now;
+        }
+    }
+
+    pub fn input_down(&mut self, input: usize, why: &str) {
+        if let Some(i) = self.inputs.get_mut(input) {
+            if i.open || !i.tried {
+                tracing::warn!(input = %i.name, "input lost: {why}");
+            } else {
+                tracing::debug!(input = %i.name, "input still lost: {why}");
+            }
+            i.open = false;
+            i.tried = true;
+        }
+    }
+
+    pub fn input_ended(&mut self, input: usize) {
+        if let Some(i) = self.inputs.get_mut(input) {
+            tracing::info!(input = %i.name, "input ended");
+            i.ended = true;
+            i.tried = true;
+            // What is left in the framer is a last line without its end.
+            let rest = i.framer.flush();
+            self.frames(input, rest, f64::NAN, 0.0);
+        }
+    }
+
+    /// Bytes from `input` received at `now` (`utc` for the recording).
+    /// Returns the recording's lines: each framed sentence with a TAG
+    /// block of input name and receive time (empty unless recording).
+    pub fn bytes(&mut self, input: usize, bytes: &[u8], now: f64, utc: f64) -> Vec<String> {
+        let Some(i) = self.inputs.get_mut(input) else { return Vec::new() };
+        let results = i.framer.push(bytes);
+        self.frames(input, results, now, utc)
+    }
+
+    /// A whole line from `input` (a replayed log's), framed on its own.
+    pub fn line(&mut self, input: usize, line: &[u8], now: f64) {
+        let Some(i) = self.inputs.get_mut(input) else { return };
+        let mut results = i.framer.push(line);
+        results.extend(i.framer.flush());
+        self.frames(input, results, now, 0.0);
+    }
+
+    fn frames(
+        &mut self,
+        input: usize,
+        results: Vec<Result<Frame, Reject>>,
+        now: f64,
+        utc: f64,
+    ) -> Vec<String> {
+        let mut recorded = Vec::new();
+        for r in results {
+            match r {
+                Ok(frame) => {
+                    if self.record {
+                        recorded.push(self.recording_line(input, &frame, utc));
+                    }
+                    self.frame(input, &frame, now);
+                }
+                Err(rej) => self.reject(input, &rej),
+            }
+        }
+        recorded
+    }
+
+    fn recording_line(&self, input: usize, frame: &Frame, utc: f64) -> String {
+        let name = self.inputs.get(input).map_or("", |i| i.name.as_str());
+        let ms = (utc * 1000.0).round();
+        let time = (ms.is_finite() && ms.abs() < 1e15).then(|| TagTime::from_millis(ms as i64));
+        match TagBlock::new(Some(name), time) {
+            Ok(tag) => format!("{}{}", tag.to_wire(), frame.raw()),
+            Err(_) => frame.raw().to_string(),
+        }
+    }
+
+    fn reject(&mut self, input: usize, rej: &Reject) {
+        self.stats.rejects.add(rej.reason);
+        let Some(i) = self.inputs.get_mut(input) else { return };
+        i.rejects.add(rej.reason);
+        let n = i.rejects.get(rej.reason);
+        if n <= WARN_REJECTS {
+            let more = if n == WARN_REJECTS { " (further rejects of this reason at debug)" } else { "" };
+            tracing::warn!(input = %i.name, reason = %rej.reason, "rejected: {rej}{more}");
+        } else {
+            tracing::debug!(input = %i.name, reason = %rej.reason, count = n, "rejected: {rej}");
+        }
+    }
+
+    fn frame(&mut self, input: usize, frame: &Frame, now: f64) {
+        self.stats.frames += 1;
+        let Some(i) = self.inputs.get_mut(input) else { return };
+        if now.is_finite() {
+            i.last_line = Some(now);
+        }
+        let sentence = match nmea::decode(frame, &i.decode) {
+            Ok(s) => s,
+            Err(e) => {
+                let rej = e.to_reject(frame);
+                // An unknown sentence is normal traffic (RMC, GSV, AIS): debug only.
+                if rej.reason == RejectReason::UnknownSentence {
+                    self.stats.rejects.add(rej.reason);
+                    i.rejects.add(rej.reason);
+                    tracing::debug!(input = %i.name, "not decoded: {rej}");
+                } else {
+                    self.reject(input, &rej);
+                }
+                return;
+            }
+        };
+        self.stats.sentences += 1;
+        let at = if now.is_finite() { now } else { i.last_line.unwrap_or(0.0) };
+        match self.tracker.apply(&sentence, SourceId(input as u16), at) {
+            Changed::Acknowledged(n) => {
+                self.stats.acks += 1;
+                let known = self.orders.acknowledge(n);
+                tracing::info!(alarm = n, known, "alarm acknowledged");
+            }
+            Changed::Ignored(why) => {
+                *self.stats.ignored.entry(why.as_str()).or_default() += 1;
+                if why != Ignored::NotUsed {
+                    tracing::debug!(input = %i.name, sentence = sentence.id(), "ignored: {}", why.as_str());
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Per-input reject counts.
+    pub fn rejects(&self, input: usize) -> Option<RejectCounts> {
+        self.inputs.get(input).map(|i| i.rejects)
+    }
+
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    /// The snapshot of the world at `now`.
+    pub fn snapshot(&self, now: f64) -> World {
+        self.tracker.snapshot(now)
+    }
+
+    /// The problem for the planner from `world`, with the reference course
+    /// it returns to; None unless own ship's state is valid.
+    pub fn problem(&self, world: &World) -> Option<Problem> {
+        self.steering.problem(world)
+    }
+
+    /// A plan for the problem of the snapshot at `t0`, with the planner's
+    /// reference course; `on_time`: it came within the budget. A late plan
+    /// is counted and discarded: the last valid plan stays in force.
+    pub fn plan_done(&mut self, plan: Plan, t0: f64, reference: f64, on_time: bool) {
+        if !on_time {
+            self.stats.overruns += 1;
+            tracing::warn!(
+                solve_ms = plan.solve_ms,
+                overruns = self.stats.overruns,
+                "planner overran its budget: plan discarded, the last valid plan stays in force"
+            );
+            return;
+        }
+        if self.steering.accept(plan, t0, reference) {
+            self.stats.plans += 1;
+        } else {
+            self.stats.refused_plans += 1;
+            tracing::error!("planner returned a plan with values that are not finite: refused");
+        }
+    }
+
+    /// This cycle's sentences from `world` and the plan in force at `now`.
+    pub fn outputs(&mut self, world: &World, now: f64, utc: f64) -> Vec<Outgoing> {
+        self.stats.cycles += 1;
+        let lost: Vec<(usize, String)> = self
+            .inputs
+            .iter()
+            .enumerate()
+            .filter(|(_, i)| i.lost(now))
+            .map(|(n, i)| (n, i.name.clone()))
+            .collect();
+        let lost: Vec<(usize, &str)> = lost.iter().map(|(n, s)| (*n, s.as_str())).collect();
+        let situation = Situation {
+            world,
+            plan: self.steering.in_force(now),
+            mode: self.mode,
+            steering: self.steering_planner,
+            utc,
+            inputs_lost: &lost,
+        };
+        let sentences = self.orders.cycle(&situation);
+        let mut out = Vec::with_capacity(sentences.len());
+        for s in &sentences {
+            match nmea::encode(s, &self.talker) {
+                Ok(line) => out.push(Outgoing { key: crate::orders::key(s), line }),
+                Err(e) => {
+                    self.stats.encode_errors += 1;
+                    tracing::error!("not sent: {e}");
+                }
+            }
+        }
+        out
+    }
+
+    /// Active alarm numbers.
+    pub fn active_alarms(&self) -> Vec<u16> {
+        self.orders.alarms().active()
+    }
+
+    /// The reference course a plan starting now would return to.
+    pub fn reference(&self, world: &World) -> Option<f64> {
+        world.own.valid().map(|o| self.steering.reference(o.heading, world.now))
+    }
+}

@@ -1,0 +1,304 @@
+//! The daemon: one loop over a closed [`Event`] enum, in the style of
+//! rust-analyzer's main loop and mini-redis's server. The only place that
+//! spawns tasks, reads the clock, handles signals (through the `shutdown`
+//! future it is given) and talks to systemd.
+//!
+//! Each event is handled quickly and the loop goes back to waiting; nothing
+//! in it blocks. Inputs are tasks that send [`InputEvent`]s; outputs are
+//! tasks fed through sampled mailboxes; the planner runs on a blocking
+//! thread (`spawn_blocking`) with a deadline; the recording is written by
+//! a thread of its own from an unbounded channel. Every `cycle_s` a tick
+//! takes one snapshot of the state, hands its problem to the planner, and
+//! sends the cycle's sentences when the plan is back or the deadline has
+//! passed, whichever comes first; a late plan is counted and discarded,
+//! and the last valid plan stays in force.
+//!
+//! Shutdown: the future passed to [`run`] (SIGTERM/SIGINT from `main`, a
+//! channel in tests). The loop then stops, tells systemd STOPPING, and the
+//! tasks end as the `JoinSet` holding them is dropped; the recorder drains
+//! its channel and flushes.
+
+pub mod gateway;
+pub mod replay;
+pub mod steering;
+pub mod systemd;
+
+use crate::config::{Config, PlannerKind};
+use crate::io::{self, InputEvent, record::Recorder, sink::Mailbox};
+use crate::plan::{HoldCourse, Plan, Planner};
+use crate::state::World;
+use gateway::Gateway;
+use std::future::Future;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::mpsc;
+use tokio::task::{JoinError, JoinHandle, JoinSet};
+use tokio::time::Instant;
+
+/// A planner that can be moved to the planning thread and back.
+pub type BoxPlanner = Box<dyn Planner + Send>;
+
+/// Why the daemon could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum DaemonError {
+    #[error("recording to {path}: {error}")]
+    Record { path: String, error: std::io::Error },
+    #[error("planner \"{0}\" is not part of this build; use planner = \"monitor\"")]
+    PlannerUnavailable(&'static str),
+}
+
+/// The planner the configuration names, and whether it steers (orders the
+/// rudder) or only monitors.
+pub fn planner_for(kind: PlannerKind) -> Result<(BoxPlanner, bool), DaemonError> {
+    match kind {
+        PlannerKind::Monitor => Ok((Box::new(HoldCourse), false)),
+        PlannerKind::Pmp | PlannerKind::Dp => Err(DaemonError::PlannerUnavailable(kind.as_str())),
+    }
+}
+
+/// Everything the loop reacts to.
+enum Event {
+    Input(Option<InputEvent>),
+    /// A cycle is due.
+    Tick,
+    /// The planner is back (or its thread failed).
+    PlanDone(Result<Solved, JoinError>),
+    /// The planner's budget for the pending cycle has passed.
+    Deadline,
+    Watchdog,
+    Shutdown,
+}
+
+/// A planner's result and the planner itself, back from its thread.
+struct Solved {
+    planner: BoxPlanner,
+    /// None if the planner panicked.
+    plan: Option<Plan>,
+    t0: f64,
+    reference: f64,
+}
+
+/// A cycle waiting for its plan.
+struct Pending {
+    world: World,
+    deadline: Instant,
+}
+
+/// What the recorder thread is told.
+enum Record {
+    Line(String),
+    Flush,
+}
+
+/// The daemon's clock: seconds since start for the state (monotonic, so a
+/// clock step does not age the data), and UTC for the sentences.
+struct Clock {
+    start: Instant,
+}
+
+impl Clock {
+    fn now(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+    fn utc() -> f64 {
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
+    }
+}
+
+/// Starts the recorder thread; None without `[record]`.
+#[allow(clippy::type_complexity)]
+fn start_recorder(
+    config: &Config,
+) -> Result<Option<(std::sync::mpsc::Sender<Record>, std::thread::JoinHandle<()>)>, DaemonError> {
+    let Some(rc) = &config.record else { return Ok(None) };
+    let mut rec = Recorder::open(rc)
+        .map_err(|error| DaemonError::Record { path: rc.path.display().to_string(), error })?;
+    let (tx, rx) = std::sync::mpsc::channel::<Record>();
+    let path = rc.path.display().to_string();
+    let handle = std::thread::spawn(move || {
+        let mut failed = false;
+        for msg in rx {
+            let r = match msg {
+                Record::Line(l) => rec.append(&l),
+                Record::Flush => rec.flush(),
+            };
+            if let Err(e) = r {
+                if !failed {
+                    tracing::error!(%path, "recording failed: {e}");
+                }
+                failed = true;
+            } else {
+                failed = false;
+            }
+        }
+        let _ = rec.flush();
+    });
+    Ok(Some((tx, handle)))
+}
+
+/// Runs the daemon for `config` with `planner` until `shutdown` completes.
+/// `steering`: the planner orders the rudder (else it only monitors).
+pub async fn run(
+    config: Config,
+    planner: BoxPlanner,
+    steering: bool,
+    shutdown: impl Future<Output = ()>,
+) -> Result<gateway::Stats, DaemonError> {
+    let recorder = start_recorder(&config)?;
+    let clock = Clock { start: Instant::now() };
+    let mut gw = Gateway::new(&config, crate::orders::Mode::Live, steering);
+    let mut tasks = JoinSet::new();
+
+    let (tx, mut rx) = mpsc::channel::<InputEvent>(1024);
+    for (i, input) in config.inputs.iter().enumerate() {
+        tracing::info!(input = %input.name, kind = ?input.kind, "starting input");
+        tasks.spawn(io::run_input(i, input.clone(), tx.clone()));
+    }
+    drop(tx);
+    let mut inputs_alive = !config.inputs.is_empty();
+    let mailboxes: Vec<Arc<Mailbox>> = config
+        .outputs
+        .iter()
+        .map(|o| {
+            tracing::info!(output = %o.name, kind = ?o.kind, "starting output");
+            let mb = Arc::new(Mailbox::new());
+            tasks.spawn(io::run_output(o.clone(), mb.clone()));
+            mb
+        })
+        .collect();
+
+    let mut ticks = tokio::time::interval(Duration::from_secs_f64(config.cycle_s));
+    ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let watchdog = systemd::watchdog_period();
+    let mut dog = tokio::time::interval(watchdog.unwrap_or(Duration::from_secs(3600)));
+    let budget = Duration::from_secs_f64(config.planner_budget_s);
+
+    let mut planner: Option<BoxPlanner> = Some(planner);
+    let mut running: Option<JoinHandle<Solved>> = None;
+    let mut pending: Option<Pending> = None;
+    let mut ready = false;
+    let shutdown = shutdown;
+    tokio::pin!(shutdown);
+
+    let emit = |gw: &mut Gateway, world: &World, now: f64| {
+        for o in gw.outputs(world, now, Clock::utc()) {
+            for mb in &mailboxes {
+                mb.put(&o.key, &o.line);
+            }
+        }
+        if let Some((rec, _)) = &recorder {
+            let _ = rec.send(Record::Flush);
+        }
+        let alarms = gw.active_alarms();
+        systemd::status(&format!(
+            "{} targets, {} alarms active, {} cycles, {} overruns",
+            world.targets.len(),
+            alarms.len(),
+            gw.stats().cycles,
+            gw.stats().overruns
+        ));
+    };
+
+    loop {
+        if !ready && gw.all_tried() {
+            ready = true;
+            tracing::info!("inputs open: ready");
+            systemd::ready("inputs open");
+        }
+        let event = tokio::select! {
+            biased;
+            _ = &mut shutdown => Event::Shutdown,
+            r = async { running.as_mut().expect("guarded by is_some").await }, if running.is_some() => {
+                Event::PlanDone(r)
+            }
+            _ = tokio::time::sleep_until(pending.as_ref().map_or_else(Instant::now, |p| p.deadline)),
+                if pending.is_some() => Event::Deadline,
+            ev = rx.recv(), if inputs_alive => Event::Input(ev),
+            _ = ticks.tick() => Event::Tick,
+            _ = dog.tick(), if watchdog.is_some() => Event::Watchdog,
+        };
+        let now = clock.now();
+        match event {
+            Event::Shutdown => break,
+            Event::Input(None) => inputs_alive = false,
+            Event::Input(Some(ev)) => match ev {
+                InputEvent::Up { input } => gw.input_up(input, now),
+                InputEvent::Down { input, why } => gw.input_down(input, &why),
+                InputEvent::Ended { input } => gw.input_ended(input),
+                InputEvent::Bytes { input, bytes } => {
+                    let lines = gw.bytes(input, &bytes, now, Clock::utc());
+                    if let Some((rec, _)) = &recorder {
+                        for l in lines {
+                            let _ = rec.send(Record::Line(l));
+                        }
+                    }
+                }
+            },
+            Event::Tick => {
+                if watchdog.is_some() {
+                    systemd::watchdog();
+                }
+                // A cycle still waiting (budget longer than the cycle) goes
+                // out now with the plan in force.
+                if let Some(p) = pending.take() {
+                    emit(&mut gw, &p.world, now);
+                }
+                let world = gw.snapshot(now);
+                match (planner.take(), gw.problem(&world)) {
+                    (Some(mut pl), Some(problem)) => {
+                        let reference = problem.course;
+                        running = Some(tokio::task::spawn_blocking(move || {
+                            let started = std::time::Instant::now();
+                            let plan =
+                                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pl.plan(&problem)))
+                                    .ok()
+                                    .map(|mut p| {
+                                        p.solve_ms = started.elapsed().as_secs_f64() * 1e3;
+                                        p
+                                    });
+                            Solved { planner: pl, plan, t0: now, reference }
+                        }));
+                        pending = Some(Pending { world, deadline: Instant::now() + budget });
+                    }
+                    (pl, _) => {
+                        planner = pl;
+                        emit(&mut gw, &world, now);
+                    }
+                }
+            }
+            Event::PlanDone(result) => {
+                running = None;
+                let on_time = pending.is_some();
+                match result {
+                    Ok(solved) => {
+                        planner = Some(solved.planner);
+                        match solved.plan {
+                            Some(plan) => gw.plan_done(plan, solved.t0, solved.reference, on_time),
+                            None => tracing::error!("planner panicked: no plan this cycle"),
+                        }
+                    }
+                    Err(e) => tracing::error!("planner thread failed, planning stops: {e}"),
+                }
+                if let Some(p) = pending.take() {
+                    emit(&mut gw, &p.world, now);
+                }
+            }
+            Event::Deadline => {
+                if let Some(p) = pending.take() {
+                    tracing::warn!("planner past its budget: this cycle goes out with the plan in force");
+                    emit(&mut gw, &p.world, now);
+                }
+            }
+            Event::Watchdog => systemd::watchdog(),
+        }
+    }
+
+    systemd::stopping();
+    tracing::info!(stats = ?gw.stats(), "stopping");
+    drop(tasks);
+    if let Some((rec, handle)) = recorder {
+        drop(rec);
+        let _ = tokio::task::spawn_blocking(move || handle.join()).await;
+    }
+    Ok(gw.stats().clone())
+}
