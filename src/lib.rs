@@ -15,4 +15,5 @@ pub mod geo;
 pub mod model;
 pub mod plan;
 pub mod scenario;
+pub mod sim;
 pub mod units;
