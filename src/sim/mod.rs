@@ -10,6 +10,7 @@ pub mod noise;
 pub mod sensors;
 pub mod servo;
 pub mod simulation;
+pub mod wire;
 
 pub use noise::SensorNoise;
 pub use sensors::{Reading, SensorRates, TargetReport, TrackStatus};
@@ -17,3 +18,4 @@ pub use servo::RudderServo;
 pub use simulation::{
     DEFAULT_START_UNIX_S, MAX_STEP_S, Scheduled, SimEvent, SimOptions, Simulation, TrackPoint,
 };
+pub use wire::{OrderRefused, sentence_of, tagged_line};

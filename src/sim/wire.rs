@@ -1,0 +1,248 @@
+//! The simulator's side of the wire: readings become the sentences real
+//! sensors send (through the `nmea` module's encoders, never our own
+//! formatting), and rudder orders (HTC in mode R, ROR) become a commanded
+//! rudder. Pure: the time of a line is passed in.
+
+use super::sensors::{Reading, TargetReport, TrackStatus};
+use super::simulation::Simulation;
+use crate::nmea::{
+    self, Acquisition, AngleReference, DistanceUnit, EncodeError, FixQuality, Gga, Hdt, Rot, Sentence,
+    SteeringMode, TagBlock, TagTime, Talker, TargetStatus, Tcpa, Ttm, UtcTime, Validity, Vhw,
+};
+use crate::units::{DegPerMin, Degrees, KmPerHour, Knots, NauticalMiles};
+
+/// Talkers of the simulated sensors: GPS, gyro (heading and rate of turn),
+/// speed log, radar.
+pub const GPS: Talker = Talker::Standard(*b"GP");
+pub const GYRO: Talker = Talker::Standard(*b"HE");
+pub const LOG: Talker = Talker::Standard(*b"VW");
+pub const RADAR: Talker = Talker::Standard(*b"RA");
+
+/// UTC of a Unix time, to the millisecond (rounded, so 0.1 s stays .10).
+pub fn utc_of(unix_s: f64) -> Option<UtcTime> {
+    if !unix_s.is_finite() {
+        return None;
+    }
+    let ms = (unix_s * 1000.0).round() as i64;
+    let d = ms.rem_euclid(86_400_000);
+    UtcTime::new((d / 3_600_000) as u8, (d / 60_000 % 60) as u8, (d / 1000 % 60) as u8, (d % 1000) as u16)
+}
+
+/// The sentence a sensor sends for one reading, with its talker.
+pub fn sentence_of(reading: &Reading) -> (Talker, Sentence) {
+    match *reading {
+        Reading::Position { utc, position } => (
+            GPS,
+            Sentence::Gga(Gga {
+                time: utc_of(utc),
+                latitude: Some(Degrees(position.lat_deg)),
+                longitude: Some(Degrees(position.lon_deg)),
+                quality: Some(FixQuality::Gps),
+                satellites: Some(10),
+                hdop: Some(0.9),
+                altitude_m: Some(12.0),
+                geoid_separation_m: Some(38.0),
+                dgps_age_s: None,
+                dgps_station: None,
+            }),
+        ),
+        Reading::Heading { heading } => {
+            (GYRO, Sentence::Hdt(Hdt { heading: Some(Degrees::course_from_radians(heading)) }))
+        }
+        Reading::RateOfTurn { rate } => (
+            GYRO,
+            Sentence::Rot(Rot { rate: Some(DegPerMin::from_rad_per_s(rate)), status: Some(Validity::Valid) }),
+        ),
+        Reading::WaterSpeed { speed, heading } => (
+            LOG,
+            Sentence::Vhw(Vhw {
+                heading_true: Some(Degrees::course_from_radians(heading)),
+                heading_magnetic: None,
+                speed: Some(Knots::from_mps(speed)),
+                speed_kmh: Some(KmPerHour::from_mps(speed)),
+            }),
+        ),
+        Reading::Target(ref t) => (RADAR, Sentence::Ttm(ttm_of(t))),
+    }
+}
+
+/// An ARPA report as a 15-field TTM: true bearing and course, nautical
+/// miles and knots, TCPA in minutes (negative once past), auto-acquired.
+pub fn ttm_of(t: &TargetReport) -> Ttm {
+    Ttm {
+        target: Some(t.number.min(999) as u16),
+        distance: Some(NauticalMiles::from_metres(t.distance)),
+        bearing: Some(Degrees::course_from_radians(t.bearing)),
+        bearing_reference: Some(AngleReference::True),
+        speed: Some(Knots::from_mps(t.speed)),
+        course: Some(Degrees::course_from_radians(t.course)),
+        course_reference: Some(AngleReference::True),
+        cpa: Some(NauticalMiles::from_metres(t.cpa)),
+        tcpa: Some(Tcpa::Minutes(t.tcpa / 60.0)),
+        units: Some(DistanceUnit::NauticalMiles),
+        name: None,
+        status: Some(match t.status {
+            TrackStatus::Tracking => TargetStatus::Tracking,
+            TrackStatus::Query => TargetStatus::Query,
+            TrackStatus::Lost => TargetStatus::Lost,
+        }),
+        reference: false,
+        time: utc_of(t.utc),
+        acquisition: Some(Acquisition::Automatic),
+    }
+}
+
+/// One line as a recorder writes it: a TAG block with the time in Unix
+/// milliseconds (`\c:1710496800000*hh\`), then the sentence with CRLF.
+pub fn tagged_line(unix_ms: i64, talker: &Talker, sentence: &Sentence) -> Result<String, EncodeError> {
+    let body = nmea::encode(sentence, talker)?;
+    // A block with only a time cannot be refused (no text to check).
+    let tag = TagBlock::new(None, Some(TagTime::from_millis(unix_ms)))
+        .map_err(|_| EncodeError::Internal { sentence: sentence.id(), problem: "TAG block refused" })?;
+    Ok(format!("{}{body}", tag.to_wire()))
+}
+
+/// Why a sentence was not taken as a rudder order.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OrderRefused {
+    #[error("{0} is not a rudder order (HTC or ROR)")]
+    NotAnOrder(&'static str),
+    #[error("HTC in steering mode {0:?} is not a rudder order (mode R is)")]
+    NotRudderMode(Option<SteeringMode>),
+    #[error("HTC with sentence status R is a report, not a command")]
+    Report,
+    #[error("{0} carries no rudder angle")]
+    NoAngle(&'static str),
+    #[error("ROR marks its rudder order invalid (status V)")]
+    Invalid,
+}
+
+impl Simulation {
+    /// The sensor sentences due at `now` (seconds of simulated time), with
+    /// their talkers: GGA (GP), HDT and ROT (HE), VHW (VW), TTM (RA).
+    pub fn sensor_sentences(&mut self, now: f64) -> Vec<(Talker, Sentence)> {
+        self.readings(now).iter().map(sentence_of).collect()
+    }
+
+    /// Takes a rudder order: HTC in steering mode R (rudder angle and
+    /// direction, clamped to its rudder limit and the ship's), or ROR with a
+    /// valid (single or starboard) order. Returns the rudder ordered, radians;
+    /// anything else is refused and the previous order stands.
+    pub fn apply_order(&mut self, sentence: &Sentence) -> Result<f64, OrderRefused> {
+        let rudder = match sentence {
+            Sentence::Htc(h) => {
+                let c = &h.control;
+                if c.steering_mode != Some(SteeringMode::RudderControl) {
+                    return Err(OrderRefused::NotRudderMode(c.steering_mode));
+                }
+                if h.status == Some(nmea::HtcStatus::Report) {
+                    return Err(OrderRefused::Report);
+                }
+                let d = c.rudder().ok_or(OrderRefused::NoAngle("HTC"))?.0;
+                match c.rudder_limit {
+                    Some(l) if l.0.is_finite() && l.0 >= 0.0 => d.clamp(-l.0, l.0),
+                    _ => d,
+                }
+            }
+            Sentence::Ror(r) => {
+                if r.starboard_status == Some(Validity::Invalid) {
+                    return Err(OrderRefused::Invalid);
+                }
+                r.starboard.ok_or(OrderRefused::NoAngle("ROR"))?.0
+            }
+            other => return Err(OrderRefused::NotAnOrder(other.id())),
+        };
+        let rad = Degrees(rudder).radians();
+        if self.command_rudder(rad) {
+            Ok(self.rudder_order())
+        } else {
+            Err(OrderRefused::NoAngle(sentence.id()))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nmea::{DecodeOptions, FramerOptions, Htc, Ror, decode_line};
+    use crate::scenario::Scenario;
+    use crate::sim::SimOptions;
+
+    fn j2() -> Simulation {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/scenarios/lisowski2024-j2.toml");
+        Simulation::new(&Scenario::load(std::path::Path::new(path)).unwrap(), SimOptions::default())
+    }
+
+    #[test]
+    fn first_second_on_the_wire() {
+        let mut sim = j2();
+        let lines: Vec<String> = sim
+            .sensor_sentences(0.0)
+            .iter()
+            .map(|(t, s)| nmea::encode(s, t).unwrap().trim_end().to_string())
+            .collect();
+        // What own ship's sensors and the radar say at 10:00:00 UTC, on 000
+        // at 20 kn in the Great Belt; target 1 of Table 1 is 3.69 nm off on 310.6.
+        assert_eq!(
+            lines[..4],
+            [
+                "$GPGGA,100000,5533.0000,N,01057.0000,E,1,10,0.9,12.0,M,38.0,M,,*70",
+                "$HEHDT,0.0,T*2F",
+                "$HEROT,0.0,A*2B",
+                "$VWVHW,0.0,T,,,20.0,N,37.0,K*31",
+            ]
+        );
+        assert!(
+            lines[4].starts_with("$RATTM,01,3.688,310.6,T,20.00,95.0,T,0.443,7.45,N,,T,,100000,A*"),
+            "{}",
+            lines[4]
+        );
+        for l in &lines {
+            decode_line(l, &FramerOptions::default(), &DecodeOptions::default()).unwrap();
+        }
+        let line = tagged_line(1_710_496_800_100, &GYRO, &Sentence::Hdt(Hdt { heading: Some(Degrees(1.0)) }));
+        // Checksums computed apart (Python XOR fold): 6C for the block, 2E for the sentence.
+        assert_eq!(line.unwrap(), "\\c:1710496800100*6C\\$HEHDT,1.0,T*2E\r\n");
+    }
+
+    #[test]
+    fn rudder_orders_in() {
+        let mut sim = j2();
+        let htc = decode_line(
+            &nmea::encode(
+                &Sentence::Htc(Htc::rudder_order(Degrees(-20.0), Degrees(35.0))),
+                &Talker::new("II").unwrap(),
+            )
+            .unwrap(),
+            &FramerOptions::default(),
+            &DecodeOptions::default(),
+        )
+        .unwrap();
+        assert!((sim.apply_order(&htc).unwrap() - Degrees(-20.0).radians()).abs() < 1e-12);
+        // The order's own limit and the ship's both bound it.
+        let limited = Sentence::Htc(Htc::rudder_order(Degrees(30.0), Degrees(15.0)));
+        assert!((sim.apply_order(&limited).unwrap() - Degrees(15.0).radians()).abs() < 1e-12);
+        let ror = Sentence::Ror(Ror::single(Degrees(50.0)));
+        assert!((sim.apply_order(&ror).unwrap() - Degrees(35.0).radians()).abs() < 1e-12);
+        // Not orders: the previous one stands.
+        let mut report = Htc::rudder_order(Degrees(5.0), Degrees(35.0));
+        report.status = Some(nmea::HtcStatus::Report);
+        assert_eq!(sim.apply_order(&Sentence::Htc(report)), Err(OrderRefused::Report));
+        let mut heading = Htc::rudder_order(Degrees(5.0), Degrees(35.0));
+        heading.control.steering_mode = Some(SteeringMode::HeadingControl);
+        assert!(matches!(sim.apply_order(&Sentence::Htc(heading)), Err(OrderRefused::NotRudderMode(_))));
+        let mut invalid = Ror::single(Degrees(5.0));
+        invalid.starboard_status = Some(Validity::Invalid);
+        assert_eq!(sim.apply_order(&Sentence::Ror(invalid)), Err(OrderRefused::Invalid));
+        let hdt = Sentence::Hdt(Hdt { heading: None });
+        assert_eq!(sim.apply_order(&hdt), Err(OrderRefused::NotAnOrder("HDT")));
+        assert!((sim.rudder_order() - Degrees(35.0).radians()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn utc_rounds_to_the_millisecond() {
+        let t = utc_of(1_710_496_800.1 + 86_400.0 * 3.0 + 3661.0).unwrap();
+        assert_eq!((t.hour(), t.minute(), t.second(), t.millis()), (11, 1, 1, 100));
+        assert!(utc_of(f64::NAN).is_none());
+    }
+}
