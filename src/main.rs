@@ -23,6 +23,8 @@ enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
     },
+    /// Plays a scenario as live NMEA, own ship steered by the rudder orders it receives.
+    Sim(pontus::sim::run::SimArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -37,6 +39,7 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Sim(args) => Ok(pontus::sim::run::main(args)?),
         Command::Plan { scenario, method, csv, json } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;
             let problem = pontus::plan::Problem::from_scenario(&s);

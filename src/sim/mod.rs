@@ -7,6 +7,9 @@
 //! time passed in. Only `run` touches sockets, ptys, files and the clock.
 
 pub mod noise;
+pub mod outcome;
+pub mod record;
+pub mod run;
 pub mod sensors;
 pub mod servo;
 pub mod simulation;

@@ -1,0 +1,112 @@
+//! The recorded logs in fixtures/logs: that the commands in fixtures/README.md
+//! still write them byte for byte (so they cannot drift from the simulator),
+//! and that every line frames, carries a TAG-block time and decodes.
+
+use pontus::nmea::{DecodeOptions, Framer, FramerOptions, Sentence, decode};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// (log, scenario, seconds) as fixtures/README.md gives them.
+const LOGS: &[(&str, &str, &str)] = &[
+    ("lisowski2024-j2.nmea", "lisowski2024-j2.toml", "1800"),
+    ("lisowski2024-j18.nmea", "lisowski2024-j18.toml", "2400"),
+    ("lisowski2024-j34.nmea", "lisowski2024-j34.toml", "3300"),
+];
+
+fn committed(name: &str) -> PathBuf {
+    Path::new(ROOT).join("fixtures/logs").join(name)
+}
+
+#[test]
+fn the_readme_commands_write_the_committed_logs() {
+    let readme = std::fs::read_to_string(Path::new(ROOT).join("fixtures/README.md")).unwrap();
+    let dir = std::env::temp_dir().join(format!("pontus-recorded-logs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (log, scenario, seconds) in LOGS {
+        let args = [
+            "sim",
+            &format!("fixtures/scenarios/{scenario}"),
+            "--fast",
+            "--duration",
+            seconds,
+            "--heading-hz",
+            "2",
+            "--record",
+        ];
+        // The command the README documents, word for word.
+        let documented = format!("{} fixtures/logs/{log}", args.join(" "));
+        let documented_words: Vec<&str> = documented.split_whitespace().collect();
+        assert!(
+            readme.lines().any(|l| l.split_whitespace().skip(4).eq(documented_words.iter().copied())),
+            "fixtures/README.md does not document `pontus {documented}`"
+        );
+        let out = dir.join(log);
+        let status = Command::new(env!("CARGO_BIN_EXE_pontus"))
+            .current_dir(ROOT)
+            .args(args)
+            .arg(&out)
+            .stderr(std::process::Stdio::null())
+            .status()
+            .unwrap();
+        assert!(status.success(), "pontus {documented}: {status}");
+        let fresh = std::fs::read(&out).unwrap();
+        let kept = std::fs::read(committed(log)).unwrap();
+        assert!(
+            fresh == kept,
+            "{log} differs from what `pontus {documented}` writes now ({} vs {} bytes); regenerate it \
+             with the command in fixtures/README.md if the change is meant",
+            fresh.len(),
+            kept.len()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_line_frames_has_a_time_and_decodes() {
+    // Sweeps: one TTM per target every 3 s, from t = 0 to the end inclusive.
+    let expect_ttm = |targets: usize, s: usize| targets * (s / 3 + 1);
+    for (log, scenario, seconds) in LOGS {
+        let s: usize = seconds.parse().unwrap();
+        let sc = pontus::scenario::Scenario::load(&Path::new(ROOT).join("fixtures/scenarios").join(scenario))
+            .unwrap();
+        let bytes = std::fs::read(committed(log)).unwrap();
+        let mut framer = Framer::new(FramerOptions::default());
+        let mut results = framer.push(&bytes);
+        results.extend(framer.flush());
+        let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+        let (mut first, mut last) = (None, 0i64);
+        for r in &results {
+            let f = r.as_ref().unwrap_or_else(|e| panic!("{log}: {e:?}"));
+            let ms = f.tag().and_then(|t| t.time()).unwrap_or_else(|| panic!("{log}: no time")).unix_ms();
+            assert!(ms >= last, "{log}: time goes back at {}", f.raw());
+            first.get_or_insert(ms);
+            last = ms;
+            let sentence = decode(f, &DecodeOptions::default()).unwrap_or_else(|e| panic!("{log}: {e}"));
+            if let Sentence::Ttm(t) = &sentence {
+                assert!(t.distance.is_some() && t.cpa.is_some() && t.tcpa.is_some(), "{}", f.raw());
+            }
+            *counts.entry(sentence.id()).or_insert(0) += 1;
+        }
+        assert_eq!(first, Some(1_710_496_800_000), "{log}");
+        assert_eq!(last, 1_710_496_800_000 + 1000 * s as i64, "{log}");
+        // Targets that open beyond the ARPA's 24 nm drop out (some of j = 34).
+        let ttm = counts.get("TTM").copied().unwrap_or(0);
+        let all = expect_ttm(sc.targets.len(), s);
+        assert!(ttm <= all && ttm * 100 >= all * 95, "{log}: {ttm} TTM of {all}");
+        let want: BTreeMap<&str, usize> = [
+            ("GGA", s + 1),
+            ("HDT", 2 * s + 1),
+            ("ROT", 2 * s + 1),
+            ("VHW", s + 1),
+            ("TTM", if *log == "lisowski2024-j34.nmea" { ttm } else { all }),
+        ]
+        .into_iter()
+        .collect();
+        assert_eq!(counts, want, "{log}");
+        assert_eq!(bytes.iter().filter(|&&b| b == b'\n').count(), want.values().sum::<usize>(), "{log}");
+    }
+}
