@@ -20,14 +20,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// Where sensor lines go.
-pub trait LineSink {
+pub trait LineSink: Send {
     /// Sends one CRLF-terminated line. A line that cannot go out now is
     /// dropped (Ok(false)); an error ends the run.
     fn send(&mut self, line: &str) -> io::Result<bool>;
 }
 
 /// Where rudder orders come from: bytes that have arrived, without waiting.
-pub trait OrderSource {
+pub trait OrderSource: Send {
     fn poll(&mut self, buf: &mut Vec<u8>) -> io::Result<()>;
 }
 
@@ -65,7 +65,7 @@ impl LineSink for UdpSink {
 /// would block drops the line.
 pub struct WriteSink<W: Write>(pub W);
 
-impl<W: Write> LineSink for WriteSink<W> {
+impl<W: Write + Send> LineSink for WriteSink<W> {
     fn send(&mut self, line: &str) -> io::Result<bool> {
         match self.0.write_all(line.as_bytes()) {
             Ok(()) => Ok(true),
@@ -206,7 +206,7 @@ pub struct Endpoints {
     pub sinks: Vec<Box<dyn LineSink>>,
     pub orders: Vec<Box<dyn OrderSource>>,
     /// Every line sent, with its TAG-block time (the `--record` file).
-    pub record: Option<Box<dyn Write>>,
+    pub record: Option<Box<dyn Write + Send>>,
 }
 
 /// Runs `sim` live for `options.duration` seconds of simulated time, or
