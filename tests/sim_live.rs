@@ -4,6 +4,7 @@
 
 use pontus::nmea::{self, DecodeOptions, Framer, FramerOptions, Htc, Ror, Sentence, Talker};
 use pontus::scenario::Scenario;
+use pontus::sim::bridge::Bridge;
 use pontus::sim::run::{Endpoints, LiveOptions, UdpOrders, UdpSink, master_ends, run_live};
 use pontus::sim::{SimOptions, Simulation};
 use pontus::units::Degrees;
@@ -32,7 +33,8 @@ fn udp_sensors_out_and_rudder_orders_in() {
     let sim_thread = std::thread::spawn(move || {
         let mut sim = Simulation::new(&j2(), SimOptions::default());
         let stop = AtomicBool::new(false);
-        let stats = run_live(&mut sim, &mut ends, &options, &stop, &mut |_| {}).unwrap();
+        let mut bridge = Bridge::default();
+        let stats = run_live(&mut sim, &mut ends, &options, &stop, &mut bridge, &mut |_, _| {}).unwrap();
         (sim, stats)
     });
     let order = nmea::encode(
@@ -86,7 +88,8 @@ fn pty_sensors_out_and_rudder_orders_back_on_the_same_line() {
     let sim_thread = std::thread::spawn(move || {
         let mut sim = Simulation::new(&j2(), SimOptions::default());
         let stop = AtomicBool::new(false);
-        let stats = run_live(&mut sim, &mut ends, &options, &stop, &mut |_| {}).unwrap();
+        let mut bridge = Bridge::default();
+        let stats = run_live(&mut sim, &mut ends, &options, &stop, &mut bridge, &mut |_, _| {}).unwrap();
         // The master goes back with the result: closing it would hang up the
         // line and discard what the test has not read yet.
         (sim, stats, ends)

@@ -6,6 +6,7 @@
 //! straight, the sensors report at their realistic rates, all on simulated
 //! time passed in. Only `run` touches sockets, ptys, files and the clock.
 
+pub mod bridge;
 pub mod noise;
 pub mod outcome;
 pub mod record;
@@ -13,6 +14,7 @@ pub mod run;
 pub mod sensors;
 pub mod servo;
 pub mod simulation;
+pub mod view;
 pub mod wire;
 
 pub use noise::SensorNoise;

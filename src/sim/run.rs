@@ -9,6 +9,7 @@
 //! stalls it: a line that cannot be written within a short timeout is
 //! dropped, as a real serial line drops what no one listens to.
 
+use super::bridge::Bridge;
 use super::outcome::Outcome;
 use super::record::{TICK_S, lines_due};
 use super::simulation::Simulation;
@@ -210,15 +211,17 @@ pub struct Endpoints {
 }
 
 /// Runs `sim` live for `options.duration` seconds of simulated time, or
-/// until `stop` is set. `on_tick` sees the world after every tick (a live
-/// view, a test's script). The world is left as the run ended, for
+/// until `stop` is set. Everything the daemon sends is heard by `bridge`
+/// (orders also steer the ship). `on_tick` sees the world and the bridge
+/// after every tick (a live view, a test's script). The world is left as the run ended, for
 /// [`Outcome::of`].
 pub fn run_live(
     sim: &mut Simulation,
     ends: &mut Endpoints,
     options: &LiveOptions,
     stop: &AtomicBool,
-    on_tick: &mut dyn FnMut(&mut Simulation),
+    bridge: &mut Bridge,
+    on_tick: &mut dyn FnMut(&mut Simulation, &Bridge),
 ) -> io::Result<RunStats> {
     let mut stats = RunStats::default();
     let mut framer = Framer::new(FramerOptions::default());
@@ -247,15 +250,18 @@ pub fn run_live(
                     continue;
                 };
                 match nmea::decode(&frame, &decode) {
-                    Ok(s @ (nmea::Sentence::Htc(_) | nmea::Sentence::Ror(_))) => match sim.apply_order(&s) {
-                        Ok(_) => stats.orders_applied += 1,
-                        Err(e) => {
-                            stats.orders_refused += 1;
-                            stats.last_refusal = Some(e.to_string());
+                    Ok(s @ (nmea::Sentence::Htc(_) | nmea::Sentence::Ror(_))) => {
+                        bridge.hear(sim.time(), &s);
+                        match sim.apply_order(&s) {
+                            Ok(_) => stats.orders_applied += 1,
+                            Err(e) => {
+                                stats.orders_refused += 1;
+                                stats.last_refusal = Some(e.to_string());
+                            }
                         }
-                    },
+                    }
                     // The daemon's other output (ALR, TXT, HSC, PPNT) is no order.
-                    Ok(_) => {}
+                    Ok(s) => bridge.hear(sim.time(), &s),
                     Err(e) => {
                         stats.orders_refused += 1;
                         stats.last_refusal = Some(e.to_string());
@@ -286,7 +292,7 @@ pub fn run_live(
                 }
             }
         }
-        on_tick(sim);
+        on_tick(sim, bridge);
         if stop.load(Ordering::Relaxed) {
             stats.stopped = true;
             break;
@@ -488,7 +494,8 @@ pub fn main(args: SimArgs) -> Result<(), SimError> {
         tag_blocks: args.tag_blocks,
     };
     let stop = AtomicBool::new(false);
-    let stats = match run_live(&mut sim, &mut ends, &options, &stop, &mut |_| {}) {
+    let mut bridge = Bridge::default();
+    let stats = match run_live(&mut sim, &mut ends, &options, &stop, &mut bridge, &mut |_, _| {}) {
         Ok(s) => s,
         // The reader of stdout went away (`| head`): a normal end.
         Err(e) if e.kind() == io::ErrorKind::BrokenPipe => return Ok(()),

@@ -141,6 +141,8 @@ pub struct Simulation {
     silent_until: f64,
     last_order_t: Option<f64>,
     track: Vec<TrackPoint>,
+    /// Every target's true position at each track point, scenario order.
+    target_track: Vec<Vec<Vec2>>,
     next_track_t: f64,
 }
 
@@ -180,6 +182,7 @@ impl Simulation {
             silent_until: f64::NEG_INFINITY,
             last_order_t: None,
             track: Vec::new(),
+            target_track: Vec::new(),
             next_track_t: 0.0,
             options,
         };
@@ -238,6 +241,15 @@ impl Simulation {
     pub fn track(&self) -> &[TrackPoint] {
         &self.track
     }
+    /// The targets' true positions at the times of [`Simulation::track`],
+    /// one row per track point, targets in the scenario's order.
+    pub fn target_track(&self) -> &[Vec<Vec2>] {
+        &self.target_track
+    }
+    /// The targets' scenario ids, in the order of [`Simulation::target_track`].
+    pub fn target_ids(&self) -> Vec<u32> {
+        self.targets.iter().map(|t| t.id).collect()
+    }
     /// Whether the sensors are silent now (a scripted outage).
     pub fn sensors_silent(&self) -> bool {
         self.t < self.silent_until
@@ -246,6 +258,11 @@ impl Simulation {
     /// Every target's true position now: (scenario id, position).
     pub fn target_positions(&self) -> Vec<(u32, Vec2)> {
         self.targets.iter().map(|t| (t.id, t.at(self.t))).collect()
+    }
+
+    /// Every target's true velocity now, m/s, scenario order.
+    pub fn target_velocities(&self) -> Vec<Vec2> {
+        self.targets.iter().map(|t| t.vel).collect()
     }
 
     /// The closest approach of every target so far, over the continuous
@@ -447,6 +464,7 @@ impl Simulation {
                 rudder: self.servo.angle(),
                 order: self.servo.order(),
             });
+            self.target_track.push(self.targets.iter().map(|x| x.at(self.t)).collect());
             self.next_track_t = (self.t + 1e-9).floor() + 1.0;
         }
     }

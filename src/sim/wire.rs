@@ -28,6 +28,13 @@ pub fn utc_of(unix_s: f64) -> Option<UtcTime> {
     UtcTime::new((d / 3_600_000) as u8, (d / 60_000 % 60) as u8, (d / 1000 % 60) as u8, (d % 1000) as u16)
 }
 
+/// A course, heading or bearing as the sentences write it (one decimal),
+/// rounded here so that 359.97 goes out as 0.0, never as 360.0.
+pub fn wire_course(rad: f64) -> Degrees {
+    let d = (Degrees::course_from_radians(rad).0 * 10.0).round() / 10.0;
+    Degrees(if d >= 360.0 { 0.0 } else { d })
+}
+
 /// The sentence a sensor sends for one reading, with its talker.
 pub fn sentence_of(reading: &Reading) -> (Talker, Sentence) {
     match *reading {
@@ -46,9 +53,7 @@ pub fn sentence_of(reading: &Reading) -> (Talker, Sentence) {
                 dgps_station: None,
             }),
         ),
-        Reading::Heading { heading } => {
-            (GYRO, Sentence::Hdt(Hdt { heading: Some(Degrees::course_from_radians(heading)) }))
-        }
+        Reading::Heading { heading } => (GYRO, Sentence::Hdt(Hdt { heading: Some(wire_course(heading)) })),
         Reading::RateOfTurn { rate } => (
             GYRO,
             Sentence::Rot(Rot { rate: Some(DegPerMin::from_rad_per_s(rate)), status: Some(Validity::Valid) }),
@@ -56,7 +61,7 @@ pub fn sentence_of(reading: &Reading) -> (Talker, Sentence) {
         Reading::WaterSpeed { speed, heading } => (
             LOG,
             Sentence::Vhw(Vhw {
-                heading_true: Some(Degrees::course_from_radians(heading)),
+                heading_true: Some(wire_course(heading)),
                 heading_magnetic: None,
                 speed: Some(Knots::from_mps(speed)),
                 speed_kmh: Some(KmPerHour::from_mps(speed)),
@@ -72,10 +77,10 @@ pub fn ttm_of(t: &TargetReport) -> Ttm {
     Ttm {
         target: Some(t.number.min(999) as u16),
         distance: Some(NauticalMiles::from_metres(t.distance)),
-        bearing: Some(Degrees::course_from_radians(t.bearing)),
+        bearing: Some(wire_course(t.bearing)),
         bearing_reference: Some(AngleReference::True),
         speed: Some(Knots::from_mps(t.speed)),
-        course: Some(Degrees::course_from_radians(t.course)),
+        course: Some(wire_course(t.course)),
         course_reference: Some(AngleReference::True),
         cpa: Some(NauticalMiles::from_metres(t.cpa)),
         tcpa: Some(Tcpa::Minutes(t.tcpa / 60.0)),
@@ -237,6 +242,15 @@ mod tests {
         let hdt = Sentence::Hdt(Hdt { heading: None });
         assert_eq!(sim.apply_order(&hdt), Err(OrderRefused::NotAnOrder("HDT")));
         assert!((sim.rudder_order() - Degrees(35.0).radians()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn courses_never_go_out_as_360() {
+        assert_eq!(wire_course(Degrees(359.97).radians()), Degrees(0.0));
+        assert_eq!(wire_course(Degrees(359.94).radians()), Degrees(359.9));
+        assert_eq!(wire_course(Degrees(-0.04).radians()), Degrees(0.0));
+        let (_, s) = sentence_of(&Reading::Heading { heading: Degrees(359.99).radians() });
+        assert_eq!(nmea::encode(&s, &GYRO).unwrap(), "$HEHDT,0.0,T*2F\r\n");
     }
 
     #[test]
