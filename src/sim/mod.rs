@@ -14,6 +14,7 @@ pub mod run;
 pub mod sensors;
 pub mod servo;
 pub mod simulation;
+pub mod svg;
 pub mod view;
 pub mod wire;
 
