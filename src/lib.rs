@@ -20,5 +20,6 @@ pub mod nmea;
 pub mod orders;
 pub mod plan;
 pub mod scenario;
+pub mod sim;
 pub mod state;
 pub mod units;

@@ -299,7 +299,7 @@ macro_rules! spec {
 /// Every sentence pontus decodes and encodes. Dispatch, the supported list
 /// and the tests all read this table.
 pub static SENTENCES: &[SentenceSpec] = &[
-    spec!("GGA", 14..=14, Input, Gga, Gga, "GPS fix: time, position, quality"),
+    spec!("GGA", 13..=14, Input, Gga, Gga, "GPS fix: time, position, quality"),
     spec!("HDT", 2..=2, Input, Hdt, Hdt, "heading, true"),
     spec!("THS", 2..=2, Input, Ths, Ths, "true heading and status"),
     spec!("ROT", 2..=2, Input, Rot, Rot, "rate of turn"),
@@ -440,7 +440,7 @@ mod tests {
         let e = decode_line("$GPGGA,171537,3350.975,N,11823.991,W,2,07,1.1,-25.8,M,,M,1.8,,D*17", &f, &o)
             .unwrap_err();
         assert_eq!(e.reason, RejectReason::BadField);
-        assert!(e.detail.contains("GGA has 15 fields, expected 14"), "{e}");
+        assert!(e.detail.contains("GGA has 15 fields, expected 13 to 14"), "{e}");
         let e = decode_line("$HEROT,x,A*7D", &f, &o).unwrap_err();
         assert_eq!(e.detail, "ROT field 1 (rate of turn): `x` is not a number");
         let e = decode_line("$PXXX*08", &f, &o).unwrap_err();
