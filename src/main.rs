@@ -4,6 +4,8 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
+mod gateway;
+
 #[derive(Parser)]
 #[command(version, about = "Safe-trajectory gateway: NMEA 0183 in, rudder order and advisories out")]
 struct Cli {
@@ -25,6 +27,36 @@ enum Command {
     },
     /// Plays a scenario as live NMEA, own ship steered by the rudder orders it receives.
     Sim(pontus::sim::run::SimArgs),
+    /// Runs the gateway daemon (systemd: Type=notify).
+    Run {
+        #[arg(long, default_value = "/etc/pontus/pontus.toml")]
+        config: PathBuf,
+    },
+    /// Checks a configuration file; the error names the key and its line.
+    CheckConfig { file: PathBuf },
+    /// Feeds a recorded log through the pipeline; sentences out on stdout.
+    Replay {
+        log: PathBuf,
+        /// Configuration (default: the shipped config/pontus.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Times the recorded pace.
+        #[arg(long, conflicts_with = "fast")]
+        speed: Option<f64>,
+        /// As fast as it computes.
+        #[arg(long)]
+        fast: bool,
+        /// Send rudder orders (a replay sends none by default).
+        #[arg(long)]
+        allow_orders: bool,
+    },
+    /// Replays the paper's j = 2 encounter with the default configuration.
+    Demo {
+        #[arg(long, default_value_t = 60.0, conflicts_with = "fast")]
+        speed: f64,
+        #[arg(long)]
+        fast: bool,
+    },
 }
 
 fn main() -> std::process::ExitCode {
@@ -39,6 +71,12 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Run { config } => gateway::run(&config),
+        Command::CheckConfig { file } => gateway::check_config(&file),
+        Command::Replay { log, config, speed, fast, allow_orders } => {
+            gateway::replay(&log, config.as_deref(), speed, fast, allow_orders)
+        }
+        Command::Demo { speed, fast } => gateway::demo(speed, fast),
         Command::Sim(args) => Ok(pontus::sim::run::main(args)?),
         Command::Plan { scenario, method, csv, json } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;

@@ -16,7 +16,7 @@
 //! | number    | condition                                             |
 //! |-----------|-------------------------------------------------------|
 //! | 001       | replay mode: the data is a recording, not live        |
-//! | 002       | planner infeasible: no plan keeps every target at Ds   |
+//! | 002       | planner infeasible: no plan keeps every target at Ds (a steering planner) |
 //! | 003       | no valid plan in force (planner late or failing)      |
 //! | 010-013   | own-ship position, heading, rate of turn, speed invalid or stale |
 //! | 020-099   | input lost: 020 + the input's index in the config     |
@@ -342,9 +342,12 @@ impl Orders {
             v.push((ALARM_REPLAY, format!("PONTUS REPLAY: NOT LIVE DATA, {orders}")));
         }
         let own_valid = s.world.own.valid().is_some();
+        // The monitor holds course by design: its plan's shortfall is the
+        // target alarms' business, not a planner failure.
         if let Some(f) = s.plan
             && !f.plan.feasible
             && own_valid
+            && s.steering
         {
             v.push((ALARM_INFEASIBLE, "PLANNER INFEASIBLE: SAFE DISTANCE NOT KEPT".to_string()));
         }
