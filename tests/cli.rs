@@ -1,0 +1,63 @@
+//! The `pontus` binary's gateway commands as a user runs them:
+//! check-config on the shipped file and on broken ones, demo and replay.
+
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_pontus");
+
+fn pontus(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(BIN).args(args).env_remove("RUST_LOG").output().expect("runs pontus");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn the_shipped_config_passes_check_config() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/config/pontus.toml");
+    let (ok, out, err) = pontus(&["check-config", file]);
+    assert!(ok, "{err}");
+    assert!(out.contains(": ok (1 inputs, 1 outputs, planner monitor, cycle 1 s)"), "{out}");
+}
+
+#[test]
+fn check_config_names_the_bad_key() {
+    let dir = std::env::temp_dir().join(format!("pontus-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (text, key) in [
+        ("[freshness]\nheading_s = 2.0\nrate = 2.0\n", "rate"),
+        ("[freshness]\nheading_s = -2.0\n", "freshness.heading_s"),
+        ("[[output]]\nname = \"x\"\nkind = \"udp\"\nto = \"nowhere\"\n", "output[0].to"),
+    ] {
+        let f = dir.join("bad.toml");
+        std::fs::write(&f, text).unwrap();
+        let (ok, _, err) = pontus(&["check-config", f.to_str().unwrap()]);
+        assert!(!ok && err.contains(key) && err.contains("bad.toml"), "{text:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn demo_replays_the_j2_encounter() {
+    let (ok, out, err) = pontus(&["demo", "--fast"]);
+    assert!(ok, "{err}");
+    assert!(out.lines().all(|l| l.starts_with('$')), "{out}");
+    assert!(out.contains(",101,A,V,TGT 1 CPA 0.44NM"), "{out}");
+    assert!(out.contains(",001,A,V,PONTUS REPLAY"), "{out}");
+    assert!(!out.contains("HTC"), "{out}");
+    assert!(err.contains("replay: 12006 lines over 1800 s (TagBlock)"), "{err}");
+}
+
+#[test]
+fn replay_takes_a_log_path() {
+    let log = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/logs/lisowski2024-j18.nmea");
+    let (ok, out, err) = pontus(&["replay", log, "--fast"]);
+    assert!(ok, "{err}");
+    assert!(out.contains(",118,A,V,TGT 18"), "{}", &out[..out.len().min(2000)]);
+    let (ok, _, err) = pontus(&["replay", "/nonexistent.nmea", "--fast"]);
+    assert!(!ok && err.contains("/nonexistent.nmea"), "{err}");
+    let (ok, _, err) = pontus(&["replay", log, "--speed", "0"]);
+    assert!(!ok && err.contains("--speed"), "{err}");
+}
