@@ -31,9 +31,6 @@ enum Command {
     Run {
         #[arg(long, default_value = "/etc/pontus/pontus.toml")]
         config: PathBuf,
-        /// Run the clock this many times faster (to keep pace with `pontus sim --speed`).
-        #[arg(long, default_value_t = 1.0)]
-        speed: f64,
     },
     /// Checks a configuration file; the error names the key and its line.
     CheckConfig { file: PathBuf },
@@ -74,7 +71,7 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { config, speed } => gateway::run(&config, speed),
+        Command::Run { config } => gateway::run(&config),
         Command::CheckConfig { file } => gateway::check_config(&file),
         Command::Replay { log, config, speed, fast, allow_orders } => {
             gateway::replay(&log, config.as_deref(), speed, fast, allow_orders)

@@ -91,31 +91,17 @@ enum Record {
 }
 
 /// The daemon's clock: seconds since start for the state (monotonic, so a
-/// clock step does not age the data), and UTC for the sentences; both run
-/// `speed` times faster than the wall clock when the daemon keeps pace
-/// with an accelerated simulator (`pontus run --speed`).
+/// clock step does not age the data), and UTC for the sentences.
 struct Clock {
     start: Instant,
-    start_utc: f64,
-    speed: f64,
 }
 
 impl Clock {
-    fn new(speed: f64) -> Clock {
-        let start_utc = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0.0, |d| d.as_secs_f64());
-        Clock { start: Instant::now(), start_utc, speed }
-    }
     fn now(&self) -> f64 {
-        self.start.elapsed().as_secs_f64() * self.speed
+        self.start.elapsed().as_secs_f64()
     }
-    fn utc(&self) -> f64 {
-        self.start_utc + self.now()
-    }
-    /// The wall-clock length of `s` seconds of the daemon's time.
-    fn wall(&self, s: f64) -> Duration {
-        Duration::from_secs_f64((s / self.speed).max(1e-3))
+    fn utc() -> f64 {
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
     }
 }
 
@@ -158,31 +144,15 @@ pub async fn run(
     steering: bool,
     shutdown: impl Future<Output = ()>,
 ) -> Result<gateway::Stats, DaemonError> {
-    run_at(config, planner, steering, 1.0, shutdown).await
-}
-
-/// [`run`] on a clock `speed` times the wall clock's: cycles, planner
-/// budget, freshness and silence limits all shrink with it, so the daemon
-/// keeps pace with a simulator run at the same speed.
-pub async fn run_at(
-    config: Config,
-    planner: BoxPlanner,
-    steering: bool,
-    speed: f64,
-    shutdown: impl Future<Output = ()>,
-) -> Result<gateway::Stats, DaemonError> {
-    let speed = if speed.is_finite() && speed > 0.0 { speed } else { 1.0 };
     let recorder = start_recorder(&config)?;
-    let clock = Clock::new(speed);
+    let clock = Clock { start: Instant::now() };
     let mut gw = Gateway::new(&config, crate::orders::Mode::Live, steering);
     let mut tasks = JoinSet::new();
 
     let (tx, mut rx) = mpsc::channel::<InputEvent>(1024);
     for (i, input) in config.inputs.iter().enumerate() {
         tracing::info!(input = %input.name, kind = ?input.kind, "starting input");
-        // The input times its silence on the wall clock.
-        let wall = crate::config::InputConfig { silence_s: input.silence_s / speed, ..input.clone() };
-        tasks.spawn(io::run_input(i, wall, tx.clone()));
+        tasks.spawn(io::run_input(i, input.clone(), tx.clone()));
     }
     drop(tx);
     let mut inputs_alive = !config.inputs.is_empty();
@@ -197,11 +167,11 @@ pub async fn run_at(
         })
         .collect();
 
-    let mut ticks = tokio::time::interval(clock.wall(config.cycle_s));
+    let mut ticks = tokio::time::interval(Duration::from_secs_f64(config.cycle_s));
     ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let watchdog = systemd::watchdog_period();
     let mut dog = tokio::time::interval(watchdog.unwrap_or(Duration::from_secs(3600)));
-    let budget = clock.wall(config.planner_budget_s);
+    let budget = Duration::from_secs_f64(config.planner_budget_s);
 
     let mut planner: Option<BoxPlanner> = Some(planner);
     let mut running: Option<JoinHandle<Solved>> = None;
@@ -211,7 +181,7 @@ pub async fn run_at(
     tokio::pin!(shutdown);
 
     let emit = |gw: &mut Gateway, world: &World, now: f64| {
-        for o in gw.outputs(world, now, clock.utc()) {
+        for o in gw.outputs(world, now, Clock::utc()) {
             for mb in &mailboxes {
                 mb.put(&o.key, &o.line);
             }
@@ -256,7 +226,7 @@ pub async fn run_at(
                 InputEvent::Down { input, why } => gw.input_down(input, &why),
                 InputEvent::Ended { input } => gw.input_ended(input),
                 InputEvent::Bytes { input, bytes } => {
-                    let lines = gw.bytes(input, &bytes, now, clock.utc());
+                    let lines = gw.bytes(input, &bytes, now, Clock::utc());
                     if let Some((rec, _)) = &recorder {
                         for l in lines {
                             let _ = rec.send(Record::Line(l));
