@@ -675,6 +675,53 @@ mod tests {
     }
 
     #[test]
+    fn noise_is_seeded_and_of_the_size_asked() {
+        let s = scenario("lisowski2024-j2");
+        let noisy = |seed| SimOptions { noise: Some(SensorNoise::typical(seed)), ..SimOptions::default() };
+        let run = |opts: SimOptions| {
+            let mut sim = Simulation::new(&s, opts);
+            let mut out = Vec::new();
+            for i in 0..3000 {
+                if i > 0 {
+                    sim.step(0.1);
+                }
+                let truth = sim.own();
+                for r in sim.readings(sim.time()) {
+                    out.push((truth, sim.frame().to_local(sim.own_position()), r));
+                }
+            }
+            out
+        };
+        let (a, b, c) = (run(noisy(1)), run(noisy(1)), run(noisy(2)));
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        let n = SensorNoise::typical(1);
+        let (mut heading, mut position) = (Vec::new(), Vec::new());
+        for (truth, own, r) in &a {
+            match r {
+                Reading::Heading { heading: h } => heading.push(crate::units::wrap_pi(h - truth.psi)),
+                Reading::Position { position: p, .. } => {
+                    position.push((sim_frame().to_local(*p) - *own).east)
+                }
+                _ => {}
+            }
+        }
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        assert!((rms(&heading) / n.heading - 1.0).abs() < 0.1, "{}", rms(&heading));
+        assert!((rms(&position) / n.position - 1.0).abs() < 0.25, "{}", rms(&position));
+        // Without noise every reading is the truth.
+        for (truth, _, r) in run(SimOptions::default()) {
+            if let Reading::Heading { heading: h } = r {
+                assert!((h - truth.psi).abs() < 1e-12);
+            }
+        }
+    }
+
+    fn sim_frame() -> LocalFrame {
+        LocalFrame::new(SimOptions::default().origin)
+    }
+
+    #[test]
     fn order_timeout_puts_the_rudder_amidships() {
         let s = scenario("lisowski2024-j2");
         let opts = SimOptions { order_timeout: Some(5.0), ..SimOptions::default() };
