@@ -91,17 +91,31 @@ enum Record {
 }
 
 /// The daemon's clock: seconds since start for the state (monotonic, so a
-/// clock step does not age the data), and UTC for the sentences.
+/// clock step does not age the data), and UTC for the sentences. `scale`
+/// is 1 except beside the simulator (`run_accelerated`), where the daemon
+/// runs on the simulator's faster clock.
 struct Clock {
     start: Instant,
+    scale: f64,
+    utc0: f64,
 }
 
 impl Clock {
-    fn now(&self) -> f64 {
-        self.start.elapsed().as_secs_f64()
+    fn new(scale: f64) -> Clock {
+        let utc0 = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64());
+        Clock { start: Instant::now(), scale, utc0 }
     }
-    fn utc() -> f64 {
-        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
+    fn now(&self) -> f64 {
+        self.start.elapsed().as_secs_f64() * self.scale
+    }
+    fn utc(&self) -> f64 {
+        self.utc0 + self.now()
+    }
+    /// A span of the daemon's seconds on the wall clock.
+    fn wall(&self, seconds: f64) -> Duration {
+        Duration::from_secs_f64(seconds / self.scale)
     }
 }
 
@@ -144,8 +158,23 @@ pub async fn run(
     steering: bool,
     shutdown: impl Future<Output = ()>,
 ) -> Result<gateway::Stats, DaemonError> {
+    run_accelerated(config, planner, steering, shutdown, 1.0).await
+}
+
+/// [`run`] on a clock `scale` times faster than the wall clock, for closed
+/// loops with the simulator at `pontus sim --speed scale`: the cycle, the
+/// planner's budget, freshness and plan timing all follow the faster clock.
+/// The inputs' `silence_s` and reconnect backoff stay wall-clock seconds.
+/// A scale that is not a positive number is taken as 1.
+pub async fn run_accelerated(
+    config: Config,
+    planner: BoxPlanner,
+    steering: bool,
+    shutdown: impl Future<Output = ()>,
+    scale: f64,
+) -> Result<gateway::Stats, DaemonError> {
     let recorder = start_recorder(&config)?;
-    let clock = Clock { start: Instant::now() };
+    let clock = Clock::new(if scale.is_finite() && scale > 0.0 { scale } else { 1.0 });
     let mut gw = Gateway::new(&config, crate::orders::Mode::Live, steering);
     let mut tasks = JoinSet::new();
 
@@ -167,11 +196,11 @@ pub async fn run(
         })
         .collect();
 
-    let mut ticks = tokio::time::interval(Duration::from_secs_f64(config.cycle_s));
+    let mut ticks = tokio::time::interval(clock.wall(config.cycle_s));
     ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let watchdog = systemd::watchdog_period();
     let mut dog = tokio::time::interval(watchdog.unwrap_or(Duration::from_secs(3600)));
-    let budget = Duration::from_secs_f64(config.planner_budget_s);
+    let budget = clock.wall(config.planner_budget_s);
 
     let mut planner: Option<BoxPlanner> = Some(planner);
     let mut running: Option<JoinHandle<Solved>> = None;
@@ -181,7 +210,7 @@ pub async fn run(
     tokio::pin!(shutdown);
 
     let emit = |gw: &mut Gateway, world: &World, now: f64| {
-        for o in gw.outputs(world, now, Clock::utc()) {
+        for o in gw.outputs(world, now, clock.utc()) {
             for mb in &mailboxes {
                 mb.put(&o.key, &o.line);
             }
@@ -226,7 +255,7 @@ pub async fn run(
                 InputEvent::Down { input, why } => gw.input_down(input, &why),
                 InputEvent::Ended { input } => gw.input_ended(input),
                 InputEvent::Bytes { input, bytes } => {
-                    let lines = gw.bytes(input, &bytes, now, Clock::utc());
+                    let lines = gw.bytes(input, &bytes, now, clock.utc());
                     if let Some((rec, _)) = &recorder {
                         for l in lines {
                             let _ = rec.send(Record::Line(l));

@@ -1,5 +1,6 @@
-//! `pontus sim`: the simulator on the wire. The only file of `sim/` that
-//! touches sockets, ptys, files and the clock; all it does is carry lines
+//! `pontus sim`: the simulator on the wire. The only module of `sim/` that
+//! touches sockets, ptys, files and the clock (this file, and the closed
+//! loop with the daemon in `closed_loop`); all it does is carry lines
 //! between the pure core and the outside at the pace asked for.
 //!
 //! Every tick (0.1 s of simulated time) it takes the rudder orders that
@@ -8,6 +9,8 @@
 //! (no sleep at all when `speed` is infinite). A sink nobody reads never
 //! stalls it: a line that cannot be written within a short timeout is
 //! dropped, as a real serial line drops what no one listens to.
+
+pub mod closed_loop;
 
 use super::bridge::Bridge;
 use super::outcome::Outcome;
