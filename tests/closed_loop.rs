@@ -27,3 +27,32 @@ fn the_monitor_sees_j2_through_the_pty_and_alarms_without_steering() {
     let first = out.bridge.raised_between(0.0, 60.0).find(|c| c.text.contains('1'));
     assert!(first.is_some(), "{:?}", out.bridge.alarm_log);
 }
+
+#[test]
+fn the_demo_shows_the_loop_and_draws_it() {
+    let svg = std::env::temp_dir().join(format!("pontus-demo-{}.svg", std::process::id()));
+    let demo = closed_loop::Demo {
+        config: Config::default_config().unwrap(),
+        planner: Box::new(HoldCourse),
+        steering: false,
+        offline: None,
+        speed: 30.0,
+        duration: 30.0,
+        svg: Some(svg.clone()),
+        tty: false,
+        log_every_s: 10.0,
+    };
+    let mut view = Vec::new();
+    let out = closed_loop::demo(demo, &mut view).unwrap();
+    let text = String::from_utf8(view).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    // A view line at 0, 10, 20 and 30 s, then the summary.
+    assert!(lines[0].starts_with("00:00:00 55°33.000'N 010°57.000'E HDG 000.0"), "{text}");
+    assert!(lines[3].starts_with("00:00:30 "), "{text}");
+    assert!(lines[3].contains("101 TGT 1 CPA 0.44NM"), "{text}");
+    assert!(text.contains("simulated 30 s") && text.contains("drawn in"), "{text}");
+    let drawn = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawn.contains("Lisowski 2024, Table 1 (j = 2)"));
+    assert_eq!(out.sim.track().len(), 31);
+    let _ = std::fs::remove_file(&svg);
+}

@@ -297,7 +297,8 @@ impl Simulation {
         }
         let n = (dt / MAX_STEP_S - 1e-9).ceil().max(1.0) as usize;
         let h = dt / n as f64;
-        let t_end = self.t + dt;
+        // Whole nanoseconds: ten thousand 0.1 s steps still end on 1000 s.
+        let t_end = ((self.t + dt) * 1e9).round() / 1e9;
         for i in 0..n {
             if let (Some(timeout), Some(last)) = (self.options.order_timeout, self.last_order_t)
                 && self.t - last >= timeout

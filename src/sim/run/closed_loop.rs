@@ -152,3 +152,69 @@ pub fn run(
     let stats_live = live.map_err(io_err("the simulator's I/O"))?;
     Ok(LoopOutcome { sim, bridge, stats: stats_live, daemon: stats? })
 }
+
+/// The scenario `pontus demo` steers through: the paper's j = 2 (Table 1).
+pub const DEMO_SCENARIO: &str = include_str!("../../../fixtures/scenarios/lisowski2024-j2.toml");
+
+/// How `pontus demo` runs the closed loop.
+pub struct Demo {
+    /// The daemon's configuration (the embedded default, normally).
+    pub config: Config,
+    pub planner: BoxPlanner,
+    pub steering: bool,
+    /// The plan made offline for the same scenario, drawn beside the track.
+    pub offline: Option<crate::plan::Plan>,
+    pub speed: f64,
+    pub duration: f64,
+    /// Where the SVG of the run goes, if anywhere.
+    pub svg: Option<std::path::PathBuf>,
+    /// The view is a terminal: one line rewritten in place, every second.
+    /// Otherwise a line every `log_every_s` simulated seconds.
+    pub tty: bool,
+    pub log_every_s: f64,
+}
+
+/// `pontus demo`: the closed loop on j = 2 with a live view written to
+/// `view`, the summary at the end, and the SVG of the realised track beside
+/// the offline plan.
+pub fn demo(d: Demo, view: &mut dyn io::Write) -> Result<LoopOutcome, LoopError> {
+    let scenario = Scenario::from_toml(DEMO_SCENARIO)
+        .map_err(|e| io_err("the demo scenario")(io::Error::other(e.to_string())))?;
+    let safe_distance = scenario.safe_distance;
+    let name = scenario.name.clone();
+    let mut setup = ClosedLoop::new(scenario, d.config, d.planner, d.steering);
+    setup.speed = d.speed;
+    setup.duration = d.duration;
+    let every = if d.tty { 1.0 } else { d.log_every_s.max(1.0) };
+    let mut next = 0.0;
+    let mut failed = None;
+    let out = run(setup, &mut |sim, bridge| {
+        if sim.time() + 1e-9 < next || failed.is_some() {
+            return;
+        }
+        next = (sim.time() / every).floor() * every + every;
+        let line = crate::sim::view::status_line(sim, bridge);
+        let r = if d.tty { write!(view, "\r{line}\x1b[K") } else { writeln!(view, "{line}") };
+        if let Err(e) = r.and_then(|_| view.flush()) {
+            failed = Some(e);
+        }
+    })?;
+    if let Some(e) = failed {
+        return Err(io_err("writing the view")(e));
+    }
+    let w =
+        |view: &mut dyn io::Write, s: &str| view.write_all(s.as_bytes()).map_err(io_err("writing the view"));
+    if d.tty {
+        w(view, "\n")?;
+    }
+    w(view, &super::summary(&out.sim, &out.stats))?;
+    if let Some(p) = &d.offline {
+        w(view, &format!("offline plan ({}): path loss {:.0} m\n", p.method.as_str(), p.path_loss))?;
+    }
+    if let Some(path) = &d.svg {
+        let svg = crate::sim::svg::encounter(&name, &out.sim, d.offline.as_ref(), safe_distance);
+        std::fs::write(path, svg).map_err(io_err("writing the SVG"))?;
+        w(view, &format!("track and plan drawn in {}\n", path.display()))?;
+    }
+    Ok(out)
+}
