@@ -110,3 +110,20 @@ fn every_line_frames_has_a_time_and_decodes() {
         assert_eq!(bytes.iter().filter(|&&b| b == b'\n').count(), want.values().sum::<usize>(), "{log}");
     }
 }
+
+#[test]
+fn pontus_replay_reads_every_log_on_its_tag_block_clock() {
+    for (log, _, seconds) in LOGS {
+        let out = Command::new(env!("CARGO_BIN_EXE_pontus"))
+            .current_dir(ROOT)
+            .args(["replay", &format!("fixtures/logs/{log}"), "--fast"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{log}: {}", String::from_utf8_lossy(&out.stderr));
+        let err = String::from_utf8_lossy(&out.stderr);
+        let lines = std::fs::read(committed(log)).unwrap().iter().filter(|&&b| b == b'\n').count();
+        let expect = format!("replay: {lines} lines over {seconds} s (TagBlock), {lines} sentences, rejected: \
+                              framing 0, length 0, checksum 0, unknown sentence 0, bad field 0;");
+        assert!(err.contains(&expect), "{log}: {err}");
+    }
+}
