@@ -45,13 +45,16 @@ async fn shutdown_signal() {
     }
 }
 
-pub fn run(config: &Path) -> Result<()> {
+pub fn run(config: &Path, speed: f64) -> Result<()> {
     logging();
+    if !(speed.is_finite() && speed > 0.0) {
+        bail!("--speed must be a positive number, found {speed}");
+    }
     let cfg = Config::load(config)?;
     let (planner, steering) = daemon::planner_for(cfg.planner)?;
     tracing::info!(config = %config.display(), planner = cfg.planner.as_str(), "pontus starting");
     let rt = runtime()?;
-    let stats = rt.block_on(daemon::run(cfg, planner, steering, shutdown_signal()))?;
+    let stats = rt.block_on(daemon::run_accelerated(cfg, planner, steering, shutdown_signal(), speed))?;
     tracing::info!(cycles = stats.cycles, plans = stats.plans, overruns = stats.overruns, "pontus stopped");
     // A planner still solving is not waited for longer than this.
     rt.shutdown_timeout(Duration::from_secs(2));

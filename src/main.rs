@@ -31,6 +31,10 @@ enum Command {
     Run {
         #[arg(long, default_value = "/etc/pontus/pontus.toml")]
         config: PathBuf,
+        /// The daemon's clock runs this many times faster than the wall
+        /// clock: only beside `pontus sim --speed` with the same value.
+        #[arg(long, default_value_t = 1.0)]
+        speed: f64,
     },
     /// Checks a configuration file; the error names the key and its line.
     CheckConfig { file: PathBuf },
@@ -71,7 +75,7 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { config } => gateway::run(&config),
+        Command::Run { config, speed } => gateway::run(&config, speed),
         Command::CheckConfig { file } => gateway::check_config(&file),
         Command::Replay { log, config, speed, fast, allow_orders } => {
             gateway::replay(&log, config.as_deref(), speed, fast, allow_orders)

@@ -122,8 +122,10 @@ fn pontus_replay_reads_every_log_on_its_tag_block_clock() {
         assert!(out.status.success(), "{log}: {}", String::from_utf8_lossy(&out.stderr));
         let err = String::from_utf8_lossy(&out.stderr);
         let lines = std::fs::read(committed(log)).unwrap().iter().filter(|&&b| b == b'\n').count();
-        let expect = format!("replay: {lines} lines over {seconds} s (TagBlock), {lines} sentences, rejected: \
-                              framing 0, length 0, checksum 0, unknown sentence 0, bad field 0;");
+        let expect = format!(
+            "replay: {lines} lines over {seconds} s (TagBlock), {lines} sentences, rejected: \
+                              framing 0, length 0, checksum 0, unknown sentence 0, bad field 0;"
+        );
         assert!(err.contains(&expect), "{log}: {err}");
     }
 }
