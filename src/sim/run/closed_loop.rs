@@ -15,6 +15,7 @@ use crate::sim::bridge::Bridge;
 use crate::sim::{SimOptions, Simulation};
 use std::io;
 use std::net::UdpSocket;
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
@@ -35,6 +36,8 @@ pub struct ClosedLoop {
     /// The input's `silence_s` in simulated seconds: after this long
     /// without a line the daemon counts its serial input lost and reopens it.
     pub silence_s: f64,
+    /// Set it (from `on_tick`, say) to end the run early.
+    pub stop: Arc<AtomicBool>,
 }
 
 impl ClosedLoop {
@@ -50,6 +53,7 @@ impl ClosedLoop {
             speed: 10.0,
             duration: 1800.0,
             silence_s: 5.0,
+            stop: Arc::new(AtomicBool::new(false)),
         }
     }
 }
@@ -89,8 +93,17 @@ pub fn run(
     setup: ClosedLoop,
     on_tick: &mut dyn FnMut(&mut Simulation, &Bridge),
 ) -> Result<LoopOutcome, LoopError> {
-    let ClosedLoop { scenario, sim: sim_options, mut config, planner, steering, speed, duration, silence_s } =
-        setup;
+    let ClosedLoop {
+        scenario,
+        sim: sim_options,
+        mut config,
+        planner,
+        steering,
+        speed,
+        duration,
+        silence_s,
+        stop,
+    } = setup;
     let speed = if speed.is_finite() && speed > 0.0 { speed } else { 1.0 };
     let (master, slave) = serialport::TTYPort::pair().map_err(|e| io_err("making a pty pair")(e.into()))?;
     let path = serialport::SerialPort::name(&slave)
@@ -143,7 +156,6 @@ pub fn run(
     ends.sinks.push(Box::new(writer));
     ends.orders.push(Box::new(UdpOrders::from_socket(orders).map_err(io_err("the orders socket"))?));
     let options = LiveOptions { speed, duration, tag_blocks: false };
-    let stop = AtomicBool::new(false);
     let mut bridge = Bridge::default();
     let live = run_live(&mut sim, &mut ends, &options, &stop, &mut bridge, on_tick);
     let stats = finish(daemon, stop_tx);
