@@ -197,3 +197,35 @@ fn replay_orders_the_rudder_only_when_allowed() {
     assert_eq!(sent.get("HTC"), sent.get("ROR"));
     assert!(s.alarms.contains(&1));
 }
+
+#[test]
+fn the_maximum_principle_planner_steers_a_replay_when_allowed() {
+    // The first two minutes of j = 2: target 1 closes to 0.44 nm on the
+    // course held, so the planner alters course at once.
+    let lines: Vec<Vec<u8>> = encounter("lisowski2024-j2.nmea").into_iter().take(800).collect();
+    let (planner, steering) = pontus::daemon::planner_for(pontus::config::PlannerKind::Pmp).unwrap();
+    let mut planner = planner;
+    let cfg = Config::default_config().unwrap();
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let mut txt = Vec::new();
+    let mut ppnt = Vec::new();
+    let mut htc = 0;
+    let s = rt.block_on(replay(&cfg, lines, planner.as_mut(), steering, Pace::Fast, true, |o| {
+        let s = nmea::decode_line(&o.line, &FramerOptions::default(), &DecodeOptions::default()).unwrap();
+        match s {
+            nmea::Sentence::Txt(t) => txt.push(t.text),
+            nmea::Sentence::Ppnt(p) => ppnt.push(p),
+            nmea::Sentence::Htc(h) => {
+                assert_eq!(h.control.steering_mode, Some(nmea::SteeringMode::RudderControl));
+                htc += 1;
+            }
+            _ => {}
+        }
+    }));
+    assert!(steering && s.stats.plans > 100, "{:?}", s.stats);
+    assert_eq!(htc, s.stats.cycles, "a rudder order every cycle");
+    assert!(txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")), "{txt:?}");
+    assert!(
+        ppnt.iter().all(|p| p.method == nmea::PlanMethod::Pmp && p.feasible && p.alteration.0.abs() > 10.0)
+    );
+}

@@ -52,7 +52,8 @@ pub enum DaemonError {
 pub fn planner_for(kind: PlannerKind) -> Result<(BoxPlanner, bool), DaemonError> {
     match kind {
         PlannerKind::Monitor => Ok((Box::new(HoldCourse), false)),
-        PlannerKind::Pmp | PlannerKind::Dp => Err(DaemonError::PlannerUnavailable(kind.as_str())),
+        PlannerKind::Pmp => Ok((Box::new(crate::plan::pmp::Pmp::default()), true)),
+        PlannerKind::Dp => Err(DaemonError::PlannerUnavailable(kind.as_str())),
     }
 }
 
