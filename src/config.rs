@@ -15,6 +15,10 @@ use std::net::{IpAddr, SocketAddr};
 use std::path::PathBuf;
 use toml::Spanned;
 
+/// The most inputs a configuration may list: each gets an alarm number of
+/// its own (020 + its index, up to 099).
+pub const MAX_INPUTS: usize = 80;
+
 /// The configuration shipped as `config/pontus.toml`: the defaults, used by
 /// `pontus demo` and as the base of `pontus replay` without `--config`.
 pub const DEFAULT_TOML: &str = include_str!("../config/pontus.toml");
@@ -178,9 +182,13 @@ pub enum ConfigError {
     /// The TOML did not parse, or a key was unknown, missing or mistyped.
     #[error("{0}")]
     Toml(String),
-    /// A value parsed but is not allowed.
-    #[error("line {line}: `{key}`: {message}")]
+    /// A value parsed but is not allowed (`line` 0: no single line).
+    #[error("{}`{key}`: {message}", line_prefix(*.line))]
     Value { key: String, line: usize, message: String },
+}
+
+fn line_prefix(line: usize) -> String {
+    if line == 0 { String::new() } else { format!("line {line}: ") }
 }
 
 type S<T> = Spanned<T>;
@@ -535,6 +543,16 @@ impl Config {
             allow_simulator: raw.gga.allow_simulator.unwrap_or(false),
         };
 
+        if raw.input.len() > MAX_INPUTS {
+            return Err(ConfigError::Value {
+                key: "input".into(),
+                line: 0,
+                message: format!(
+                    "at most {MAX_INPUTS} inputs (each has an alarm number), found {}",
+                    raw.input.len()
+                ),
+            });
+        }
         let mut names: Vec<String> = Vec::new();
         let mut inputs = Vec::with_capacity(raw.input.len());
         for (i, p) in raw.input.iter().enumerate() {
@@ -770,6 +788,13 @@ impl Checker<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn at_most_80_inputs() {
+        let text =
+            (0..81).map(|i| format!("[[input]]\nname = \"i{i}\"\nkind = \"stdin\"\n")).collect::<String>();
+        assert_eq!(err(&text), "`input`: at most 80 inputs (each has an alarm number), found 81");
+    }
 
     #[test]
     fn integers_serve_as_numbers() {

@@ -47,7 +47,7 @@ pub const ALARM_OWN_SHIP: u16 = 10;
 /// Input `i` lost: 20 + i.
 pub const ALARM_INPUT: u16 = 20;
 /// The most inputs that get an alarm number of their own.
-pub const MAX_INPUTS: usize = 80;
+pub const MAX_INPUTS: usize = crate::config::MAX_INPUTS;
 /// The first alarm number of targets.
 pub const ALARM_TARGET: u16 = 100;
 

@@ -315,8 +315,28 @@ async fn udp_input_and_tcp_output_client() {
     assert_eq!(stats.rejects.total(), 0, "{stats:?}");
 }
 
+/// A planner whose first answer is quick and every later one takes longer
+/// than the budget: the cycle must not wait for it.
+struct SlowAfterFirst {
+    calls: u32,
+}
+
+impl Planner for SlowAfterFirst {
+    fn method(&self) -> Method {
+        Method::Hold
+    }
+    fn plan(&mut self, p: &Problem) -> Plan {
+        self.calls += 1;
+        if self.calls > 1 {
+            // Computing, as far as the daemon can tell: 0.3 s against a 0.15 s budget.
+            std::thread::sleep(Duration::from_millis(300));
+        }
+        finish(p, Method::Hold, p.speed, &[], Default::default())
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn recording_is_replayable() {
+async fn slow_planner_overruns_nothing_lost_and_recording_replays() {
     let dir = temp_dir("record");
     let rec = dir.join("rec.nmea");
     let port = free_port();
@@ -327,22 +347,31 @@ async fn recording_is_replayable() {
          [record]\nenabled = true\npath = \"{}\"\n",
         rec.display()
     ));
-    let daemon = Running::start(cfg.clone(), Box::new(pontus::plan::HoldCourse), false);
+    let daemon = Running::start(cfg.clone(), Box::new(SlowAfterFirst { calls: 0 }), false);
     let sender = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
-    let mut sent = 0;
-    // Send until the daemon's output shows the target, then a few more.
-    let end = Instant::now() + Duration::from_secs(10);
-    let mut alarm = false;
-    while Instant::now() < end && !(alarm && sent > 20) {
+    let mut out = Vec::new();
+    // Two seconds of input, ten datagrams a second, while the planner overruns.
+    for _ in 0..20 {
         let text = own_ship(true) + &collision_target() + "garbage line\r\n";
         sender.send_to(text.as_bytes(), ("127.0.0.1", port)).await.unwrap();
-        sent += 1;
-        alarm |= during(&mut rx, Duration::from_millis(50)).await.iter().any(|l| l.contains(",107,A,"));
+        out.extend(during(&mut rx, Duration::from_millis(100)).await);
     }
-    assert!(alarm);
     let stats = daemon.stop().await;
-    // Every framed sentence is in the recording, with the input's name.
+    // Cycles kept their pace (0.2 s) although each solve took 0.3 s, and the
+    // first plan stayed in force: every cycle after it sent its $PPNT.
+    let cycles = out.iter().filter(|l| is_cycle_end(l)).count();
+    assert!(cycles >= 8, "{cycles} cycles in 2 s");
+    assert!(stats.overruns >= 3, "{stats:?}");
+    let first_ppnt = out.iter().position(|l| l.starts_with("$PPNT")).expect("a plan in force");
+    let txt_after = out[first_ppnt..].iter().filter(|l| is_cycle_end(l)).count();
+    let ppnt_after = out[first_ppnt..].iter().filter(|l| l.starts_with("$PPNT")).count();
+    assert!(ppnt_after + 1 >= txt_after, "{ppnt_after} plans for {txt_after} cycles");
+    assert!(out.iter().any(|l| l.contains(",107,A,")), "{out:?}");
+    // Every framed sentence received is in the recording, with the input's
+    // name: up to 20 datagrams of 5 sentences (the garbage is a reject, not
+    // a frame; the first may come before the socket is bound).
     let lines = pontus::io::read_log(&rec).unwrap();
+    assert!(stats.frames >= 80 && stats.frames <= 100 && stats.frames % 5 == 0, "{stats:?}");
     assert_eq!(lines.len() as u64, stats.frames, "{stats:?}");
     assert!(lines.iter().all(|l| l.starts_with(b"\\s:lan,c:")));
     // And it replays: the same alarm, plus the replay's own.

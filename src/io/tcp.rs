@@ -15,6 +15,9 @@ use std::time::Duration;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::{TcpListener, TcpStream};
 
+/// How long a connection attempt may take.
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(10);
+
 pub(super) async fn run_input(
     index: usize,
     connect: &str,
@@ -24,9 +27,13 @@ pub(super) async fn run_input(
     let mut backoff = Backoff::default();
     let mut buf = vec![0u8; 16384];
     loop {
-        let why = match TcpStream::connect(connect).await {
-            Err(e) => format!("tcp {connect}: {e}"),
-            Ok(mut stream) => {
+        // A host that does not answer must not hold READY (and systemd's
+        // start timeout) for the kernel's two minutes.
+        let attempt = tokio::time::timeout(CONNECT_TIMEOUT, TcpStream::connect(connect)).await;
+        let why = match attempt {
+            Err(_) => format!("tcp {connect}: no answer within {} s", CONNECT_TIMEOUT.as_secs()),
+            Ok(Err(e)) => format!("tcp {connect}: {e}"),
+            Ok(Ok(mut stream)) => {
                 if !send(tx, InputEvent::Up { input: index }).await {
                     return;
                 }
