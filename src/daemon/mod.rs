@@ -238,7 +238,12 @@ pub async fn run_accelerated(
         let event = tokio::select! {
             biased;
             _ = &mut shutdown => Event::Shutdown,
-            r = async { running.as_mut().expect("guarded by is_some").await }, if running.is_some() => {
+            r = async {
+                match running.as_mut() {
+                    Some(h) => h.await,
+                    None => std::future::pending().await,
+                }
+            }, if running.is_some() => {
                 Event::PlanDone(r)
             }
             _ = tokio::time::sleep_until(pending.as_ref().map_or_else(Instant::now, |p| p.deadline)),
