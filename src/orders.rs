@@ -316,10 +316,18 @@ impl Orders {
     pub fn cycle(&mut self, s: &Situation) -> Vec<Sentence> {
         let mut out = Vec::new();
         if let (Some(rudder), Some(f)) = (self.rudder_order(s), s.plan) {
-            let deg = Degrees::from_radians(rudder);
-            out.push(Sentence::Htc(Htc::rudder_order(deg, Degrees::from_radians(self.limits.max_rudder))));
-            out.push(Sentence::Ror(Ror::single(deg)));
+            let limit = Degrees::from_radians(self.limits.max_rudder);
             let h = planned_heading(f.plan, f.elapsed, f.reference_course);
+            if f.plan.is_manoeuvre() && f.elapsed < f.plan.return_time {
+                // During a manoeuvre the rudder is ordered (mode R).
+                let deg = Degrees::from_radians(rudder);
+                out.push(Sentence::Htc(Htc::rudder_order(deg, limit)));
+                out.push(Sentence::Ror(Ror::single(deg)));
+            } else {
+                // No manoeuvre: the autopilot holds the course (mode H), so
+                // pontus never fights it with a rudder of its own.
+                out.push(Sentence::Htc(Htc::heading_order(Degrees::course_from_radians(h), limit)));
+            }
             out.push(Sentence::Hsc(Hsc {
                 heading_true: Some(Degrees::course_from_radians(h)),
                 heading_magnetic: None,
@@ -634,12 +642,39 @@ mod tests {
         assert!(!out.iter().any(|l| l.contains(",108,")));
     }
 
+    // Outside a manoeuvre the order is a heading to steer (mode H), never a
+    // rudder of pontus's own against the autopilot.
+    #[test]
+    fn no_manoeuvre_orders_the_course_not_the_rudder() {
+        let w = world(&[COLLISION], 0.0);
+        let plan = HoldCourse.plan(&problem(&w));
+        let mut o = Orders::new(LIMITS);
+        let s = Situation {
+            world: &w,
+            plan: Some(InForce { plan: &plan, elapsed: 0.0, reference_course: 0.0 }),
+            mode: Mode::Live,
+            steering: true,
+            utc: 0.0,
+            inputs_lost: &[],
+        };
+        let out = wire(&o.cycle(&s));
+        let htc = out.iter().find(|l| l.contains("HTC")).expect("an HTC");
+        match crate::nmea::decode_line(htc, &Default::default(), &Default::default()) {
+            Ok(Sentence::Htc(h)) => {
+                assert_eq!(h.control.steering_mode, Some(crate::nmea::htc::SteeringMode::HeadingControl));
+                assert!(h.control.heading_to_steer.is_some_and(|d| d.0.abs() < 1e-9));
+            }
+            other => panic!("not an HTC: {other:?}"),
+        }
+        assert!(!out.iter().any(|l| l.contains("ROR")), "{out:?}");
+    }
+
     #[test]
     fn plan_rows_in_time() {
         let w = world(&[COLLISION], 0.0);
         let plan = turn(&problem(&w));
-        assert_eq!(rudder_at(&plan, 0.5), plan.rows[0].rudder);
-        assert_eq!(rudder_at(&plan, 25.0), plan.rows[25].rudder);
+        assert_eq!(rudder_at(&plan, 0.4 * ROW_STEP_S), plan.rows[0].rudder);
+        assert_eq!(rudder_at(&plan, 25.0 * ROW_STEP_S), plan.rows[25].rudder);
         assert_eq!(rudder_at(&plan, 1e6), 0.0);
         assert_eq!(rudder_at(&plan, f64::NAN), plan.rows[0].rudder);
         // Turning: the heading the turn ends on, on the first steady row.

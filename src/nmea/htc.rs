@@ -216,6 +216,22 @@ impl Htc {
         }
     }
 
+    /// pontus's order outside a manoeuvre: steering mode H, the heading to
+    /// steer (true), the rudder limit, a command. The autopilot holds it.
+    pub fn heading_order(heading: Degrees, limit: Degrees) -> Htc {
+        Htc {
+            control: HeadingControl {
+                override_active: Some(false),
+                steering_mode: Some(SteeringMode::HeadingControl),
+                rudder_limit: Some(limit),
+                heading_to_steer: Some(heading),
+                heading_reference: Some(HeadingReference::True),
+                ..HeadingControl::default()
+            },
+            status: Some(HtcStatus::Command),
+        }
+    }
+
     pub fn decode(c: &mut FieldCursor<'_>, _: &DecodeOptions) -> Result<Htc, DecodeError> {
         let control = HeadingControl::decode(c)?;
         let status = c.letter("sentence status", HtcStatus::from_letter, "R or C")?;
