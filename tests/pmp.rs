@@ -206,3 +206,41 @@ fn mirror_gives_the_mirrored_plan() {
         }
     }
 }
+
+/// The daemon's way: replan every cycle from where the ship is, warm from
+/// the last plan. Each plan must verify, and the ship flown along the
+/// successive plans' first seconds must keep every distance.
+#[test]
+fn replanning_every_cycle_stays_safe() {
+    use pontus::geo::Vec2;
+    use pontus::model::{ShipState, Target};
+    let s = scenario("lisowski2024-j2.toml");
+    let mut p = Problem::from_scenario(&s);
+    let mut pmp = Pmp::default();
+    let cycle = 10.0;
+    let mut own = Vec2::ZERO;
+    let mut t = 0.0;
+    let mut warm_used = 0;
+    for _ in 0..60 {
+        let plan = pmp.plan(&p);
+        verify(&p, &plan);
+        assert!(plan.feasible, "replan at t = {t} s infeasible");
+        if plan.diagnostics.get("warm_start") == Some(&serde_json::json!(true)) {
+            warm_used += 1;
+        }
+        // Fly one cycle of the plan and move the world on.
+        let i = ((cycle / pontus::plan::ROW_STEP_S) as usize).min(plan.rows.len() - 1);
+        let st = plan.rows[i].state;
+        own = own + st.pos;
+        t += cycle;
+        for tg in &s.targets {
+            let d = (tg.at(t) - own).norm();
+            assert!(d >= 1852.0 * 0.995, "target {} at {d:.0} m at t = {t} s", tg.id);
+        }
+        p.start = ShipState { pos: Vec2::ZERO, psi: st.psi, r: st.r };
+        p.targets = s.targets.iter().map(|tg| Target { pos: tg.at(t) - own, ..*tg }).collect();
+    }
+    assert!(warm_used > 10, "warm start used only {warm_used} times");
+    // Ten minutes on, the ship is back on its course.
+    assert!((p.start.psi - p.course).abs() < 1f64.to_radians());
+}

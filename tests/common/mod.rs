@@ -62,7 +62,7 @@ pub fn verify(problem: &Problem, plan: &Plan) -> Checked {
     let ds = problem.safe_distance;
     // Re-integrate the rudder column in fine steps; sample distances densely.
     let sub = 20;
-    let mut x = ShipState { pos: Vec2::ZERO, psi: problem.course, r: 0.0 };
+    let mut x = ShipState { pos: Vec2::ZERO, ..problem.start };
     let mut min_d = vec![f64::INFINITY; problem.targets.len()];
     let sample = |x: &ShipState, t: f64, min_d: &mut Vec<f64>| {
         for (j, tg) in problem.targets.iter().enumerate() {

@@ -379,7 +379,11 @@ impl Planner for Pmp {
         let mut chosen = None;
         let mut warm_used = false;
         if let Some(w) = self.warm.clone() {
-            let o = search.warm(&w);
+            // Once the danger is past, no manoeuvre at all (or straight back
+            // to the course) beats any warm start.
+            let back =
+                search.solve(&search.spec(Layout { initial_hold: false, legs: 0 }, problem.speed), &[]);
+            let o = if back.worst <= 0.0 { back } else { search.warm(&w) };
             if o.worst <= w.worst.max(0.0) + 1.0 / ds {
                 chosen = Some(o);
                 warm_used = true;
