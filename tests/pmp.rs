@@ -231,7 +231,7 @@ fn replanning_every_cycle_stays_safe() {
         // Fly one cycle of the plan and move the world on.
         let i = ((cycle / pontus::plan::ROW_STEP_S) as usize).min(plan.rows.len() - 1);
         let st = plan.rows[i].state;
-        own = own + st.pos;
+        own += st.pos;
         t += cycle;
         for tg in &s.targets {
             let d = (tg.at(t) - own).norm();
