@@ -19,7 +19,7 @@
 //! legs), so these are measures of how nearly the solution satisfies the
 //! continuous conditions, reported as found, not assumed.
 
-use super::manoeuvre::{Part, Point, arcs, fly};
+use super::manoeuvre::{Part, Point, arc_steps, arcs, fly};
 use super::shooting::Outcome;
 use crate::geo::Vec2;
 use crate::plan::Problem;
@@ -92,7 +92,7 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
     let mut idx = 0;
     for a in &sched {
         let t1 = t0 + a.duration;
-        let steps = if a.straight && pts.get(idx).is_some_and(|q| q.x.r == 0.0) { 1 } else { 10 };
+        let steps = arc_steps(a, pts.get(idx).map_or(0.0, |q| q.x.r));
         let seg = &pts[idx.min(pts.len() - 1)..(idx + steps + 1).min(pts.len())];
         idx += steps;
         if a.straight {

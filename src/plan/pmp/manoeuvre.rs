@@ -26,7 +26,7 @@ use crate::units::wrap_pi;
 /// Seconds in one unit of a hold variable (keeps `z` well scaled).
 pub const HOLD_UNIT: f64 = 100.0;
 /// RK4 steps per full-rudder arc (fixed, so the path is smooth in `z`).
-const TURN_STEPS: usize = 10;
+const TURN_STEPS: usize = 6;
 /// Below this rate of turn (rad/s) own ship counts as steady at t = 0.
 pub const STEADY_RATE: f64 = 1e-4;
 
@@ -130,6 +130,19 @@ pub struct Point<S> {
     pub x: StateOf<S>,
 }
 
+/// RK4 steps for `a` when it starts at rate `r`: a straight leg at rest is
+/// exact in one step; one that starts with a (small) rate needs steps short
+/// against T for RK4 to stay stable; a turn takes a fixed number.
+pub fn arc_steps<S: Scalar>(a: &Arc<S>, r: f64) -> usize {
+    if !a.straight {
+        TURN_STEPS
+    } else if r == 0.0 {
+        1
+    } else {
+        (a.duration.value() / 5.0).ceil().clamp(1.0, 1000.0) as usize
+    }
+}
+
 /// Flies the schedule at `speed`: every RK4 step point, starting at t = 0.
 pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Point<S>> {
     let s = problem.start;
@@ -143,15 +156,7 @@ pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Poi
     let mut out = Vec::with_capacity(arcs.len() * TURN_STEPS + 1);
     out.push(Point { t, x });
     for a in arcs {
-        // A straight leg at rest is exact in one step; one that starts with
-        // a (small) rate needs steps short against T for RK4 to stay stable.
-        let n = if !a.straight {
-            TURN_STEPS
-        } else if x.r.value() == 0.0 {
-            1
-        } else {
-            (a.duration.value() / 5.0).ceil().clamp(1.0, 1000.0) as usize
-        };
+        let n = arc_steps(a, x.r.value());
         let dt = a.duration * (1.0 / n as f64);
         for _ in 0..n {
             x = rk4(&problem.ship, &x, speed, a.rudder, dt);

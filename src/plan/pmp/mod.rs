@@ -244,6 +244,11 @@ impl<'a> Search<'a> {
             if b.layout.legs < legs || (b.worst <= self.tol && !improved && legs > first_legs) {
                 break;
             }
+            // Still short of a distance: another leg only if this one gained
+            // more than 0.5 % of Ds on the largest shortfall.
+            if b.worst > self.tol && legs > first_legs && before.is_some_and(|(w, _)| b.worst > w - 0.005) {
+                break;
+            }
             // A further leg pays only where more than one target shapes the
             // path; with one, the leg's two junctions already fix it.
             let shaping: std::collections::BTreeSet<usize> =
@@ -315,11 +320,12 @@ impl<'a> Search<'a> {
         if full.worst > 0.0 {
             for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
                 let o = self.slower(self.problem.speed * f, &full);
-                let feasible = o.worst <= 0.0;
-                if better(&o, &chosen, 0.0) {
+                let (feasible, gained) = (o.worst <= 0.0, better(&o, &chosen, 0.0));
+                if gained {
                     chosen = o;
                 }
-                if feasible {
+                // Slowing further is tried only while slowing helps.
+                if feasible || !gained {
                     break;
                 }
             }
