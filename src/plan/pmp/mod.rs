@@ -276,7 +276,9 @@ impl<'a> Search<'a> {
             }
             _ => (w.layout, w.z.clone()),
         };
-        let spec = self.spec(layout, self.problem.speed * w.speed_factor);
+        let mut spec = self.spec(layout, self.problem.speed * w.speed_factor);
+        // Last cycle's optimum moved by one cycle: a few Newton steps suffice.
+        spec.max_iterations = spec.max_iterations.min(12);
         self.solve(&spec, &z)
     }
 
@@ -390,7 +392,7 @@ impl Planner for Pmp {
             let back =
                 search.solve(&search.spec(Layout { initial_hold: false, legs: 0 }, problem.speed), &[]);
             let o = if back.worst <= 0.0 { back } else { search.warm(&w) };
-            if o.worst <= w.worst.max(0.0) + 1.0 / ds {
+            if o.worst <= 0.0 || (w.worst > 0.0 && o.worst <= w.worst + 0.005) {
                 chosen = Some(o);
                 warm_used = true;
             }
