@@ -4,6 +4,7 @@
 //! are those of PROBLEM.md, so a run compares directly with a plan. Pure.
 
 use super::simulation::Simulation;
+use crate::geo::cpa;
 use crate::units::wrap_pi;
 
 /// Back on course: heading within 1 deg and rate within 0.05 deg/s of
@@ -19,6 +20,17 @@ pub struct Passed {
     pub min_distance: f64,
     /// When, seconds of simulated time.
     pub at: f64,
+    /// The closest approach still to come if own ship holds its heading and
+    /// speed from the end of the run (`geo::cpa`), metres; infinite when the
+    /// target is already opening.
+    pub ahead: f64,
+}
+
+impl Passed {
+    /// The closest approach over the run and its straight continuation.
+    pub fn closest(&self) -> f64 {
+        self.min_distance.min(self.ahead)
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -56,7 +68,12 @@ impl Outcome {
             passings: sim
                 .closest_approaches()
                 .into_iter()
-                .map(|(target_id, min_distance, at)| Passed { target_id, min_distance, at })
+                .zip(sim.target_positions().into_iter().zip(sim.target_velocities()))
+                .map(|((target_id, min_distance, at), ((_, pos), vel))| {
+                    let c = cpa(pos - own.pos, vel - crate::geo::Vec2::velocity(sim.own_speed(), own.psi));
+                    let ahead = if c.tcpa > 0.0 { c.distance } else { f64::INFINITY };
+                    Passed { target_id, min_distance, at, ahead }
+                })
                 .collect(),
             path_loss: sim.own_speed() * sim.time() - own.pos.dot(dir),
             final_deviation: own.pos.east * course.cos() - own.pos.north * course.sin(),
@@ -73,15 +90,17 @@ impl Outcome {
             && self.final_rate.abs() <= ON_COURSE_RATE_DEG_S.to_radians()
     }
 
-    /// The smallest closest approach of any target, metres (infinite with none).
+    /// The smallest closest approach of any target over the run and its
+    /// straight continuation, metres (infinite with none).
     pub fn smallest_distance(&self) -> f64 {
-        self.passings.iter().map(|p| p.min_distance).fold(f64::INFINITY, f64::min)
+        self.passings.iter().map(Passed::closest).fold(f64::INFINITY, f64::min)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geo::Vec2;
     use crate::scenario::Scenario;
     use crate::sim::SimOptions;
     use crate::units::Degrees;
@@ -107,5 +126,12 @@ mod tests {
         assert!((mid.path_loss - (s.own_speed * 65.0 - sim.own().pos.north)).abs() < 1e-9);
         assert_eq!(mid.passings.len(), 2);
         assert!(mid.smallest_distance() > 0.0);
+        // At 65 s both targets are still closing: what is ahead counts.
+        let c = cpa(
+            s.targets[0].at(65.0) - sim.own().pos,
+            s.targets[0].vel - Vec2::velocity(s.own_speed, sim.own().psi),
+        );
+        assert!((mid.passings[0].ahead - c.distance).abs() < 1e-9 && c.tcpa > 0.0);
+        assert!(mid.passings[0].closest() <= mid.passings[0].min_distance);
     }
 }

@@ -42,7 +42,9 @@ pub struct ClosedLoop {
 
 impl ClosedLoop {
     /// The loop for `scenario` with `config`'s settings, the simulator's
-    /// defaults, 10 times real time, 30 minutes, silence after 5 s.
+    /// defaults, 10 times real time, 30 minutes, the input silent after
+    /// 30 s (long, so that a busy machine's pause never reads as a lost
+    /// line: at 20 times real time a 5 s silence is a quarter of a second).
     pub fn new(scenario: Scenario, config: Config, planner: BoxPlanner, steering: bool) -> ClosedLoop {
         ClosedLoop {
             scenario,
@@ -52,7 +54,7 @@ impl ClosedLoop {
             steering,
             speed: 10.0,
             duration: 1800.0,
-            silence_s: 5.0,
+            silence_s: 30.0,
             stop: Arc::new(AtomicBool::new(false)),
         }
     }

@@ -341,8 +341,13 @@ pub fn summary(sim: &Simulation, stats: &RunStats) -> String {
         o.largest_alteration.to_degrees(),
     );
     for p in &o.passings {
+        let ahead = if p.ahead < p.min_distance {
+            format!(", {:.3} nm still ahead", crate::units::NauticalMiles::from_metres(p.ahead).0)
+        } else {
+            String::new()
+        };
         s.push_str(&format!(
-            "target {:>3}: closest {:.3} nm at {:.0} s\n",
+            "target {:>3}: closest {:.3} nm at {:.0} s{ahead}\n",
             p.target_id,
             crate::units::NauticalMiles::from_metres(p.min_distance).0,
             p.at

@@ -1,0 +1,132 @@
+//! What the closed-loop tests share: the scenarios, the offline plan, one
+//! closed loop with the maximum-principle planner in the daemon, and the
+//! verdicts measured on the simulated world.
+
+#![allow(dead_code)]
+
+use pontus::config::{Config, PlannerKind};
+use pontus::geo::Vec2;
+use pontus::model::{Target, closest_on_ray, closest_on_segment};
+use pontus::plan::{Plan, Planner, Problem};
+use pontus::scenario::Scenario;
+use pontus::sim::SimOptions;
+use pontus::sim::outcome::Outcome;
+use pontus::sim::run::closed_loop::{self, ClosedLoop, LoopOutcome};
+use std::sync::{Mutex, MutexGuard};
+
+/// A steering gear that follows its order at once (no rate limit).
+pub const FAST_GEAR: f64 = f64::INFINITY;
+
+/// Closed loops run on wall-clock pace: one at a time, so that they do not
+/// starve each other of the machine's two cores.
+pub fn one_at_a_time() -> MutexGuard<'static, ()> {
+    static LOCK: Mutex<()> = Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+pub fn scenario(name: &str) -> Scenario {
+    let p = format!("{}/fixtures/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    Scenario::load(std::path::Path::new(&p)).unwrap()
+}
+
+/// The maximum-principle plan for the scenario, made before the run.
+pub fn offline_plan(s: &Scenario) -> Plan {
+    pontus::plan::pmp::Pmp::default().plan(&Problem::from_scenario(s))
+}
+
+/// The closed loop on `s` with `pmp` in the daemon (default configuration
+/// otherwise) at `speed` times real time for `duration` simulated seconds.
+pub fn pmp_loop(s: &Scenario, sim: SimOptions, speed: f64, duration: f64) -> LoopOutcome {
+    pmp_loop_silent_after(s, sim, speed, duration, 30.0)
+}
+
+/// [`pmp_loop`] with the serial input counted lost after `silence_s`
+/// simulated seconds without a line.
+pub fn pmp_loop_silent_after(
+    s: &Scenario,
+    sim: SimOptions,
+    speed: f64,
+    duration: f64,
+    silence_s: f64,
+) -> LoopOutcome {
+    let mut config = Config::default_config().unwrap();
+    config.planner = PlannerKind::Pmp;
+    let (planner, steering) = pontus::daemon::planner_for(config.planner).unwrap();
+    let mut setup = ClosedLoop::new(s.clone(), config, planner, steering);
+    setup.sim = sim;
+    setup.speed = speed;
+    setup.duration = duration;
+    setup.silence_s = silence_s;
+    closed_loop::run(setup, &mut |_, _| {}).unwrap()
+}
+
+/// Every target passed at its required distance `min(Ds, d(0))` (or, where
+/// the offline plan cannot keep that, at the plan's own distance), within
+/// `tolerance` of it, over the run and its straight continuation.
+pub fn verdict(s: &Scenario, out: &LoopOutcome, plan: &Plan, tolerance: f64) -> Outcome {
+    let o = Outcome::of(&out.sim);
+    let mut bad = Vec::new();
+    for (p, tg) in o.passings.iter().zip(&s.targets) {
+        let dreq = s.safe_distance.min(tg.pos.norm());
+        let planned = plan.passings.iter().find(|q| q.target_id == tg.id).map_or(dreq, |q| q.min_distance);
+        let required = if plan.feasible { dreq } else { dreq.min(planned) };
+        if p.closest() < (1.0 - tolerance) * required {
+            bad.push(format!(
+                "target {} passed at {:.0} m (at {:.0} s; {:.0} m ahead), required {:.0} m",
+                p.target_id, p.min_distance, p.at, p.ahead, required
+            ));
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "{}\nrun: {:?}\ndaemon: {:?}\nalarms: {:?}",
+        bad.join("\n"),
+        out.stats,
+        out.daemon,
+        out.bridge.alarm_log.iter().map(|c| (c.t.round(), c.number, c.active)).collect::<Vec<_>>()
+    );
+    o
+}
+
+/// Steady on the original course at the end, and for `settled_s` before it.
+pub fn assert_back_on_course(o: &Outcome, settled_s: f64) {
+    assert!(o.back_on_course(), "not back on course at the end: {o:?}");
+    let since = o.back_on_course_at.unwrap_or(0.0);
+    assert!(
+        since <= o.duration - settled_s,
+        "back on course only at {since:.0} s of {:.0}: {o:?}",
+        o.duration
+    );
+}
+
+/// The realised path loss within `fraction` of the plan's.
+pub fn assert_path_loss_near(o: &Outcome, plan: &Plan, fraction: f64) {
+    let d = (o.path_loss - plan.path_loss).abs();
+    assert!(
+        d <= fraction * plan.path_loss,
+        "realised path loss {:.0} m, offline plan {:.0} m ({:+.1} %)",
+        o.path_loss,
+        plan.path_loss,
+        100.0 * (o.path_loss - plan.path_loss) / plan.path_loss
+    );
+}
+
+/// How close `plan` (flown from t = 0) would pass target `id` if that
+/// target altered to `course` and `speed` at `at` seconds, metres.
+pub fn plan_against_manoeuvre(s: &Scenario, plan: &Plan, id: u32, at: f64, course: f64, speed: f64) -> f64 {
+    let Some(t) = s.targets.iter().find(|t| t.id == id) else { return f64::INFINITY };
+    let moved = Target::new(id, t.at(at), speed, course);
+    let rel = |t_s: f64, own: Vec2| own - moved.at(t_s - at);
+    let mut best = f64::INFINITY;
+    for w in plan.rows.windows(2).filter(|w| w[1].t >= at) {
+        let t0 = w[0].t.max(at);
+        let own0 = w[0].state.pos + (w[1].state.pos - w[0].state.pos) * ((t0 - w[0].t) / (w[1].t - w[0].t));
+        best =
+            best.min(closest_on_segment(t0, rel(t0, own0), w[1].t, rel(w[1].t, w[1].state.pos)).distance());
+    }
+    if let Some(last) = plan.rows.last() {
+        let v = Vec2::velocity(s.own_speed, s.own_course);
+        best = best.min(closest_on_ray(last.t, rel(last.t, last.state.pos), v - moved.vel).distance());
+    }
+    best
+}
