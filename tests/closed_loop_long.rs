@@ -1,0 +1,48 @@
+//! The closed loop on the paper's larger situations, j = 18 (18 targets)
+//! and j = 34 (34 targets, no plan keeps every distance): the same harness
+//! and verdicts as `tests/closed_loop.rs`, minutes of wall clock each, so
+//! behind the `long-tests` feature and in release mode:
+//!
+//!     cargo test --release --features long-tests --test closed_loop_long j18   # in CI (.ci/run)
+//!     cargo test --release --features long-tests --test closed_loop_long j34   # by hand, about 13 min
+//!
+//! Both with the steering gear that follows its order at once (see the
+//! FIXME test in `tests/closed_loop.rs` for the 2.5 deg/s gear).
+
+mod loop_support;
+
+use loop_support::{self as closed, FAST_GEAR};
+use pontus::sim::SimOptions;
+
+/// j = 18 at 10 times real time: 25 min simulated, 2.5 min of wall clock.
+#[test]
+fn j18_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
+    let _one = closed::one_at_a_time();
+    let s = closed::scenario("lisowski2024-j18");
+    let plan = closed::offline_plan(&s);
+    assert!(plan.feasible);
+    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
+    let out = closed::pmp_loop(&s, sim, 10.0, 1500.0);
+    eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    closed::assert_back_on_course(&o, 60.0);
+    closed::assert_path_loss_near(&o, &plan, 0.10);
+}
+
+/// j = 34 at 5 times real time for an hour simulated (target 22 reaches
+/// its CPA at 52 min). No plan keeps every distance here (target 13 starts
+/// 0.985 nm away and closing), so each target must be passed as far off as
+/// the offline plan passes it, or at Ds. The path loss is not compared:
+/// the offline plan is a best effort for an infeasible problem, and the
+/// loop, replanning every cycle as targets pass, ends elsewhere.
+#[test]
+fn j34_closed_loop_passes_every_target_as_well_as_the_plan() {
+    let _one = closed::one_at_a_time();
+    let s = closed::scenario("lisowski2024-j34");
+    let plan = closed::offline_plan(&s);
+    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
+    let out = closed::pmp_loop(&s, sim, 5.0, 3600.0);
+    eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    closed::assert_back_on_course(&o, 60.0);
+}
