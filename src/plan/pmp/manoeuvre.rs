@@ -29,10 +29,6 @@ pub const HOLD_UNIT: f64 = 100.0;
 const TURN_STEPS: usize = 6;
 /// Below this rate of turn (rad/s) own ship counts as steady at t = 0.
 pub const STEADY_RATE: f64 = 1e-4;
-/// The terminal tolerance of PROBLEM.md: heading within 1 deg of psi0 ...
-const TERMINAL_HEADING: f64 = 0.9 * std::f64::consts::PI / 180.0;
-/// ... and the rate within 0.05 deg/s of zero.
-const TERMINAL_RATE: f64 = 0.04 * std::f64::consts::PI / 180.0;
 
 /// The arc structure of a manoeuvre.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -116,13 +112,7 @@ pub fn arcs<S: Scalar>(problem: &Problem, layout: &Layout, z: &[S]) -> Vec<Arc<S
         heading = target;
         rate = 0.0;
     }
-    // With no leg, a ship already back on course within the terminal
-    // tolerance (1 deg, 0.05 deg/s: PROBLEM.md) has nothing left to do; a
-    // full-rudder correction of a fraction of a degree would only make a
-    // steering gear that lags the order weave about the course.
-    let on_course =
-        rate.abs() <= TERMINAL_RATE && wrap_pi(heading.value() - problem.course).abs() <= TERMINAL_HEADING;
-    if layout.legs > 0 || !on_course {
+    if layout.legs > 0 || rate.abs() > STEADY_RATE || wrap_pi(heading.value() - problem.course).abs() > 1e-9 {
         push_turn(&mut out, heading, rate, S::constant(problem.course));
     }
     out
