@@ -67,8 +67,19 @@ struct RawScenario {
     safe_distance_nm: Spanned<f64>,
     mode: Option<Spanned<String>>,
     own_ship: RawOwnShip,
+    domain: Option<Spanned<RawDomain>>,
     #[serde(default)]
     targets: Vec<RawTarget>,
+}
+
+/// `[domain]`: the shape of every target's forbidden region (model::domain).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDomain {
+    kind: Spanned<String>,
+    along_nm: Option<Spanned<f64>>,
+    across_nm: Option<Spanned<f64>>,
+    ahead_nm: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -132,6 +143,66 @@ impl Checker<'_> {
         } else {
             self.err(key, v.span(), format!("a course in degrees must lie in [0, 360), found {x}"))
         }
+    }
+}
+
+impl Checker<'_> {
+    /// The `[domain]` table: `circle` takes its radius from
+    /// `safe_distance_nm`; the other shapes need `along_nm` and `across_nm`
+    /// (half-lengths along and across the target's course) and may shift
+    /// their centre `ahead_nm` along it, as long as the target stays inside.
+    fn domain(&self, d: &Spanned<RawDomain>, safe_distance: f64) -> Result<Domain, ScenarioError> {
+        let raw = d.get_ref();
+        let kind = raw.kind.get_ref().as_str();
+        if kind == "circle" {
+            for (key, v) in
+                [("along_nm", &raw.along_nm), ("across_nm", &raw.across_nm), ("ahead_nm", &raw.ahead_nm)]
+            {
+                if let Some(v) = v {
+                    return self.err(
+                        &format!("domain.{key}"),
+                        v.span(),
+                        "a circle takes its radius from safe_distance_nm and has no other size".into(),
+                    );
+                }
+            }
+            return Ok(Domain::Circle { radius: safe_distance });
+        }
+        if !matches!(kind, "ellipse" | "hexagon" | "parabola") {
+            return self.err(
+                "domain.kind",
+                raw.kind.span(),
+                format!("must be \"circle\", \"ellipse\", \"hexagon\" or \"parabola\", found {kind:?}"),
+            );
+        }
+        let size = |key: &str, v: &Option<Spanned<f64>>| match v {
+            None => self.err(&format!("domain.{key}"), d.span(), format!("a {kind} domain needs `{key}`")),
+            Some(v) => self.range(&format!("domain.{key}"), v, 1e-3, 20.0, "must lie in [0.001, 20] nm"),
+        };
+        let along = NauticalMiles(size("along_nm", &raw.along_nm)?).metres();
+        let across = NauticalMiles(size("across_nm", &raw.across_nm)?).metres();
+        let ahead = match &raw.ahead_nm {
+            None => 0.0,
+            Some(v) => {
+                let a = NauticalMiles(self.finite("domain.ahead_nm", v)?).metres();
+                if a.abs() >= along {
+                    return self.err(
+                        "domain.ahead_nm",
+                        v.span(),
+                        format!(
+                            "the target must lie inside its domain: |ahead_nm| must be less than along_nm, found {}",
+                            v.get_ref()
+                        ),
+                    );
+                }
+                a
+            }
+        };
+        Ok(match kind {
+            "ellipse" => Domain::Ellipse { along, across, ahead },
+            "hexagon" => Domain::Hexagon { along, across, ahead },
+            _ => Domain::Parabola { along, across, ahead },
+        })
     }
 }
 
@@ -216,6 +287,10 @@ impl Scenario {
             targets.push(Target::new(id as u32, pos, Knots(v).mps(), Degrees(cog).radians()));
         }
         let safe_distance = NauticalMiles(safe_nm).metres();
+        let domain = match &raw.domain {
+            None => Domain::Circle { radius: safe_distance },
+            Some(d) => c.domain(d, safe_distance)?,
+        };
         Ok(Scenario {
             name: raw.name,
             safe_distance,
@@ -223,7 +298,7 @@ impl Scenario {
             own_speed: Knots(speed_kn).mps(),
             own_course: Degrees(course_deg).radians(),
             ship,
-            domain: Domain::Circle { radius: safe_distance },
+            domain,
             targets,
         })
     }
@@ -307,6 +382,43 @@ course_deg = 95.0
         );
         let e = Scenario::from_toml(&dup).unwrap_err().to_string();
         assert!(e.contains("given twice"), "{e}");
+    }
+
+    #[test]
+    fn domains_are_read_and_checked() {
+        let with =
+            |table: &str| Scenario::from_toml(&J2.replace("[[targets]]", &format!("{table}\n[[targets]]")));
+        assert_eq!(Scenario::from_toml(J2).unwrap().domain, Domain::Circle { radius: 1852.0 });
+        assert_eq!(with("[domain]\nkind = \"circle\"").unwrap().domain, Domain::Circle { radius: 1852.0 });
+        let d =
+            with("[domain]\nkind = \"ellipse\"\nalong_nm = 2.0\nacross_nm = 1.0\nahead_nm = 0.5").unwrap();
+        assert_eq!(d.domain, Domain::Ellipse { along: 3704.0, across: 1852.0, ahead: 926.0 });
+        let d = with("[domain]\nkind = \"parabola\"\nalong_nm = 1.0\nacross_nm = 1.0").unwrap();
+        assert_eq!(d.domain, Domain::Parabola { along: 1852.0, across: 1852.0, ahead: 0.0 });
+        let d = with("[domain]\nkind = \"hexagon\"\nalong_nm = 1.5\nacross_nm = 1.0").unwrap();
+        assert_eq!(d.domain, Domain::Hexagon { along: 2778.0, across: 1852.0, ahead: 0.0 });
+        // (table, key named, line named): the table starts on line 11.
+        let cases = [
+            ("[domain]\nkind = \"square\"", "domain.kind", 12),
+            ("[domain]\nkind = \"ellipse\"\nacross_nm = 1.0", "domain.along_nm", 11),
+            ("[domain]\nkind = \"hexagon\"\nalong_nm = -1.0\nacross_nm = 1.0", "domain.along_nm", 13),
+            (
+                "[domain]\nkind = \"ellipse\"\nalong_nm = 1.0\nacross_nm = 1.0\nahead_nm = 1.0",
+                "domain.ahead_nm",
+                15,
+            ),
+            ("[domain]\nkind = \"circle\"\nalong_nm = 1.0", "domain.along_nm", 13),
+        ];
+        for (table, key, line) in cases {
+            match with(table) {
+                Err(ScenarioError::Value { key: k, line: l, .. }) => {
+                    assert_eq!((k.as_str(), l), (key, line), "{table}")
+                }
+                other => panic!("{table}: {other:?}"),
+            }
+        }
+        let e = with("[domain]\nkind = \"ellipse\"\nalong_nm = 1.0\nacross_nm = 1.0\nsize = 2").unwrap_err();
+        assert!(e.to_string().contains("size") && e.to_string().contains("line 15"), "{e}");
     }
 
     #[test]

@@ -12,7 +12,7 @@ pub mod sensitivity;
 pub mod target;
 
 pub use approach::{Closest, closest_on_ray, closest_on_segment};
-pub use domain::Domain;
+pub use domain::{Domain, Oriented};
 pub use integrate::{RudderArc, Sample, fly, rk4_step};
 pub use nomoto::{ShipParams, ShipState};
 pub use target::Target;

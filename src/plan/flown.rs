@@ -67,22 +67,21 @@ pub fn passings(problem: &Problem, rows: &[Sample]) -> Vec<Passing> {
         .map(|j| {
             let tg = problem.targets[j];
             let rel = |s: &Sample| s.state.pos - tg.at(s.t);
-            // The domain map is affine, so a straight relative motion stays
-            // straight in its unit coordinates: velocities map by its linear part.
-            let unit = |r: Vec2| domain.normalise(r, tg.course);
-            let unit_vel = |v: Vec2| unit(v) - unit(Vec2::ZERO);
             // Euclidean distance and domain clearance are measured apart: for
-            // a circle they agree, for an ellipse they need not.
-            let mut best = closest_on_ray(last.t, rel(last), v_after - tg.vel);
-            let mut best_unit =
-                closest_on_ray(last.t, unit(rel(last)), unit_vel(v_after - tg.vel)).distance();
+            // a circle they agree, for other shapes they need not. The
+            // domain's gauge is minimised exactly along each straight stretch
+            // of relative motion (see model::domain).
+            let v_rel_after = v_after - tg.vel;
+            let shape = domain.oriented(tg.course);
+            let mut best = closest_on_ray(last.t, rel(last), v_rel_after);
+            let mut best_unit = shape.min_on_ray(rel(last), v_rel_after).1;
             for w in rows.windows(2) {
                 let (r0, r1) = (rel(&w[0]), rel(&w[1]));
                 let c = closest_on_segment(w[0].t, r0, w[1].t, r1);
                 if c.distance() < best.distance() {
                     best = c;
                 }
-                best_unit = best_unit.min(closest_on_segment(w[0].t, unit(r0), w[1].t, unit(r1)).distance());
+                best_unit = best_unit.min(shape.min_on_segment(r0, r1).1);
             }
             let required = problem.required(j);
             let scale = domain.nominal_radius();
