@@ -14,5 +14,6 @@
 pub mod geo;
 pub mod model;
 pub mod plan;
+pub mod plot;
 pub mod scenario;
 pub mod units;

@@ -22,6 +22,9 @@ enum Command {
         csv: Option<PathBuf>,
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Draws the plan as SVG (like the paper's Figures 3-5).
+        #[arg(long)]
+        svg: Option<PathBuf>,
     },
 }
 
@@ -37,10 +40,11 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Plan { scenario, method, csv, json } => {
+        Command::Plan { scenario, method, csv, json, svg } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;
             let problem = pontus::plan::Problem::from_scenario(&s);
             let mut planner: Box<dyn pontus::plan::Planner> = match method.as_str() {
+                "dp" => Box::new(pontus::plan::dp::Dp::default()),
                 "hold" => Box::new(pontus::plan::HoldCourse),
                 other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
             };
@@ -50,6 +54,10 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(p) = csv {
                 std::fs::write(&p, pontus::plan::output::csv(&plan))
                     .with_context(|| format!("writing {}", p.display()))?;
+            }
+            if let Some(p) = svg {
+                let picture = pontus::plot::svg(&problem, &[(&plan, "#1f4fbf", method.as_str())], &s.name);
+                std::fs::write(&p, picture).with_context(|| format!("writing {}", p.display()))?;
             }
             let j = serde_json::to_string_pretty(&pontus::plan::output::json(&plan))?;
             match json {

@@ -11,7 +11,7 @@
 
 use super::{Method, Passing, Plan, Problem};
 use crate::geo::Vec2;
-use crate::model::{RudderArc, Sample, closest_on_ray, closest_on_segment, fly};
+use crate::model::{RudderArc, Sample, ShipParams, ShipState, closest_on_ray, closest_on_segment, fly};
 
 /// The step of plan rows, seconds (PROBLEM.md: at most 1 s).
 pub const ROW_STEP_S: f64 = 1.0;
@@ -49,12 +49,17 @@ pub fn fly_rows(problem: &Problem, speed: f64, rudder: &[f64], step: f64) -> Vec
     let mut x = problem.start;
     for (i, &d) in rudder.iter().enumerate() {
         rows.push(Sample { t: i as f64 * step, state: x, rudder: d });
-        let arc = [RudderArc { duration: step, rudder: d }];
-        let flown = fly(&problem.ship, x, speed, &arc, step / SUBSTEPS as f64);
-        x = flown.last().map_or(x, |s| s.state);
+        x = fly_row(&problem.ship, x, speed, d, step);
     }
     rows.push(Sample { t: rudder.len() as f64 * step, state: x, rudder: 0.0 });
     rows
+}
+
+/// Flies one row of `step` seconds at `rudder` from `x`: exactly the
+/// integration every plan row gets (for planners that schedule in rows).
+pub fn fly_row(ship: &ShipParams, x: ShipState, speed: f64, rudder: f64, step: f64) -> ShipState {
+    let arc = [RudderArc { duration: step, rudder }];
+    fly(ship, x, speed, &arc, step / SUBSTEPS as f64).last().map_or(x, |s| s.state)
 }
 
 /// Measures the closest approach of every target along `rows` (own ship on
