@@ -33,8 +33,13 @@ use turn::TurnTable;
 /// The lattice's resolution and the driver's choices.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DpConfig {
-    /// Stage length along the original course, metres.
+    /// Stage length along the original course, metres (at least
+    /// `min_stage_s` of travel at V0).
     pub stage_m: f64,
+    /// The shortest stage in seconds at V0: every corner must fit within
+    /// half a stage on either side, so short stages forbid the large turns
+    /// a real ship makes at once (see BENCHMARKS.md, refinement study).
+    pub min_stage_s: f64,
     /// Node spacing across it on the coarse lattice, metres.
     pub lateral_m: f64,
     /// Refinements in a corridor around the best path.
@@ -64,8 +69,9 @@ impl Default for DpConfig {
     fn default() -> Self {
         DpConfig {
             stage_m: 0.2 * 1852.0,
+            min_stage_s: 36.0,
             lateral_m: 0.05 * 1852.0,
-            refinements: 2,
+            refinements: 3,
             refine_factor: 3,
             corridor: 1.5,
             max_heading_deg: 70.0,
@@ -128,7 +134,7 @@ impl Dp {
     /// The coarse search and its refinements under `lim`.
     fn search(&self, setup: &Setup, lim: &Limits, stats: &mut Stats) -> Option<Path> {
         let c = &self.config;
-        let stages = (c.max_along_m / c.stage_m).ceil().max(2.0) as usize;
+        let stages = (c.max_along_m / setup.ds).ceil().max(2.0) as usize;
         let grid = setup.uniform_grid(c.lateral_m, stages);
         let mut path = setup.solve(&grid, lim, stats)?;
         let mut dy = c.lateral_m;
@@ -223,7 +229,8 @@ impl Planner for Dp {
     }
 
     fn plan(&mut self, problem: &Problem) -> Plan {
-        let c = self.config.clone();
+        let mut c = self.config.clone();
+        c.stage_m = c.stage_m.max(c.min_stage_s * problem.speed);
         let table = self.table_for(problem);
         let mut diag = Map::new();
         diag.insert(
