@@ -46,6 +46,7 @@ fn run(cli: Cli) -> Result<()> {
             let mut planner: Box<dyn pontus::plan::Planner> = match method.as_str() {
                 "dp" => Box::new(pontus::plan::dp::Dp::default()),
                 "hold" => Box::new(pontus::plan::HoldCourse),
+                "pmp" => Box::new(pontus::plan::pmp::Pmp::default()),
                 other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
             };
             let started = std::time::Instant::now();

@@ -94,7 +94,7 @@ pub fn svg(problem: &Problem, plans: &[(&Plan, &str, &str)], title: &str) -> Str
         grow(tg.pos);
         for (p, _, _) in plans {
             if let Some(q) = p.passings.get(j) {
-                for o in problem.domain.outline(tg.at(q.at), tg.course, problem.required(j), 24) {
+                for o in problem.shape.outline(tg.at(q.at), tg.course, problem.required(j), 24) {
                     grow(o);
                 }
             }
@@ -209,7 +209,7 @@ pub fn svg(problem: &Problem, plans: &[(&Plan, &str, &str)], title: &str) -> Str
     for ((p, colour, _), tr) in plans.iter().zip(&tracks) {
         for (j, q) in p.passings.iter().enumerate() {
             let Some(tg) = problem.targets.get(j) else { continue };
-            let outline = problem.domain.outline(tg.at(q.at), tg.course, problem.required(j), 72);
+            let outline = problem.shape.outline(tg.at(q.at), tg.course, problem.required(j), 72);
             let close = q.margin < 0.5 * problem.safe_distance;
             let (width, dash) = if close { (1.2, "") } else { (0.6, r#" stroke-dasharray="3,3""#) };
             let _ = writeln!(

@@ -2,7 +2,7 @@
 //! units. Errors name the key and the line. Knows nothing of planners.
 
 use crate::geo::Vec2;
-use crate::model::{Domain, ShipParams, Target};
+use crate::model::{Domain, Shape, ShipParams, Target};
 use crate::units::{Degrees, Knots, NauticalMiles};
 use serde::Deserialize;
 use toml::Spanned;
@@ -45,7 +45,11 @@ pub struct Scenario {
     /// Own ship's course (and initial heading), radians.
     pub own_course: f64,
     pub ship: ShipParams,
+    /// The smooth domain the maximum principle plans around: the shape
+    /// itself for circle and ellipse, its enclosing ellipse otherwise.
     pub domain: Domain,
+    /// Every target's domain exactly (`[domain]`, a circle of Ds by default).
+    pub shape: Shape,
     pub targets: Vec<Target>,
 }
 
@@ -151,7 +155,7 @@ impl Checker<'_> {
     /// `safe_distance_nm`; the other shapes need `along_nm` and `across_nm`
     /// (half-lengths along and across the target's course) and may shift
     /// their centre `ahead_nm` along it, as long as the target stays inside.
-    fn domain(&self, d: &Spanned<RawDomain>, safe_distance: f64) -> Result<Domain, ScenarioError> {
+    fn domain(&self, d: &Spanned<RawDomain>, safe_distance: f64) -> Result<Shape, ScenarioError> {
         let raw = d.get_ref();
         let kind = raw.kind.get_ref().as_str();
         if kind == "circle" {
@@ -166,7 +170,7 @@ impl Checker<'_> {
                     );
                 }
             }
-            return Ok(Domain::Circle { radius: safe_distance });
+            return Ok(Shape::Circle { radius: safe_distance });
         }
         if !matches!(kind, "ellipse" | "hexagon" | "parabola") {
             return self.err(
@@ -199,9 +203,9 @@ impl Checker<'_> {
             }
         };
         Ok(match kind {
-            "ellipse" => Domain::Ellipse { along, across, ahead },
-            "hexagon" => Domain::Hexagon { along, across, ahead },
-            _ => Domain::Parabola { along, across, ahead },
+            "ellipse" => Shape::Ellipse { along, across, ahead },
+            "hexagon" => Shape::Hexagon { along, across, ahead },
+            _ => Shape::Parabola { along, across, ahead },
         })
     }
 }
@@ -287,8 +291,8 @@ impl Scenario {
             targets.push(Target::new(id as u32, pos, Knots(v).mps(), Degrees(cog).radians()));
         }
         let safe_distance = NauticalMiles(safe_nm).metres();
-        let domain = match &raw.domain {
-            None => Domain::Circle { radius: safe_distance },
+        let shape = match &raw.domain {
+            None => Shape::Circle { radius: safe_distance },
             Some(d) => c.domain(d, safe_distance)?,
         };
         Ok(Scenario {
@@ -298,7 +302,8 @@ impl Scenario {
             own_speed: Knots(speed_kn).mps(),
             own_course: Degrees(course_deg).radians(),
             ship,
-            domain,
+            domain: shape.envelope(),
+            shape,
             targets,
         })
     }
@@ -388,15 +393,24 @@ course_deg = 95.0
     fn domains_are_read_and_checked() {
         let with =
             |table: &str| Scenario::from_toml(&J2.replace("[[targets]]", &format!("{table}\n[[targets]]")));
-        assert_eq!(Scenario::from_toml(J2).unwrap().domain, Domain::Circle { radius: 1852.0 });
-        assert_eq!(with("[domain]\nkind = \"circle\"").unwrap().domain, Domain::Circle { radius: 1852.0 });
+        let s = Scenario::from_toml(J2).unwrap();
+        assert_eq!(
+            (s.domain, s.shape),
+            (Domain::Circle { radius: 1852.0 }, Shape::Circle { radius: 1852.0 })
+        );
+        assert_eq!(with("[domain]\nkind = \"circle\"").unwrap().shape, Shape::Circle { radius: 1852.0 });
         let d =
             with("[domain]\nkind = \"ellipse\"\nalong_nm = 2.0\nacross_nm = 1.0\nahead_nm = 0.5").unwrap();
+        assert_eq!(d.shape, Shape::Ellipse { along: 3704.0, across: 1852.0, ahead: 926.0 });
         assert_eq!(d.domain, Domain::Ellipse { along: 3704.0, across: 1852.0, ahead: 926.0 });
+        // Hexagon and parabola: exact shapes, and their smooth envelopes for
+        // the maximum principle.
         let d = with("[domain]\nkind = \"parabola\"\nalong_nm = 1.0\nacross_nm = 1.0").unwrap();
-        assert_eq!(d.domain, Domain::Parabola { along: 1852.0, across: 1852.0, ahead: 0.0 });
+        assert_eq!(d.shape, Shape::Parabola { along: 1852.0, across: 1852.0, ahead: 0.0 });
+        assert_eq!(d.domain, d.shape.envelope());
         let d = with("[domain]\nkind = \"hexagon\"\nalong_nm = 1.5\nacross_nm = 1.0").unwrap();
-        assert_eq!(d.domain, Domain::Hexagon { along: 2778.0, across: 1852.0, ahead: 0.0 });
+        assert_eq!(d.shape, Shape::Hexagon { along: 2778.0, across: 1852.0, ahead: 0.0 });
+        assert!(matches!(d.domain, Domain::Ellipse { .. }));
         // (table, key named, line named): the table starts on line 11.
         let cases = [
             ("[domain]\nkind = \"square\"", "domain.kind", 12),

@@ -111,7 +111,7 @@ fn check(name: &str, problem: &Problem, plan: &Plan) -> Measured {
         (tf + dt, end.pos + after * dt)
     });
     let path: Vec<(f64, Vec2)> = dense.iter().map(|&(t, s)| (t, s.pos)).chain(tail).collect();
-    let domain = problem.domain;
+    let domain = problem.shape;
     let tol = 0.005 * problem.safe_distance;
     let mut margin = Vec::new();
     let mut distance = Vec::new();

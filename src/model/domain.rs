@@ -13,20 +13,27 @@
 //!   arms through the points `across` abeam and `along` astern of the centre,
 //!   closed there by a straight stern line.
 //!
-//! Every domain measures a relative position (own minus target) by its
-//! *gauge*: 1 on the boundary, less inside, scaling linearly with the
-//! distance from the centre (the Minkowski gauge of the convex shape).
-//! Circle and ellipse are affine images of the unit circle, so a straight
-//! relative motion stays straight under [`Domain::normalise`] and the exact
-//! closest approach of [`super::approach`] applies there; the maximum
-//! principle needs that smooth, affine form. Hexagon and parabola are not
-//! affine: their closest approach along a straight relative motion is found
-//! by [`Domain::min_on_segment`] and [`Domain::min_on_ray`] (exact for the
-//! hexagon's piecewise-linear gauge, a convex one-dimensional search for the
-//! parabola). Knows nothing of planners or files.
+//! Two types. [`Domain`] is the smooth family, circle and ellipse: affine
+//! images of the unit circle, so a straight relative motion stays straight
+//! under [`Domain::normalise`] and the exact closest approach of
+//! [`super::approach`] applies there; the maximum principle needs that form.
+//! [`Shape`] is any of the four, the exact region own ship must stay out
+//! of: the planners' checks and the DP measure against it. Every shape has a
+//! smooth [`Shape::envelope`], the domain a smooth planner plans around
+//! (the shape itself for circle and ellipse, an enclosing ellipse for
+//! hexagon and parabola).
+//!
+//! A shape measures a relative position (own minus target) by its *gauge*:
+//! 1 on the boundary, less inside, scaling linearly with the distance from
+//! the centre (the Minkowski gauge of the convex shape). Along a straight
+//! relative motion its minimum is found by [`Oriented::min_on_segment`] and
+//! [`Oriented::min_on_ray`]: exactly for circle, ellipse and the hexagon's
+//! piecewise-linear gauge, by a convex one-dimensional search for the
+//! parabola. Knows nothing of planners or files.
 
 use crate::geo::Vec2;
 
+/// A smooth domain: the circle of PROBLEM.md or an ellipse.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Domain {
     /// A circle of `radius` metres around the target.
@@ -34,32 +41,98 @@ pub enum Domain {
     /// An ellipse with semi-axes `along` (the target's course) and `across`,
     /// centred `ahead` metres ahead of the target along its course.
     Ellipse { along: f64, across: f64, ahead: f64 },
-    /// A hexagon, pointed ahead and astern (see the module's text).
+}
+
+impl Domain {
+    /// Maps a relative position into the domain's unit-circle coordinates,
+    /// for a target whose course is `target_course` radians (an affine map:
+    /// own ship is outside while the result is at least 1 long).
+    pub fn normalise(&self, rel: Vec2, target_course: f64) -> Vec2 {
+        Shape::from(*self).oriented(target_course).local(rel)
+    }
+
+    /// The size of the domain for messages and plots: its largest extent, m.
+    pub fn nominal_radius(&self) -> f64 {
+        Shape::from(*self).nominal_radius()
+    }
+
+    /// The boundary as a closed polygon around a target at `centre` with
+    /// course `target_course`, scaled by `scale` (for plots).
+    pub fn outline(&self, centre: Vec2, target_course: f64, scale: f64, n: usize) -> Vec<Vec2> {
+        Shape::from(*self).outline(centre, target_course, scale, n)
+    }
+}
+
+impl From<Domain> for Shape {
+    fn from(d: Domain) -> Shape {
+        match d {
+            Domain::Circle { radius } => Shape::Circle { radius },
+            Domain::Ellipse { along, across, ahead } => Shape::Ellipse { along, across, ahead },
+        }
+    }
+}
+
+/// The exact shape of a target's domain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// A circle of `radius` metres around the target.
+    Circle { radius: f64 },
+    /// An ellipse with semi-axes `along` (the target's course) and `across`,
+    /// centred `ahead` metres ahead of the target along its course.
+    Ellipse { along: f64, across: f64, ahead: f64 },
+    /// A hexagon with its bow and stern points `along` ahead of and astern
+    /// of the centre (which lies `ahead` metres ahead of the target) and its
+    /// four shoulders `across` abeam at half that length.
     Hexagon { along: f64, across: f64, ahead: f64 },
-    /// A parabola opening astern, closed by a stern line (see the module's text).
+    /// A parabola opening astern: its vertex `along` ahead of the centre,
+    /// its arms through the points `across` abeam and `along` astern of the
+    /// centre, closed there by a straight stern line.
     Parabola { along: f64, across: f64, ahead: f64 },
 }
+
+/// The smooth envelope of the parabola in its scaled coordinates: an
+/// ellipse centred this far along (negative: astern of the shape's centre)
+/// with these semi-axes across and along, holding the whole shape.
+const PARABOLA_ENVELOPE: (f64, f64, f64) = (-0.2, 1.342, 1.2);
+/// The hexagon's: centred, 2/sqrt 3 across (through the shoulders) and 1
+/// along (through the bow and stern points), the least such ellipse.
+const HEXAGON_ENVELOPE_ACROSS: f64 = 1.154_700_538_379_251_5;
 
 /// Golden-section steps for the parabola's convex searches: the bracket
 /// shrinks by 0.618 a step, so 90 steps reach below 1e-18 of it.
 const GOLDEN_STEPS: usize = 90;
 
-impl Domain {
+impl Shape {
     /// The scenario file's name of the shape.
     pub fn kind(&self) -> &'static str {
         match self {
-            Domain::Circle { .. } => "circle",
-            Domain::Ellipse { .. } => "ellipse",
-            Domain::Hexagon { .. } => "hexagon",
-            Domain::Parabola { .. } => "parabola",
+            Shape::Circle { .. } => "circle",
+            Shape::Ellipse { .. } => "ellipse",
+            Shape::Hexagon { .. } => "hexagon",
+            Shape::Parabola { .. } => "parabola",
         }
     }
 
-    /// Whether [`Domain::normalise`] is an affine map (circle and ellipse):
-    /// only then does a straight relative motion stay straight in its
-    /// coordinates, which the maximum principle and [`super::approach`] need.
-    pub fn is_affine(&self) -> bool {
-        matches!(self, Domain::Circle { .. } | Domain::Ellipse { .. })
+    /// Whether the shape is itself smooth (circle or ellipse), so that its
+    /// envelope is exact.
+    pub fn is_smooth(&self) -> bool {
+        matches!(self, Shape::Circle { .. } | Shape::Ellipse { .. })
+    }
+
+    /// The smooth domain holding the shape: the shape itself for circle and
+    /// ellipse, an enclosing ellipse for hexagon and parabola.
+    pub fn envelope(&self) -> Domain {
+        match *self {
+            Shape::Circle { radius } => Domain::Circle { radius },
+            Shape::Ellipse { along, across, ahead } => Domain::Ellipse { along, across, ahead },
+            Shape::Hexagon { along, across, ahead } => {
+                Domain::Ellipse { along, across: across * HEXAGON_ENVELOPE_ACROSS, ahead }
+            }
+            Shape::Parabola { along, across, ahead } => {
+                let (shift, a, b) = PARABOLA_ENVELOPE;
+                Domain::Ellipse { along: along * b, across: across * a, ahead: ahead + shift * along }
+            }
+        }
     }
 
     /// The domain of a target with course `target_course`, its frame
@@ -75,10 +148,9 @@ impl Domain {
         self.oriented(target_course).gauge(rel)
     }
 
-    /// Maps a relative position into the domain's unit-circle coordinates,
-    /// for a target whose course is `target_course` radians. Its length is
-    /// always the gauge; the map is affine only for circle and ellipse (see
-    /// [`Domain::is_affine`]), for the others it is the radial projection.
+    /// A relative position scaled so that its length is the gauge: the
+    /// affine map of [`Domain::normalise`] for circle and ellipse, the
+    /// radial projection for the others.
     pub fn normalise(&self, rel: Vec2, target_course: f64) -> Vec2 {
         self.oriented(target_course).normalise(rel)
     }
@@ -101,10 +173,10 @@ impl Domain {
     /// half-extent, metres.
     pub fn nominal_radius(&self) -> f64 {
         match *self {
-            Domain::Circle { radius } => radius,
-            Domain::Ellipse { along, across, .. }
-            | Domain::Hexagon { along, across, .. }
-            | Domain::Parabola { along, across, .. } => along.max(across),
+            Shape::Circle { radius } => radius,
+            Shape::Ellipse { along, across, .. }
+            | Shape::Hexagon { along, across, .. }
+            | Shape::Parabola { along, across, .. } => along.max(across),
         }
     }
 
@@ -112,23 +184,10 @@ impl Domain {
     /// metres (for culling far targets quickly).
     pub fn bounding_radius(&self) -> f64 {
         match *self {
-            Domain::Circle { radius } => radius,
-            Domain::Ellipse { along, across, ahead }
-            | Domain::Hexagon { along, across, ahead }
-            | Domain::Parabola { along, across, ahead } => ahead.abs() + along.hypot(across),
-        }
-    }
-
-    /// The smallest gauge a relative position can have per metre of its
-    /// distance from the domain's centre: the gauge is at least this times
-    /// that distance, so `1 / this` bounds how far the unit boundary reaches.
-    pub fn gauge_per_metre(&self) -> f64 {
-        1.0 / match *self {
-            Domain::Circle { radius } => radius,
-            Domain::Ellipse { along, across, .. } => along.max(across),
-            Domain::Hexagon { along, across, .. } | Domain::Parabola { along, across, .. } => {
-                along.hypot(across)
-            }
+            Shape::Circle { radius } => radius,
+            Shape::Ellipse { along, across, ahead }
+            | Shape::Hexagon { along, across, ahead }
+            | Shape::Parabola { along, across, ahead } => ahead.abs() + along.hypot(across),
         }
     }
 
@@ -137,20 +196,20 @@ impl Domain {
     pub fn outline(&self, centre: Vec2, target_course: f64, scale: f64, n: usize) -> Vec<Vec2> {
         let n = n.max(8);
         let unit: Vec<Vec2> = match self {
-            Domain::Circle { .. } | Domain::Ellipse { .. } => (0..=n)
+            Shape::Circle { .. } | Shape::Ellipse { .. } => (0..=n)
                 .map(|i| {
                     let (s, c) = (std::f64::consts::TAU * i as f64 / n as f64).sin_cos();
                     Vec2::new(s, c)
                 })
                 .collect(),
-            Domain::Hexagon { .. } => {
+            Shape::Hexagon { .. } => {
                 [(0.0, 1.0), (1.0, 0.5), (1.0, -0.5), (0.0, -1.0), (-1.0, -0.5), (-1.0, 0.5)]
                     .iter()
                     .chain(std::iter::once(&(0.0, 1.0)))
                     .map(|&(u, v)| Vec2::new(u, v))
                     .collect()
             }
-            Domain::Parabola { .. } => {
+            Shape::Parabola { .. } => {
                 let mut pts: Vec<Vec2> = (0..=n)
                     .map(|i| {
                         let u = -1.0 + 2.0 * i as f64 / n as f64;
@@ -168,10 +227,10 @@ impl Domain {
     /// shape's scaled coordinates.
     fn from_local(&self, p: Vec2, target_course: f64) -> Vec2 {
         match *self {
-            Domain::Circle { radius } => p * radius,
-            Domain::Ellipse { along, across, ahead }
-            | Domain::Hexagon { along, across, ahead }
-            | Domain::Parabola { along, across, ahead } => {
+            Shape::Circle { radius } => p * radius,
+            Shape::Ellipse { along, across, ahead }
+            | Shape::Hexagon { along, across, ahead }
+            | Shape::Parabola { along, across, ahead } => {
                 let fwd = Vec2::from_heading(target_course);
                 let stbd = Vec2::new(fwd.north, -fwd.east);
                 fwd * ahead + stbd * (p.east * across) + fwd * (p.north * along)
@@ -181,10 +240,10 @@ impl Domain {
 }
 
 /// A domain turned to its target's course: the measuring half of
-/// [`Domain`], with the frame's sines and cosines computed once.
+/// [`Shape`], with the frame's sines and cosines computed once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oriented {
-    domain: Domain,
+    domain: Shape,
     /// Unit vectors of the target's course and of its starboard side.
     fwd: Vec2,
     stbd: Vec2,
@@ -195,10 +254,10 @@ impl Oriented {
     /// centre: (across / across-size, along / along-size).
     fn local(&self, rel: Vec2) -> Vec2 {
         match self.domain {
-            Domain::Circle { radius } => rel * (1.0 / radius),
-            Domain::Ellipse { along, across, ahead }
-            | Domain::Hexagon { along, across, ahead }
-            | Domain::Parabola { along, across, ahead } => {
+            Shape::Circle { radius } => rel * (1.0 / radius),
+            Shape::Ellipse { along, across, ahead }
+            | Shape::Hexagon { along, across, ahead }
+            | Shape::Parabola { along, across, ahead } => {
                 let q = rel - self.fwd * ahead;
                 // Coordinates (across, along) keep the map orientation-preserving.
                 Vec2::new(q.dot(self.stbd) / across, q.dot(self.fwd) / along)
@@ -209,10 +268,10 @@ impl Oriented {
     /// The linear part of [`Oriented::local`], which carries velocities.
     fn local_vel(&self, v: Vec2) -> Vec2 {
         match self.domain {
-            Domain::Circle { radius } => v * (1.0 / radius),
-            Domain::Ellipse { along, across, .. }
-            | Domain::Hexagon { along, across, .. }
-            | Domain::Parabola { along, across, .. } => {
+            Shape::Circle { radius } => v * (1.0 / radius),
+            Shape::Ellipse { along, across, .. }
+            | Shape::Hexagon { along, across, .. }
+            | Shape::Parabola { along, across, .. } => {
                 Vec2::new(v.dot(self.stbd) / across, v.dot(self.fwd) / along)
             }
         }
@@ -221,9 +280,9 @@ impl Oriented {
     /// The gauge of a point given in [`Oriented::local`] coordinates.
     fn gauge_local(&self, p: Vec2) -> f64 {
         match self.domain {
-            Domain::Circle { .. } | Domain::Ellipse { .. } => p.norm(),
-            Domain::Hexagon { .. } => p.east.abs().max(0.5 * p.east.abs() + p.north.abs()),
-            Domain::Parabola { .. } => {
+            Shape::Circle { .. } | Shape::Ellipse { .. } => p.norm(),
+            Shape::Hexagon { .. } => p.east.abs().max(0.5 * p.east.abs() + p.north.abs()),
+            Shape::Parabola { .. } => {
                 // Inside: v >= -1 (stern line) and v <= 1 - 2 u^2 (the arms);
                 // scaling the point by 1/g onto each boundary gives these.
                 let (u, v) = (p.east, p.north);
@@ -233,48 +292,48 @@ impl Oriented {
         }
     }
 
-    /// See [`Domain::gauge`].
+    /// See [`Shape::gauge`].
     pub fn gauge(&self, rel: Vec2) -> f64 {
         self.gauge_local(self.local(rel))
     }
 
-    /// See [`Domain::normalise`].
+    /// See [`Shape::normalise`].
     pub fn normalise(&self, rel: Vec2) -> Vec2 {
         let p = self.local(rel);
-        if self.domain.is_affine() {
+        if self.domain.is_smooth() {
             return p;
         }
         let n = p.norm();
         if n > 0.0 { p * (self.gauge_local(p) / n) } else { p }
     }
 
-    /// See [`Domain::min_on_segment`].
+    /// See [`Shape::min_on_segment`].
     pub fn min_on_segment(&self, rel0: Vec2, rel1: Vec2) -> (f64, f64) {
         let p0 = self.local(rel0);
         let d = self.local_vel(rel1 - rel0);
         match self.domain {
-            Domain::Circle { .. } | Domain::Ellipse { .. } => {
+            Shape::Circle { .. } | Shape::Ellipse { .. } => {
                 let c = super::approach::closest_on_segment(0.0, p0, 1.0, p0 + d);
                 (c.t, c.distance())
             }
-            Domain::Hexagon { .. } => hexagon_min(p0, d, 1.0),
-            Domain::Parabola { .. } => self.golden(p0, d, 1.0),
+            Shape::Hexagon { .. } => hexagon_min(p0, d, 1.0),
+            Shape::Parabola { .. } => self.golden(p0, d, 1.0),
         }
     }
 
-    /// See [`Domain::min_on_ray`].
+    /// See [`Shape::min_on_ray`].
     pub fn min_on_ray(&self, rel0: Vec2, rel_vel: Vec2) -> (f64, f64) {
         let p0 = self.local(rel0);
         let d = self.local_vel(rel_vel);
         let dn = d.norm();
         match self.domain {
-            Domain::Circle { .. } | Domain::Ellipse { .. } => {
+            Shape::Circle { .. } | Shape::Ellipse { .. } => {
                 let c = super::approach::closest_on_ray(0.0, p0, d);
                 (c.t, c.distance())
             }
             _ if dn == 0.0 => (0.0, self.gauge_local(p0)),
-            Domain::Hexagon { .. } => hexagon_min(p0, d, f64::INFINITY),
-            Domain::Parabola { .. } => {
+            Shape::Hexagon { .. } => hexagon_min(p0, d, f64::INFINITY),
+            Shape::Parabola { .. } => {
                 // The unit shape lies in the box |u|, |v| <= 1, so the gauge is
                 // at least |p| / sqrt 2 and the minimum cannot lie beyond `end`.
                 let g0 = self.gauge_local(p0);
@@ -372,9 +431,9 @@ mod tests {
     }
 
     // (shape, relative position for a target heading east, expected gauge)
-    fn gauge_cases() -> Vec<(Domain, Vec2, f64)> {
-        let h = Domain::Hexagon { along: 2000.0, across: 1000.0, ahead: 500.0 };
-        let p = Domain::Parabola { along: 2000.0, across: 1000.0, ahead: 500.0 };
+    fn gauge_cases() -> Vec<(Shape, Vec2, f64)> {
+        let h = Shape::Hexagon { along: 2000.0, across: 1000.0, ahead: 500.0 };
+        let p = Shape::Parabola { along: 2000.0, across: 1000.0, ahead: 500.0 };
         vec![
             // Hexagon: bow point 2500 m ahead, stern point 1500 m astern,
             // shoulders 1000 m abeam at 1000 m either side of the centre.
@@ -413,10 +472,10 @@ mod tests {
     #[test]
     fn minima_along_motions_agree_with_dense_sampling() {
         let shapes = [
-            Domain::Circle { radius: 1852.0 },
-            Domain::Ellipse { along: 2000.0, across: 1000.0, ahead: 500.0 },
-            Domain::Hexagon { along: 2000.0, across: 1000.0, ahead: 500.0 },
-            Domain::Parabola { along: 2000.0, across: 1000.0, ahead: 500.0 },
+            Shape::Circle { radius: 1852.0 },
+            Shape::Ellipse { along: 2000.0, across: 1000.0, ahead: 500.0 },
+            Shape::Hexagon { along: 2000.0, across: 1000.0, ahead: 500.0 },
+            Shape::Parabola { along: 2000.0, across: 1000.0, ahead: 500.0 },
         ];
         let motions = [
             (Vec2::new(-3000.0, 1200.0), Vec2::new(3500.0, -900.0)),
@@ -445,8 +504,28 @@ mod tests {
     }
 
     #[test]
+    fn envelopes_hold_their_shapes() {
+        for shape in
+            [gauge_cases()[0].0, gauge_cases()[6].0, Shape::Ellipse { along: 2.0, across: 1.0, ahead: 0.5 }]
+        {
+            let env = Shape::from(shape.envelope());
+            assert!(env.is_smooth());
+            let mut touch: f64 = 0.0;
+            for p in shape.outline(Vec2::ZERO, 1.1, 1.0, 400) {
+                let g = env.gauge(p, 1.1);
+                assert!(g <= 1.0 + 1e-9, "{}: boundary point at envelope gauge {g}", shape.kind());
+                touch = touch.max(g);
+            }
+            // Tight: the envelope touches the shape somewhere.
+            assert!(touch > 0.97, "{}: {touch}", shape.kind());
+        }
+        let c = Domain::Circle { radius: 5.0 };
+        assert_eq!(Shape::from(c).envelope(), c);
+    }
+
+    #[test]
     fn a_still_relative_position_keeps_its_gauge() {
-        let d = Domain::Parabola { along: 2000.0, across: 1000.0, ahead: 0.0 };
+        let d = Shape::Parabola { along: 2000.0, across: 1000.0, ahead: 0.0 };
         let (t, g) = d.min_on_ray(Vec2::new(0.0, 3000.0), Vec2::ZERO, 0.0);
         assert_eq!(t, 0.0);
         assert!((g - d.gauge(Vec2::new(0.0, 3000.0), 0.0)).abs() < 1e-15);

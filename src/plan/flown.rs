@@ -67,7 +67,7 @@ pub fn fly_row(ship: &ShipParams, x: ShipState, speed: f64, rudder: f64, step: f
 pub fn passings(problem: &Problem, rows: &[Sample]) -> Vec<Passing> {
     let Some(last) = rows.last() else { return Vec::new() };
     let v_after = Vec2::velocity(problem.speed, problem.course);
-    let domain = problem.domain;
+    let shape = problem.shape;
     (0..problem.targets.len())
         .map(|j| {
             let tg = problem.targets[j];
@@ -77,19 +77,19 @@ pub fn passings(problem: &Problem, rows: &[Sample]) -> Vec<Passing> {
             // domain's gauge is minimised exactly along each straight stretch
             // of relative motion (see model::domain).
             let v_rel_after = v_after - tg.vel;
-            let shape = domain.oriented(tg.course);
+            let oriented = shape.oriented(tg.course);
             let mut best = closest_on_ray(last.t, rel(last), v_rel_after);
-            let mut best_unit = shape.min_on_ray(rel(last), v_rel_after).1;
+            let mut best_unit = oriented.min_on_ray(rel(last), v_rel_after).1;
             for w in rows.windows(2) {
                 let (r0, r1) = (rel(&w[0]), rel(&w[1]));
                 let c = closest_on_segment(w[0].t, r0, w[1].t, r1);
                 if c.distance() < best.distance() {
                     best = c;
                 }
-                best_unit = best_unit.min(shape.min_on_segment(r0, r1).1);
+                best_unit = best_unit.min(oriented.min_on_segment(r0, r1).1);
             }
             let required = problem.required(j);
-            let scale = domain.nominal_radius();
+            let scale = shape.nominal_radius();
             Passing {
                 target_id: tg.id,
                 min_distance: best.distance(),
@@ -144,6 +144,7 @@ mod tests {
             mode: Mode::ReturnToCourse,
             safe_distance: 1852.0,
             domain: crate::model::Domain::Circle { radius: 1852.0 },
+            shape: crate::model::Shape::Circle { radius: 1852.0 },
             targets,
         }
     }

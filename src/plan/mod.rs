@@ -115,3 +115,4 @@ impl Planner for HoldCourse {
         finish(problem, Method::Hold, problem.speed, &[], Default::default())
     }
 }
+pub mod pmp;

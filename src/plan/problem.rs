@@ -2,7 +2,7 @@
 //! or from the daemon's snapshot of the live state.
 
 use crate::geo::Vec2;
-use crate::model::{Domain, ShipParams, ShipState, Target};
+use crate::model::{Domain, Shape, ShipParams, ShipState, Target};
 use crate::scenario::{Mode, Scenario};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -17,7 +17,11 @@ pub struct Problem {
     pub mode: Mode,
     /// Ds, metres.
     pub safe_distance: f64,
+    /// The smooth domain (circle or ellipse) a smooth planner plans around:
+    /// `shape` itself, or its enclosing ellipse for hexagon and parabola.
     pub domain: Domain,
+    /// Every target's domain exactly: what the plan's checks measure.
+    pub shape: Shape,
     pub targets: Vec<Target>,
 }
 
@@ -31,6 +35,7 @@ impl Problem {
             mode: s.mode,
             safe_distance: s.safe_distance,
             domain: s.domain,
+            shape: s.shape,
             targets: s.targets.clone(),
         }
     }
@@ -44,9 +49,11 @@ impl Problem {
 
     /// The required normalised clearance of target `j`: 1 (the domain's
     /// boundary), or less for a target already inside it at t = 0, which
-    /// must then come no closer (`Dreq = min(Ds, d(0))`).
+    /// must then come no closer (`Dreq = min(Ds, d(0))`). Measured by the
+    /// exact shape (for circle and ellipse the same as `normalised`).
     pub fn required(&self, j: usize) -> f64 {
-        self.normalised(j, self.start.pos, 0.0).norm().min(1.0)
+        let tg = &self.targets[j];
+        self.shape.gauge(self.start.pos - tg.pos, tg.course).min(1.0)
     }
 
     /// The unit vector of the original course.

@@ -27,7 +27,7 @@
 
 use super::turn::{Corner, SHAPE_POINTS, TurnTable};
 use crate::geo::{Vec2, cpa};
-use crate::model::{Domain, Oriented, closest_on_segment};
+use crate::model::{Oriented, Shape, closest_on_segment};
 use crate::plan::Problem;
 use crate::scenario::Mode;
 
@@ -257,8 +257,8 @@ impl<'a> Setup<'a> {
         let u0 = problem.course_dir();
         let n0 = Vec2::new(psi0.cos(), -psi0.sin());
         let to_lattice = |w: Vec2| Vec2::new(w.dot(n0), w.dot(u0));
-        let domain = problem.domain;
-        let circle = if let Domain::Circle { radius } = domain { radius } else { 0.0 };
+        let domain = problem.shape;
+        let circle = if let Shape::Circle { radius } = domain { radius } else { 0.0 };
         let targets = problem
             .targets
             .iter()

@@ -120,7 +120,7 @@ const ALLOW_SLACK: f64 = 0.1;
 /// the shortfall they cannot escape), which must fall no further short.
 fn limits_for(setup: &Setup, buffer: f64, allow: &[(f64, f64)]) -> Limits {
     let mut lim = setup.limits(buffer);
-    let nominal = setup.problem.domain.nominal_radius();
+    let nominal = setup.problem.shape.nominal_radius();
     for (j, &(a, until)) in allow.iter().enumerate() {
         if a > 0.0 {
             lim.relaxed[j] = setup.problem.required(j) - (a + ALLOW_SLACK) / nominal;
