@@ -26,6 +26,25 @@ enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
     },
+    /// Runs several planners on a scenario: one table, one plot (Figure 6).
+    Compare {
+        scenario: PathBuf,
+        /// The planners, comma-separated.
+        #[arg(long, default_value = "pmp,dp")]
+        methods: String,
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
+}
+
+/// The planner called `name` on the command line.
+fn planner(name: &str) -> Result<Box<dyn pontus::plan::Planner>> {
+    Ok(match name {
+        "dp" => Box::new(pontus::plan::dp::Dp::default()),
+        "hold" => Box::new(pontus::plan::HoldCourse),
+        "pmp" => Box::new(pontus::plan::pmp::Pmp::default()),
+        other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
+    })
 }
 
 fn main() -> std::process::ExitCode {
@@ -43,12 +62,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Plan { scenario, method, csv, json, svg } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;
             let problem = pontus::plan::Problem::from_scenario(&s);
-            let mut planner: Box<dyn pontus::plan::Planner> = match method.as_str() {
-                "dp" => Box::new(pontus::plan::dp::Dp::default()),
-                "hold" => Box::new(pontus::plan::HoldCourse),
-                "pmp" => Box::new(pontus::plan::pmp::Pmp::default()),
-                other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
-            };
+            let mut planner = planner(&method)?;
             let started = std::time::Instant::now();
             let mut plan = planner.plan(&problem);
             plan.solve_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -66,6 +80,27 @@ fn run(cli: Cli) -> Result<()> {
                     std::fs::write(&p, j + "\n").with_context(|| format!("writing {}", p.display()))?
                 }
                 None => println!("{j}"),
+            }
+            Ok(())
+        }
+        Command::Compare { scenario, methods, svg } => {
+            let s = pontus::scenario::Scenario::load(&scenario)?;
+            let problem = pontus::plan::Problem::from_scenario(&s);
+            let mut plans = Vec::new();
+            for name in methods.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+                let mut p = planner(name)?;
+                let started = std::time::Instant::now();
+                let mut plan = p.plan(&problem);
+                plan.solve_ms = started.elapsed().as_secs_f64() * 1e3;
+                plans.push((name.to_string(), plan));
+            }
+            let rows: Vec<(&str, &pontus::plan::Plan)> = plans.iter().map(|(n, p)| (n.as_str(), p)).collect();
+            print!("{}", pontus::plan::compare::table(&rows));
+            if let Some(path) = svg {
+                let drawn: Vec<_> =
+                    rows.iter().map(|(n, p)| (*p, pontus::plan::compare::colour(p.method), *n)).collect();
+                let picture = pontus::plot::svg(&problem, &drawn, &s.name);
+                std::fs::write(&path, picture).with_context(|| format!("writing {}", path.display()))?;
             }
             Ok(())
         }

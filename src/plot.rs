@@ -108,7 +108,7 @@ pub fn svg(problem: &Problem, plans: &[(&Plan, &str, &str)], title: &str) -> Str
     let scale = CHART_W / span_x.max(span_y * 0.6);
     let (w, h) = (span_x * scale, span_y * scale);
     let view = View { x0: nm(lo.east), y1: nm(hi.north), scale };
-    let legend_h = 22.0 * plans.len() as f64 + 12.0;
+    let legend_h = 22.0 * plans.len() as f64 + 27.0;
     let (total_w, total_h) = (MARGIN.0 + w + MARGIN.1, MARGIN.2 + h + MARGIN.3 + legend_h);
 
     let mut s = String::new();
@@ -195,6 +195,18 @@ pub fn svg(problem: &Problem, plans: &[(&Plan, &str, &str)], title: &str) -> Str
         );
         let (x, y) = view.px(tg.pos);
         let _ = writeln!(s, r##"<circle cx="{x:.1}" cy="{y:.1}" r="3.5" fill="#b03030"/>"##);
+        // An arrowhead where the drawn track ends: the way the target goes.
+        let dir = Vec2::from_heading(tg.course);
+        let (ex, ey) = view.px(tg.at(t_end));
+        let (dx, dy) = (dir.east, -dir.north);
+        let _ = writeln!(
+            s,
+            r##"<polygon points="{ex:.1},{ey:.1} {:.1},{:.1} {:.1},{:.1}" fill="#b03030"/>"##,
+            ex - 9.0 * dx - 4.0 * dy,
+            ey - 9.0 * dy + 4.0 * dx,
+            ex - 9.0 * dx + 4.0 * dy,
+            ey - 9.0 * dy - 4.0 * dx
+        );
         // The id sits off the track, on the side away from the course.
         let dir = Vec2::from_heading(tg.course);
         let (lx, ly) = (x - dir.east * 12.0, y + dir.north * 12.0);
@@ -206,7 +218,9 @@ pub fn svg(problem: &Problem, plans: &[(&Plan, &str, &str)], title: &str) -> Str
         );
     }
     // Each plan: the domains at its closest approaches, then its track.
-    for ((p, colour, _), tr) in plans.iter().zip(&tracks) {
+    for (k, ((p, colour, _), tr)) in plans.iter().zip(&tracks).enumerate() {
+        // Each plan drawn narrower than the one before, so all stay visible.
+        let track_w = (3.4 - 1.1 * k as f64).max(1.2);
         for (j, q) in p.passings.iter().enumerate() {
             let Some(tg) = problem.targets.get(j) else { continue };
             let outline = problem.shape.outline(tg.at(q.at), tg.course, problem.required(j), 72);
@@ -234,7 +248,7 @@ pub fn svg(problem: &Problem, plans: &[(&Plan, &str, &str)], title: &str) -> Str
         let n = p.rows.len();
         let _ = writeln!(
             s,
-            r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="2.2"/>"#,
+            r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="{track_w:.1}" stroke-linejoin="round"/>"#,
             view.polyline(&tr[..n.min(tr.len())]),
             escape(colour)
         );
@@ -293,11 +307,20 @@ pub fn svg(problem: &Problem, plans: &[(&Plan, &str, &str)], title: &str) -> Str
         );
         y += 22.0;
     }
-    let _ = writeln!(
-        s,
-        r##"<text x="{:.1}" y="{:.1}" fill="#555555" font-size="11">targets red (dot: position at t = 0); domains at each closest approach (solid when within half Ds); square: back on course (tf); dashed: straight on after tf</text>"##,
-        MARGIN.0, y
-    );
+    for (i, note) in [
+        "targets red: dot at t = 0, arrow the way they go; each plan's domains drawn at its closest approaches",
+        "(solid, with the line to own ship, when within half Ds); square: back on course (tf); dashed: straight on after tf",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="{:.1}" fill="#555555" font-size="11">{note}</text>"##,
+            MARGIN.0,
+            y + 15.0 * i as f64
+        );
+    }
     s.push_str("</svg>\n");
     s
 }
