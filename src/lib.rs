@@ -11,10 +11,16 @@
 //! planners from files. See ARCHITECTURE.md for who owns what and the
 //! invariants.
 
+pub mod config;
+pub mod daemon;
 pub mod geo;
+pub mod io;
 pub mod model;
 pub mod nmea;
+pub mod orders;
 pub mod plan;
 pub mod plot;
 pub mod scenario;
+pub mod sim;
+pub mod state;
 pub mod units;
