@@ -314,3 +314,44 @@ fn refinement_converges() {
         assert!((a - b).abs() <= 0.01 * b, "{name}: {losses:?}");
     }
 }
+
+/// The speed-change branch: in a corridor of stationary targets no turn
+/// avoids the crossing target, so the plan slows down, holds the lower
+/// speed to tf and is feasible.
+#[test]
+fn slows_down_when_no_turn_will_do() {
+    let problem = load("dp-slow-down");
+    let plan = Dp::default().plan(&problem);
+    assert!(plan.feasible, "{:?}", plan.passings.iter().map(|p| p.margin).collect::<Vec<_>>());
+    assert!(plan.speed < 0.8 * problem.speed, "speed {}", plan.speed);
+    check("dp-slow-down", &problem, &plan);
+    // At V0 alone nothing is feasible.
+    let only_v0 = Dp::new(DpConfig { speed_fractions: vec![], ..DpConfig::default() }).plan(&problem);
+    assert!(!only_v0.feasible);
+}
+
+/// Boxed in: j = 34's targets and a shifted copy of them, where no plan
+/// keeps every distance. The best effort must still manoeuvre, fall far
+/// less short than holding the course, and fly true.
+#[test]
+fn boxed_in_falls_short_as_little_as_it_can() {
+    let base = load("lisowski2024-j34");
+    let mut problem = base.clone();
+    problem.targets = (0..50)
+        .map(|i| {
+            let t = base.targets[i % base.targets.len()];
+            let k = (i / base.targets.len()) as f64;
+            pontus::model::Target { id: i as u32 + 1, pos: t.pos + Vec2::new(700.0 * k, -500.0 * k), ..t }
+        })
+        .collect();
+    let plan = Dp::default().plan(&problem);
+    let hold = pontus::plan::HoldCourse.plan(&problem);
+    assert!(!plan.feasible && plan.is_manoeuvre());
+    assert!(
+        plan.smallest_margin() > 0.5 * hold.smallest_margin(),
+        "{} vs {}",
+        plan.smallest_margin(),
+        hold.smallest_margin()
+    );
+    check("boxed in", &problem, &plan);
+}

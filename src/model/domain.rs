@@ -220,12 +220,12 @@ impl Shape {
                 pts
             }
         };
-        unit.into_iter().map(|p| centre + self.from_local(p * scale, target_course)).collect()
+        unit.into_iter().map(|p| centre + self.place(p * scale, target_course)).collect()
     }
 
     /// The inverse of [`Oriented::local`]: a relative position from the
     /// shape's scaled coordinates.
-    fn from_local(&self, p: Vec2, target_course: f64) -> Vec2 {
+    fn place(&self, p: Vec2, target_course: f64) -> Vec2 {
         match *self {
             Shape::Circle { radius } => p * radius,
             Shape::Ellipse { along, across, ahead }

@@ -31,6 +31,9 @@ use crate::model::{Oriented, Shape, closest_on_segment};
 use crate::plan::Problem;
 use crate::scenario::Mode;
 
+/// Where along its last edge (as a fraction of a stage before the terminal
+/// node) a plan at a reduced speed may end, earliest first.
+const TERMINAL_BACKS: [f64; 5] = [0.5, 0.375, 0.25, 0.125, 0.0];
 /// Gauge slack for a target that starts exactly at its required distance.
 const EPS: f64 = 1e-9;
 /// Shortfalls are compared in steps of this many metres, so that among
@@ -171,7 +174,9 @@ impl Stage {
         let nk = (range.k_hi - range.k_lo + 1).max(0) as usize;
         let nm = if first { 1 } else { (range.m_hi - range.m_lo + 1).max(0) as usize };
         let n = nk * nm;
-        Stage { s, range, first, nm, cost: vec![f64::INFINITY; n], short: vec![0.0; n], pred: vec![0; n] }
+        // An unset label is worse than any: infinite shortfall and cost.
+        let inf = vec![f64::INFINITY; n];
+        Stage { s, range, first, nm, cost: inf.clone(), short: inf, pred: vec![0; n] }
     }
     fn index(&self, k: i32, m: i32) -> Option<usize> {
         let r = &self.range;
@@ -369,11 +374,10 @@ impl<'a> Setup<'a> {
         tg: &[Tgt],
         lim: &Limits,
         list: &[u32],
-        a: Vec2,
-        ta: f64,
-        b: Vec2,
-        tb: f64,
+        from: (Vec2, f64),
+        to: (Vec2, f64),
     ) -> Option<f64> {
+        let ((a, ta), (b, tb)) = (from, to);
         let mut worst = 0.0f64;
         for &j in list {
             let j = j as usize;
@@ -478,7 +482,7 @@ impl<'a> Setup<'a> {
     fn first_edge_short(&self, tg: &[Tgt], lim: &Limits, list: &[u32], fe: &FirstEdge) -> Option<f64> {
         let mut worst = 0.0f64;
         for w in fe.points.windows(2) {
-            worst = worst.max(self.segment(tg, lim, list, w[0].0, w[0].1, w[1].0, w[1].1)?);
+            worst = worst.max(self.segment(tg, lim, list, (w[0].0, w[0].1), (w[1].0, w[1].1))?);
         }
         Some(worst)
     }
@@ -582,8 +586,9 @@ impl<'a> Setup<'a> {
         }
         stages.push(st1);
         let mut slopes = Slopes::new(grid, ds);
-        // Best terminal: (stage number, state index, shortfall, cost).
-        let mut best: Option<(usize, usize, f64, f64)> = None;
+        // Best terminal: (stage number, state index, shortfall, cost,
+        // metres before the node where the plan ends).
+        let mut best: Option<(usize, usize, f64, f64, f64)> = None;
         let mut list: Vec<u32> = Vec::new();
         for i in 1..=grid.stages.len() {
             let cur = &stages[i - 1];
@@ -601,17 +606,29 @@ impl<'a> Setup<'a> {
                     if route && k != 0 {
                         continue;
                     }
-                    if let Some((_, _, bs, bc)) = best
+                    if let Some((_, _, bs, bc, _)) = best
                         && !better(sh, c, bs, bc)
+                        && v >= v0
                     {
                         continue;
                     }
                     let t = (c + s) / v0;
-                    if let Some(rs) = self.ray(&tg, lim, Vec2::new(k as f64 * dy, s), t) {
+                    // At a reduced speed every straight stage costs path
+                    // loss, so the plan may end part-way along this last
+                    // edge (from half-way, where the turn onto psi0 is over):
+                    // the earliest point from which the continuation is clear.
+                    let backs: &[f64] = if v < v0 { &TERMINAL_BACKS } else { &[0.0] };
+                    for &back in backs {
+                        let b = back * ds;
+                        let cb = c - b * (v0 / v - 1.0);
+                        let Some(rs) = self.ray(&tg, lim, Vec2::new(k as f64 * dy, s - b), t - b / v) else {
+                            continue;
+                        };
                         let sh = sh.max(quantise(rs));
-                        if best.is_none_or(|(_, _, bs, bc)| better(sh, c, bs, bc)) {
-                            best = Some((i, idx, sh, c));
+                        if best.is_none_or(|(_, _, bs, bc, _)| better(sh, cb, bs, bc)) {
+                            best = Some((i, idx, sh, cb, b));
                         }
+                        break;
                     }
                 }
             }
@@ -619,7 +636,7 @@ impl<'a> Setup<'a> {
             let (mut t_lo, mut t_hi, mut any) = (f64::INFINITY, f64::NEG_INFINITY, false);
             for idx in 0..cur.cost.len() {
                 let c = cur.cost[idx];
-                if c.is_finite() && best.is_none_or(|(_, _, bs, bc)| better(cur.short[idx], c, bs, bc)) {
+                if c.is_finite() && best.is_none_or(|(_, _, bs, bc, _)| better(cur.short[idx], c, bs, bc)) {
                     any = true;
                     let t = (c + s) / v0;
                     t_lo = t_lo.min(t);
@@ -641,7 +658,7 @@ impl<'a> Setup<'a> {
                 if !c.is_finite() {
                     continue;
                 }
-                if let Some((_, _, bs, bc)) = best
+                if let Some((_, _, bs, bc, _)) = best
                     && !better(sh, c, bs, bc)
                 {
                     continue;
@@ -697,7 +714,7 @@ impl<'a> Setup<'a> {
                     if !better(sh, c2, next.short[idx2], next.cost[idx2]) {
                         continue;
                     }
-                    if let Some((_, _, bs, bc)) = best
+                    if let Some((_, _, bs, bc, _)) = best
                         && !better(sh, c2, bs, bc)
                     {
                         continue;
@@ -706,7 +723,7 @@ impl<'a> Setup<'a> {
                     if !list.is_empty() {
                         stats.edge_tests += 1;
                         let b = Vec2::new(k2 as f64 * dy, s + ds);
-                        let Some(es) = self.segment(&tg, lim, &list, a, t_out, b, t_out + len / v) else {
+                        let Some(es) = self.segment(&tg, lim, &list, (a, t_out), (b, t_out + len / v)) else {
                             continue;
                         };
                         sh2 = sh2.max(quantise(es));
@@ -717,7 +734,8 @@ impl<'a> Setup<'a> {
                             let t_p = t - e.before;
                             let p = a - u_in * (e.before * v);
                             let q = a + slopes.unit[im2] * (e.after * v);
-                            let Some(cs) = self.segment(&tg, lim, &list, p, t_p, q, t_p + e.duration) else {
+                            let Some(cs) = self.segment(&tg, lim, &list, (p, t_p), (q, t_p + e.duration))
+                            else {
                                 continue;
                             };
                             sh2 = sh2.max(quantise(cs));
@@ -733,7 +751,7 @@ impl<'a> Setup<'a> {
             }
             stages.push(next);
         }
-        let (bi, bidx, bshort, bcost) = best?;
+        let (bi, bidx, bshort, bcost, back) = best?;
         // Read the path backward through the stored decisions.
         let mut nodes = Vec::with_capacity(bi + 1);
         let (mut i, mut idx) = (bi, bidx);
@@ -752,6 +770,9 @@ impl<'a> Setup<'a> {
             idx = prev.index(k - m, pm)?;
             i -= 1;
         }
+        // The plan may end short of the terminal node (see above).
+        nodes[0].pos.north -= back;
+        nodes[0].t -= back / v;
         nodes.push(Node { pos: Vec2::ZERO, t: 0.0 });
         nodes.reverse();
         let first_heading = firsts
@@ -807,7 +828,7 @@ impl Setup<'_> {
             if e.cut * v > 0.5 {
                 let p = w.pos - Vec2::from_heading(w.heading) * (e.before * v);
                 let q = w.pos + Vec2::from_heading(h) * (e.after * v);
-                if self.segment(tg, lim, all, p, t_p, q, t_p + e.duration)? > 0.0 {
+                if self.segment(tg, lim, all, (p, t_p), (q, t_p + e.duration))? > 0.0 {
                     return None;
                 }
             }
@@ -815,7 +836,7 @@ impl Setup<'_> {
             free = len - e.after * v;
         }
         let t_end = t_out + len / v;
-        if self.segment(tg, lim, all, w.pos, t_out, node, t_end)? > 0.0 {
+        if self.segment(tg, lim, all, (w.pos, t_out), (node, t_end))? > 0.0 {
             return None;
         }
         let cost = w.cost + self.v0 * (t_end - w.t) - d.north;

@@ -300,7 +300,12 @@ impl Planner for Dp {
             }
             tried.push(json!(f));
             let Some(cand) = self.search_and_fly(&setup, &allow, false, &mut stats, &d) else { continue };
-            let done = rank(&cand.plan, tol).0 <= least + tol;
+            // Done at once when a course alteration alone does it, or when
+            // nothing can be feasible (best effort, fastest first). When the
+            // ship must slow down, every slower speed that may be feasible
+            // is tried: a slower plan can lose less (the target passes sooner).
+            let good = rank(&cand.plan, tol).0 <= least + tol;
+            let done = good && (*f == 1.0 || least > tol);
             if best.as_ref().is_none_or(|b| rank(&cand.plan, tol) < rank(&b.plan, tol)) {
                 best = Some(cand);
             }
@@ -317,6 +322,23 @@ impl Planner for Dp {
             d.insert("reason".into(), json!("no plan keeps every distance: largest shortfall minimised"));
             let allow = vec![(0.0, f64::NEG_INFINITY); problem.targets.len()];
             best = self.search_and_fly(&setup, &allow, true, &mut stats, &d);
+            // Then only the targets that fell short may, by no more than the
+            // largest shortfall; all others keep their Dreq.
+            if let Some(b) = &best {
+                let worst = (-b.plan.smallest_margin()).max(0.0);
+                let allow: Vec<(f64, f64)> = b
+                    .plan
+                    .passings
+                    .iter()
+                    .map(|p| if p.margin < -tol { (worst, f64::INFINITY) } else { (0.0, f64::NEG_INFINITY) })
+                    .collect();
+                if let Some(hard) = self.search_and_fly(&setup, &allow, false, &mut stats, &d)
+                    && rank(&hard.plan, tol).0 <= rank(&b.plan, tol).0 + tol
+                    && hard.plan.passings.iter().zip(&allow).all(|(p, a)| a.0 > 0.0 || p.margin >= -tol)
+                {
+                    best = Some(hard);
+                }
+            }
         }
         let stats_json = json!({
             "stages": stats.stages,
