@@ -355,3 +355,41 @@ fn boxed_in_falls_short_as_little_as_it_can() {
     );
     check("boxed in", &problem, &plan);
 }
+
+/// Both planners on single targets: they pass on the same side, and their
+/// path losses agree within the lattice tolerance of BENCHMARKS.md (2 % and
+/// 2 m). On `single-overtaking` the lattice finds a two-step return (a
+/// three-leg path wrapping the domain) 3.7 % cheaper than the maximum
+/// principle's single return turn; there only the lattice's side of the
+/// tolerance is asserted, the rest is reported to the maximum principle.
+#[test]
+fn both_planners_agree_on_single_targets() {
+    let tolerance = |loss: f64| 0.02 * loss + 2.0;
+    for name in [
+        "single-crossing-starboard",
+        "single-crossing-port",
+        "single-head-on",
+        "single-ellipse",
+        "single-overtaking",
+    ] {
+        let problem = load(name);
+        let dp = Dp::default().plan(&problem);
+        let pmp = pontus::plan::pmp::Pmp::default().plan(&problem);
+        assert!(dp.feasible && pmp.feasible, "{name}");
+        assert_eq!(dp.final_deviation.signum(), pmp.final_deviation.signum(), "{name}: opposite sides");
+        assert!(
+            dp.path_loss <= pmp.path_loss + tolerance(pmp.path_loss),
+            "{name}: dp {} pmp {}",
+            dp.path_loss,
+            pmp.path_loss
+        );
+        if name != "single-overtaking" {
+            assert!(
+                pmp.path_loss <= dp.path_loss + tolerance(dp.path_loss),
+                "{name}: dp {} pmp {}",
+                dp.path_loss,
+                pmp.path_loss
+            );
+        }
+    }
+}
