@@ -111,9 +111,10 @@ fn rank(plan: &Plan, tol: f64) -> (f64, f64) {
     (if s <= tol { 0.0 } else { s }, plan.path_loss)
 }
 
-/// Slack on an allowed shortfall, metres: the lattice compares shortfalls
-/// in steps of a tenth of a metre.
-const ALLOW_SLACK: f64 = 0.1;
+/// Slack on an allowed shortfall, metres: shortfalls within half a metre of
+/// the least unavoidable one count as equal, so path loss decides between
+/// them (on j = 34 this half metre buys 13 % of path loss; BENCHMARKS.md).
+const ALLOW_SLACK: f64 = 0.5;
 
 /// The requirements of a search: every target kept `buffer` metres outside
 /// its required distance, except those allowed a shortfall (`allow`, metres,
