@@ -196,6 +196,13 @@ fn no_threat_means_no_manoeuvre() {
     problem.targets.clear();
     let plan = Dp::default().plan(&problem);
     assert!(plan.feasible && plan.rows.len() == 1 && plan.passings.is_empty());
+    // A ship with no way on cannot be planned for on a lattice: it says so.
+    let mut still = load("single-head-on");
+    still.speed = 0.0;
+    still.targets[0].pos.east = 0.0;
+    let plan = Dp::default().plan(&still);
+    assert!(!plan.is_manoeuvre() && plan.path_loss.is_finite());
+    assert!(plan.diagnostics["reason"].as_str().unwrap().contains("no way on"));
 }
 
 /// A turn by `change` radians from steady to steady at full rudder, found

@@ -252,6 +252,12 @@ impl Planner for Dp {
             hold.diagnostics.insert("reason".into(), json!("no target threatens"));
             return hold;
         }
+        // A lattice needs way on the ship: without it, the course held.
+        if !(problem.speed.is_finite() && problem.speed > 0.01) {
+            let mut hold = hold;
+            hold.diagnostics.insert("reason".into(), json!("own ship has no way on: the course held"));
+            return hold;
+        }
         let max_heading = c.max_heading_deg.clamp(1.0, 89.0).to_radians();
         let mut stats = Stats::default();
         let tol = FEASIBILITY_TOLERANCE * problem.safe_distance;
