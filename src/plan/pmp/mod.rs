@@ -244,6 +244,11 @@ impl<'a> Search<'a> {
             if b.layout.legs < legs || (b.worst <= self.tol && !improved && legs > first_legs) {
                 break;
             }
+            // Still short of a distance: another leg only if this one gained
+            // more than 0.5 % of Ds on the largest shortfall.
+            if b.worst > self.tol && legs > first_legs && before.is_some_and(|(w, _)| b.worst > w - 0.005) {
+                break;
+            }
             // A further leg pays only where more than one target shapes the
             // path; with one, the leg's two junctions already fix it.
             let shaping: std::collections::BTreeSet<usize> =
@@ -271,7 +276,9 @@ impl<'a> Search<'a> {
             }
             _ => (w.layout, w.z.clone()),
         };
-        let spec = self.spec(layout, self.problem.speed * w.speed_factor);
+        let mut spec = self.spec(layout, self.problem.speed * w.speed_factor);
+        // Last cycle's optimum moved by one cycle: a few Newton steps suffice.
+        spec.max_iterations = spec.max_iterations.min(12);
         self.solve(&spec, &z)
     }
 
@@ -315,11 +322,12 @@ impl<'a> Search<'a> {
         if full.worst > 0.0 {
             for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
                 let o = self.slower(self.problem.speed * f, &full);
-                let feasible = o.worst <= 0.0;
-                if better(&o, &chosen, 0.0) {
+                let (feasible, gained) = (o.worst <= 0.0, better(&o, &chosen, 0.0));
+                if gained {
                     chosen = o;
                 }
-                if feasible {
+                // Slowing further is tried only while slowing helps.
+                if feasible || !gained {
                     break;
                 }
             }
@@ -379,8 +387,12 @@ impl Planner for Pmp {
         let mut chosen = None;
         let mut warm_used = false;
         if let Some(w) = self.warm.clone() {
-            let o = search.warm(&w);
-            if o.worst <= w.worst.max(0.0) + 1.0 / ds {
+            // Once the danger is past, no manoeuvre at all (or straight back
+            // to the course) beats any warm start.
+            let back =
+                search.solve(&search.spec(Layout { initial_hold: false, legs: 0 }, problem.speed), &[]);
+            let o = if back.worst <= 0.0 { back } else { search.warm(&w) };
+            if o.worst <= 0.0 || (w.worst > 0.0 && o.worst <= w.worst + 0.005) {
                 chosen = Some(o);
                 warm_used = true;
             }
