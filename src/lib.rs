@@ -19,6 +19,7 @@ pub mod model;
 pub mod nmea;
 pub mod orders;
 pub mod plan;
+pub mod plot;
 pub mod scenario;
 pub mod sim;
 pub mod state;

@@ -24,6 +24,18 @@ enum Command {
         csv: Option<PathBuf>,
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Draws the plan as SVG (like the paper's Figures 3-5).
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
+    /// Runs several planners on a scenario: one table, one plot (Figure 6).
+    Compare {
+        scenario: PathBuf,
+        /// The planners, comma-separated.
+        #[arg(long, default_value = "pmp,dp")]
+        methods: String,
+        #[arg(long)]
+        svg: Option<PathBuf>,
     },
     /// Plays a scenario as live NMEA, own ship steered by the rudder orders it receives.
     Sim(pontus::sim::run::SimArgs),
@@ -63,6 +75,16 @@ enum Command {
     },
 }
 
+/// The planner called `name` on the command line.
+fn planner(name: &str) -> Result<Box<dyn pontus::plan::Planner>> {
+    Ok(match name {
+        "dp" => Box::new(pontus::plan::dp::Dp::default()),
+        "hold" => Box::new(pontus::plan::HoldCourse),
+        "pmp" => Box::new(pontus::plan::pmp::Pmp::default()),
+        other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
+    })
+}
+
 fn main() -> std::process::ExitCode {
     match run(Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -82,14 +104,10 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Demo { speed, fast } => gateway::demo(speed, fast),
         Command::Sim(args) => Ok(pontus::sim::run::main(args)?),
-        Command::Plan { scenario, method, csv, json } => {
+        Command::Plan { scenario, method, csv, json, svg } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;
             let problem = pontus::plan::Problem::from_scenario(&s);
-            let mut planner: Box<dyn pontus::plan::Planner> = match method.as_str() {
-                "hold" => Box::new(pontus::plan::HoldCourse),
-                "pmp" => Box::new(pontus::plan::pmp::Pmp::default()),
-                other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
-            };
+            let mut planner = planner(&method)?;
             let started = std::time::Instant::now();
             let mut plan = planner.plan(&problem);
             plan.solve_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -97,12 +115,37 @@ fn run(cli: Cli) -> Result<()> {
                 std::fs::write(&p, pontus::plan::output::csv(&plan))
                     .with_context(|| format!("writing {}", p.display()))?;
             }
+            if let Some(p) = svg {
+                let picture = pontus::plot::svg(&problem, &[(&plan, "#1f4fbf", method.as_str())], &s.name);
+                std::fs::write(&p, picture).with_context(|| format!("writing {}", p.display()))?;
+            }
             let j = serde_json::to_string_pretty(&pontus::plan::output::json(&plan))?;
             match json {
                 Some(p) => {
                     std::fs::write(&p, j + "\n").with_context(|| format!("writing {}", p.display()))?
                 }
                 None => println!("{j}"),
+            }
+            Ok(())
+        }
+        Command::Compare { scenario, methods, svg } => {
+            let s = pontus::scenario::Scenario::load(&scenario)?;
+            let problem = pontus::plan::Problem::from_scenario(&s);
+            let mut plans = Vec::new();
+            for name in methods.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+                let mut p = planner(name)?;
+                let started = std::time::Instant::now();
+                let mut plan = p.plan(&problem);
+                plan.solve_ms = started.elapsed().as_secs_f64() * 1e3;
+                plans.push((name.to_string(), plan));
+            }
+            let rows: Vec<(&str, &pontus::plan::Plan)> = plans.iter().map(|(n, p)| (n.as_str(), p)).collect();
+            print!("{}", pontus::plan::compare::table(&rows));
+            if let Some(path) = svg {
+                let drawn: Vec<_> =
+                    rows.iter().map(|(n, p)| (*p, pontus::plan::compare::colour(p.method), *n)).collect();
+                let picture = pontus::plot::svg(&problem, &drawn, &s.name);
+                std::fs::write(&path, picture).with_context(|| format!("writing {}", path.display()))?;
             }
             Ok(())
         }

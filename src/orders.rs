@@ -512,6 +512,7 @@ mod tests {
             mode: EndMode::ReturnToCourse,
             safe_distance: 1852.0,
             domain: crate::model::Domain::Circle { radius: 1852.0 },
+            shape: crate::model::Shape::Circle { radius: 1852.0 },
             targets: w
                 .targets
                 .iter()

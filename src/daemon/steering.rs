@@ -100,6 +100,7 @@ impl Steering {
             mode: s.mode,
             safe_distance: s.safe_distance,
             domain: Domain::Circle { radius: s.safe_distance },
+            shape: Domain::Circle { radius: s.safe_distance }.into(),
             targets,
         })
     }
@@ -153,6 +154,7 @@ mod tests {
             mode: Mode::ReturnToCourse,
             safe_distance: 1852.0,
             domain: Domain::Circle { radius: 1852.0 },
+            shape: Domain::Circle { radius: 1852.0 }.into(),
             targets: vec![],
         }
     }

@@ -11,7 +11,7 @@
 
 use super::{Method, Passing, Plan, Problem};
 use crate::geo::Vec2;
-use crate::model::{RudderArc, Sample, closest_on_ray, closest_on_segment, fly};
+use crate::model::{RudderArc, Sample, ShipParams, ShipState, closest_on_ray, closest_on_segment, fly};
 
 /// The step of plan rows, seconds (PROBLEM.md: at most 1 s). Half a second
 /// keeps the held-rudder rows within a few metres of the planned path.
@@ -50,12 +50,17 @@ pub fn fly_rows(problem: &Problem, speed: f64, rudder: &[f64], step: f64) -> Vec
     let mut x = problem.start;
     for (i, &d) in rudder.iter().enumerate() {
         rows.push(Sample { t: i as f64 * step, state: x, rudder: d });
-        let arc = [RudderArc { duration: step, rudder: d }];
-        let flown = fly(&problem.ship, x, speed, &arc, step / SUBSTEPS as f64);
-        x = flown.last().map_or(x, |s| s.state);
+        x = fly_row(&problem.ship, x, speed, d, step);
     }
     rows.push(Sample { t: rudder.len() as f64 * step, state: x, rudder: 0.0 });
     rows
+}
+
+/// Flies one row of `step` seconds at `rudder` from `x`: exactly the
+/// integration every plan row gets (for planners that schedule in rows).
+pub fn fly_row(ship: &ShipParams, x: ShipState, speed: f64, rudder: f64, step: f64) -> ShipState {
+    let arc = [RudderArc { duration: step, rudder }];
+    fly(ship, x, speed, &arc, step / SUBSTEPS as f64).last().map_or(x, |s| s.state)
 }
 
 /// Measures the closest approach of every target along `rows` (own ship on
@@ -63,30 +68,29 @@ pub fn fly_rows(problem: &Problem, speed: f64, rudder: &[f64], step: f64) -> Vec
 pub fn passings(problem: &Problem, rows: &[Sample]) -> Vec<Passing> {
     let Some(last) = rows.last() else { return Vec::new() };
     let v_after = Vec2::velocity(problem.speed, problem.course);
-    let domain = problem.domain;
+    let shape = problem.shape;
     (0..problem.targets.len())
         .map(|j| {
             let tg = problem.targets[j];
             let rel = |s: &Sample| s.state.pos - tg.at(s.t);
-            // The domain map is affine, so a straight relative motion stays
-            // straight in its unit coordinates: velocities map by its linear part.
-            let unit = |r: Vec2| domain.normalise(r, tg.course);
-            let unit_vel = |v: Vec2| unit(v) - unit(Vec2::ZERO);
             // Euclidean distance and domain clearance are measured apart: for
-            // a circle they agree, for an ellipse they need not.
-            let mut best = closest_on_ray(last.t, rel(last), v_after - tg.vel);
-            let mut best_unit =
-                closest_on_ray(last.t, unit(rel(last)), unit_vel(v_after - tg.vel)).distance();
+            // a circle they agree, for other shapes they need not. The
+            // domain's gauge is minimised exactly along each straight stretch
+            // of relative motion (see model::domain).
+            let v_rel_after = v_after - tg.vel;
+            let oriented = shape.oriented(tg.course);
+            let mut best = closest_on_ray(last.t, rel(last), v_rel_after);
+            let mut best_unit = oriented.min_on_ray(rel(last), v_rel_after).1;
             for w in rows.windows(2) {
                 let (r0, r1) = (rel(&w[0]), rel(&w[1]));
                 let c = closest_on_segment(w[0].t, r0, w[1].t, r1);
                 if c.distance() < best.distance() {
                     best = c;
                 }
-                best_unit = best_unit.min(closest_on_segment(w[0].t, unit(r0), w[1].t, unit(r1)).distance());
+                best_unit = best_unit.min(oriented.min_on_segment(r0, r1).1);
             }
             let required = problem.required(j);
-            let scale = domain.nominal_radius();
+            let scale = shape.nominal_radius();
             Passing {
                 target_id: tg.id,
                 min_distance: best.distance(),
@@ -141,6 +145,7 @@ mod tests {
             mode: Mode::ReturnToCourse,
             safe_distance: 1852.0,
             domain: crate::model::Domain::Circle { radius: 1852.0 },
+            shape: crate::model::Shape::Circle { radius: 1852.0 },
             targets,
         }
     }
