@@ -38,6 +38,7 @@ fn the_demo_shows_the_loop_and_draws_it() {
     let svg = std::env::temp_dir().join(format!("pontus-demo-{}.svg", std::process::id()));
     let demo = closed_loop::Demo {
         config: Config::default_config().unwrap(),
+        sim: SimOptions::default(),
         planner: Box::new(HoldCourse),
         steering: false,
         offline: None,

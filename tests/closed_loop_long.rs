@@ -4,7 +4,7 @@
 //! behind the `long-tests` feature and in release mode:
 //!
 //!     cargo test --release --features long-tests --test closed_loop_long j18   # in CI (.ci/run)
-//!     cargo test --release --features long-tests --test closed_loop_long j34   # by hand, about 13 min
+//!     cargo test --release --features long-tests --test closed_loop_long j34   # by hand, about 30 min
 //!
 //! Both with the steering gear that follows its order at once (see the
 //! FIXME test in `tests/closed_loop.rs` for the 2.5 deg/s gear).
@@ -12,6 +12,7 @@
 mod loop_support;
 
 use loop_support::{self as closed, FAST_GEAR};
+use pontus::config::Config;
 use pontus::sim::SimOptions;
 
 /// j = 18 at 10 times real time: 25 min simulated, 2.5 min of wall clock.
@@ -29,19 +30,28 @@ fn j18_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
     closed::assert_path_loss_near(&o, &plan, 0.10);
 }
 
-/// j = 34 at 5 times real time for an hour simulated (target 22 reaches
-/// its CPA at 52 min). No plan keeps every distance here (target 13 starts
+/// j = 34 at twice real time for an hour simulated (target 22 reaches its
+/// CPA at 52 min). No plan keeps every distance here (target 13 starts
 /// 0.985 nm away and closing), so each target must be passed as far off as
 /// the offline plan passes it, or at Ds. The path loss is not compared:
 /// the offline plan is a best effort for an infeasible problem, and the
 /// loop, replanning every cycle as targets pass, ends elsewhere.
+///
+/// A solve for 34 targets takes about half a second of wall clock, which
+/// does not speed up with the clock: the planner gets the wall-clock budget
+/// it has at real time (0.8 s), so twice the default in the daemon's
+/// seconds. At 5 times real time (0.16 s of wall clock a solve) most cycles
+/// overran and one run passed target 13 at 0.43 nm.
 #[test]
 fn j34_closed_loop_passes_every_target_as_well_as_the_plan() {
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j34");
     let plan = closed::offline_plan(&s);
     let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
-    let out = closed::pmp_loop(&s, sim, 5.0, 3600.0);
+    let speed = 2.0;
+    let mut config = Config::default_config().unwrap();
+    config.planner_budget_s *= speed;
+    let out = closed::pmp_loop_with(&s, sim, speed, 3600.0, 30.0, config);
     eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
     let o = closed::verdict(&s, &out, &plan, 0.02);
     closed::assert_back_on_course(&o, 60.0);

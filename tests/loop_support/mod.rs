@@ -49,7 +49,18 @@ pub fn pmp_loop_silent_after(
     duration: f64,
     silence_s: f64,
 ) -> LoopOutcome {
-    let mut config = Config::default_config().unwrap();
+    pmp_loop_with(s, sim, speed, duration, silence_s, Config::default_config().unwrap())
+}
+
+/// [`pmp_loop_silent_after`] with the daemon's configuration given.
+pub fn pmp_loop_with(
+    s: &Scenario,
+    sim: SimOptions,
+    speed: f64,
+    duration: f64,
+    silence_s: f64,
+    mut config: Config,
+) -> LoopOutcome {
     config.planner = PlannerKind::Pmp;
     let (planner, steering) = pontus::daemon::planner_for(config.planner).unwrap();
     let mut setup = ClosedLoop::new(s.clone(), config, planner, steering);

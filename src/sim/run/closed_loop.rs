@@ -174,6 +174,8 @@ pub const DEMO_SCENARIO: &str = include_str!("../../../fixtures/scenarios/lisows
 pub struct Demo {
     /// The daemon's configuration (the embedded default, normally).
     pub config: Config,
+    /// The simulator's options (the steering gear, noise, events).
+    pub sim: SimOptions,
     pub planner: BoxPlanner,
     pub steering: bool,
     /// The plan made offline for the same scenario, drawn beside the track.
@@ -197,6 +199,7 @@ pub fn demo(d: Demo, view: &mut dyn io::Write) -> Result<LoopOutcome, LoopError>
     let safe_distance = scenario.safe_distance;
     let name = scenario.name.clone();
     let mut setup = ClosedLoop::new(scenario, d.config, d.planner, d.steering);
+    setup.sim = d.sim;
     setup.speed = d.speed;
     setup.duration = d.duration;
     let every = if d.tty { 1.0 } else { d.log_every_s.max(1.0) };
