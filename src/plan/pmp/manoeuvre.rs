@@ -26,9 +26,13 @@ use crate::units::wrap_pi;
 /// Seconds in one unit of a hold variable (keeps `z` well scaled).
 pub const HOLD_UNIT: f64 = 100.0;
 /// RK4 steps per full-rudder arc (fixed, so the path is smooth in `z`).
-const TURN_STEPS: usize = 10;
+const TURN_STEPS: usize = 6;
 /// Below this rate of turn (rad/s) own ship counts as steady at t = 0.
 pub const STEADY_RATE: f64 = 1e-4;
+/// The terminal tolerance of PROBLEM.md: heading within 1 deg of psi0 ...
+const TERMINAL_HEADING: f64 = 0.9 * std::f64::consts::PI / 180.0;
+/// ... and the rate within 0.05 deg/s of zero.
+const TERMINAL_RATE: f64 = 0.04 * std::f64::consts::PI / 180.0;
 
 /// The arc structure of a manoeuvre.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -112,7 +116,13 @@ pub fn arcs<S: Scalar>(problem: &Problem, layout: &Layout, z: &[S]) -> Vec<Arc<S
         heading = target;
         rate = 0.0;
     }
-    if layout.legs > 0 || rate.abs() > STEADY_RATE || wrap_pi(heading.value() - problem.course).abs() > 1e-9 {
+    // With no leg, a ship already back on course within the terminal
+    // tolerance (1 deg, 0.05 deg/s: PROBLEM.md) has nothing left to do; a
+    // full-rudder correction of a fraction of a degree would only make a
+    // steering gear that lags the order weave about the course.
+    let on_course =
+        rate.abs() <= TERMINAL_RATE && wrap_pi(heading.value() - problem.course).abs() <= TERMINAL_HEADING;
+    if layout.legs > 0 || !on_course {
         push_turn(&mut out, heading, rate, S::constant(problem.course));
     }
     out
@@ -130,6 +140,19 @@ pub struct Point<S> {
     pub x: StateOf<S>,
 }
 
+/// RK4 steps for `a` when it starts at rate `r`: a straight leg at rest is
+/// exact in one step; one that starts with a (small) rate needs steps short
+/// against T for RK4 to stay stable; a turn takes a fixed number.
+pub fn arc_steps<S: Scalar>(a: &Arc<S>, r: f64) -> usize {
+    if !a.straight {
+        TURN_STEPS
+    } else if r == 0.0 {
+        1
+    } else {
+        (a.duration.value() / 5.0).ceil().clamp(1.0, 1000.0) as usize
+    }
+}
+
 /// Flies the schedule at `speed`: every RK4 step point, starting at t = 0.
 pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Point<S>> {
     let s = problem.start;
@@ -143,15 +166,7 @@ pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Poi
     let mut out = Vec::with_capacity(arcs.len() * TURN_STEPS + 1);
     out.push(Point { t, x });
     for a in arcs {
-        // A straight leg at rest is exact in one step; one that starts with
-        // a (small) rate needs steps short against T for RK4 to stay stable.
-        let n = if !a.straight {
-            TURN_STEPS
-        } else if x.r.value() == 0.0 {
-            1
-        } else {
-            (a.duration.value() / 5.0).ceil().clamp(1.0, 1000.0) as usize
-        };
+        let n = arc_steps(a, x.r.value());
         let dt = a.duration * (1.0 / n as f64);
         for _ in 0..n {
             x = rk4(&problem.ship, &x, speed, a.rudder, dt);
@@ -203,11 +218,26 @@ fn unit<S: Scalar>(map: &(Vec2, Vec2, Vec2), e: S, n: S) -> (S, S) {
     (e * me.east + n * mn.east + o.east, e * me.north + n * mn.north + o.north)
 }
 
+/// Normalised distance beyond which a touch is not worth locating exactly.
+const FAR: f64 = 1.6;
+
 /// Every target's closest approach on both parts, in `f64`.
 pub fn touches(problem: &Problem, points: &[Point<f64>]) -> Vec<Touch> {
     let Some(last) = points.last() else { return Vec::new() };
     let v_after = Vec2::velocity(problem.speed, problem.course);
     let mut out = Vec::with_capacity(2 * problem.targets.len());
+    // Own ship's bounding box over the manoeuvre: a target whose own box
+    // stays far from it cannot touch there, and is not scanned.
+    let (mut lo, mut hi) =
+        (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+    for p in points {
+        lo = Vec2::new(lo.east.min(p.x.east), lo.north.min(p.x.north));
+        hi = Vec2::new(hi.east.max(p.x.east), hi.north.max(p.x.north));
+    }
+    let (reach, shift) = match problem.domain {
+        crate::model::Domain::Circle { radius } => (radius, 0.0),
+        crate::model::Domain::Ellipse { along, across, ahead } => (along.max(across), ahead.abs()),
+    };
     for (j, tg) in problem.targets.iter().enumerate() {
         let map = domain_map(problem, j);
         let rel = |p: &Point<f64>| {
@@ -215,19 +245,30 @@ pub fn touches(problem: &Problem, points: &[Point<f64>]) -> Vec<Touch> {
             let (e, n) = unit(&map, p.x.east - q.east, p.x.north - q.north);
             Vec2::new(e, n)
         };
+        let (a, b) = (tg.pos, tg.at(last.t));
+        let gap_e = (a.east.min(b.east) - hi.east).max(lo.east - a.east.max(b.east)).max(0.0);
+        let gap_n = (a.north.min(b.north) - hi.north).max(lo.north - a.north.max(b.north)).max(0.0);
+        let bound = (gap_e.hypot(gap_n) - shift) / reach;
         let mut best = (f64::INFINITY, 0usize, 0.0);
         let mut prev = rel(&points[0]);
-        for (i, w) in points.windows(2).enumerate() {
+        if bound > FAR {
+            // A lower bound stands in for the distance: far beyond any watch.
+            prev = rel(last);
+        }
+        for (i, w) in points.windows(2).enumerate().take(if bound > FAR { 0 } else { usize::MAX }) {
             let next = rel(&w[1]);
             let c = closest_on_segment(w[0].t, prev, w[1].t, next);
             // Own ship's start is data, not a touch: a target inside its
             // domain at t = 0 is measured by where it comes closest after.
             let at_start = i == 0 && c.t <= w[0].t;
-            if c.distance() < best.0 && !at_start {
-                best = (c.distance(), i, c.t);
+            let d2 = c.rel.norm2();
+            if d2 < best.0 && !at_start {
+                best = (d2, i, c.t);
             }
             prev = next;
         }
+        // Squared distances were compared; the touch keeps the distance.
+        best.0 = if bound > FAR { bound } else { best.0.sqrt() };
         if points.len() == 1 {
             best = (prev.norm(), 0, 0.0);
         }

@@ -55,7 +55,7 @@ impl Default for Settings {
             max_iterations: 40,
             speed_factors: vec![1.0, 0.75, 0.5, 0.3],
             margin_m: 2.0,
-            starts_per_side: 2,
+            starts_per_side: 1,
         }
     }
 }
@@ -65,7 +65,18 @@ impl Default for Settings {
 #[derive(Debug, Clone, Default)]
 pub struct Pmp {
     pub settings: Settings,
-    warm: Option<(Layout, Vec<f64>)>,
+    warm: Option<Warm>,
+}
+
+/// The previous cycle's solution.
+#[derive(Debug, Clone)]
+struct Warm {
+    layout: Layout,
+    z: Vec<f64>,
+    /// Speed as a fraction of V0.
+    speed_factor: f64,
+    /// Its largest shortfall, normalised.
+    worst: f64,
 }
 
 impl Pmp {
@@ -90,6 +101,7 @@ fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
 
 struct Search<'a> {
     problem: &'a Problem,
+    required: Vec<f64>,
     settings: &'a Settings,
     tol: f64,
     margin: f64,
@@ -107,6 +119,7 @@ impl<'a> Search<'a> {
             shortfall_first: false,
             margin: self.margin,
             max_iterations: self.settings.max_iterations,
+            required: self.required.clone(),
         }
     }
 
@@ -167,7 +180,7 @@ impl<'a> Search<'a> {
     }
 
     /// One speed: the multi-stage search over arc structures.
-    fn at_speed(&mut self, speed: f64, warm: Option<&(Layout, Vec<f64>)>) -> Outcome {
+    fn at_speed(&mut self, speed: f64) -> Outcome {
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
         let route = self.problem.mode == crate::scenario::Mode::ReturnToRoute;
         let mut best: Option<Outcome> = None;
@@ -180,18 +193,9 @@ impl<'a> Search<'a> {
             }
             best = Some(o);
         }
-        if let Some((layout, z)) = warm
-            && (layout.initial_hold == steady || !layout.initial_hold)
-        {
-            let spec = self.spec(*layout, speed);
-            let o = self.solve(&spec, z);
-            if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
-                best = Some(o);
-            }
-        }
         let deg = std::f64::consts::PI / 180.0;
-        let alterations = [10.0, 20.0, 30.0, 45.0, 60.0, 75.0, 90.0];
-        let holds = [0.3, 0.6, 1.2, 2.4, 4.8, 9.6, 15.0];
+        let alterations = [12.0, 25.0, 40.0, 60.0, 90.0];
+        let holds = [0.4, 1.2, 3.0, 7.0, 15.0];
         let first_legs = if route { 2 } else { 1 };
         for legs in first_legs..=self.settings.max_legs {
             let layout = Layout { initial_hold: steady, legs };
@@ -240,6 +244,11 @@ impl<'a> Search<'a> {
             if b.layout.legs < legs || (b.worst <= self.tol && !improved && legs > first_legs) {
                 break;
             }
+            // Still short of a distance: another leg only if this one gained
+            // more than 0.5 % of Ds on the largest shortfall.
+            if b.worst > self.tol && legs > first_legs && before.is_some_and(|(w, _)| b.worst > w - 0.005) {
+                break;
+            }
             // A further leg pays only where more than one target shapes the
             // path; with one, the leg's two junctions already fix it.
             let shaping: std::collections::BTreeSet<usize> =
@@ -252,6 +261,78 @@ impl<'a> Search<'a> {
             let l0 = Layout { initial_hold: false, legs: 0 };
             self.spec(l0, speed).solve(&[])
         })
+    }
+
+    /// Last cycle's solution, re-solved for this cycle's situation: once
+    /// own ship has started to turn its initial hold is over and drops out.
+    fn warm(&mut self, w: &Warm) -> Outcome {
+        let steady = self.problem.start.r.abs() <= STEADY_RATE;
+        let (layout, z) = match (w.layout.initial_hold, steady) {
+            (true, false) => (Layout { initial_hold: false, legs: w.layout.legs }, w.z[1..].to_vec()),
+            (false, true) => {
+                let mut z = vec![0.0];
+                z.extend_from_slice(&w.z);
+                (Layout { initial_hold: true, legs: w.layout.legs }, z)
+            }
+            _ => (w.layout, w.z.clone()),
+        };
+        let mut spec = self.spec(layout, self.problem.speed * w.speed_factor);
+        // Last cycle's optimum moved by one cycle: a few Newton steps suffice.
+        spec.max_iterations = spec.max_iterations.min(12);
+        self.solve(&spec, &z)
+    }
+
+    /// The speed-change branch: the best course-only structure and a fresh
+    /// one-leg search, both at `speed`.
+    fn slower(&mut self, speed: f64, full: &Outcome) -> Outcome {
+        let mut best = None;
+        if !full.layout.is_empty() {
+            let spec = self.spec(full.layout, speed);
+            best = Some(self.solve(&spec, &full.z));
+        }
+        let steady = self.problem.start.r.abs() <= STEADY_RATE;
+        let layout = Layout {
+            initial_hold: steady,
+            legs: if self.problem.mode == crate::scenario::Mode::ReturnToRoute { 2 } else { 1 },
+        };
+        let deg = std::f64::consts::PI / 180.0;
+        let mut guesses = Vec::new();
+        for side in [1.0, -1.0] {
+            for a in [30.0, 60.0, 90.0] {
+                for h in [1.0, 4.0] {
+                    let mut z: Vec<f64> = if steady { vec![0.0] } else { Vec::new() };
+                    z.extend([side * a * deg, h]);
+                    if layout.legs == 2 {
+                        z.extend([-side * a * deg, h]);
+                    }
+                    guesses.push(z);
+                }
+            }
+        }
+        self.refine(layout, speed, guesses, &mut best);
+        best.unwrap_or_else(|| full.clone())
+    }
+
+    /// The whole search: course alteration first; a lower speed only when
+    /// no alteration keeps every distance (the paper's "change of speed"
+    /// branch), searched from the best course-only structure.
+    fn full(&mut self) -> Outcome {
+        let full = self.at_speed(self.problem.speed);
+        let mut chosen = full.clone();
+        if full.worst > 0.0 {
+            for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
+                let o = self.slower(self.problem.speed * f, &full);
+                let (feasible, gained) = (o.worst <= 0.0, better(&o, &chosen, 0.0));
+                if gained {
+                    chosen = o;
+                }
+                // Slowing further is tried only while slowing helps.
+                if feasible || !gained {
+                    break;
+                }
+            }
+        }
+        chosen
     }
 
     /// No plan keeps every distance: the largest shortfall first, then the
@@ -293,32 +374,46 @@ impl Planner for Pmp {
         let ds = problem.safe_distance;
         let mut search = Search {
             problem,
+            required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
             settings: &self.settings,
             tol: 0.0,
             margin: self.settings.margin_m / problem.domain.nominal_radius(),
             solves: 0,
             iterations: 0,
         };
-        let mut chosen: Option<Outcome> = None;
-        for &f in &self.settings.speed_factors {
-            let speed = problem.speed * f;
-            let o = search.at_speed(speed, if f == 1.0 { self.warm.as_ref() } else { None });
-            let feasible = o.worst <= 0.0;
-            if chosen.as_ref().is_none_or(|c| better(&o, c, 0.0)) {
+        // A replan starts from last cycle's solution: when it still keeps
+        // every distance it kept (the situation moved on by one cycle, not
+        // its structure), it is the plan; otherwise the full search runs.
+        let mut chosen = None;
+        let mut warm_used = false;
+        if let Some(w) = self.warm.clone() {
+            // Once the danger is past, no manoeuvre at all (or straight back
+            // to the course) beats any warm start.
+            let back =
+                search.solve(&search.spec(Layout { initial_hold: false, legs: 0 }, problem.speed), &[]);
+            let o = if back.worst <= 0.0 { back } else { search.warm(&w) };
+            if o.worst <= 0.0 || (w.worst > 0.0 && o.worst <= w.worst + 0.005) {
                 chosen = Some(o);
+                warm_used = true;
             }
-            if feasible {
-                break;
-            }
+        }
+        if chosen.is_none() {
+            chosen = Some(search.full());
         }
         let mut best = match chosen {
             Some(o) => o,
             None => return finish(problem, Method::Pmp, problem.speed, &[], Map::new()),
         };
-        if best.worst > 0.0 {
+        // (A warm start already carries last cycle's best effort.)
+        if best.worst > 0.0 && !warm_used {
             best = search.best_effort(best);
         }
-        self.warm = (best.layout.legs > 0).then(|| (best.layout, best.z.clone()));
+        self.warm = (best.layout.legs > 0).then(|| Warm {
+            layout: best.layout,
+            z: best.z.clone(),
+            speed_factor: best.speed / problem.speed,
+            worst: best.worst,
+        });
         let sched = arcs(problem, &best.layout, &best.z);
         let mut diag = Map::new();
         diag.insert(
@@ -326,6 +421,7 @@ impl Planner for Pmp {
             json!({"initial_hold": best.layout.initial_hold, "legs": best.layout.legs}),
         );
         diag.insert("solves".into(), json!(search.solves));
+        diag.insert("warm_start".into(), json!(warm_used));
         diag.insert("iterations".into(), json!(search.iterations));
         diag.insert("converged".into(), json!(best.converged));
         diag.insert("stationarity_residual".into(), json!(best.stationarity));
