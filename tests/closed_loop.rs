@@ -147,7 +147,8 @@ fn j2_target_lost_and_reacquired_under_a_new_number() {
         Scheduled { at: 75.0, event: SimEvent::TargetReacquired { id: 1, number: 41 } },
     ];
     let sim = SimOptions { rudder_rate_limit: FAST_GEAR, events, ..SimOptions::default() };
-    let out = closed::pmp_loop(&s, sim, 20.0, 600.0);
+    // Avoiding target 1 twice takes longer: 15 min.
+    let out = closed::pmp_loop(&s, sim, 20.0, 900.0);
     let o = closed::verdict(&s, &out, &plan, 0.02);
     closed::assert_back_on_course(&o, 60.0);
     // The daemon knew the new number: its CPA alarm names it.

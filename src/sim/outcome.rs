@@ -84,7 +84,15 @@ impl Outcome {
         }
     }
 
-    /// Steady on the original course at the end of the run.
+    /// Heading within 1 deg of the original course at the end of the run
+    /// (whatever the rate: a closed loop trims small errors with short
+    /// turns, so its rate at one instant says little).
+    pub fn on_course(&self) -> bool {
+        self.final_heading_error.abs() <= ON_COURSE_HEADING_DEG.to_radians()
+    }
+
+    /// Steady on the original course at the end of the run: heading within
+    /// 1 deg and rate within 0.05 deg/s, the terminal condition of a plan.
     pub fn back_on_course(&self) -> bool {
         self.final_heading_error.abs() <= ON_COURSE_HEADING_DEG.to_radians()
             && self.final_rate.abs() <= ON_COURSE_RATE_DEG_S.to_radians()
@@ -111,7 +119,8 @@ mod tests {
         let s = Scenario::load(std::path::Path::new(path)).unwrap();
         let mut sim = Simulation::new(&s, SimOptions::default());
         let held = Outcome::of(&sim);
-        assert!(held.back_on_course() && held.path_loss == 0.0 && held.back_on_course_at.is_none());
+        assert!(held.back_on_course() && held.on_course() && held.path_loss == 0.0);
+        assert!(held.back_on_course_at.is_none());
         // 30 s of 20 deg starboard, 30 s of 20 deg port, then steady again.
         sim.command_rudder(Degrees(20.0).radians());
         sim.step(30.0);
