@@ -48,7 +48,17 @@ impl Domain {
     /// for a target whose course is `target_course` radians (an affine map:
     /// own ship is outside while the result is at least 1 long).
     pub fn normalise(&self, rel: Vec2, target_course: f64) -> Vec2 {
-        Shape::from(*self).oriented(target_course).local(rel)
+        // The maximum principle's hot path: computed directly.
+        match *self {
+            Domain::Circle { radius } => rel * (1.0 / radius),
+            Domain::Ellipse { along, across, ahead } => {
+                let fwd = Vec2::from_heading(target_course);
+                let stbd = Vec2::new(fwd.north, -fwd.east);
+                let q = rel - fwd * ahead;
+                // Coordinates (across, along) keep the map orientation-preserving.
+                Vec2::new(q.dot(stbd) / across, q.dot(fwd) / along)
+            }
+        }
     }
 
     /// The size of the domain for messages and plots: its largest extent, m.
@@ -138,7 +148,12 @@ impl Shape {
     /// The domain of a target with course `target_course`, its frame
     /// computed once (for measuring many relative positions against it).
     pub fn oriented(&self, target_course: f64) -> Oriented {
-        let fwd = Vec2::from_heading(target_course);
+        // A circle has no orientation: no sines and cosines for it.
+        let fwd = if let Shape::Circle { .. } = self {
+            Vec2::new(0.0, 1.0)
+        } else {
+            Vec2::from_heading(target_course)
+        };
         Oriented { domain: *self, fwd, stbd: Vec2::new(fwd.north, -fwd.east) }
     }
 

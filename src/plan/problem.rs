@@ -53,7 +53,13 @@ impl Problem {
     /// exact shape (for circle and ellipse the same as `normalised`).
     pub fn required(&self, j: usize) -> f64 {
         let tg = &self.targets[j];
-        self.shape.gauge(self.start.pos - tg.pos, tg.course).min(1.0)
+        let rel = self.start.pos - tg.pos;
+        let g = match self.shape {
+            // The common case, without the shape's frame.
+            crate::model::Shape::Circle { radius } => rel.norm() / radius,
+            shape => shape.gauge(rel, tg.course),
+        };
+        g.min(1.0)
     }
 
     /// The unit vector of the original course.
