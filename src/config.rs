@@ -7,8 +7,8 @@
 //! bad values are errors that name the key and its line. Knows nothing of
 //! sockets or devices: an address here is only text that parsed.
 
-use crate::model::ShipParams;
-use crate::scenario::Mode;
+use crate::model::{Shape, ShipParams};
+use crate::scenario::{Mode, Num, RawDomain, ScenarioError, read_domain};
 use crate::units::{Degrees, NauticalMiles};
 use serde::Deserialize;
 use std::net::{IpAddr, SocketAddr};
@@ -160,6 +160,9 @@ pub struct Config {
     pub talker: String,
     /// Ds, metres.
     pub safe_distance: f64,
+    /// Every target's domain (`[domain]`, as in a scenario file): a circle
+    /// of Ds by default.
+    pub domain: Shape,
     /// A target whose TCPA lies within this many seconds is alarmed on.
     pub horizon_s: f64,
     pub mode: Mode,
@@ -193,33 +196,6 @@ fn line_prefix(line: usize) -> String {
 
 type S<T> = Spanned<T>;
 
-/// A number that may be written `1` or `1.0`: TOML tells them apart, a
-/// person writing a configuration should not have to.
-#[derive(Debug, Clone, Copy)]
-struct Num(f64);
-
-impl<'de> Deserialize<'de> for Num {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl serde::de::Visitor<'_> for V {
-            type Value = Num;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a number")
-            }
-            fn visit_f64<E>(self, v: f64) -> Result<Num, E> {
-                Ok(Num(v))
-            }
-            fn visit_i64<E>(self, v: i64) -> Result<Num, E> {
-                Ok(Num(v as f64))
-            }
-            fn visit_u64<E>(self, v: u64) -> Result<Num, E> {
-                Ok(Num(v as f64))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
 /// The key a TOML error points at: `table.key` of the line its span starts
 /// on, found in the text (toml's own message names the type, not the key).
 fn key_at(text: &str, offset: usize) -> Option<String> {
@@ -252,6 +228,8 @@ struct RawConfig {
     talker: Option<S<String>>,
     #[serde(default)]
     safety: RawSafety,
+    /// The scenario file's `[domain]` table, read by the scenario's reader.
+    domain: Option<S<RawDomain>>,
     #[serde(default)]
     own_ship: RawOwnShip,
     #[serde(default)]
@@ -508,6 +486,17 @@ impl Config {
             }
         };
 
+        let safe_distance = NauticalMiles(safe_nm).metres();
+        let domain = match &raw.domain {
+            None => Shape::Circle { radius: safe_distance },
+            Some(d) => {
+                read_domain(text, d, safe_distance, "safety.safe_distance_nm").map_err(|e| match e {
+                    ScenarioError::Value { key, line, message } => ConfigError::Value { key, line, message },
+                    ScenarioError::Toml(m) => ConfigError::Toml(m),
+                })?
+            }
+        };
+
         let o = &raw.own_ship;
         let d = ShipParams::DEFAULT;
         let ship = ShipParams::new(
@@ -585,7 +574,8 @@ impl Config {
             planner_budget_s,
             plan_valid_s,
             talker,
-            safe_distance: NauticalMiles(safe_nm).metres(),
+            safe_distance,
+            domain,
             horizon_s: horizon_min * 60.0,
             mode,
             course,
@@ -812,6 +802,8 @@ mod tests {
         assert_eq!(c.plan_valid_s, empty.plan_valid_s);
         assert_eq!(c.talker, empty.talker);
         assert_eq!(c.safe_distance, empty.safe_distance);
+        assert_eq!(c.domain, empty.domain);
+        assert_eq!(c.domain, Shape::Circle { radius: 1852.0 });
         assert_eq!(c.horizon_s, empty.horizon_s);
         assert_eq!(c.mode, empty.mode);
         assert_eq!(c.course, empty.course);
@@ -874,6 +866,49 @@ mod tests {
         ] {
             let e = err(text);
             assert!(e.contains(key), "{text:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn domains_read_as_in_a_scenario() {
+        let c = Config::from_toml("[safety]\nsafe_distance_nm = 0.5\n").unwrap();
+        assert_eq!(c.domain, Shape::Circle { radius: 926.0 });
+        let c = Config::from_toml("[domain]\nkind = \"circle\"\n").unwrap();
+        assert_eq!(c.domain, Shape::Circle { radius: 1852.0 });
+        // Whole numbers serve, as everywhere in the file.
+        let c = Config::from_toml(
+            "[domain]\nkind = \"ellipse\"\nalong_nm = 2\nacross_nm = 1.0\nahead_nm = 0.5\n",
+        )
+        .unwrap();
+        assert_eq!(c.domain, Shape::Ellipse { along: 3704.0, across: 1852.0, ahead: 926.0 });
+        let c = Config::from_toml("[domain]\nkind = \"hexagon\"\nalong_nm = 1.5\nacross_nm = 1.0\n").unwrap();
+        assert_eq!(c.domain, Shape::Hexagon { along: 2778.0, across: 1852.0, ahead: 0.0 });
+        let c = Config::from_toml("[domain]\nkind = \"parabola\"\nalong_nm = 1\nacross_nm = 1\n").unwrap();
+        assert_eq!(c.domain, Shape::Parabola { along: 1852.0, across: 1852.0, ahead: 0.0 });
+        // (text, key named, line named): the table starts on line 2.
+        let head = "cycle_s = 1.0\n[domain]\n";
+        for (rest, key, line) in [
+            ("kind = \"square\"\n", "domain.kind", 3),
+            ("kind = \"ellipse\"\nacross_nm = 1.0\n", "domain.along_nm", 2),
+            ("kind = \"hexagon\"\nalong_nm = -1.0\nacross_nm = 1.0\n", "domain.along_nm", 4),
+            ("kind = \"ellipse\"\nalong_nm = 1.0\nacross_nm = 1.0\nahead_nm = 1.0\n", "domain.ahead_nm", 6),
+            ("kind = \"circle\"\nalong_nm = 1.0\n", "domain.along_nm", 4),
+        ] {
+            match Config::from_toml(&format!("{head}{rest}")) {
+                Err(ConfigError::Value { key: k, line: l, .. }) => {
+                    assert_eq!((k.as_str(), l), (key, line), "{rest}")
+                }
+                other => panic!("{rest}: {other:?}"),
+            }
+        }
+        let e = err("[domain]\nkind = \"circle\"\nalong_nm = 1.0\n");
+        assert!(e.contains("safety.safe_distance_nm"), "{e}");
+        for (text, key, line) in [
+            ("[domain]\nkind = \"ellipse\"\nalong_nm = 1.0\nacross_nm = 1.0\nsize = 2\n", "size", 5),
+            ("[domain]\nkind = \"ellipse\"\nalong_nm = \"1\"\nacross_nm = 1.0\n", "domain.along_nm", 3),
+        ] {
+            let e = err(text);
+            assert!(e.contains(key) && e.contains(&format!("line {line}")), "{text:?}: {e}");
         }
     }
 

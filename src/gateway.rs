@@ -64,8 +64,12 @@ pub fn run(config: &Path, speed: f64) -> Result<()> {
 pub fn check_config(file: &Path) -> Result<()> {
     let c = Config::load(file)?;
     daemon::planner_for(c.planner)?;
+    let domain = match c.domain {
+        pontus::model::Shape::Circle { .. } => String::new(),
+        shape => format!(", {} domain", shape.kind()),
+    };
     println!(
-        "{}: ok ({} inputs, {} outputs, planner {}, cycle {} s{})",
+        "{}: ok ({} inputs, {} outputs, planner {}{domain}, cycle {} s{})",
         file.display(),
         c.inputs.len(),
         c.outputs.len(),

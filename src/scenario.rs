@@ -1,5 +1,7 @@
 //! Scenario files: the TOML of PROBLEM.md, read into a [`Scenario`] in SI
-//! units. Errors name the key and the line. Knows nothing of planners.
+//! units. Errors name the key and the line. The `[domain]` table's reader
+//! (`read_domain`) serves the daemon's configuration too, so the table
+//! means the same in both files. Knows nothing of planners.
 
 use crate::geo::Vec2;
 use crate::model::{Domain, Shape, ShipParams, Target};
@@ -77,13 +79,46 @@ struct RawScenario {
 }
 
 /// `[domain]`: the shape of every target's forbidden region (model::domain).
+/// The daemon's configuration reads the same table ([`read_domain`]).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawDomain {
+pub(crate) struct RawDomain {
     kind: Spanned<String>,
-    along_nm: Option<Spanned<f64>>,
-    across_nm: Option<Spanned<f64>>,
-    ahead_nm: Option<Spanned<f64>>,
+    along_nm: Option<Spanned<Num>>,
+    across_nm: Option<Spanned<Num>>,
+    ahead_nm: Option<Spanned<Num>>,
+}
+
+/// A number that may be written `1` or `1.0`: TOML tells them apart, a
+/// person writing a file should not have to.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Num(pub f64);
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = Num;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<Num, E> {
+                Ok(Num(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The number of a [`Num`] with its place in the file.
+fn plain(v: &Spanned<Num>) -> Spanned<f64> {
+    Spanned::new(v.span(), v.get_ref().0)
 }
 
 #[derive(Deserialize)]
@@ -150,12 +185,28 @@ impl Checker<'_> {
     }
 }
 
+/// Reads a `[domain]` table of the TOML `text`: `circle` takes its radius
+/// `safe_distance` from the key `radius_key`; the other shapes need
+/// `along_nm` and `across_nm` (half-lengths along and across the target's
+/// course) and may shift their centre `ahead_nm` along it, as long as the
+/// target stays inside. Errors name `domain.KEY` and its line in `text`.
+pub(crate) fn read_domain(
+    text: &str,
+    d: &Spanned<RawDomain>,
+    safe_distance: f64,
+    radius_key: &str,
+) -> Result<Shape, ScenarioError> {
+    Checker { text }.domain(d, safe_distance, radius_key)
+}
+
 impl Checker<'_> {
-    /// The `[domain]` table: `circle` takes its radius from
-    /// `safe_distance_nm`; the other shapes need `along_nm` and `across_nm`
-    /// (half-lengths along and across the target's course) and may shift
-    /// their centre `ahead_nm` along it, as long as the target stays inside.
-    fn domain(&self, d: &Spanned<RawDomain>, safe_distance: f64) -> Result<Shape, ScenarioError> {
+    /// [`read_domain`].
+    fn domain(
+        &self,
+        d: &Spanned<RawDomain>,
+        safe_distance: f64,
+        radius_key: &str,
+    ) -> Result<Shape, ScenarioError> {
         let raw = d.get_ref();
         let kind = raw.kind.get_ref().as_str();
         if kind == "circle" {
@@ -166,7 +217,7 @@ impl Checker<'_> {
                     return self.err(
                         &format!("domain.{key}"),
                         v.span(),
-                        "a circle takes its radius from safe_distance_nm and has no other size".into(),
+                        format!("a circle takes its radius from {radius_key} and has no other size"),
                     );
                 }
             }
@@ -179,23 +230,25 @@ impl Checker<'_> {
                 format!("must be \"circle\", \"ellipse\", \"hexagon\" or \"parabola\", found {kind:?}"),
             );
         }
-        let size = |key: &str, v: &Option<Spanned<f64>>| match v {
+        let size = |key: &str, v: &Option<Spanned<Num>>| match v {
             None => self.err(&format!("domain.{key}"), d.span(), format!("a {kind} domain needs `{key}`")),
-            Some(v) => self.range(&format!("domain.{key}"), v, 1e-3, 20.0, "must lie in [0.001, 20] nm"),
+            Some(v) => {
+                self.range(&format!("domain.{key}"), &plain(v), 1e-3, 20.0, "must lie in [0.001, 20] nm")
+            }
         };
         let along = NauticalMiles(size("along_nm", &raw.along_nm)?).metres();
         let across = NauticalMiles(size("across_nm", &raw.across_nm)?).metres();
         let ahead = match &raw.ahead_nm {
             None => 0.0,
             Some(v) => {
-                let a = NauticalMiles(self.finite("domain.ahead_nm", v)?).metres();
+                let a = NauticalMiles(self.finite("domain.ahead_nm", &plain(v))?).metres();
                 if a.abs() >= along {
                     return self.err(
                         "domain.ahead_nm",
                         v.span(),
                         format!(
                             "the target must lie inside its domain: |ahead_nm| must be less than along_nm, found {}",
-                            v.get_ref()
+                            v.get_ref().0
                         ),
                     );
                 }
@@ -293,7 +346,7 @@ impl Scenario {
         let safe_distance = NauticalMiles(safe_nm).metres();
         let shape = match &raw.domain {
             None => Shape::Circle { radius: safe_distance },
-            Some(d) => c.domain(d, safe_distance)?,
+            Some(d) => c.domain(d, safe_distance, "safe_distance_nm")?,
         };
         Ok(Scenario {
             name: raw.name,
@@ -408,6 +461,9 @@ course_deg = 95.0
         let d = with("[domain]\nkind = \"parabola\"\nalong_nm = 1.0\nacross_nm = 1.0").unwrap();
         assert_eq!(d.shape, Shape::Parabola { along: 1852.0, across: 1852.0, ahead: 0.0 });
         assert_eq!(d.domain, d.shape.envelope());
+        // Whole numbers serve as numbers (the daemon's configuration reads this table too).
+        let d = with("[domain]\nkind = \"ellipse\"\nalong_nm = 2\nacross_nm = 1").unwrap();
+        assert_eq!(d.shape, Shape::Ellipse { along: 3704.0, across: 1852.0, ahead: 0.0 });
         let d = with("[domain]\nkind = \"hexagon\"\nalong_nm = 1.5\nacross_nm = 1.0").unwrap();
         assert_eq!(d.shape, Shape::Hexagon { along: 2778.0, across: 1852.0, ahead: 0.0 });
         assert!(matches!(d.domain, Domain::Ellipse { .. }));

@@ -40,6 +40,28 @@ fn check_config_names_the_bad_key() {
 }
 
 #[test]
+fn check_config_accepts_the_dp_planner_and_a_domain() {
+    let dir = std::env::temp_dir().join(format!("pontus-cli-dp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("dp.toml");
+    for (text, said) in [
+        ("planner = \"dp\"\n", "planner dp, cycle 1 s"),
+        (
+            "planner = \"dp\"\n[domain]\nkind = \"ellipse\"\nalong_nm = 1.5\nacross_nm = 0.8\n",
+            "planner dp, ellipse domain, cycle 1 s",
+        ),
+    ] {
+        std::fs::write(&f, text).unwrap();
+        let (ok, out, err) = pontus(&["check-config", f.to_str().unwrap()]);
+        assert!(ok && out.contains(said), "{text:?}: {out}{err}");
+    }
+    std::fs::write(&f, "planner = \"dp\"\n[domain]\nkind = \"ellipse\"\nalong_nm = 1.5\n").unwrap();
+    let (ok, _, err) = pontus(&["check-config", f.to_str().unwrap()]);
+    assert!(!ok && err.contains("domain.across_nm") && err.contains("line 2"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn demo_replays_the_j2_encounter() {
     let (ok, out, err) = pontus(&["demo", "--fast"]);
     assert!(ok, "{err}");

@@ -315,6 +315,54 @@ async fn udp_input_and_tcp_output_client() {
     assert_eq!(stats.rejects.total(), 0, "{stats:?}");
 }
 
+/// `planner = "dp"` as the daemon runs it: on the planning thread within
+/// its budget, the plan it returns put in force like any other. Own ship
+/// on a collision course with target 7: its alarm, and a rudder order
+/// (HTC in rudder mode) from the DP plan's turn.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn dp_planner_steers_the_daemon() {
+    let port = free_port();
+    let (out_addr, mut rx) = udp_listener().await;
+    // A longer cycle and budget than the other tests': the DP solves in a
+    // few milliseconds, but the machine is shared.
+    let text = format!(
+        "cycle_s = 0.5\nplanner_budget_s = 0.4\nplanner = \"dp\"\n\
+         [[input]]\nname = \"lan\"\nkind = \"udp\"\nbind = \"{port}\"\n\
+         [[output]]\nname = \"test\"\nkind = \"udp\"\nto = \"{out_addr}\"\n"
+    );
+    let cfg = Config::from_toml(&text).unwrap();
+    let (planner, steering) = daemon::planner_for(cfg.planner).unwrap();
+    assert!(steering);
+    let daemon = Running::start(cfg, planner, steering);
+    let sender = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
+    let feed = tokio::spawn(async move {
+        let mut every = tokio::time::interval(Duration::from_millis(100));
+        loop {
+            every.tick().await;
+            let text = own_ship(true) + &collision_target();
+            let _ = sender.send_to(text.as_bytes(), ("127.0.0.1", port)).await;
+        }
+    });
+    let got = until(&mut rx, Duration::from_secs(10), |l| {
+        matches!(check_line(l), Sentence::Htc(h) if h.control.steering_mode == Some(nmea::SteeringMode::RudderControl))
+    })
+    .await;
+    let got = [got, until(&mut rx, Duration::from_secs(5), |l| l.starts_with("$PPNT")).await].concat();
+    feed.abort();
+    let stats = daemon.stop().await;
+    assert!(got.iter().any(|l| l.contains(",107,A,V,TGT 7")), "{got:?}");
+    let ppnt = got.iter().rev().find_map(|l| match check_line(l) {
+        Sentence::Ppnt(p) => Some(p),
+        _ => None,
+    });
+    assert!(
+        ppnt.as_ref().is_some_and(|p| p.method == nmea::PlanMethod::Dp && p.alteration.0.abs() > 10.0),
+        "{ppnt:?}"
+    );
+    assert!(got.iter().any(|l| l.contains("TXT,") && l.contains("ALTER ")), "{got:?}");
+    assert!(stats.plans >= 1 && stats.refused_plans == 0, "{stats:?}");
+}
+
 /// A planner whose first answer is quick and every later one takes longer
 /// than the budget: the cycle must not wait for it.
 struct SlowAfterFirst {

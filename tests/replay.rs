@@ -7,7 +7,7 @@
 
 use pontus::config::Config;
 use pontus::daemon::replay::{Pace, Summary, TimeSource, replay};
-use pontus::model::RudderArc;
+use pontus::model::{Domain, RudderArc, Shape};
 use pontus::nmea::{self, DecodeOptions, FramerOptions};
 use pontus::plan::{HoldCourse, Method, Plan, Planner, Problem, finish};
 use std::collections::BTreeMap;
@@ -198,19 +198,18 @@ fn replay_orders_the_rudder_only_when_allowed() {
     assert!(s.alarms.contains(&1));
 }
 
-#[test]
-fn the_maximum_principle_planner_steers_a_replay_when_allowed() {
-    // The first two minutes of j = 2: target 1 closes to 0.44 nm on the
-    // course held, so the planner alters course at once.
+/// The j = 2 encounter's first two minutes replayed with orders allowed
+/// under `cfg` and the planner it names: the summary, the advisories, the
+/// plan details and the rudder orders (HTC in rudder mode) sent.
+fn steer_j2(cfg: &Config) -> (Summary, Vec<String>, Vec<nmea::Ppnt>, u64) {
+    // Target 1 closes to 0.44 nm on the course held, so a steering planner
+    // alters course at once.
     let lines: Vec<Vec<u8>> = encounter("lisowski2024-j2.nmea").into_iter().take(800).collect();
-    let (planner, steering) = pontus::daemon::planner_for(pontus::config::PlannerKind::Pmp).unwrap();
-    let mut planner = planner;
-    let cfg = Config::default_config().unwrap();
+    let (mut planner, steering) = pontus::daemon::planner_for(cfg.planner).unwrap();
+    assert!(steering, "{:?} steers", cfg.planner);
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
-    let mut txt = Vec::new();
-    let mut ppnt = Vec::new();
-    let mut htc = 0;
-    let s = rt.block_on(replay(&cfg, lines, planner.as_mut(), steering, Pace::Fast, true, |o| {
+    let (mut txt, mut ppnt, mut htc) = (Vec::new(), Vec::new(), 0);
+    let s = rt.block_on(replay(cfg, lines, planner.as_mut(), steering, Pace::Fast, true, |o| {
         let s = nmea::decode_line(&o.line, &FramerOptions::default(), &DecodeOptions::default()).unwrap();
         match s {
             nmea::Sentence::Txt(t) => txt.push(t.text),
@@ -222,10 +221,92 @@ fn the_maximum_principle_planner_steers_a_replay_when_allowed() {
             _ => {}
         }
     }));
-    assert!(steering && s.stats.plans > 100, "{:?}", s.stats);
+    (s, txt, ppnt, htc)
+}
+
+/// The default configuration with `planner` and `extra` keys.
+fn config(planner: &str, extra: &str) -> Config {
+    let text = format!("planner = \"{planner}\"\n{extra}");
+    Config::from_toml(&text).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+#[test]
+fn the_maximum_principle_planner_steers_a_replay_when_allowed() {
+    let (s, txt, ppnt, htc) = steer_j2(&config("pmp", ""));
+    assert!(s.stats.plans > 100, "{:?}", s.stats);
     assert_eq!(htc, s.stats.cycles, "a rudder order every cycle");
     assert!(txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")), "{txt:?}");
     assert!(
         ppnt.iter().all(|p| p.method == nmea::PlanMethod::Pmp && p.feasible && p.alteration.0.abs() > 10.0)
     );
+}
+
+#[test]
+fn the_dp_planner_steers_a_replay_when_allowed() {
+    let cfg = config("dp", "");
+    assert_eq!(cfg.planner, pontus::config::PlannerKind::Dp);
+    let (s, txt, ppnt, htc) = steer_j2(&cfg);
+    // Target 1's alarm and the replay's; a plan and a rudder order every cycle.
+    assert!(s.alarms.contains(&101) && s.alarms.contains(&1), "{:?}", s.alarms);
+    assert!(s.stats.cycles > 100 && s.stats.plans == s.stats.cycles, "{:?}", s.stats);
+    assert_eq!(htc, s.stats.cycles, "a rudder order every cycle");
+    assert!(txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")), "{txt:?}");
+    assert!(
+        ppnt.iter().all(|p| p.method == nmea::PlanMethod::Dp && p.feasible && p.alteration.0.abs() > 10.0),
+        "{ppnt:?}"
+    );
+}
+
+/// A planner that hands every problem on to another and keeps its domains.
+struct Recording {
+    inner: Box<dyn Planner + Send>,
+    domains: Vec<(Domain, Shape)>,
+}
+
+impl Planner for Recording {
+    fn method(&self) -> Method {
+        self.inner.method()
+    }
+    fn plan(&mut self, p: &Problem) -> Plan {
+        self.domains.push((p.domain, p.shape));
+        self.inner.plan(p)
+    }
+}
+
+#[test]
+fn the_configured_domain_reaches_every_cycles_problem() {
+    let nm = 1852.0;
+    let lines: Vec<Vec<u8>> = encounter("lisowski2024-j2.nmea").into_iter().take(800).collect();
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let mut first_plans = Vec::new();
+    for (table, shape) in [
+        (
+            "[domain]\nkind = \"ellipse\"\nalong_nm = 1.5\nacross_nm = 0.8\nahead_nm = 0.5\n",
+            Shape::Ellipse { along: 1.5 * nm, across: 0.8 * nm, ahead: 0.5 * nm },
+        ),
+        ("", Shape::Circle { radius: nm }),
+    ] {
+        let cfg = config("dp", table);
+        assert_eq!(cfg.domain, shape);
+        let (inner, steering) = pontus::daemon::planner_for(cfg.planner).unwrap();
+        let mut planner = Recording { inner, domains: Vec::new() };
+        let mut ppnt = Vec::new();
+        let s = rt.block_on(replay(&cfg, lines.clone(), &mut planner, steering, Pace::Fast, true, |o| {
+            if let Ok(nmea::Sentence::Ppnt(p)) =
+                nmea::decode_line(&o.line, &FramerOptions::default(), &DecodeOptions::default())
+            {
+                ppnt.push(p);
+            }
+        }));
+        // Every cycle's problem carries the shape, and its smooth envelope
+        // (the ellipse itself) for the maximum principle.
+        assert_eq!(planner.domains.len() as u64, s.stats.cycles, "{table}");
+        assert!(planner.domains.iter().all(|d| *d == (shape.envelope(), shape)), "{table}");
+        // Plans around it, measured against it.
+        assert!(ppnt.iter().all(|p| p.method == nmea::PlanMethod::Dp && p.feasible), "{table}: {ppnt:?}");
+        first_plans.push(ppnt.first().map(|p| (p.alteration.0, p.path_loss_m)));
+    }
+    // The ellipse (longer along the target's course, centred ahead of it)
+    // is planned around: another manoeuvre than the circle's.
+    assert_ne!(first_plans[0], first_plans[1], "{first_plans:?}");
 }

@@ -43,17 +43,18 @@ pub type BoxPlanner = Box<dyn Planner + Send>;
 pub enum DaemonError {
     #[error("recording to {path}: {error}")]
     Record { path: String, error: std::io::Error },
-    #[error("planner \"{0}\" is not part of this build; use planner = \"monitor\"")]
-    PlannerUnavailable(&'static str),
 }
 
 /// The planner the configuration names, and whether it steers (orders the
-/// rudder) or only monitors.
+/// rudder) or only monitors. Both steering planners run alike: on the
+/// planning thread within `planner_budget_s`, their plans checked and put
+/// in force by the same gateway.
 pub fn planner_for(kind: PlannerKind) -> Result<(BoxPlanner, bool), DaemonError> {
     match kind {
         PlannerKind::Monitor => Ok((Box::new(HoldCourse), false)),
         PlannerKind::Pmp => Ok((Box::new(crate::plan::pmp::Pmp::default()), true)),
-        PlannerKind::Dp => Err(DaemonError::PlannerUnavailable(kind.as_str())),
+        // Kept across cycles, so its turn table is built once per ship.
+        PlannerKind::Dp => Ok((Box::new(crate::plan::dp::Dp::default()), true)),
     }
 }
 

@@ -10,7 +10,7 @@
 
 use crate::config::Config;
 use crate::geo::Vec2;
-use crate::model::{Domain, ShipParams, ShipState, Target};
+use crate::model::{Shape, ShipParams, ShipState, Target};
 use crate::orders::InForce;
 use crate::plan::{Plan, Problem};
 use crate::scenario::Mode;
@@ -38,6 +38,8 @@ pub struct PlanSettings {
     pub ship: ShipParams,
     pub mode: Mode,
     pub safe_distance: f64,
+    /// Every target's domain exactly (the configuration's `[domain]`).
+    pub shape: Shape,
     pub fixed_course: Option<f64>,
     /// Seconds a plan stays in force without a newer one.
     pub valid_s: f64,
@@ -49,6 +51,7 @@ impl PlanSettings {
             ship: c.ship,
             mode: c.mode,
             safe_distance: c.safe_distance,
+            shape: c.domain,
             fixed_course: c.course,
             valid_s: c.plan_valid_s,
         }
@@ -99,8 +102,8 @@ impl Steering {
             course: self.reference(own.heading, world.now),
             mode: s.mode,
             safe_distance: s.safe_distance,
-            domain: Domain::Circle { radius: s.safe_distance },
-            shape: Domain::Circle { radius: s.safe_distance }.into(),
+            domain: s.shape.envelope(),
+            shape: s.shape,
             targets,
         })
     }
@@ -137,7 +140,7 @@ impl Steering {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::RudderArc;
+    use crate::model::{Domain, RudderArc};
     use crate::plan::{Method, finish};
 
     fn settings(fixed: Option<f64>) -> PlanSettings {
