@@ -3,19 +3,13 @@
 //! lattice's resolution and with the number of targets. Numbers of record
 //! go to BENCHMARKS.md, "Dynamic programming".
 
+mod common;
+
+use common::{TARGET_COUNTS, crowd, scenario};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use pontus::geo::Vec2;
-use pontus::model::Target;
 use pontus::plan::dp::{Dp, DpConfig};
 use pontus::plan::{Planner, Problem};
-use pontus::scenario::Scenario;
 use std::hint::black_box;
-use std::path::Path;
-
-fn scenario(name: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenarios").join(name);
-    Scenario::load(&path).expect("paper scenario loads")
-}
 
 fn paper(c: &mut Criterion) {
     let mut g = c.benchmark_group("dp_paper");
@@ -58,20 +52,11 @@ fn resolution(c: &mut Criterion) {
 }
 
 /// Growth with the number of targets: the j34 situation's targets, repeated
-/// with small offsets beyond 34, cut to n (as benches/plan.rs does for pmp).
+/// with small offsets beyond 34, cut to n (`common::crowd`, as for pmp).
 fn scaling(c: &mut Criterion) {
-    let base = scenario("lisowski2024-j34.toml");
     let mut g = c.benchmark_group("dp_targets");
-    for n in [2usize, 5, 10, 20, 34, 50, 100] {
-        let mut s = base.clone();
-        s.targets = (0..n)
-            .map(|i| {
-                let t = base.targets[i % base.targets.len()];
-                let k = (i / base.targets.len()) as f64;
-                Target { id: i as u32 + 1, pos: t.pos + Vec2::new(700.0 * k, -500.0 * k), ..t }
-            })
-            .collect();
-        let p = Problem::from_scenario(&s);
+    for n in TARGET_COUNTS {
+        let p = crowd(n);
         let mut dp = Dp::default();
         g.bench_with_input(BenchmarkId::from_parameter(n), &p, |b, p| b.iter(|| dp.plan(black_box(p))));
     }

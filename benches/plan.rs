@@ -2,19 +2,15 @@
 //! daemon makes it every cycle, and the growth with the number of targets.
 //! Numbers of record go to BENCHMARKS.md.
 
+mod common;
+
+use common::{TARGET_COUNTS, crowd, scenario};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use pontus::geo::Vec2;
 use pontus::model::{ShipState, Target};
 use pontus::plan::pmp::Pmp;
 use pontus::plan::{Planner, Problem};
-use pontus::scenario::Scenario;
 use std::hint::black_box;
-use std::path::Path;
-
-fn scenario(name: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenarios").join(name);
-    Scenario::load(&path).expect("paper scenario loads")
-}
 
 /// The problem one cycle (`dt` seconds) later along `plan`: own ship at
 /// its planned state, every target moved on, positions relative to own.
@@ -34,46 +30,28 @@ fn paper(c: &mut Criterion) {
         g.bench_function(name, |b| b.iter(|| Pmp::default().plan(black_box(&p))));
     }
     // The daemon's replan: warm-started from the previous cycle's solution.
-    let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
-    let mut pmp = Pmp::default();
-    let first = pmp.plan(&p);
-    let next = one_cycle_later(&p, &first, 1.0);
-    g.bench_function("j34_warm_replan", |b| {
-        b.iter_batched(
-            || pmp.clone(),
-            |mut warm| warm.plan(black_box(&next)),
-            criterion::BatchSize::SmallInput,
-        )
-    });
-    let p = Problem::from_scenario(&scenario("lisowski2024-j2.toml"));
-    let mut pmp2 = Pmp::default();
-    let first = pmp2.plan(&p);
-    let next = one_cycle_later(&p, &first, 1.0);
-    g.bench_function("j2_warm_replan", |b| {
-        b.iter_batched(
-            || pmp2.clone(),
-            |mut warm| warm.plan(black_box(&next)),
-            criterion::BatchSize::SmallInput,
-        )
-    });
+    for name in ["j34", "j2"] {
+        let p = Problem::from_scenario(&scenario(&format!("lisowski2024-{name}.toml")));
+        let mut pmp = Pmp::default();
+        let first = pmp.plan(&p);
+        let next = one_cycle_later(&p, &first, 1.0);
+        g.bench_function(format!("{name}_warm_replan"), |b| {
+            b.iter_batched(
+                || pmp.clone(),
+                |mut warm| warm.plan(black_box(&next)),
+                criterion::BatchSize::SmallInput,
+            )
+        });
+    }
     g.finish();
 }
 
 /// Growth with the number of targets: the j34 situation's targets, repeated
 /// with small offsets beyond 34, cut to n.
 fn scaling(c: &mut Criterion) {
-    let base = scenario("lisowski2024-j34.toml");
     let mut g = c.benchmark_group("pmp_targets");
-    for n in [2usize, 5, 10, 20, 34, 50, 100] {
-        let mut s = base.clone();
-        s.targets = (0..n)
-            .map(|i| {
-                let t = base.targets[i % base.targets.len()];
-                let k = (i / base.targets.len()) as f64;
-                Target { id: i as u32 + 1, pos: t.pos + Vec2::new(700.0 * k, -500.0 * k), ..t }
-            })
-            .collect();
-        let p = Problem::from_scenario(&s);
+    for n in TARGET_COUNTS {
+        let p = crowd(n);
         g.bench_with_input(BenchmarkId::from_parameter(n), &p, |b, p| {
             b.iter(|| Pmp::default().plan(black_box(p)))
         });

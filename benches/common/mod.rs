@@ -1,0 +1,33 @@
+//! The situations the planner benches share: the paper's scenario files,
+//! and j = 34 grown or cut to any number of targets. Only builds problems;
+//! knows no planner and measures nothing.
+
+use pontus::geo::Vec2;
+use pontus::model::Target;
+use pontus::plan::Problem;
+use pontus::scenario::Scenario;
+use std::path::Path;
+
+/// A scenario of fixtures/scenarios by file name.
+pub fn scenario(name: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenarios").join(name);
+    Scenario::load(&path).expect("paper scenario loads")
+}
+
+/// The numbers of targets the growth benches plan for.
+pub const TARGET_COUNTS: [usize; 7] = [2, 5, 10, 20, 34, 50, 100];
+
+/// The j = 34 situation with `n` targets: its own, cut to `n`, or repeated
+/// with small offsets beyond 34 (every planner's growth bench uses this).
+pub fn crowd(n: usize) -> Problem {
+    let base = scenario("lisowski2024-j34.toml");
+    let mut s = base.clone();
+    s.targets = (0..n)
+        .map(|i| {
+            let t = base.targets[i % base.targets.len()];
+            let k = (i / base.targets.len()) as f64;
+            Target { id: i as u32 + 1, pos: t.pos + Vec2::new(700.0 * k, -500.0 * k), ..t }
+        })
+        .collect();
+    Problem::from_scenario(&s)
+}
