@@ -534,6 +534,18 @@ mod tests {
 
     const COLLISION: &str = "RATTM,07,3.000,0.0,T,10.00,180.0,T,,,N,,T,,,A";
 
+    /// A live cycle at midnight UTC with `plan` in force from its start.
+    fn live<'a>(world: &'a World, plan: &'a Plan, steering: bool) -> Situation<'a> {
+        Situation {
+            world,
+            plan: Some(InForce { plan, elapsed: 0.0, reference_course: 0.0 }),
+            mode: Mode::Live,
+            steering,
+            utc: 0.0,
+            inputs_lost: &[],
+        }
+    }
+
     fn wire(s: &[Sentence]) -> Vec<String> {
         let ii = Talker::new("II").unwrap();
         s.iter().map(|x| encode(x, &ii).unwrap_or_else(|e| panic!("{x:?}: {e}"))).collect()
@@ -544,14 +556,7 @@ mod tests {
         let w = world(&[COLLISION], 0.0);
         let plan = turn(&problem(&w));
         let mut o = Orders::new(LIMITS);
-        let s = Situation {
-            world: &w,
-            plan: Some(InForce { plan: &plan, elapsed: 0.0, reference_course: 0.0 }),
-            mode: Mode::Live,
-            steering: true,
-            utc: 12.0 * 3600.0 + 40.0 * 60.0,
-            inputs_lost: &[],
-        };
+        let s = Situation { utc: 12.0 * 3600.0 + 40.0 * 60.0, ..live(&w, &plan, true) };
         let out = wire(&o.cycle(&s));
         assert!(out[0].starts_with("$IIHTC,V,17.2,R,R,,35.0,,,,,,,T,C*"), "{out:?}");
         assert!(out[1].starts_with("$IIROR,17.2,A,,V,B*"), "{out:?}");
@@ -587,15 +592,7 @@ mod tests {
         let plan = turn(&problem(&w));
         let stale = world(&[COLLISION], 3.0);
         let mut o = Orders::new(LIMITS);
-        let f = InForce { plan: &plan, elapsed: 0.0, reference_course: 0.0 };
-        let live = Situation {
-            world: &w,
-            plan: Some(f),
-            mode: Mode::Live,
-            steering: true,
-            utc: 0.0,
-            inputs_lost: &[],
-        };
+        let live = live(&w, &plan, true);
         for (s, alarm) in [
             (Situation { world: &stale, ..live }, "OWN SHIP HEADING STALE: NO RUDDER ORDER"),
             (Situation { mode: Mode::Replay { allow_orders: false }, ..live }, "PONTUS REPLAY"),
@@ -625,15 +622,7 @@ mod tests {
         let w = world(&[COLLISION, "RATTM,08,6.000,90.0,T,0.00,0.0,T,,,N,,T,,,A"], 0.0);
         let plan = HoldCourse.plan(&problem(&w));
         let mut o = Orders::new(LIMITS);
-        let s = Situation {
-            world: &w,
-            plan: Some(InForce { plan: &plan, elapsed: 0.0, reference_course: 0.0 }),
-            mode: Mode::Live,
-            steering: false,
-            utc: 0.0,
-            inputs_lost: &[],
-        };
-        let out = wire(&o.cycle(&s));
+        let out = wire(&o.cycle(&live(&w, &plan, false)));
         assert!(!out.iter().any(|l| l.contains("HTC")));
         let txt = out.iter().find(|l| l.contains("TXT")).unwrap();
         assert!(txt.contains("HOLD 000^2C TGT 7 CPA 0.00NM IN 9MIN"), "{txt}");
@@ -650,15 +639,7 @@ mod tests {
         let w = world(&[COLLISION], 0.0);
         let plan = HoldCourse.plan(&problem(&w));
         let mut o = Orders::new(LIMITS);
-        let s = Situation {
-            world: &w,
-            plan: Some(InForce { plan: &plan, elapsed: 0.0, reference_course: 0.0 }),
-            mode: Mode::Live,
-            steering: true,
-            utc: 0.0,
-            inputs_lost: &[],
-        };
-        let out = wire(&o.cycle(&s));
+        let out = wire(&o.cycle(&live(&w, &plan, true)));
         let htc = out.iter().find(|l| l.contains("HTC")).expect("an HTC");
         match crate::nmea::decode_line(htc, &Default::default(), &Default::default()) {
             Ok(Sentence::Htc(h)) => {
