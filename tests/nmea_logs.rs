@@ -6,9 +6,10 @@
 use pontus::nmea::{
     DecodeOptions, Frame, Framer, FramerOptions, Reject, RejectCounts, RejectReason, Sentence, decode,
 };
+use shared_logs::SHARED;
 use std::collections::BTreeMap;
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures-external/");
+mod shared_logs;
 
 fn read(path: &str) -> Vec<u8> {
     std::fs::read(format!("{SHARED}{path}")).unwrap_or_else(|e| panic!("{path}: {e}"))
@@ -101,22 +102,7 @@ const PINNED: &[Pinned] = &[
 #[test]
 fn every_log_with_pinned_counts() {
     // Every log in the folder is pinned, so a new one cannot be missed.
-    let mut on_disk = Vec::new();
-    for dir in std::fs::read_dir(SHARED).expect("shared fixtures") {
-        let dir = dir.expect("entry").path();
-        if !dir.is_dir() {
-            continue;
-        }
-        for f in std::fs::read_dir(&dir).expect("folder") {
-            let p = f.expect("entry").path();
-            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
-            if name.ends_with(".log") || name == "Hakefjord-TXT-lines.txt" {
-                let folder = dir.file_name().and_then(|n| n.to_str()).unwrap_or_default();
-                on_disk.push(format!("{folder}/{name}"));
-            }
-        }
-    }
-    on_disk.sort();
+    let on_disk = shared_logs::list();
     let mut pinned: Vec<String> = PINNED.iter().map(|p| p.0.to_string()).collect();
     pinned.sort();
     assert_eq!(on_disk, pinned, "logs on disk vs pinned");

@@ -10,9 +10,11 @@ use pontus::daemon::replay::{Pace, Summary, TimeSource, replay};
 use pontus::model::{Domain, RudderArc, Shape};
 use pontus::nmea::{self, DecodeOptions, FramerOptions};
 use pontus::plan::{HoldCourse, Method, Plan, Planner, Problem, finish};
+use shared_logs::SHARED;
 use std::collections::BTreeMap;
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures-external/");
+mod shared_logs;
+
 const LOGS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/logs/");
 
 /// Replays `lines` with `planner`; returns the summary and the count of
@@ -76,29 +78,9 @@ fn time_source(t: TimeSource) -> &'static str {
     }
 }
 
-fn shared_logs() -> Vec<String> {
-    let mut on_disk = Vec::new();
-    for dir in std::fs::read_dir(SHARED).expect("shared fixtures beside the repository") {
-        let dir = dir.expect("entry").path();
-        if !dir.is_dir() {
-            continue;
-        }
-        for f in std::fs::read_dir(&dir).expect("folder") {
-            let p = f.expect("entry").path();
-            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
-            if name.ends_with(".log") || name.ends_with(".nmea") || name == "Hakefjord-TXT-lines.txt" {
-                let folder = dir.file_name().and_then(|n| n.to_str()).unwrap_or_default();
-                on_disk.push(format!("{folder}/{name}"));
-            }
-        }
-    }
-    on_disk.sort();
-    on_disk
-}
-
 #[test]
 fn every_shared_log_through_the_pipeline() {
-    let on_disk = shared_logs();
+    let on_disk = shared_logs::list();
     let mut pinned: Vec<String> = PINNED.iter().map(|p| p.0.to_string()).collect();
     pinned.sort();
     let mut failures = Vec::new();
