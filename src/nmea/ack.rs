@@ -31,14 +31,15 @@ impl Ack {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, decode_line, tests_support::line};
+    use crate::nmea::Sentence;
+    use crate::nmea::tests_support::{line, rejected};
 
     #[test]
     fn decodes() {
         assert_eq!(line("$VRACK,001*50"), Sentence::Ack(Ack { alarm: 1 }));
         assert_eq!(line("$INACK,123*52"), Sentence::Ack(Ack { alarm: 123 }));
         for bad in ["$VRACK,x*19", "$VRACK,*61", "$VRACK,1000*60"] {
-            assert!(decode_line(bad, &Default::default(), &Default::default()).is_err(), "{bad}");
+            rejected(bad);
         }
     }
 }

@@ -84,7 +84,8 @@ impl Alr {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, Talker, decode_line, encode, tests_support::line};
+    use crate::nmea::tests_support::{line, rejected};
+    use crate::nmea::{Sentence, Talker, encode};
 
     #[test]
     fn decodes_and_encodes() {
@@ -99,7 +100,7 @@ mod tests {
         let ai = Talker::new("AI").unwrap();
         assert_eq!(encode(&Sentence::Alr(a), &ai).unwrap(), "$AIALR,,006,V,V,AIS:general failure*1A\r\n");
         for bad in ["$RAALR,220516,001,x,A,Bilge pump alarm1*75", "$RAALR,220516,,A,A,x*1A"] {
-            assert!(decode_line(bad, &Default::default(), &Default::default()).is_err(), "{bad}");
+            rejected(bad);
         }
     }
 }

@@ -142,7 +142,8 @@ impl Gga {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, Talker, decode_line, encode, tests_support::line};
+    use crate::nmea::tests_support::{line, rejected};
+    use crate::nmea::{Sentence, Talker, encode};
 
     #[test]
     fn decodes_a_fix() {
@@ -168,7 +169,7 @@ mod tests {
             "$GPGGA,034225.077,3356.4650,S,15124.5567,E,12,03,9.7,-25.0,M,21.0,M,,0000*63",
             "$GPGGA,034225.077,A,S,15124.5567,E,1,03,9.7,-25.0,M,21.0,M,,0000*3A",
         ] {
-            assert!(decode_line(bad, &Default::default(), &Default::default()).is_err(), "{bad}");
+            rejected(bad);
         }
     }
 

@@ -35,7 +35,8 @@ impl Hdt {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, decode_line, tests_support::line};
+    use crate::nmea::Sentence;
+    use crate::nmea::tests_support::{line, rejected};
 
     #[test]
     fn decodes() {
@@ -43,7 +44,7 @@ mod tests {
         assert_eq!(line("$GPHDT,,T*1B"), Sentence::Hdt(Hdt { heading: None }));
         assert_eq!(line("$IIHDT,,*58"), Sentence::Hdt(Hdt { heading: None }));
         for bad in ["$GPHDT,123.456,X*3E", "$GPHDT,XXX,T*43", "$GPHDT,400.0,T*31"] {
-            let e = decode_line(bad, &Default::default(), &Default::default()).unwrap_err();
+            let e = rejected(bad);
             assert!(e.detail.starts_with("HDT field"), "{bad}: {e}");
         }
     }

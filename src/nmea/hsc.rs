@@ -65,7 +65,8 @@ impl Hsc {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, decode_line, tests_support::line};
+    use crate::nmea::Sentence;
+    use crate::nmea::tests_support::{line, rejected};
 
     #[test]
     fn letters_decide() {
@@ -77,8 +78,7 @@ mod tests {
             line("$FTHSC,,T,39.11,M*77"),
             Sentence::Hsc(Hsc { heading_true: None, heading_magnetic: Some(Degrees(39.11)) })
         );
-        let e =
-            decode_line("$FTHSC,40.12,T,39.11,T*47", &Default::default(), &Default::default()).unwrap_err();
+        let e = rejected("$FTHSC,40.12,T,39.11,T*47");
         assert!(e.detail.contains("HSC field 4"), "{e}");
     }
 }

@@ -248,7 +248,8 @@ impl Htc {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, Talker, decode_line, encode, tests_support::line};
+    use crate::nmea::tests_support::{line, rejected};
+    use crate::nmea::{Sentence, Talker, encode};
 
     #[test]
     fn rudder_order_round_trip() {
@@ -274,9 +275,6 @@ mod tests {
     fn thirteen_field_form_and_bad_letters() {
         let Sentence::Htc(h) = line("$AGHTC,V,0.1,R,M,,15.0,15.0,,,,,,T*47") else { panic!("not HTC") };
         assert_eq!((h.control.steering_mode, h.status), (Some(SteeringMode::Manual), None));
-        assert!(
-            decode_line("$AGHTC,V,0.1,X,M,,15.0,15.0,,,,,,T*4D", &Default::default(), &Default::default())
-                .is_err()
-        );
+        rejected("$AGHTC,V,0.1,X,M,,15.0,15.0,,,,,,T*4D");
     }
 }

@@ -474,4 +474,12 @@ pub(crate) mod tests_support {
         decode_line(s, &FramerOptions::default(), &DecodeOptions::default())
             .unwrap_or_else(|e| panic!("{s}: {e}"))
     }
+
+    /// Decodes a line that must be rejected, with default options: the reject.
+    pub(crate) fn rejected(s: &str) -> Reject {
+        match decode_line(s, &FramerOptions::default(), &DecodeOptions::default()) {
+            Ok(sentence) => panic!("{s}: decoded as {sentence:?}, expected a reject"),
+            Err(e) => e,
+        }
+    }
 }

@@ -110,7 +110,8 @@ impl Osd {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, decode_line, tests_support::line};
+    use crate::nmea::Sentence;
+    use crate::nmea::tests_support::{line, rejected};
 
     #[test]
     fn decodes() {
@@ -123,9 +124,6 @@ mod tests {
             (o.set, o.drift, o.units),
             (Some(Degrees(15.3)), Some(Knots(0.1)), Some(DistanceUnit::NauticalMiles))
         );
-        assert!(
-            decode_line("$RAOSD,179.0,xA,179.0,M,00.0,M,,,N*0e", &Default::default(), &Default::default())
-                .is_err()
-        );
+        rejected("$RAOSD,179.0,xA,179.0,M,00.0,M,,,N*0e");
     }
 }

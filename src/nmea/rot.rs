@@ -42,7 +42,8 @@ impl Rot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{DecodeOptions, Sentence, decode_line, tests_support::line};
+    use crate::nmea::tests_support::{line, rejected};
+    use crate::nmea::{DecodeOptions, Sentence, decode_line};
 
     #[test]
     fn decodes_both_units() {
@@ -54,6 +55,6 @@ mod tests {
         let s = decode_line("$APROT,0.013,A*35", &Default::default(), &per_s).unwrap();
         let Sentence::Rot(r) = s else { panic!("not ROT") };
         assert!((r.rate.unwrap().0 - 0.78).abs() < 1e-12);
-        assert!(decode_line("$HEROT,-11.23,X*1E", &Default::default(), &Default::default()).is_err());
+        rejected("$HEROT,-11.23,X*1E");
     }
 }

@@ -46,7 +46,8 @@ impl Rsa {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, decode_line, tests_support::line};
+    use crate::nmea::Sentence;
+    use crate::nmea::tests_support::{line, rejected};
 
     #[test]
     fn decodes() {
@@ -63,6 +64,6 @@ mod tests {
             ..Rsa::default()
         };
         assert_eq!(line("$RIRSA,10.0,V*12"), Sentence::Rsa(two));
-        assert!(decode_line("$IIRSA,10.5,x,,V*74", &Default::default(), &Default::default()).is_err());
+        rejected("$IIRSA,10.5,x,,V*74");
     }
 }

@@ -72,7 +72,8 @@ impl Ths {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, decode_line, tests_support::line};
+    use crate::nmea::Sentence;
+    use crate::nmea::tests_support::{line, rejected};
 
     #[test]
     fn decodes() {
@@ -80,6 +81,6 @@ mod tests {
             line("$GNTHS,244.28,A*11"),
             Sentence::Ths(Ths { heading: Some(Degrees(244.28)), mode: Some(ThsMode::Autonomous) })
         );
-        assert!(decode_line("$GNTHS,244.28,X*08", &Default::default(), &Default::default()).is_err());
+        rejected("$GNTHS,244.28,X*08");
     }
 }

@@ -282,7 +282,8 @@ impl Ttm {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, Talker, decode_line, encode, tests_support::line};
+    use crate::nmea::tests_support::{line, rejected};
+    use crate::nmea::{Sentence, Talker, encode};
 
     fn ttm(s: &str) -> Ttm {
         match line(s) {
@@ -326,7 +327,7 @@ mod tests {
             "$RATTM,02,1.43,170.5,T,0.16,264.4,T,1.42,36.9,xN,,T,,,M*52",
             "$RATTM,02,1.43,170.5,T,0.16,264.4,T,1.42,36.9,N,,T,,x,M*52",
         ] {
-            assert!(decode_line(bad, &Default::default(), &Default::default()).is_err(), "{bad}");
+            rejected(bad);
         }
     }
 }

@@ -53,7 +53,8 @@ impl Vhw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::{Sentence, decode_line, tests_support::line};
+    use crate::nmea::Sentence;
+    use crate::nmea::tests_support::{line, rejected};
 
     #[test]
     fn decodes() {
@@ -74,7 +75,7 @@ mod tests {
                 ..Vhw::default()
             })
         );
-        let e = decode_line("$VWVHW,T,45.0,43.0,M,3.5,N,6.4,K*56", &Default::default(), &Default::default());
-        assert!(e.unwrap_err().detail.contains("VHW field 1 (heading true)"));
+        let e = rejected("$VWVHW,T,45.0,43.0,M,3.5,N,6.4,K*56");
+        assert!(e.detail.contains("VHW field 1 (heading true)"), "{e}");
     }
 }
