@@ -73,6 +73,15 @@ impl Limits {
     fn at(&self, j: usize, t: f64) -> f64 {
         if t < self.until[j] { self.relaxed[j] } else { self.rho[j] }
     }
+
+    /// Target `j` (domain size `nominal`, m) met at gauge `g` on an edge
+    /// starting at `t`: None if it is hard and its gauge is not kept, else
+    /// the shortfall in metres (0 when kept).
+    #[inline]
+    fn shortfall(&self, j: usize, t: f64, g: f64, nominal: f64) -> Option<f64> {
+        let rho = self.at(j, t);
+        if g < rho - EPS { self.soft[j].then_some((rho - g) * nominal) } else { Some(0.0) }
+    }
 }
 
 /// The fixed part of a plan: the problem in the lattice frame at one
@@ -390,13 +399,7 @@ impl<'a> Setup<'a> {
                 continue;
             }
             let g = if t.circle > 0.0 { d2.sqrt() / t.circle } else { t.shape.min_on_segment(r0, r1).1 };
-            let rho = lim.at(j, ta);
-            if g < rho - EPS {
-                if !lim.soft[j] {
-                    return None;
-                }
-                worst = worst.max((rho - g) * t.nominal);
-            }
+            worst = worst.max(lim.shortfall(j, ta, g, t.nominal)?);
         }
         Some(worst)
     }
@@ -420,13 +423,7 @@ impl<'a> Setup<'a> {
                 t.shape.min_on_ray(r0, rv).1
             };
             let g = if t.circle > 0.0 { g / t.circle } else { g };
-            let rho = lim.at(j, ta);
-            if g < rho - EPS {
-                if !lim.soft[j] {
-                    return None;
-                }
-                worst = worst.max((rho - g) * t.nominal);
-            }
+            worst = worst.max(lim.shortfall(j, ta, g, t.nominal)?);
         }
         Some(worst)
     }
