@@ -197,6 +197,21 @@ fn feeder(
     (stop, task)
 }
 
+/// Sends `datagrams` to the daemon's UDP input on `port` every 100 ms until
+/// aborted.
+fn udp_feeder(port: u16, datagrams: Vec<String>) -> tokio::task::JoinHandle<()> {
+    tokio::spawn(async move {
+        let sender = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
+        let mut every = tokio::time::interval(Duration::from_millis(100));
+        loop {
+            every.tick().await;
+            for d in &datagrams {
+                let _ = sender.send_to(d.as_bytes(), ("127.0.0.1", port)).await;
+            }
+        }
+    })
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn serial_pty_collision_alarm_stale_own_ship_and_reconnect() {
     let dir = temp_dir("pty");
@@ -280,17 +295,8 @@ async fn udp_input_and_tcp_output_client() {
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
     let mut client = client.expect("tcp output listening");
-    let sender = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
-    let feed = tokio::spawn(async move {
-        let mut every = tokio::time::interval(Duration::from_millis(100));
-        loop {
-            every.tick().await;
-            // One datagram with several sentences, one without a final CRLF.
-            let text = own_ship(true) + &collision_target();
-            let _ = sender.send_to(text.as_bytes(), ("127.0.0.1", port)).await;
-            let _ = sender.send_to(b"$HEHDT,0.0,T*2F", ("127.0.0.1", port)).await;
-        }
-    });
+    // One datagram with several sentences, one without a final CRLF.
+    let feed = udp_feeder(port, vec![own_ship(true) + &collision_target(), "$HEHDT,0.0,T*2F".into()]);
     let mut buf = Vec::new();
     let mut chunk = [0u8; 4096];
     let end = Instant::now() + Duration::from_secs(10);
@@ -334,15 +340,7 @@ async fn dp_planner_steers_the_daemon() {
     let (planner, steering) = daemon::planner_for(cfg.planner).unwrap();
     assert!(steering);
     let daemon = Running::start(cfg, planner, steering);
-    let sender = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
-    let feed = tokio::spawn(async move {
-        let mut every = tokio::time::interval(Duration::from_millis(100));
-        loop {
-            every.tick().await;
-            let text = own_ship(true) + &collision_target();
-            let _ = sender.send_to(text.as_bytes(), ("127.0.0.1", port)).await;
-        }
-    });
+    let feed = udp_feeder(port, vec![own_ship(true) + &collision_target()]);
     let got = until(&mut rx, Duration::from_secs(10), |l| {
         matches!(check_line(l), Sentence::Htc(h) if h.control.steering_mode == Some(nmea::SteeringMode::RudderControl))
     })
