@@ -205,6 +205,40 @@ fn no_threat_means_no_manoeuvre() {
     assert!(plan.diagnostics["reason"].as_str().unwrap().contains("no way on"));
 }
 
+/// The daemon replans every cycle from own ship as it is: off psi0 on a
+/// leg of the manoeuvre, or mid-turn. From any such state the plan must
+/// still end steady on psi0 (holding another heading would never return
+/// to the course), fly true from that state, and stay of a sane length.
+#[test]
+fn replans_from_a_ship_off_course_or_turning() {
+    let deg = std::f64::consts::PI / 180.0;
+    let mut clear = load("single-crossing-starboard");
+    clear.targets.clear();
+    let j2 = load("lisowski2024-j2");
+    for (what, base, psi, r) in [
+        ("clear, steady 55 deg to port", &clear, -55.0, 0.0),
+        ("clear, turning back", &clear, -20.0, 2.0),
+        ("clear, turning away", &clear, -20.0, -2.0),
+        ("clear, swinging through psi0", &clear, 0.5, 1.8),
+        ("j2, mid-turn to port", &j2, -30.0, -1.5),
+        ("j2, turning the wrong way", &j2, 10.0, 1.0),
+        ("j2, steady on the leg", &j2, -48.0, 0.0),
+    ] {
+        let mut problem = base.clone();
+        problem.start = ShipState { pos: Vec2::ZERO, psi: problem.course + psi * deg, r: r * deg };
+        let plan = Dp::default().plan(&problem);
+        assert!(plan.is_manoeuvre(), "{what}: {:?}", plan.diagnostics);
+        assert!(plan.rows.len() < 4 * 3600, "{what}: {} rows", plan.rows.len());
+        check(what, &problem, &plan);
+        if base.targets.is_empty() {
+            // Nothing in the way: straight back, a single turn.
+            assert!(plan.return_time < 120.0, "{what}: back only after {} s", plan.return_time);
+        } else {
+            assert!(plan.feasible, "{what}: {:?}", plan.passings);
+        }
+    }
+}
+
 /// A turn by `change` radians from steady to steady at full rudder, found
 /// independently of the planner: the full-rudder time by bisection, the
 /// counter-rudder time until the rate is zero by stepping and bisection.

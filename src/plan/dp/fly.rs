@@ -10,8 +10,10 @@
 //! switching times would not do: the model is nonlinear in the rate, and
 //! the heading errors of many turns add up.
 //!
-//! The first corner (at the start, if the path leaves psi0 at once) is
-//! turned from t = 0 as the lattice's first edge assumed. Every later corner
+//! The first corner (at the start, if the path leaves psi0 at once, or if
+//! own ship is not steady on the first leg's heading, as in the daemon's
+//! replans mid-manoeuvre) is turned from t = 0, from own ship's rate of
+//! turn, as the lattice's first edge assumed. Every later corner
 //! is rounded: the turn starts before the corner (to the nearest row),
 //! timed so that the ship comes out of it on the next leg's line. The line
 //! the ship actually flies is carried from corner to corner (the next
@@ -21,6 +23,7 @@
 //! lattice assumed V0 resumes. Knows nothing of targets.
 
 use super::lattice::{Path, Setup};
+use super::turn::{self, Turn, TurnTable};
 use crate::geo::Vec2;
 use crate::model::{RudderArc, ShipParams, ShipState};
 use crate::plan::ROW_STEP_S;
@@ -29,6 +32,8 @@ use crate::units::wrap_pi;
 
 /// Heading changes below this are flown straight, radians.
 const NO_TURN: f64 = 1e-7;
+/// A rate of turn below this is steady, rad/s.
+const NO_RATE: f64 = 1e-9;
 
 /// The corners of `path` in the local plane with the heading of the leg
 /// that leaves each. The first leg is the first edge's straight part (its
@@ -38,7 +43,9 @@ fn corners(setup: &Setup, path: &Path) -> Vec<(Vec2, f64)> {
     let n = &path.nodes;
     let mut out = Vec::new();
     let mut prev = path.first_heading;
-    if prev != 0.0 {
+    let start = setup.problem.start;
+    let off = wrap_pi(psi0 + prev - start.psi).abs() > NO_TURN || start.r.abs() > NO_RATE;
+    if prev != 0.0 || off {
         out.push((setup.to_world(n[0].pos), psi0 + prev));
     }
     for i in 1..n.len().saturating_sub(1) {
@@ -60,17 +67,25 @@ fn fly_rows(ship: &ShipParams, mut x: ShipState, speed: f64, rows: &[f64]) -> Sh
     x
 }
 
-/// The rows of a turn by `change` radians from a steady heading, ending
-/// steady on the new one: full rudder rows, a partial row, counter-rudder
-/// rows and a partial row, the two partial values solved by Newton. When a
+/// The rows of a turn by `change` radians from the rate of turn `r0`
+/// (rad/s; 0: a steady heading), ending steady on the new heading: full
+/// rudder rows, a partial row, counter-rudder rows and a partial row, the
+/// two partial values solved by Newton from the steady turn's. When a
 /// partial value runs into the rudder limit the row counts move by one
 /// and the solve starts again. None if no such rows were found.
-pub fn turn_rows(setup: &Setup, change: f64) -> Option<Vec<f64>> {
-    let ship = setup.table.ship();
-    let exact = setup.table.exact(change)?;
+pub fn turn_rows(table: &TurnTable, change: f64, r0: f64) -> Option<Vec<f64>> {
+    let ship = table.ship();
     let dmax = ship.max_rudder;
-    let sign = change.signum();
-    let c = change.abs();
+    // The continuous turn: from the table when steady, else solved from
+    // the rate; as a turn to starboard, a turn to port being its mirror.
+    let (sign, exact) = if r0.abs() <= NO_RATE {
+        (change.signum(), table.exact(change)?)
+    } else {
+        let t = turn::from_rate(ship, change, r0)?;
+        (t.sign, Turn { change: change * t.sign, full: t.full, counter: t.counter, disp: Vec2::ZERO })
+    };
+    let c = change * sign;
+    let r0 = if r0.abs() <= NO_RATE { 0.0 } else { r0 * sign };
     // The continuous bang-bang turn laid on rows: its full-rudder time ends
     // in row n1, its counter-rudder time in row n1 + 1 + n2.
     let dt = ROW_STEP_S;
@@ -89,8 +104,7 @@ pub fn turn_rows(setup: &Setup, change: f64) -> Option<Vec<f64>> {
     for _ in 0..8 {
         // Heading error and rate after the rows (the yaw does not depend on speed).
         let end = |a: f64, b: f64| {
-            let x =
-                fly_rows(ship, ShipState { pos: Vec2::ZERO, psi: 0.0, r: 0.0 }, 1.0, &build(n1, n2, a, b));
+            let x = fly_rows(ship, ShipState { pos: Vec2::ZERO, psi: 0.0, r: r0 }, 1.0, &build(n1, n2, a, b));
             (x.psi - c, x.r)
         };
         for _ in 0..20 {
@@ -130,14 +144,15 @@ pub fn turn_rows(setup: &Setup, change: f64) -> Option<Vec<f64>> {
     None
 }
 
-/// The rows of a turn: solved ones, or else the row means of the exact
-/// bang-bang turn (a corner is never skipped).
-fn rows_of_turn(setup: &Setup, change: f64) -> Option<Vec<f64>> {
-    if let Some(r) = turn_rows(setup, change) {
+/// The rows of a turn from the rate `r0`: solved ones, or else the row
+/// means of the exact bang-bang turn from steady (a corner is never
+/// skipped; the plan's own flight measures what it does).
+fn rows_of_turn(table: &TurnTable, change: f64, r0: f64) -> Option<Vec<f64>> {
+    if let Some(r) = turn_rows(table, change, r0) {
         return Some(r);
     }
-    let t = setup.table.exact(change)?;
-    let d = setup.table.ship().max_rudder * change.signum();
+    let t = table.exact(change)?;
+    let d = table.ship().max_rudder * change.signum();
     let arcs = [RudderArc { duration: t.full, rudder: d }, RudderArc { duration: t.counter, rudder: -d }];
     Some(rows_of(&arcs, ROW_STEP_S))
 }
@@ -154,10 +169,10 @@ pub fn schedule(setup: &Setup, path: &Path) -> (Vec<f64>, ShipState) {
     let legs = corners(setup, path);
     for (i, &(corner, heading)) in legs.iter().enumerate() {
         let change = wrap_pi(heading - x.psi);
-        if change.abs() < NO_TURN {
+        if change.abs() < NO_TURN && x.r.abs() <= NO_RATE {
             continue;
         }
-        let Some(turn) = rows_of_turn(setup, change) else { continue };
+        let Some(turn) = rows_of_turn(setup.table, change, x.r) else { continue };
         // The first edge's turn starts at once (it was aimed by the lattice);
         // every other corner is rounded, starting on the nearest row.
         if i > 0 || path.first_heading == 0.0 {
@@ -168,7 +183,10 @@ pub fn schedule(setup: &Setup, path: &Path) -> (Vec<f64>, ShipState) {
                 let c = x.pos + u1 * ((corner - x.pos).cross(u2) / cr);
                 let end = fly_rows(ship, ShipState { pos: Vec2::ZERO, ..x }, v, &turn);
                 let before = end.pos.cross(u2) / cr;
-                let hold = ((c - x.pos).dot(u1) - before) / v;
+                // Never on past the corner itself: where the legs are all but
+                // parallel (a small change, own ship off the lattice's line
+                // after a replan) their meeting point lies far beyond it.
+                let hold = (((c - x.pos).dot(u1) - before) / v).min((corner - x.pos).norm() / v);
                 let n = (hold / ROW_STEP_S).round().max(0.0) as usize;
                 let straight = vec![0.0; n];
                 x = fly_rows(ship, x, v, &straight);
@@ -188,4 +206,16 @@ pub fn schedule(setup: &Setup, path: &Path) -> (Vec<f64>, ShipState) {
         rows.extend(straight);
     }
     (rows, x)
+}
+
+/// The rows that bring own ship from the problem's start straight back to
+/// psi0, steady (none if it is steady on psi0 already): the plan when no
+/// target needs more, as the maximum principle's leg-less manoeuvre.
+pub fn back_to_course(table: &TurnTable, problem: &crate::plan::Problem) -> Vec<f64> {
+    let x = problem.start;
+    let change = wrap_pi(problem.course - x.psi);
+    if change.abs() < NO_TURN && x.r.abs() <= NO_RATE {
+        return Vec::new();
+    }
+    rows_of_turn(table, change, x.r).unwrap_or_default()
 }

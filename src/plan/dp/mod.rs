@@ -245,17 +245,29 @@ impl Planner for Dp {
                 "max_heading_deg": c.max_heading_deg,
             }),
         );
-        // No target threatens: the course held is the plan.
-        let hold = finish(problem, Method::Dp, problem.speed, &[], diag.clone());
+        // No target threatens: the course held is the plan, or, for a ship
+        // not steady on psi0 (the daemon replans mid-manoeuvre), the turn
+        // straight back to it: holding another heading would never return.
+        let back: Vec<RudderArc> = fly::back_to_course(&table, problem)
+            .into_iter()
+            .map(|d| RudderArc { duration: ROW_STEP_S, rudder: d })
+            .collect();
+        let hold = finish(problem, Method::Dp, problem.speed, &back, diag.clone());
+        let held = if back.is_empty() { "the course held" } else { "back to the course at once" };
         if hold.feasible {
             let mut hold = hold;
-            hold.diagnostics.insert("reason".into(), json!("no target threatens"));
+            let reason = if back.is_empty() {
+                "no target threatens".to_string()
+            } else {
+                format!("no target threatens: {held}")
+            };
+            hold.diagnostics.insert("reason".into(), json!(reason));
             return hold;
         }
         // A lattice needs way on the ship: without it, the course held.
         if !(problem.speed.is_finite() && problem.speed > 0.01) {
             let mut hold = hold;
-            hold.diagnostics.insert("reason".into(), json!("own ship has no way on: the course held"));
+            hold.diagnostics.insert("reason".into(), json!(format!("own ship has no way on: {held}")));
             return hold;
         }
         let max_heading = c.max_heading_deg.clamp(1.0, 89.0).to_radians();
@@ -363,7 +375,7 @@ impl Planner for Dp {
             None => {
                 let mut hold = hold;
                 hold.diagnostics.insert("search".into(), stats_json);
-                hold.diagnostics.insert("reason".into(), json!("the lattice found no path: the course held"));
+                hold.diagnostics.insert("reason".into(), json!(format!("the lattice found no path: {held}")));
                 hold
             }
         }

@@ -1,6 +1,7 @@
 //! What own ship can turn: bang-bang turns from one steady heading to
 //! another (full rudder toward the new heading, then full rudder against it
-//! until the rate of turn is zero), flown through the one model
+//! until the rate of turn is zero), and from a rate of turn to a steady
+//! heading ([`from_rate`], for replans mid-turn), flown through the one model
 //! ([`crate::model::rk4_step`]). The lattice takes from here the heading
 //! change reachable within a stage and the shape of every corner; the flying
 //! step takes the exact switching times. Knows nothing of targets.
@@ -330,6 +331,93 @@ fn mirror_turn(t: Turn) -> Turn {
 
 fn mirror(e: Entry) -> Entry {
     Entry { turn: mirror_turn(e.turn), shape: e.shape.map(|p| Vec2::new(-p.east, p.north)), ..e }
+}
+
+/// A turn that starts with the rate of turn `r0` (own ship mid-turn, as
+/// the daemon replans every cycle): full rudder `sign` (1 starboard, -1
+/// port) for `full` seconds, then against it for `counter` seconds, until
+/// the rate is zero, changing the heading by the `change` asked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateTurn {
+    pub sign: f64,
+    pub full: f64,
+    pub counter: f64,
+}
+
+/// Flies rudder `d` from `x` until the rate of turn crosses zero (found
+/// by bisection in the last step); the state and the time taken. None if
+/// it does not within an hour (it always does: under a rudder the rate
+/// tends to that rudder's steady rate, of the other sign).
+fn until_rest(ship: &ShipParams, mut x: ShipState, d: f64) -> Option<(ShipState, f64)> {
+    let moving = |r: f64| if d < 0.0 { r > 0.0 } else { r < 0.0 };
+    let mut t = 0.0;
+    while moving(x.r) {
+        let y = rk4_step(ship, &x, 1.0, d, STEP);
+        if moving(y.r) {
+            x = y;
+            t += STEP;
+            if t > 3600.0 {
+                return None;
+            }
+            continue;
+        }
+        let (mut lo, mut hi) = (0.0, STEP);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if moving(rk4_step(ship, &x, 1.0, d, mid).r) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        return Some((ShipState { r: 0.0, ..rk4_step(ship, &x, 1.0, d, hi) }, t + hi));
+    }
+    Some((x, t))
+}
+
+/// The bang-bang turn by `change` radians from the rate `r0` (rad/s):
+/// toward the side the heading must still go after braking at once, full
+/// rudder for the time found by bisection (to 1e-9 s), then against it
+/// until the rate is zero. None for a change not reached within an hour.
+pub fn from_rate(ship: &ShipParams, change: f64, r0: f64) -> Option<RateTurn> {
+    let m = ship.max_rudder;
+    let at = ShipState { pos: Vec2::ZERO, psi: 0.0, r: r0 };
+    // Braking now (full rudder against the rate) stops the heading here.
+    let (stopped, _) = until_rest(ship, at, -m * r0.signum())?;
+    let sign = if change >= stopped.psi { 1.0 } else { -1.0 };
+    // Solved as a turn to starboard (the model is odd in rate and rudder).
+    let (c, r0) = (change * sign, r0 * sign);
+    let at = ShipState { r: r0, ..at };
+    // The heading at rest and the counter time after `t1` s of full rudder.
+    let end = |t1: f64| -> Option<(f64, f64)> {
+        let n = (t1 / STEP).ceil().max(0.0) as usize;
+        let mut x = at;
+        for _ in 0..n {
+            x = rk4_step(ship, &x, 1.0, m, t1 / n as f64);
+        }
+        let (y, counter) = until_rest(ship, x, -m)?;
+        Some((y.psi, counter))
+    };
+    // Full rudder at least until the rate has turned to starboard.
+    let (_, mut lo) = until_rest(ship, at, m)?;
+    let mut hi = lo + 1.0;
+    while end(hi)?.0 < c {
+        lo = hi;
+        hi = lo + 2.0 * (hi - lo).max(1.0);
+        if hi > 3600.0 {
+            return None;
+        }
+    }
+    while hi - lo > 1e-9 {
+        let mid = 0.5 * (lo + hi);
+        if end(mid)?.0 < c {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let (_, counter) = end(hi)?;
+    Some(RateTurn { sign, full: hi, counter })
 }
 
 #[cfg(test)]
