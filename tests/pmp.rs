@@ -60,6 +60,22 @@ fn paper_j34_is_best_effort_and_says_so() {
         c.worst_shortfall,
         h.worst_shortfall
     );
+    // The shortfall is target 13's own: escaping it alone still lacks about
+    // 15 m (the dynamic-programming lattice finds 15.8 m). The best effort
+    // may lack little more than that (the planning margin and the rows'
+    // mean rudder), and only against target 13; every other target keeps
+    // its Dreq within the 0.5 % tolerance.
+    assert!(c.worst_shortfall < 25.0, "best effort falls {} m short", c.worst_shortfall);
+    for (j, t) in p.targets.iter().enumerate() {
+        if t.id != 13 {
+            assert!(
+                c.min_distance[j] >= p.required(j) * p.safe_distance - 0.005 * p.safe_distance,
+                "target {} at {} m",
+                t.id,
+                c.min_distance[j]
+            );
+        }
+    }
 }
 
 #[test]

@@ -46,6 +46,9 @@ pub struct Settings {
     pub margin_m: f64,
     /// Initial guesses refined per side and stage.
     pub starts_per_side: usize,
+    /// Guesses sampled over the whole space per stage while no plan keeps
+    /// every distance.
+    pub samples: usize,
 }
 
 impl Default for Settings {
@@ -56,6 +59,7 @@ impl Default for Settings {
             speed_factors: vec![1.0, 0.75, 0.5, 0.3],
             margin_m: 2.0,
             starts_per_side: 1,
+            samples: 300,
         }
     }
 }
@@ -109,7 +113,86 @@ struct Search<'a> {
     iterations: usize,
 }
 
+/// Targets within this many seconds of closing (at both speeds) of their
+/// required distance at t = 0 may lie beyond any escape: their own
+/// unavoidable shortfall is measured first.
+const ESCAPE_HORIZON_S: f64 = 300.0;
+/// PROBLEM.md's tolerance on every distance, as a fraction of Ds.
+const FEASIBILITY_TOLERANCE: f64 = 0.005;
+
 impl<'a> Search<'a> {
+    /// Each target's unavoidable shortfall at `speed`, normalised: what the
+    /// best manoeuvre against that target alone still lacks (zero for
+    /// nearly every target). Asking exactly that of those targets, and Dreq
+    /// of the rest, turns the best effort into a regular problem whose
+    /// optimum is the lexicographic one of PROBLEM.md (largest shortfall
+    /// first, path loss second) whenever the targets' shortfalls do not
+    /// interact; when they do, the search still starts from the smaller gap.
+    fn escape_bounds(&mut self, speed: f64) -> Vec<f64> {
+        let p = self.problem;
+        let radius = p.domain.nominal_radius();
+        let mut bounds = vec![0.0; p.targets.len()];
+        for (j, tg) in p.targets.iter().enumerate() {
+            let range = (p.start.pos - tg.pos).norm();
+            let reach = self.required[j] * radius + (speed + tg.vel.norm()) * ESCAPE_HORIZON_S;
+            if range > reach {
+                continue;
+            }
+            let single = Problem { targets: vec![*tg], ..p.clone() };
+            // Most near targets are escaped by a hard turn either way.
+            let steady = p.start.r.abs() <= STEADY_RATE;
+            let layout = Layout { initial_hold: steady, legs: 1 };
+            let mut escape = Spec::new(&single, layout, speed);
+            escape.required = vec![self.required[j]];
+            let escaped = [1.0, -1.0].iter().any(|side| {
+                let mut z = if steady { vec![0.0] } else { Vec::new() };
+                z.extend([side * std::f64::consts::FRAC_PI_2, 10.0]);
+                escape.score(&z).0 <= 0.0
+            });
+            if escaped {
+                continue;
+            }
+            // Against one target the escape is one leg: turn away and run.
+            let settings = Settings { max_legs: 1, samples: 0, ..self.settings.clone() };
+            let mut sub = Search {
+                problem: &single,
+                required: vec![self.required[j]],
+                settings: &settings,
+                tol: 0.0,
+                margin: self.margin,
+                solves: 0,
+                iterations: 0,
+            };
+            let o = sub.at_speed(speed);
+            self.solves += sub.solves;
+            self.iterations += sub.iterations;
+            bounds[j] = o.worst.max(0.0);
+        }
+        bounds
+    }
+
+    /// Asks `bounds[j]` less of each target (and the planning margin less
+    /// of those with a bound: their limit is what their best escape reaches).
+    fn relax(&mut self, bounds: &[f64]) {
+        for (j, b) in bounds.iter().enumerate() {
+            if *b > 0.0 {
+                self.required[j] = self.problem.required(j) - b - self.margin;
+            } else {
+                self.required[j] = self.problem.required(j);
+            }
+        }
+    }
+
+    /// The largest shortfall of `o` against the true Dreq of every target.
+    fn true_worst(&self, o: &Outcome) -> f64 {
+        let p = self.problem;
+        let pts = manoeuvre::fly(p, o.speed, &arcs(p, &o.layout, &o.z));
+        manoeuvre::touches(p, &pts)
+            .iter()
+            .map(|t| p.required(t.target) - t.rho)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
     fn spec(&self, layout: Layout, speed: f64) -> Spec<'a> {
         Spec {
             problem: self.problem,
@@ -157,8 +240,15 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// Screens `guesses` cheaply and refines the best few on each side.
-    fn refine(&mut self, layout: Layout, speed: f64, guesses: Vec<Vec<f64>>, best: &mut Option<Outcome>) {
+    /// Screens `guesses` cheaply and refines the best few on each side (of
+    /// the first alteration); returns the refined outcomes, best first.
+    fn refine(
+        &mut self,
+        layout: Layout,
+        speed: f64,
+        guesses: Vec<Vec<f64>>,
+        best: &mut Option<Outcome>,
+    ) -> Vec<Outcome> {
         let spec = self.spec(layout, speed);
         let mut scored: Vec<(f64, f64, f64, Vec<f64>)> = guesses
             .into_iter()
@@ -169,14 +259,111 @@ impl<'a> Search<'a> {
             })
             .collect();
         scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let mut refined = Vec::new();
         for side in [1.0, -1.0] {
             for (_, _, _, z) in scored.iter().filter(|s| s.2 == side).take(self.settings.starts_per_side) {
                 let o = self.solve(&spec, z);
                 if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
-                    *best = Some(o);
+                    *best = Some(o.clone());
+                }
+                refined.push(o);
+            }
+        }
+        refined.sort_by(|a, b| {
+            if better(a, b, self.tol) { std::cmp::Ordering::Less } else { std::cmp::Ordering::Greater }
+        });
+        refined
+    }
+
+    /// The first stage's guesses: one leg (out and across and back for
+    /// return-to-route) on either side.
+    fn first_guesses(&self, layout: Layout, route: bool) -> Vec<Vec<f64>> {
+        let deg = std::f64::consts::PI / 180.0;
+        let mut guesses = Vec::new();
+        for side in [1.0, -1.0] {
+            for a in [12.0, 25.0, 40.0, 60.0, 90.0] {
+                for h in [0.4, 1.2, 3.0, 7.0, 15.0] {
+                    let mut z = if layout.initial_hold { vec![0.0] } else { Vec::new() };
+                    if route {
+                        // Out, across at the same angle the other way, back.
+                        z.extend([side * a * deg, h, -side * a * deg, h]);
+                    } else {
+                        z.extend([side * a * deg, h]);
+                    }
+                    z.resize(layout.len(), 0.0);
+                    guesses.push(z);
                 }
             }
         }
+        guesses
+    }
+
+    /// Guesses spread evenly over the whole space of `layout` (a Halton
+    /// sequence: deterministic, so a replay plans the same): where many
+    /// targets leave a rugged landscape of the largest shortfall, the basin
+    /// of the best plan is found by looking everywhere, not by branching.
+    fn sampled_guesses(layout: Layout, n: usize) -> Vec<Vec<f64>> {
+        const PRIMES: [u32; 7] = [2, 3, 5, 7, 11, 13, 17];
+        let halton = |mut i: u32, b: u32| {
+            let (mut f, mut r) = (1.0, 0.0);
+            while i > 0 {
+                f /= b as f64;
+                r += f * (i % b) as f64;
+                i /= b;
+            }
+            r
+        };
+        (1..=n as u32)
+            .map(|i| {
+                (0..layout.len().min(PRIMES.len()))
+                    .map(|d| {
+                        let u = halton(i, PRIMES[d]);
+                        if layout.initial_hold_index() == Some(d) {
+                            5.0 * u
+                        } else if layout.is_hold(d) {
+                            15.0 * u
+                        } else {
+                            (2.0 * u - 1.0) * shooting::MAX_ALTERATION
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Stage k + 1's guesses from a stage-k solution: a new leg for the next
+    /// target, branching off part-way along any leg of it (the path up to
+    /// there kept), or added at its end.
+    fn next_guesses(base: &Outcome) -> Vec<Vec<f64>> {
+        let deg = std::f64::consts::PI / 180.0;
+        let l = base.layout;
+        let mut guesses = Vec::new();
+        for leg in 0..l.legs - 1 {
+            let (ai, hi) = (l.alteration_index(leg), l.hold_index(leg));
+            let (a, h) = (base.z[ai], base.z[hi]);
+            for hf in [0.35, 0.7] {
+                for da in [-60.0, -30.0, -15.0, 15.0, 30.0, 60.0] {
+                    let mut z = base.z.clone();
+                    z[hi] = h * hf;
+                    let an = (a + da * deg).clamp(-shooting::MAX_ALTERATION, shooting::MAX_ALTERATION);
+                    z.splice(hi + 1..hi + 1, [an, (h * (1.0 - hf)).max(0.3)]);
+                    guesses.push(z);
+                }
+            }
+        }
+        // The last leg: part of its hold, then the new leg.
+        let (ai, hi) = (l.alteration_index(l.legs - 1), l.hold_index(l.legs - 1));
+        let (a, h) = (base.z[ai], base.z[hi]);
+        for da in [-40.0, -20.0, 20.0, 40.0, -90.0, 90.0] {
+            for hf in [0.25, 0.5, 1.0] {
+                let mut z = base.z.clone();
+                z[hi] = h * hf;
+                let an = (a + da * deg).clamp(-shooting::MAX_ALTERATION, shooting::MAX_ALTERATION);
+                z.extend([an, (h * (1.0 - hf)).max(0.3)]);
+                guesses.push(z);
+            }
+        }
+        guesses
     }
 
     /// One speed: the multi-stage search over arc structures.
@@ -193,60 +380,41 @@ impl<'a> Search<'a> {
             }
             best = Some(o);
         }
-        let deg = std::f64::consts::PI / 180.0;
-        let alterations = [12.0, 25.0, 40.0, 60.0, 90.0];
-        let holds = [0.4, 1.2, 3.0, 7.0, 15.0];
         let first_legs = if route { 2 } else { 1 };
+        // The best solution of the previous stage on each side: the next
+        // stage branches from both (a beam of two).
+        let mut stage: Vec<Outcome> = Vec::new();
         for legs in first_legs..=self.settings.max_legs {
             let layout = Layout { initial_hold: steady, legs };
-            let h0: Vec<f64> = if steady { vec![0.0] } else { Vec::new() };
-            let mut guesses = Vec::new();
-            if legs == first_legs {
-                for side in [1.0, -1.0] {
-                    for a in alterations {
-                        for h in holds {
-                            let mut z = h0.clone();
-                            if route {
-                                // Out, across at the same angle the other way, back.
-                                z.extend([side * a * deg, h, -side * a * deg, h]);
-                            } else {
-                                z.extend([side * a * deg, h]);
-                            }
-                            z.resize(layout.len(), 0.0);
-                            guesses.push(z);
-                        }
-                    }
-                }
+            let guesses = if legs == first_legs {
+                self.first_guesses(layout, route)
             } else {
-                // Stage k + 1 starts from the best of stage k with one more
-                // leg for the next most dangerous target.
-                let Some(prev) = best.as_ref().filter(|b| b.layout.legs + 1 == legs) else { break };
-                let base = prev.z.clone();
-                let last_a = base[prev.layout.alteration_index(prev.layout.legs - 1)];
-                let last_h = base[prev.layout.hold_index(prev.layout.legs - 1)];
-                for da in [-40.0, -20.0, 20.0, 40.0, -90.0, 90.0] {
-                    for hf in [0.25, 0.5, 1.0] {
-                        let mut z = base.clone();
-                        z[prev.layout.hold_index(prev.layout.legs - 1)] = last_h * hf;
-                        let a =
-                            (last_a + da * deg).clamp(-shooting::MAX_ALTERATION, shooting::MAX_ALTERATION);
-                        z.extend([a, (last_h * (1.0 - hf)).max(0.3)]);
-                        guesses.push(z);
-                    }
-                }
+                stage.iter().filter(|o| o.layout.legs + 1 == legs).flat_map(Self::next_guesses).collect()
+            };
+            if guesses.is_empty() {
+                break;
             }
             let before = best.as_ref().map(|b| (b.worst, b.path_loss));
-            self.refine(layout, speed, guesses, &mut best);
+            stage = self.refine(layout, speed, guesses, &mut best);
+            // Branching did not reach a plan that keeps every distance: look
+            // over the whole space of this structure too.
+            if legs > first_legs && !route && best.as_ref().is_some_and(|b| b.worst > self.tol) {
+                let sampled = Self::sampled_guesses(layout, self.settings.samples);
+                stage.extend(self.refine(layout, speed, sampled, &mut best));
+                stage.sort_by(|a, b| {
+                    if better(a, b, self.tol) {
+                        std::cmp::Ordering::Less
+                    } else {
+                        std::cmp::Ordering::Greater
+                    }
+                });
+                stage.truncate(2);
+            }
             let Some(b) = best.as_ref() else { continue };
             // Another stage only while it helps: a target still violated, or
             // the new leg paid off by more than 1 %.
             let improved = before.is_none_or(|(w, l)| b.worst < w - 1e-6 || b.path_loss < 0.99 * l);
-            if b.layout.legs < legs || (b.worst <= self.tol && !improved && legs > first_legs) {
-                break;
-            }
-            // Still short of a distance: another leg only if this one gained
-            // more than 0.5 % of Ds on the largest shortfall.
-            if b.worst > self.tol && legs > first_legs && before.is_some_and(|(w, _)| b.worst > w - 0.005) {
+            if b.worst <= self.tol && !improved && legs > first_legs {
                 break;
             }
             // A further leg pays only where more than one target shapes the
@@ -317,7 +485,37 @@ impl<'a> Search<'a> {
     /// no alteration keeps every distance (the paper's "change of speed"
     /// branch), searched from the best course-only structure.
     fn full(&mut self) -> Outcome {
-        let full = self.at_speed(self.problem.speed);
+        let v0 = self.problem.speed;
+        // A target beyond escape sets the best effort's largest shortfall by
+        // itself: found first, at the speed (of the paper's branch) where it
+        // is smallest, and asked of that target alone; the rest keep Dreq.
+        let mut bounds = self.escape_bounds(v0);
+        let lead = |b: &[f64]| b.iter().copied().fold(0.0, f64::max);
+        if lead(&bounds) > 0.0 {
+            let mut speed = v0;
+            let mut chosen = bounds.clone();
+            for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
+                let b = self.escape_bounds(v0 * f);
+                // Slower only while it gains more than the feasibility
+                // tolerance (0.5 % of Ds): a few metres are not worth a
+                // long detour at half speed.
+                if lead(&b) >= lead(&chosen) - FEASIBILITY_TOLERANCE {
+                    break;
+                }
+                (chosen, speed) = (b, v0 * f);
+            }
+            self.relax(&chosen);
+            let o = self.at_speed(speed);
+            if o.worst <= 0.0 || speed == v0 {
+                return o;
+            }
+            // The shortfalls interact at the lower speed: the course-only
+            // gaps, and the general best effort from there.
+            self.relax(&bounds);
+        } else {
+            bounds.clear();
+        }
+        let full = self.at_speed(v0);
         let mut chosen = full.clone();
         if full.worst > 0.0 {
             for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
@@ -355,7 +553,7 @@ impl<'a> Search<'a> {
                 let short = t
                     .iter()
                     .filter(|x| x.target == j)
-                    .map(|x| p.required(j) - x.rho)
+                    .map(|x| self.required[j] - x.rho)
                     .fold(f64::NEG_INFINITY, f64::max);
                 if short > 0.5 * shortfall { shortfall } else { 0.0 }
             })
@@ -387,6 +585,9 @@ impl Planner for Pmp {
         let mut chosen = None;
         let mut warm_used = false;
         if let Some(w) = self.warm.clone() {
+            // The same unavoidable shortfalls as the full search would ask.
+            let bounds = search.escape_bounds(problem.speed * w.speed_factor);
+            search.relax(&bounds);
             // Once the danger is past, no manoeuvre at all (or straight back
             // to the course) beats any warm start.
             let back =
@@ -425,7 +626,7 @@ impl Planner for Pmp {
         diag.insert("iterations".into(), json!(search.iterations));
         diag.insert("converged".into(), json!(best.converged));
         diag.insert("stationarity_residual".into(), json!(best.stationarity));
-        diag.insert("planned_worst_shortfall_m".into(), json!(best.worst * ds));
+        diag.insert("planned_worst_shortfall_m".into(), json!(search.true_worst(&best).max(0.0) * ds));
         let constraining: Vec<Value> = best
             .multipliers
             .iter()
