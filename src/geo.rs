@@ -38,7 +38,9 @@ impl Vec2 {
         self.east * o.north - self.north * o.east
     }
     pub fn norm(self) -> f64 {
-        self.east.hypot(self.north)
+        // Not `hypot`: its overflow care costs several times a square root,
+        // and distances on the local plane are far from overflow.
+        self.norm2().sqrt()
     }
     pub fn norm2(self) -> f64 {
         self.dot(self)

@@ -213,22 +213,67 @@ const FAR: f64 = 1.6;
 
 /// Every target's closest approach on both parts, in `f64`.
 pub fn touches(problem: &Problem, points: &[Point<f64>]) -> Vec<Touch> {
-    let Some(last) = points.last() else { return Vec::new() };
-    let v_after = Vec2::velocity(problem.speed, problem.course);
-    let mut out = Vec::with_capacity(2 * problem.targets.len());
-    // Own ship's bounding box over the manoeuvre: a target whose own box
-    // stays far from it cannot touch there, and is not scanned.
-    let (mut lo, mut hi) =
-        (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
-    for p in points {
-        lo = Vec2::new(lo.east.min(p.x.east), lo.north.min(p.x.north));
-        hi = Vec2::new(hi.east.max(p.x.east), hi.north.max(p.x.north));
+    let Some(scan) = Scan::new(problem, points) else { return Vec::new() };
+    (0..problem.targets.len()).flat_map(|j| scan.target(j)).collect()
+}
+
+/// The largest shortfall `required[j] - rho` over every touch, visiting the
+/// targets in `order` and giving up (returning `None`) as soon as one falls
+/// short by more than `cutoff`: screening many candidates needs only to
+/// know the ones that can still beat the best so far.
+pub fn worst_shortfall(
+    problem: &Problem,
+    points: &[Point<f64>],
+    required: &[f64],
+    order: &[usize],
+    cutoff: f64,
+) -> Option<f64> {
+    let Some(scan) = Scan::new(problem, points) else { return Some(f64::NEG_INFINITY) };
+    let mut worst = f64::NEG_INFINITY;
+    for &j in order {
+        for t in scan.target(j) {
+            worst = worst.max(required[j] - t.rho);
+        }
+        if worst > cutoff {
+            return None;
+        }
     }
-    let (reach, shift) = match problem.domain {
-        crate::model::Domain::Circle { radius } => (radius, 0.0),
-        crate::model::Domain::Ellipse { along, across, ahead } => (along.max(across), ahead.abs()),
-    };
-    for (j, tg) in problem.targets.iter().enumerate() {
+    Some(worst)
+}
+
+/// One flight's touch scan: the flight and own ship's bounding box over it.
+struct Scan<'a> {
+    problem: &'a Problem,
+    points: &'a [Point<f64>],
+    last: Point<f64>,
+    lo: Vec2,
+    hi: Vec2,
+    reach: f64,
+    shift: f64,
+}
+
+impl<'a> Scan<'a> {
+    fn new(problem: &'a Problem, points: &'a [Point<f64>]) -> Option<Scan<'a>> {
+        let last = *points.last()?;
+        // Own ship's bounding box over the manoeuvre: a target whose own box
+        // stays far from it cannot touch there, and is not scanned.
+        let (mut lo, mut hi) =
+            (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+        for p in points {
+            lo = Vec2::new(lo.east.min(p.x.east), lo.north.min(p.x.north));
+            hi = Vec2::new(hi.east.max(p.x.east), hi.north.max(p.x.north));
+        }
+        let (reach, shift) = match problem.domain {
+            crate::model::Domain::Circle { radius } => (radius, 0.0),
+            crate::model::Domain::Ellipse { along, across, ahead } => (along.max(across), ahead.abs()),
+        };
+        Some(Scan { problem, points, last, lo, hi, reach, shift })
+    }
+
+    /// Target `j`'s closest approach on the manoeuvre and on the continuation.
+    fn target(&self, j: usize) -> [Touch; 2] {
+        let (problem, points, last, lo, hi) = (self.problem, self.points, self.last, self.lo, self.hi);
+        let tg = &problem.targets[j];
         let map = domain_map(problem, j);
         let rel = |p: &Point<f64>| {
             let q = tg.at(p.t);
@@ -238,12 +283,12 @@ pub fn touches(problem: &Problem, points: &[Point<f64>]) -> Vec<Touch> {
         let (a, b) = (tg.pos, tg.at(last.t));
         let gap_e = (a.east.min(b.east) - hi.east).max(lo.east - a.east.max(b.east)).max(0.0);
         let gap_n = (a.north.min(b.north) - hi.north).max(lo.north - a.north.max(b.north)).max(0.0);
-        let bound = (gap_e.hypot(gap_n) - shift) / reach;
+        let bound = ((gap_e * gap_e + gap_n * gap_n).sqrt() - self.shift) / self.reach;
         let mut best = (f64::INFINITY, 0usize, 0.0);
         let mut prev = rel(&points[0]);
         if bound > FAR {
             // A lower bound stands in for the distance: far beyond any watch.
-            prev = rel(last);
+            prev = rel(&last);
         }
         for (i, w) in points.windows(2).enumerate().take(if bound > FAR { 0 } else { usize::MAX }) {
             let next = rel(&w[1]);
@@ -262,20 +307,16 @@ pub fn touches(problem: &Problem, points: &[Point<f64>]) -> Vec<Touch> {
         if points.len() == 1 {
             best = (prev.norm(), 0, 0.0);
         }
-        out.push(Touch { target: j, part: Part::Manoeuvre, rho: best.0, seg: best.1, t: best.2 });
+        let v_after = Vec2::velocity(problem.speed, problem.course);
         let w = v_after - tg.vel;
         let (we, wn) = unit(&map, w.east, w.north);
         let wv = Vec2::new(we - map.0.east, wn - map.0.north);
         let c = closest_on_ray(last.t, prev, wv);
-        out.push(Touch {
-            target: j,
-            part: Part::Continuation,
-            rho: c.distance(),
-            seg: points.len() - 1,
-            t: c.t,
-        });
+        [
+            Touch { target: j, part: Part::Manoeuvre, rho: best.0, seg: best.1, t: best.2 },
+            Touch { target: j, part: Part::Continuation, rho: c.distance(), seg: points.len() - 1, t: c.t },
+        ]
     }
-    out
 }
 
 /// The normalised distance of one touch, recomputed in the scalar type on

@@ -250,18 +250,29 @@ impl<'a> Search<'a> {
         best: &mut Option<Outcome>,
     ) -> Vec<Outcome> {
         let spec = self.spec(layout, speed);
-        let mut scored: Vec<(f64, f64, f64, Vec<f64>)> = guesses
-            .into_iter()
-            .map(|z| {
-                let (worst, loss) = spec.score(&z);
-                let side = z[layout.alteration_index(0)].signum();
-                (worst.max(self.tol), loss, side, z)
-            })
-            .collect();
-        scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let k = self.settings.starts_per_side.max(1);
+        // The best k guesses on each side, by (largest shortfall, path loss).
+        let mut kept: [Vec<(f64, f64, Vec<f64>)>; 2] = [Vec::new(), Vec::new()];
+        // Targets visited most dangerous first, so that a hopeless guess is
+        // dropped after a target or two.
+        let mut order: Vec<usize> = Vec::new();
+        for z in guesses {
+            if order.is_empty() {
+                let short = spec.shortfalls(&z);
+                order = (0..short.len()).collect();
+                order.sort_by(|&a, &b| short[b].total_cmp(&short[a]));
+            }
+            let list = &mut kept[(z[layout.alteration_index(0)].signum() < 0.0) as usize];
+            let cutoff = if list.len() >= k { list[k - 1].0.max(self.tol) + 1e-9 } else { f64::INFINITY };
+            let Some((worst, loss)) = spec.screen(&z, &order, cutoff) else { continue };
+            let key = (worst.max(self.tol), loss);
+            let at = list.partition_point(|s| s.0 < key.0 || (s.0 == key.0 && s.1 <= key.1));
+            list.insert(at, (key.0, key.1, z));
+            list.truncate(k);
+        }
         let mut refined = Vec::new();
-        for side in [1.0, -1.0] {
-            for (_, _, _, z) in scored.iter().filter(|s| s.2 == side).take(self.settings.starts_per_side) {
+        for list in &kept {
+            for (_, _, z) in list {
                 let o = self.solve(&spec, z);
                 if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
                     *best = Some(o.clone());

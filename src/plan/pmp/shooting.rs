@@ -401,6 +401,24 @@ impl<'a> Spec<'a> {
         }
     }
 
+    /// Each target's largest shortfall at `z` (for ordering a screening).
+    pub fn shortfalls(&self, z: &[f64]) -> Vec<f64> {
+        let pts = fly(self.problem, self.speed, &arcs(self.problem, &self.layout, z));
+        let mut out = vec![f64::NEG_INFINITY; self.problem.targets.len()];
+        for t in touches(self.problem, &pts) {
+            out[t.target] = out[t.target].max(self.required[t.target] - t.rho);
+        }
+        out
+    }
+
+    /// [`Spec::score`] for screening: `None` as soon as a target, visited in
+    /// `order`, falls short by more than `cutoff`.
+    pub fn screen(&self, z: &[f64], order: &[usize], cutoff: f64) -> Option<(f64, f64)> {
+        let pts = fly(self.problem, self.speed, &arcs(self.problem, &self.layout, z));
+        let worst = super::manoeuvre::worst_shortfall(self.problem, &pts, &self.required, order, cutoff)?;
+        Some((worst, path_loss(self.problem, &pts)))
+    }
+
     /// The largest shortfall and the path loss of `z`, without solving.
     pub fn score(&self, z: &[f64]) -> (f64, f64) {
         let sched = arcs(self.problem, &self.layout, z);

@@ -65,16 +65,18 @@ impl Quadratic {
             -(S::constant(2.0) / (r * (2.0 * alpha) + beta))
         }
     }
-    /// An antiderivative of r/Q.
-    fn f1<S: Scalar>(&self, r: S) -> S {
+    /// Antiderivatives of 1/Q and of r/Q together (the second needs the
+    /// first: one arctangent or logarithm less than apart).
+    fn f01<S: Scalar>(&self, r: S) -> (S, S) {
         let Quadratic { alpha, beta, gamma } = *self;
+        let f0 = self.f0(r);
         if alpha == 0.0 {
             if beta == 0.0 {
-                return r * r * (0.5 / gamma);
+                return (f0, r * r * (0.5 / gamma));
             }
-            return r * (1.0 / beta) - (r * beta + gamma).abs().ln() * (gamma / (beta * beta));
+            return (f0, r * (1.0 / beta) - (r * beta + gamma).abs().ln() * (gamma / (beta * beta)));
         }
-        self.at(r).abs().ln() * (0.5 / alpha) - self.f0(r) * (beta / (2.0 * alpha))
+        (f0, self.at(r).abs().ln() * (0.5 / alpha) - f0 * (beta / (2.0 * alpha)))
     }
 }
 
@@ -87,7 +89,8 @@ fn arc<S: Scalar>(p: &ShipParams, delta: f64, ra: S, rb: S) -> (S, S) {
     let nonneg = ra.value() + rb.value() >= 0.0;
     let q = Quadratic { alpha: if nonneg { -a } else { a }, beta: -1.0, gamma: c };
     let t = p.time_constant;
-    ((q.f0(rb) - q.f0(ra)) * t, (q.f1(rb) - q.f1(ra)) * t)
+    let ((t0, h0), (t1, h1)) = (q.f01(ra), q.f01(rb));
+    ((t1 - t0) * t, (h1 - h0) * t)
 }
 
 /// The same, splitting at r = 0 when the rate changes sign on the way.
@@ -114,20 +117,9 @@ fn change_for_peak(p: &ShipParams, rs: f64, r1: f64) -> (f64, f64) {
     (h1 + h2, d)
 }
 
-/// The full-rudder turn from rate `rate` (rad/s) that changes the heading by
-/// `change` (radians, signed) and ends with the rate at zero.
-///
-/// `change` may carry derivatives; the durations then carry theirs. The
-/// initial rate is data (a constant).
-pub fn turn<S: Scalar>(p: &ShipParams, rate: f64, change: S) -> Turn<S> {
-    // Mirror a port turn into a starboard one: the model is odd in (r, delta).
-    let starboard = {
-        let stop =
-            if rate >= 0.0 { arc(p, -p.max_rudder, rate, 0.0).1 } else { arc(p, p.max_rudder, rate, 0.0).1 };
-        change.value() >= stop
-    };
-    let sign = if starboard { 1.0 } else { -1.0 };
-    let (rs, want) = (rate * sign, change * sign);
+/// The peak rate `r1` of a starboard turn from rate `rs` that changes the
+/// heading by `want`, with the heading change at `r1` and its derivative.
+fn newton_peak(p: &ShipParams, rs: f64, want: f64) -> (f64, f64, f64) {
     let m = p.max_rudder;
     let r_inf = p.steady_rate(m);
     // The peak lies in (lo, r_inf); the heading change grows without bound
@@ -136,12 +128,13 @@ pub fn turn<S: Scalar>(p: &ShipParams, rate: f64, change: S) -> Turn<S> {
     let (mut a, mut b) = (lo, r_inf);
     // First guess from the small-turn limit, where each arc changes the
     // heading by about T r1^2 / (2 k delta_max).
-    let small = (p.gain * m * want.value().max(0.0) / p.time_constant).sqrt();
+    let small = (p.gain * m * want.max(0.0) / p.time_constant).sqrt();
     let mut r1 = small.clamp(lo + 0.05 * (r_inf - lo), lo + 0.95 * (r_inf - lo));
     let (mut h, mut dh) = change_for_peak(p, rs, r1);
     for _ in 0..100 {
-        let f = h - want.value();
-        if f.abs() < 1e-12 {
+        let f = h - want;
+        // The Newton step in the scalar type after this squares the error.
+        if f.abs() < 1e-8 {
             break;
         }
         if f > 0.0 {
@@ -156,11 +149,123 @@ pub fn turn<S: Scalar>(p: &ShipParams, rate: f64, change: S) -> Turn<S> {
         }
         (h, dh) = change_for_peak(p, rs, r1);
     }
+    (r1, h, dh)
+}
+
+/// The full-rudder turn from rate `rate` (rad/s) that changes the heading by
+/// `change` (radians, signed) and ends with the rate at zero.
+///
+/// `change` may carry derivatives; the durations then carry theirs. The
+/// initial rate is data (a constant).
+pub fn turn<S: Scalar>(p: &ShipParams, rate: f64, change: S) -> Turn<S> {
+    // Mirror a port turn into a starboard one: the model is odd in (r, delta).
+    let starboard = {
+        let stop = if rate == 0.0 {
+            0.0
+        } else if rate > 0.0 {
+            arc(p, -p.max_rudder, rate, 0.0).1
+        } else {
+            arc(p, p.max_rudder, rate, 0.0).1
+        };
+        change.value() >= stop
+    };
+    let sign = if starboard { 1.0 } else { -1.0 };
+    let (rs, want) = (rate * sign, change * sign);
+    if let Some(r1) = (rs == 0.0).then(|| rest_peak(p, want.value())).flatten() {
+        return from_rest(p, sign, want, r1);
+    }
+    let m = p.max_rudder;
+    let (r1, h, dh) = newton_peak(p, rs, want.value());
     // One Newton step in the scalar type carries d(r1)/d(change).
     let peak = S::constant(r1) + (want + (-h)) * (1.0 / dh.max(1e-300));
     let (first, _) = arc_any(p, m, S::constant(rs), peak);
     let (second, _) = arc(p, -m, peak, S::constant(0.0));
     Turn { sign, first, second, peak_rate: r1 * sign }
+}
+
+/// Every turn but a plan's first starts at rest, and a turn from rest
+/// depends on the ship and the heading change alone: its peak rate is
+/// tabulated once per ship (against `u = sqrt(change)`, in which it is
+/// smooth) and looked up, instead of iterated for every candidate.
+struct RestTurns {
+    ship: ShipParams,
+    /// Spacing of the table in `u`, sqrt(rad).
+    step: f64,
+    /// Peak rates at `u = i * step`.
+    peaks: Vec<f64>,
+}
+
+/// Heading changes beyond this (rad) are iterated, not looked up: close to
+/// the steady rate the heading change is too steep in the peak rate for
+/// the table to keep 1e-9 rad.
+const REST_TABLE_MAX_CHANGE: f64 = 3.0;
+const REST_TABLE_POINTS: usize = 1024;
+
+impl RestTurns {
+    fn new(p: &ShipParams) -> RestTurns {
+        let step = REST_TABLE_MAX_CHANGE.sqrt() / (REST_TABLE_POINTS - 1) as f64;
+        let peaks = (0..REST_TABLE_POINTS)
+            .map(|i| {
+                let u = i as f64 * step;
+                if i == 0 { 0.0 } else { newton_peak(p, 0.0, u * u).0 }
+            })
+            .collect();
+        RestTurns { ship: *p, step, peaks }
+    }
+}
+
+thread_local! {
+    /// The table of the ship planned for last (a memo: a pure function of
+    /// the ship's constants, so no state leaks between plans).
+    static REST_TURNS: std::cell::RefCell<Option<RestTurns>> = const { std::cell::RefCell::new(None) };
+}
+
+/// The peak rate of a starboard turn from rest changing the heading by
+/// `change` (> 0), to within about 1e-7 rad/s; `None` beyond the table.
+fn rest_peak(p: &ShipParams, change: f64) -> Option<f64> {
+    if !(change > 0.0 && change < REST_TABLE_MAX_CHANGE) {
+        return None;
+    }
+    REST_TURNS.with(|cell| {
+        let mut cell = cell.borrow_mut();
+        if cell.as_ref().is_none_or(|t| t.ship != *p) {
+            *cell = Some(RestTurns::new(p));
+        }
+        let t = cell.as_ref()?;
+        let x = change.sqrt() / t.step;
+        let i = (x as usize).min(t.peaks.len() - 2);
+        let f = x - i as f64;
+        Some(t.peaks[i] * (1.0 - f) + t.peaks[i + 1] * f)
+    })
+}
+
+/// The turn from rest of (mirrored, positive) heading change `want` about
+/// the looked-up peak `r1`: one Newton step on the closed form, applied to
+/// the durations to first order (the step is ~1e-7, so its square is far
+/// below any tolerance), carries both the correction and the derivatives.
+fn from_rest<S: Scalar>(p: &ShipParams, sign: f64, want: S, mut r1: f64) -> Turn<S> {
+    let m = p.max_rudder;
+    let t = p.time_constant;
+    let at = |r1: f64| {
+        let (t1, h1) = arc(p, m, 0.0, r1);
+        let (t2, h2) = arc(p, -m, r1, 0.0);
+        let q1 = p.gain * m - r1 - p.nonlinearity * r1 * r1.abs();
+        let q2 = -p.gain * m - r1 - p.nonlinearity * r1 * r1.abs();
+        (t1, t2, h1 + h2, q1, q2, t * r1 * (1.0 / q1 - 1.0 / q2))
+    };
+    let (mut t1, mut t2, mut h, mut q1, mut q2, mut dh) = at(r1);
+    // Near the steady rate the table is coarser: a plain step there first.
+    if (want.value() - h).abs() > 1e-7 {
+        r1 += (want.value() - h) / dh;
+        (t1, t2, h, q1, q2, dh) = at(r1);
+    }
+    let dpeak = (want + (-h)) * (1.0 / dh);
+    Turn {
+        sign,
+        first: S::constant(t1) + dpeak * (t / q1),
+        second: S::constant(t2) + dpeak * (-t / q2),
+        peak_rate: (r1 + dpeak.value()) * sign,
+    }
 }
 
 #[cfg(test)]
@@ -191,6 +296,21 @@ mod tests {
                 let end = fly_turn(&p, 0.3, rate, &t);
                 assert!((end.psi - 0.3 - change).abs() < 1e-9, "{rate} {change}: {}", end.psi - 0.3);
                 assert!(end.r.abs() < 1e-10, "{rate} {change}: r {}", end.r);
+            }
+        }
+    }
+
+    #[test]
+    fn looked_up_turns_from_rest_are_as_exact_as_iterated_ones() {
+        let p = ShipParams::DEFAULT;
+        for i in 0..455 {
+            // Changes from 0.0001 rad to about 3.5 rad (past the table's end), between table points.
+            let change = 1e-4 * (1.0233f64).powi(i);
+            for c in [change, -change] {
+                let t = turn(&p, 0.0, c);
+                let end = fly_turn(&p, 0.3, 0.0, &t);
+                assert!((end.psi - 0.3 - c).abs() < 1e-9, "{c}: {}", end.psi - 0.3 - c);
+                assert!(end.r.abs() < 1e-10, "{c}: r {}", end.r);
             }
         }
     }
