@@ -224,6 +224,9 @@ impl<'a> Search<'a> {
         if worst > -self.margin {
             let mut elastic = spec.clone();
             elastic.shortfall_first = true;
+            // The elastic phase only has to reach the feasible region (or the
+            // least shortfall) roughly: the hard solve after it converges.
+            elastic.max_iterations = elastic.max_iterations.min(25);
             let o = self.solve_one(&elastic, z);
             if o.worst > -0.5 * self.margin {
                 return o;
