@@ -4,6 +4,7 @@
 //! target). Pure: no I/O and no clock; time advances only by [`Simulation::step`].
 //! Knows no NMEA: what the sensors measure is in [`super::sensors`].
 
+use super::autopilot::Autopilot;
 use super::noise::{Rng, SensorNoise};
 use super::sensors::{Reading, Schedule, SensorRates, TargetReport, TrackStatus};
 use super::servo::RudderServo;
@@ -130,6 +131,8 @@ pub struct Simulation {
     own: ShipState,
     t: f64,
     servo: RudderServo,
+    /// Heading control, while the last order was a heading (HTC mode H).
+    autopilot: Option<Autopilot>,
     targets: Vec<SimTarget>,
     frame: LocalFrame,
     options: SimOptions,
@@ -174,6 +177,7 @@ impl Simulation {
             own,
             t: 0.0,
             servo: RudderServo::new(scenario.ship.max_rudder, options.rudder_rate_limit),
+            autopilot: None,
             targets,
             frame: LocalFrame::new(options.origin),
             schedule: Schedule::new(options.rates),
@@ -278,14 +282,35 @@ impl Simulation {
     }
 
     /// Orders the rudder: `rudder` radians, positive to starboard, clamped
-    /// to the ship's limit. Returns false, and changes nothing, for a value
-    /// that is not a finite number.
+    /// to the ship's limit (the autopilot, if it was steering, lets go).
+    /// Returns false, and changes nothing, for a value that is not a finite
+    /// number.
     pub fn command_rudder(&mut self, rudder: f64) -> bool {
         let ok = self.servo.set_order(rudder);
         if ok {
+            self.autopilot = None;
             self.last_order_t = Some(self.t);
         }
         ok
+    }
+
+    /// Orders a heading: the autopilot steers `heading` radians with at
+    /// most `limit` radians of rudder (not finite: the ship's limit).
+    /// Returns false, and changes nothing, for a heading that is not finite.
+    pub fn command_heading(&mut self, heading: f64, limit: f64) -> bool {
+        if !heading.is_finite() {
+            return false;
+        }
+        let ap = Autopilot::new(&self.ship, crate::units::wrap_course(heading), limit);
+        self.servo.set_order(ap.rudder(self.own.psi, self.own.r));
+        self.autopilot = Some(ap);
+        self.last_order_t = Some(self.t);
+        true
+    }
+
+    /// The heading the autopilot steers, radians, while it steers.
+    pub fn heading_order(&self) -> Option<f64> {
+        self.autopilot.map(|a| a.heading)
     }
 
     /// Advances the world by `dt` seconds (in model steps of at most
@@ -300,7 +325,9 @@ impl Simulation {
         // Whole nanoseconds: ten thousand 0.1 s steps still end on 1000 s.
         let t_end = ((self.t + dt) * 1e9).round() / 1e9;
         for i in 0..n {
-            if let (Some(timeout), Some(last)) = (self.options.order_timeout, self.last_order_t)
+            if let Some(ap) = &self.autopilot {
+                self.servo.set_order(ap.rudder(self.own.psi, self.own.r));
+            } else if let (Some(timeout), Some(last)) = (self.options.order_timeout, self.last_order_t)
                 && self.t - last >= timeout
                 && self.servo.order() != 0.0
             {
@@ -720,6 +747,25 @@ mod tests {
 
     fn sim_frame() -> LocalFrame {
         LocalFrame::new(SimOptions::default().origin)
+    }
+
+    #[test]
+    fn a_heading_order_is_steered_by_the_autopilot() {
+        let s = scenario("lisowski2024-j2");
+        let mut sim = Simulation::new(&s, SimOptions::default());
+        assert!(sim.command_heading(Degrees(-30.0).radians(), Degrees(20.0).radians()));
+        assert!((sim.heading_order().unwrap() - Degrees(330.0).radians()).abs() < 1e-12);
+        sim.step(1.0);
+        assert!(sim.rudder_order() < 0.0 && sim.rudder_order() >= -Degrees(20.0).radians() - 1e-12);
+        sim.step(179.0);
+        let off = crate::units::wrap_pi(sim.own().psi - Degrees(330.0).radians()).to_degrees();
+        assert!(off.abs() < 0.5, "{off}");
+        // A rudder order takes over from the autopilot.
+        sim.command_rudder(Degrees(5.0).radians());
+        assert!(sim.heading_order().is_none());
+        sim.step(10.0);
+        assert!((sim.rudder() - Degrees(5.0).radians()).abs() < 1e-12);
+        assert!(!sim.command_heading(f64::NAN, 0.3));
     }
 
     #[test]

@@ -112,8 +112,12 @@ pub fn tagged_line(unix_ms: i64, talker: &Talker, sentence: &Sentence) -> Result
 pub enum OrderRefused {
     #[error("{0} is not a rudder order (HTC or ROR)")]
     NotAnOrder(&'static str),
-    #[error("HTC in steering mode {0:?} is not a rudder order (mode R is)")]
+    #[error("HTC in steering mode {0:?} is not a steering order (modes R and H are)")]
     NotRudderMode(Option<SteeringMode>),
+    #[error("HTC in mode H carries no heading to steer")]
+    NoHeading,
+    #[error("HTC in mode H with a magnetic heading: the simulator steers true headings")]
+    Magnetic,
     #[error("HTC with sentence status R is a report, not a command")]
     Report,
     #[error("{0} carries no rudder angle")]
@@ -129,19 +133,33 @@ impl Simulation {
         self.readings(now).iter().map(sentence_of).collect()
     }
 
-    /// Takes a rudder order: HTC in steering mode R (rudder angle and
-    /// direction, clamped to its rudder limit and the ship's), or ROR with a
-    /// valid (single or starboard) order. Returns the rudder ordered, radians;
-    /// anything else is refused and the previous order stands.
+    /// Takes a steering order: HTC in steering mode R (rudder angle and
+    /// direction, clamped to its rudder limit and the ship's), ROR with a
+    /// valid (single or starboard) order, or HTC in steering mode H (the
+    /// heading to steer, true, handed to the simulated autopilot with the
+    /// rudder limit). Returns the rudder ordered now, radians; anything else
+    /// is refused and the previous order stands. (HSC is not taken: the
+    /// simulated steering takes its headings from HTC.)
     pub fn apply_order(&mut self, sentence: &Sentence) -> Result<f64, OrderRefused> {
         let rudder = match sentence {
             Sentence::Htc(h) => {
                 let c = &h.control;
-                if c.steering_mode != Some(SteeringMode::RudderControl) {
-                    return Err(OrderRefused::NotRudderMode(c.steering_mode));
-                }
                 if h.status == Some(nmea::HtcStatus::Report) {
                     return Err(OrderRefused::Report);
+                }
+                if c.steering_mode == Some(SteeringMode::HeadingControl) {
+                    if c.heading_reference == Some(nmea::HeadingReference::Magnetic) {
+                        return Err(OrderRefused::Magnetic);
+                    }
+                    let heading = c.heading_to_steer.ok_or(OrderRefused::NoHeading)?;
+                    let limit = c.rudder_limit.map_or(f64::INFINITY, |l| Degrees(l.0.abs()).radians());
+                    if !self.command_heading(heading.radians(), limit) {
+                        return Err(OrderRefused::NoHeading);
+                    }
+                    return Ok(self.rudder_order());
+                }
+                if c.steering_mode != Some(SteeringMode::RudderControl) {
+                    return Err(OrderRefused::NotRudderMode(c.steering_mode));
                 }
                 let d = c.rudder().ok_or(OrderRefused::NoAngle("HTC"))?.0;
                 match c.rudder_limit {
@@ -233,15 +251,25 @@ mod tests {
         let mut report = Htc::rudder_order(Degrees(5.0), Degrees(35.0));
         report.status = Some(nmea::HtcStatus::Report);
         assert_eq!(sim.apply_order(&Sentence::Htc(report)), Err(OrderRefused::Report));
-        let mut heading = Htc::rudder_order(Degrees(5.0), Degrees(35.0));
-        heading.control.steering_mode = Some(SteeringMode::HeadingControl);
-        assert!(matches!(sim.apply_order(&Sentence::Htc(heading)), Err(OrderRefused::NotRudderMode(_))));
+        let mut manual = Htc::rudder_order(Degrees(5.0), Degrees(35.0));
+        manual.control.steering_mode = Some(SteeringMode::Manual);
+        assert!(matches!(sim.apply_order(&Sentence::Htc(manual)), Err(OrderRefused::NotRudderMode(_))));
+        let mut magnetic = Htc::heading_order(Degrees(10.0), Degrees(35.0));
+        magnetic.control.heading_reference = Some(nmea::HeadingReference::Magnetic);
+        assert_eq!(sim.apply_order(&Sentence::Htc(magnetic)), Err(OrderRefused::Magnetic));
         let mut invalid = Ror::single(Degrees(5.0));
         invalid.starboard_status = Some(Validity::Invalid);
         assert_eq!(sim.apply_order(&Sentence::Ror(invalid)), Err(OrderRefused::Invalid));
         let hdt = Sentence::Hdt(Hdt { heading: None });
         assert_eq!(sim.apply_order(&hdt), Err(OrderRefused::NotAnOrder("HDT")));
         assert!((sim.rudder_order() - Degrees(35.0).radians()).abs() < 1e-12);
+        // A heading order (mode H) goes to the autopilot, whose rudder is
+        // bounded by the order's limit; a rudder order takes over again.
+        let to_port = Sentence::Htc(Htc::heading_order(Degrees(340.0), Degrees(10.0)));
+        assert!((sim.apply_order(&to_port).unwrap() + Degrees(10.0).radians()).abs() < 1e-12);
+        assert!((sim.heading_order().unwrap() - Degrees(340.0).radians()).abs() < 1e-12);
+        sim.apply_order(&ror).unwrap();
+        assert!(sim.heading_order().is_none());
     }
 
     #[test]
