@@ -44,6 +44,27 @@ impl PlannerKind {
     }
 }
 
+/// How the daemon steers a manoeuvre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SteerBy {
+    /// The heading to steer (HTC mode H): the leg the plan is on, or the
+    /// heading its current turn ends on; the ship's autopilot turns at the
+    /// pace its steering gear allows (see `orders`).
+    Heading,
+    /// The plan's rudder (HTC mode R and ROR): only for a steering gear that
+    /// follows its order at once, as the planner's model assumes.
+    Rudder,
+}
+
+impl SteerBy {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SteerBy::Heading => "heading",
+            SteerBy::Rudder => "rudder",
+        }
+    }
+}
+
 /// How an input's checksums are treated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ChecksumPolicy {
@@ -152,6 +173,8 @@ pub struct Config {
     /// Seconds between planning cycles.
     pub cycle_s: f64,
     pub planner: PlannerKind,
+    /// How a manoeuvre is steered: by heading (the default) or by rudder.
+    pub steer: SteerBy,
     /// Seconds a planner may take before its result is discarded.
     pub planner_budget_s: f64,
     /// Seconds the last valid plan stays in force without a new one.
@@ -247,6 +270,7 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
 struct RawConfig {
     cycle_s: Option<S<Num>>,
     planner: Option<S<String>>,
+    steer: Option<S<String>>,
     planner_budget_s: Option<S<Num>>,
     plan_valid_s: Option<S<Num>>,
     talker: Option<S<String>>,
@@ -469,6 +493,12 @@ impl Config {
             PlannerKind::Monitor,
             &[("pmp", PlannerKind::Pmp), ("dp", PlannerKind::Dp), ("monitor", PlannerKind::Monitor)],
         )?;
+        let steer = c.choice(
+            "steer",
+            &raw.steer,
+            SteerBy::Heading,
+            &[("heading", SteerBy::Heading), ("rudder", SteerBy::Rudder)],
+        )?;
         let planner_budget_s = c.num("planner_budget_s", &raw.planner_budget_s, 0.8, 0.001, 600.0)?;
         let plan_valid_s = c.num("plan_valid_s", &raw.plan_valid_s, 10.0, 0.0, 3600.0)?;
         let talker = match &raw.talker {
@@ -582,6 +612,7 @@ impl Config {
         Ok(Config {
             cycle_s,
             planner,
+            steer,
             planner_budget_s,
             plan_valid_s,
             talker,
@@ -799,6 +830,7 @@ mod tests {
     #[test]
     fn integers_serve_as_numbers() {
         assert_eq!(Config::from_toml("cycle_s = 2\n").unwrap().cycle_s, 2.0);
+        assert_eq!(Config::from_toml("steer = \"rudder\"\n").unwrap().steer, SteerBy::Rudder);
     }
 
     #[test]
@@ -808,6 +840,8 @@ mod tests {
         // Every default in the file is the default of the code.
         assert_eq!(c.cycle_s, empty.cycle_s);
         assert_eq!(c.planner, empty.planner);
+        assert_eq!(c.steer, empty.steer);
+        assert_eq!(c.steer, SteerBy::Heading);
         assert_eq!(c.planner_budget_s, empty.planner_budget_s);
         assert_eq!(c.plan_valid_s, empty.plan_valid_s);
         assert_eq!(c.talker, empty.talker);
@@ -850,6 +884,7 @@ mod tests {
         for (text, key) in [
             ("cycle_s = 0.0\n", "cycle_s"),
             ("planner = \"pnp\"\n", "planner"),
+            ("steer = \"wheel\"\n", "steer"),
             ("talker = \"ii\"\n", "talker"),
             ("[safety]\ncourse_deg = 360.0\n", "safety.course_deg"),
             ("[safety]\nmode = \"route\"\n", "safety.mode"),

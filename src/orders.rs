@@ -1,8 +1,15 @@
 //! Sentences out: the plan in force and the world at one instant become
-//! the rudder order (HTC in steering mode R, and ROR), the planned heading
-//! (HSC), the alarms (ALR), the advisory a watch officer reads at a glance
-//! (TXT) and the plan detail ($PPNT). The only place plans become
-//! sentences; pure: the time is an argument.
+//! the order (by default the heading to steer, HTC in steering mode H; with
+//! `steer = "rudder"` the plan's rudder during a manoeuvre, HTC in mode R
+//! and ROR), the planned heading (HSC), the alarms (ALR), the advisory a
+//! watch officer reads at a glance (TXT) and the plan detail ($PPNT). The
+//! only place plans become sentences; pure: the time is an argument.
+//!
+//! Steering by heading: the heading to steer is that of the leg the plan
+//! is on, or the one its current turn ends on ([`planned_heading`]); the
+//! ship's autopilot turns through its rate-limited gear, which the
+//! planner's instant rudder cannot (ARCHITECTURE.md, "How a manoeuvre is
+//! steered").
 //!
 //! **Fail-safe:** no rudder order, and no heading to steer, unless own
 //! ship's position, heading, rate of turn and speed are all fresh, a plan
@@ -22,6 +29,7 @@
 //! | 020-099   | input lost: 020 + the input's index in the config     |
 //! | 100-999   | a target with CPA below Ds and TCPA within the horizon: 100 + its number when free |
 
+use crate::config::SteerBy;
 use crate::nmea::{AlarmCondition, Alr, Hsc, Htc, PlanMethod, Ppnt, Ror, Sentence, Txt, UtcTime};
 use crate::plan::{Method, Plan, ROW_STEP_S};
 use crate::state::{Quantity, TargetKey, TargetView, World};
@@ -64,6 +72,8 @@ pub struct Limits {
     pub horizon_s: f64,
     /// The rudder limit sent in HTC, radians.
     pub max_rudder: f64,
+    /// How a manoeuvre is steered: the heading to steer, or the rudder.
+    pub steer: SteerBy,
 }
 
 /// The plan in force, how long ago it was planned, and the course it
@@ -118,14 +128,21 @@ pub fn rudder_at(plan: &Plan, elapsed: f64) -> f64 {
 }
 
 /// The heading to steer `elapsed` seconds into a plan: the heading of the
-/// steady leg the ship is on, or the one the current turn ends on; the
-/// reference course once the plan is done.
+/// steady leg the ship is on, or the one the current turn ends on (a steady
+/// leg, or the far point of a turn that swings back without one, where the
+/// rate changes sign); the reference course once the plan is done.
 pub fn planned_heading(plan: &Plan, elapsed: f64, reference: f64) -> f64 {
     let i = (elapsed.max(0.0) / ROW_STEP_S) as usize;
-    plan.rows
-        .iter()
-        .skip(i)
-        .find(|s| s.rudder == 0.0 && s.state.r.abs() < STEADY_RATE)
+    let rows = plan.rows.get(i..).unwrap_or(&[]);
+    // The way the ship turns first (no sign: it does not turn).
+    let turning = rows.iter().map(|s| s.state.r).find(|r| r.abs() >= STEADY_RATE).unwrap_or(0.0);
+    rows.iter()
+        .find(|s| {
+            let steady = s.rudder == 0.0 && s.state.r.abs() < STEADY_RATE;
+            // Turning the other way now: the turn has passed its far point.
+            let reversed = s.state.r * turning < 0.0 && s.state.r.abs() >= STEADY_RATE;
+            steady || reversed
+        })
         .map_or(reference, |s| s.state.psi)
 }
 
@@ -318,14 +335,16 @@ impl Orders {
         if let (Some(rudder), Some(f)) = (self.rudder_order(s), s.plan) {
             let limit = Degrees::from_radians(self.limits.max_rudder);
             let h = planned_heading(f.plan, f.elapsed, f.reference_course);
-            if f.plan.is_manoeuvre() && f.elapsed < f.plan.return_time {
-                // During a manoeuvre the rudder is ordered (mode R).
+            let manoeuvring = f.plan.is_manoeuvre() && f.elapsed < f.plan.return_time;
+            if manoeuvring && self.limits.steer == SteerBy::Rudder {
+                // `steer = "rudder"`: the plan's rudder is ordered (mode R).
                 let deg = Degrees::from_radians(rudder);
                 out.push(Sentence::Htc(Htc::rudder_order(deg, limit)));
                 out.push(Sentence::Ror(Ror::single(deg)));
             } else {
-                // No manoeuvre: the autopilot holds the course (mode H), so
-                // pontus never fights it with a rudder of its own.
+                // Steering by heading, and outside a manoeuvre always: the
+                // autopilot steers the heading (mode H) at its gear's pace,
+                // and pontus never fights it with a rudder of its own.
                 out.push(Sentence::Htc(Htc::heading_order(Degrees::course_from_radians(h), limit)));
             }
             out.push(Sentence::Hsc(Hsc {
@@ -476,8 +495,12 @@ mod tests {
     use crate::scenario::Mode as EndMode;
     use crate::state::{SourceId, Tracker};
 
-    const LIMITS: Limits =
-        Limits { safe_distance: 1852.0, horizon_s: 1200.0, max_rudder: 35.0 * std::f64::consts::PI / 180.0 };
+    const LIMITS: Limits = Limits {
+        safe_distance: 1852.0,
+        horizon_s: 1200.0,
+        max_rudder: 35.0 * std::f64::consts::PI / 180.0,
+        steer: SteerBy::Rudder,
+    };
 
     fn sentence(body: &str) -> Sentence {
         let l = format!("${body}*{:02X}", crate::nmea::checksum(body.as_bytes()));
@@ -670,6 +693,84 @@ mod tests {
         assert!(!out.iter().any(|l| l.contains("ROR")), "{out:?}");
     }
 
+    /// The steering rule, by the daemon's clock: a plan accepted at t0 = 100 s
+    /// steered by heading (the default) orders the heading its turn ends on
+    /// in mode H while the turn is under way and the course once the plan is
+    /// done, never a rudder of its own; `steer = "rudder"` orders the plan's
+    /// rudder in mode R until the return.
+    #[test]
+    fn a_manoeuvre_is_steered_by_heading_unless_the_rudder_is_asked_for() {
+        use crate::daemon::steering::{PlanSettings, Steering};
+        let c = crate::config::Config::from_toml("").unwrap();
+        assert_eq!(c.steer, SteerBy::Heading);
+        let w = world(&[COLLISION], 0.0);
+        let plan = turn(&problem(&w));
+        let mut steering = Steering::new(PlanSettings { valid_s: 1e6, ..PlanSettings::from_config(&c) });
+        let t0 = 100.0;
+        assert!(steering.accept(plan.clone(), t0, 0.0));
+        let order = |steer: SteerBy, now: f64| -> Vec<String> {
+            let mut o = Orders::new(Limits { steer, ..LIMITS });
+            let s = Situation {
+                world: &w,
+                plan: steering.in_force(now),
+                mode: Mode::Live,
+                steering: true,
+                utc: 0.0,
+                inputs_lost: &[],
+            };
+            wire(&o.cycle(&s)).into_iter().filter(|l| l.contains("HTC") || l.contains("ROR")).collect()
+        };
+        let htc = |l: &str| match decode_line(l, &FramerOptions::default(), &Default::default()) {
+            Ok(Sentence::Htc(h)) => h,
+            other => panic!("not an HTC: {other:?}"),
+        };
+        // The turn swings to 032 and settles on 356: its far point first.
+        let far = plan.rows.iter().map(|r| r.state.psi).fold(f64::NEG_INFINITY, f64::max);
+        for now in [t0, t0 + 5.0, t0 + 25.0] {
+            let out = order(SteerBy::Heading, now);
+            assert_eq!(out.len(), 1, "{now}: {out:?}");
+            let h = htc(&out[0]);
+            assert_eq!(h.control.steering_mode, Some(crate::nmea::htc::SteeringMode::HeadingControl));
+            let to = h.control.heading_to_steer.unwrap().0;
+            assert!((to - Degrees::course_from_radians(far).0).abs() < 0.05, "{now}: {to}");
+            assert!(to > 10.0, "{now}: the turn goes to starboard, {to}");
+            let out = order(SteerBy::Rudder, now);
+            assert_eq!(
+                htc(&out[0]).control.steering_mode,
+                Some(crate::nmea::htc::SteeringMode::RudderControl)
+            );
+            assert!(out[1].contains("ROR"), "{out:?}");
+        }
+        // After the return time both steer the course the plan returns to.
+        for steer in [SteerBy::Heading, SteerBy::Rudder] {
+            let out = order(steer, t0 + plan.return_time + 1.0);
+            let h = htc(&out[0]);
+            assert_eq!(h.control.steering_mode, Some(crate::nmea::htc::SteeringMode::HeadingControl));
+            assert_eq!(out.len(), 1, "{out:?}");
+        }
+    }
+
+    /// A turn that swings back without a steady leg: the heading to steer is
+    /// its far point, not the course it comes back to.
+    #[test]
+    fn the_heading_to_steer_of_an_out_and_back_turn_is_its_far_point() {
+        let w = world(&[], 0.0);
+        let p = problem(&w);
+        let arcs = [
+            RudderArc { duration: 20.0, rudder: 0.3 },
+            RudderArc { duration: 40.0, rudder: -0.3 },
+            RudderArc { duration: 20.0, rudder: 0.3 },
+            RudderArc { duration: 60.0, rudder: 0.0 },
+        ];
+        let plan = finish(&p, Method::Pmp, p.speed, &arcs, Default::default());
+        let far = plan.rows.iter().map(|r| r.state.psi).fold(f64::NEG_INFINITY, f64::max);
+        let h = planned_heading(&plan, 0.0, 0.0);
+        assert!(far > 0.2 && (h - far).abs() < 0.01, "steer {h}, far point {far}");
+        // Past the far point: the heading the swing back ends on.
+        let back = planned_heading(&plan, 50.0, 0.0);
+        assert!(back < h - 0.1, "{back} {h}");
+    }
+
     #[test]
     fn plan_rows_in_time() {
         let w = world(&[COLLISION], 0.0);
@@ -678,10 +779,14 @@ mod tests {
         assert_eq!(rudder_at(&plan, 25.0 * ROW_STEP_S), plan.rows[25].rudder);
         assert_eq!(rudder_at(&plan, 1e6), 0.0);
         assert_eq!(rudder_at(&plan, f64::NAN), plan.rows[0].rudder);
-        // Turning: the heading the turn ends on, on the first steady row.
+        // Turning: the heading the turn ends on, its far point where the
+        // rate changes sign, then the first steady row.
+        let reversal = plan.rows.iter().position(|s| s.state.r < -STEADY_RATE).unwrap();
+        assert_eq!(planned_heading(&plan, 0.0, 0.0), plan.rows[reversal].state.psi);
         let steady = plan.rows.iter().position(|s| s.rudder == 0.0 && s.state.r.abs() < STEADY_RATE).unwrap();
         assert!(steady > 40, "{steady}");
-        assert_eq!(planned_heading(&plan, 0.0, 0.0), plan.rows[steady].state.psi);
+        let after = (reversal + 1) as f64 * ROW_STEP_S;
+        assert_eq!(planned_heading(&plan, after, 0.0), plan.rows[steady].state.psi);
         assert!(alteration(&plan, 0.0) > 0.0);
         assert_eq!(planned_heading(&plan, 1e6, 0.25), 0.25);
         assert_eq!(course3(-1e-9), "000");

@@ -9,7 +9,7 @@
 
 mod loop_support;
 
-use loop_support::{self as closed, FAST_GEAR};
+use loop_support as closed;
 use pontus::config::Config;
 use pontus::plan::HoldCourse;
 use pontus::sim::run::closed_loop::{self, ClosedLoop};
@@ -63,45 +63,51 @@ fn the_demo_shows_the_loop_and_draws_it() {
     let _ = std::fs::remove_file(&svg);
 }
 
-/// The acceptance run: j = 2 steered by the daemon keeps every
-/// target at Ds (2 % for sensor timing), comes back to its course, and
-/// loses within 10 % of the path the offline plan loses.
+/// The acceptance run, with the default steering gear
+/// (2.5 deg/s): j = 2 steered by the daemon keeps every target at Ds (2 %
+/// for sensor timing), comes back to its course, and loses within 10 % of
+/// the path the offline plan loses. The daemon steers by heading (the
+/// default `steer`): the simulated autopilot turns through the gear.
 #[test]
 fn j2_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j2");
     let plan = closed::offline_plan(&s);
     assert!(plan.feasible);
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
-    let out = closed::pmp_loop(&s, sim, 20.0, 600.0);
+    let out = closed::pmp_loop(&s, SimOptions::default(), 20.0, 600.0);
     let o = closed::verdict(&s, &out, &plan, 0.02);
     closed::assert_back_on_course(&o, 60.0);
     closed::assert_path_loss_near(&o, &plan, 0.10);
     assert!(out.stats.orders_applied > 500, "{:?}", out.stats);
+    eprintln!("j2, 2.5 deg/s gear: {o:?}\noffline plan: path loss {:.0} m", plan.path_loss);
 }
 
-/// FIXME(steering gear): with the default steering gear (2.5 deg/s)
-/// the loop does not settle. The planner's model takes the rudder to be
-/// wherever it is ordered at once, and the daemon replans from the present
-/// state every cycle; full-rudder corrections that the gear needs 14 to 28 s
-/// to carry out then overshoot, and own ship weaves about its course
-/// instead of steadying on it. This asserts the weaving that is there now;
-/// when the planner models the gear (or the daemon follows the plan in
-/// force), turn it round into the test above.
+/// Formerly the FIXME of the steering gear: with the default gear
+/// (2.5 deg/s) and the daemon ordering the plan's full-rudder turns, own
+/// ship weaved about its course (heading 30 deg rms). Steered by heading it
+/// steadies: after the manoeuvre the heading stays on the course, the rudder
+/// near amidships, and no rudder angle of pontus's own is ever sent. At 10
+/// times real time (the acceptance run above is at 20).
 #[test]
-fn j2_with_the_default_steering_gear_weaves_fixme() {
+fn j2_with_the_default_steering_gear_steadies_on_its_course() {
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j2");
-    let out = closed::pmp_loop(&s, SimOptions::default(), 20.0, 600.0);
-    let tail: Vec<f64> = out
-        .sim
-        .track()
-        .iter()
-        .filter(|p| p.t >= 400.0)
-        .map(|p| pontus::units::wrap_pi(p.state.psi - s.own_course).to_degrees())
-        .collect();
-    let rms = (tail.iter().map(|d| d * d).sum::<f64>() / tail.len() as f64).sqrt();
-    assert!(rms > 3.0, "the ship steadied (heading rms {rms:.1} deg off course): the FIXME is fixed");
+    let plan = closed::offline_plan(&s);
+    let out = closed::pmp_loop(&s, SimOptions::default(), 10.0, 600.0);
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    closed::assert_back_on_course(&o, 120.0);
+    closed::assert_path_loss_near(&o, &plan, 0.10);
+    let since = o.back_on_course_at.unwrap_or(0.0);
+    let tail: Vec<_> = out.sim.track().iter().filter(|p| p.t >= since).collect();
+    let off = |p: &&pontus::sim::TrackPoint| pontus::units::wrap_pi(p.state.psi - s.own_course).to_degrees();
+    let rms = (tail.iter().map(|p| off(p).powi(2)).sum::<f64>() / tail.len() as f64).sqrt();
+    let rudder = tail.iter().map(|p| p.rudder.to_degrees().abs()).fold(0.0, f64::max);
+    assert!(rms < 0.3, "heading {rms:.2} deg rms off course after {since:.0} s");
+    assert!(rudder < 3.0, "rudder up to {rudder:.1} deg after {since:.0} s");
+    // Every order is a heading to steer (HTC mode H), none a rudder angle.
+    assert!(!out.bridge.orders.is_empty());
+    assert!(out.bridge.orders.iter().all(|(_, r)| r.is_none()), "a rudder angle was ordered");
+    assert_eq!(out.bridge.heard.get("ROR"), None);
 }
 
 /// The serial input falls silent for 10 s on the first leg of the
@@ -115,7 +121,7 @@ fn j2_serial_input_gone_for_ten_seconds_mid_manoeuvre() {
     let plan = closed::offline_plan(&s);
     let (from, to) = (150.0, 160.0);
     let events = vec![Scheduled { at: from, event: SimEvent::SensorOutage { duration: to - from } }];
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, events, ..SimOptions::default() };
+    let sim = SimOptions { events, ..SimOptions::default() };
     // 10 times real time and a 5 s silence: half a second of wall clock.
     let out = closed::pmp_loop_silent_after(&s, sim, 10.0, 600.0, 5.0);
     let b = &out.bridge;
@@ -146,7 +152,7 @@ fn j2_target_lost_and_reacquired_under_a_new_number() {
         Scheduled { at: 60.0, event: SimEvent::TargetLost { id: 1 } },
         Scheduled { at: 75.0, event: SimEvent::TargetReacquired { id: 1, number: 41 } },
     ];
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, events, ..SimOptions::default() };
+    let sim = SimOptions { events, ..SimOptions::default() };
     // Avoiding target 1 twice takes longer: 15 min.
     let out = closed::pmp_loop(&s, sim, 20.0, 900.0);
     let o = closed::verdict(&s, &out, &plan, 0.02);
@@ -168,7 +174,7 @@ fn j2_target_manoeuvres_mid_encounter_and_the_daemon_replans() {
     let old = closed::plan_against_manoeuvre(&s, &plan, 1, at, course, speed);
     assert!(old < 0.5 * s.safe_distance, "the plan in force stays safe ({old:.0} m): no test");
     let events = vec![Scheduled { at, event: SimEvent::TargetManoeuvre { id: 1, course, speed } }];
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, events, ..SimOptions::default() };
+    let sim = SimOptions { events, ..SimOptions::default() };
     let out = closed::pmp_loop(&s, sim, 20.0, 600.0);
     closed::verdict(&s, &out, &plan, 0.02);
 }

@@ -6,12 +6,12 @@
 //!     cargo test --release --features long-tests --test closed_loop_long j18   # in CI (.ci/run)
 //!     cargo test --release --features long-tests --test closed_loop_long j34   # by hand, about 30 min
 //!
-//! Both with the steering gear that follows its order at once (see the
-//! FIXME test in `tests/closed_loop.rs` for the 2.5 deg/s gear).
+//! Both with the simulator's default steering gear (2.5 deg/s), the daemon
+//! steering by heading (its default `steer`).
 
 mod loop_support;
 
-use loop_support::{self as closed, FAST_GEAR};
+use loop_support as closed;
 use pontus::config::Config;
 use pontus::sim::SimOptions;
 
@@ -22,7 +22,7 @@ fn j18_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
     let s = closed::scenario("lisowski2024-j18");
     let plan = closed::offline_plan(&s);
     assert!(plan.feasible);
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
+    let sim = SimOptions::default();
     let out = closed::pmp_loop(&s, sim, 10.0, 1500.0);
     eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
     let o = closed::verdict(&s, &out, &plan, 0.02);
@@ -47,7 +47,7 @@ fn j34_closed_loop_passes_every_target_as_well_as_the_plan() {
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j34");
     let plan = closed::offline_plan(&s);
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
+    let sim = SimOptions::default();
     let speed = 2.0;
     let mut config = Config::default_config().unwrap();
     config.planner_budget_s *= speed;

@@ -5,7 +5,7 @@
 //! alarms they must; every sentence sent parses back within 82 characters;
 //! a replay never orders the rudder unless allowed.
 
-use pontus::config::Config;
+use pontus::config::{Config, SteerBy};
 use pontus::daemon::replay::{Pace, Summary, TimeSource, replay};
 use pontus::model::RudderArc;
 use pontus::nmea::{self, DecodeOptions, FramerOptions};
@@ -194,38 +194,53 @@ fn replay_orders_the_rudder_only_when_allowed() {
     assert!(!sent.contains_key("HTC") && !sent.contains_key("ROR") && !sent.contains_key("HSC"));
     let (s, sent) = run(encounter("lisowski2024-j2.nmea"), &mut TurnOnThreat, true, true);
     assert!(s.rudder_orders > 100, "{}", s.rudder_orders);
-    assert_eq!(sent.get("HTC"), sent.get("ROR"));
+    // Steered by heading (the default `steer`): HTC in mode H, no ROR.
+    assert_eq!(sent.get("ROR"), None, "{sent:?}");
     assert!(s.alarms.contains(&1));
 }
 
 #[test]
 fn the_maximum_principle_planner_steers_a_replay_when_allowed() {
     // The first two minutes of j = 2: target 1 closes to 0.44 nm on the
-    // course held, so the planner alters course at once.
-    let lines: Vec<Vec<u8>> = encounter("lisowski2024-j2.nmea").into_iter().take(800).collect();
-    let (planner, steering) = pontus::daemon::planner_for(pontus::config::PlannerKind::Pmp).unwrap();
-    let mut planner = planner;
-    let cfg = Config::default_config().unwrap();
-    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
-    let mut txt = Vec::new();
-    let mut ppnt = Vec::new();
-    let mut htc = 0;
-    let s = rt.block_on(replay(&cfg, lines, planner.as_mut(), steering, Pace::Fast, true, |o| {
-        let s = nmea::decode_line(&o.line, &FramerOptions::default(), &DecodeOptions::default()).unwrap();
-        match s {
-            nmea::Sentence::Txt(t) => txt.push(t.text),
-            nmea::Sentence::Ppnt(p) => ppnt.push(p),
-            nmea::Sentence::Htc(h) => {
-                assert_eq!(h.control.steering_mode, Some(nmea::SteeringMode::RudderControl));
-                htc += 1;
+    // course held, so the planner alters course at once. Steered by heading
+    // (the default), the HTC orders a heading to port of 000 in mode H;
+    // with `steer = "rudder"` it orders the plan's rudder in mode R.
+    for steer in [SteerBy::Heading, SteerBy::Rudder] {
+        let lines: Vec<Vec<u8>> = encounter("lisowski2024-j2.nmea").into_iter().take(800).collect();
+        let (planner, steering) = pontus::daemon::planner_for(pontus::config::PlannerKind::Pmp).unwrap();
+        let mut planner = planner;
+        let cfg = Config { steer, ..Config::default_config().unwrap() };
+        let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+        let mut txt = Vec::new();
+        let mut ppnt = Vec::new();
+        let mut htc = 0;
+        let s = rt.block_on(replay(&cfg, lines, planner.as_mut(), steering, Pace::Fast, true, |o| {
+            let s = nmea::decode_line(&o.line, &FramerOptions::default(), &DecodeOptions::default()).unwrap();
+            match s {
+                nmea::Sentence::Txt(t) => txt.push(t.text),
+                nmea::Sentence::Ppnt(p) => ppnt.push(p),
+                nmea::Sentence::Htc(h) => {
+                    match steer {
+                        SteerBy::Rudder => {
+                            assert_eq!(h.control.steering_mode, Some(nmea::SteeringMode::RudderControl))
+                        }
+                        SteerBy::Heading => {
+                            assert_eq!(h.control.steering_mode, Some(nmea::SteeringMode::HeadingControl));
+                            let to = h.control.heading_to_steer.map_or(0.0, |d| d.0);
+                            assert!(to > 270.0 && to < 350.0, "heading to steer {to}");
+                        }
+                    }
+                    htc += 1;
+                }
+                _ => {}
             }
-            _ => {}
-        }
-    }));
-    assert!(steering && s.stats.plans > 100, "{:?}", s.stats);
-    assert_eq!(htc, s.stats.cycles, "a rudder order every cycle");
-    assert!(txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")), "{txt:?}");
-    assert!(
-        ppnt.iter().all(|p| p.method == nmea::PlanMethod::Pmp && p.feasible && p.alteration.0.abs() > 10.0)
-    );
+        }));
+        assert!(steering && s.stats.plans > 100, "{:?}", s.stats);
+        assert_eq!(htc, s.stats.cycles, "an order every cycle");
+        assert!(txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")), "{txt:?}");
+        assert!(
+            ppnt.iter()
+                .all(|p| p.method == nmea::PlanMethod::Pmp && p.feasible && p.alteration.0.abs() > 10.0)
+        );
+    }
 }

@@ -123,6 +123,7 @@ impl Gateway {
                 safe_distance: config.safe_distance,
                 horizon_s: config.horizon_s,
                 max_rudder: config.ship.max_rudder,
+                steer: config.steer,
             }),
             steering: Steering::new(PlanSettings::from_config(config)),
             mode,
