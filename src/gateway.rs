@@ -9,14 +9,16 @@ use std::io::{IsTerminal, Write};
 use std::path::Path;
 use std::time::Duration;
 
-/// The j = 2 encounter recorded by `pontus sim`, built into the binary.
-const J2_LOG: &[u8] = include_bytes!("../fixtures/logs/lisowski2024-j2.nmea");
-
 /// Logs to stderr (the journal under systemd): `RUST_LOG` or info, colours
 /// only on a terminal.
 fn logging() {
+    logging_at("info");
+}
+
+/// [`logging`] at `level` unless `RUST_LOG` says otherwise.
+fn logging_at(level: &str) {
     use tracing_subscriber::{EnvFilter, fmt, prelude::*};
-    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(level));
     let ansi = std::io::stderr().is_terminal();
     let _ = tracing_subscriber::registry()
         .with(filter)
@@ -137,16 +139,21 @@ pub fn replay(
     replay_lines(lines, &cfg, speed, fast, allow_orders)
 }
 
-pub fn demo(speed: f64, fast: bool) -> Result<()> {
-    logging();
-    let cfg = Config::default_config()?;
-    let lines = J2_LOG
-        .split(|&b| b == b'\n')
-        .map(|l| l.strip_suffix(b"\r").unwrap_or(l).to_vec())
-        .filter(|l| !l.is_empty())
-        .collect();
+/// `pontus demo`: the closed loop (daemon and simulator in this process) on
+/// j = 2 or the scenario given, the live view on stdout, the SVG at the end.
+/// The daemon logs only warnings, so the view stays readable.
+pub fn demo(args: &pontus::sim::run::closed_loop::DemoArgs) -> Result<()> {
+    logging_at("warn");
+    let stdout = std::io::stdout();
+    let tty = stdout.is_terminal();
     eprintln!(
-        "pontus demo: the j = 2 encounter of Lisowski 2024 (30 min) at {speed}x, default configuration"
+        "pontus demo: {} steered by pontus (maximum principle) through the simulator at {}x, 2.5 deg/s steering gear",
+        args.scenario
+            .as_ref()
+            .map_or("the j = 2 encounter of Lisowski 2024".to_string(), |p| p.display().to_string()),
+        args.speed
     );
-    replay_lines(lines, &cfg, Some(speed), fast, false)
+    let mut out = stdout.lock();
+    pontus::sim::run::closed_loop::demo_command(args, &mut out, tty)?;
+    Ok(())
 }

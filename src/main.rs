@@ -66,13 +66,8 @@ enum Command {
         #[arg(long)]
         allow_orders: bool,
     },
-    /// Replays the paper's j = 2 encounter with the default configuration.
-    Demo {
-        #[arg(long, default_value_t = 60.0, conflicts_with = "fast")]
-        speed: f64,
-        #[arg(long)]
-        fast: bool,
-    },
+    /// The closed loop on the paper's j = 2 at accelerated time: pontus steers the simulated ship.
+    Demo(pontus::sim::run::closed_loop::DemoArgs),
 }
 
 /// The planner called `name` on the command line.
@@ -102,7 +97,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Replay { log, config, speed, fast, allow_orders } => {
             gateway::replay(&log, config.as_deref(), speed, fast, allow_orders)
         }
-        Command::Demo { speed, fast } => gateway::demo(speed, fast),
+        Command::Demo(args) => gateway::demo(&args),
         Command::Sim(args) => Ok(pontus::sim::run::main(args)?),
         Command::Plan { scenario, method, csv, json, svg } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;

@@ -39,15 +39,19 @@ fn check_config_names_the_bad_key() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The demo's command line (the run itself: `tests/closed_loop.rs`, through
+/// the entry point this calls).
 #[test]
-fn demo_replays_the_j2_encounter() {
-    let (ok, out, err) = pontus(&["demo", "--fast"]);
+fn demo_takes_speed_svg_and_scenario_and_refuses_a_bad_speed() {
+    let (ok, out, err) = pontus(&["demo", "--help"]);
     assert!(ok, "{err}");
-    assert!(out.lines().all(|l| l.starts_with('$')), "{out}");
-    assert!(out.contains(",101,A,V,TGT 1 CPA 0.44NM"), "{out}");
-    assert!(out.contains(",001,A,V,PONTUS REPLAY"), "{out}");
-    assert!(!out.contains("HTC"), "{out}");
-    assert!(err.contains("replay: 12006 lines over 1800 s (TagBlock)"), "{err}");
+    for flag in ["--speed", "--svg", "--scenario", "--duration"] {
+        assert!(out.contains(flag), "{out}");
+    }
+    let (ok, _, err) = pontus(&["demo", "--speed", "0"]);
+    assert!(!ok && err.contains("--speed must be a positive number, found 0"), "{err}");
+    let (ok, _, err) = pontus(&["demo", "--scenario", "/nonexistent/j2.toml"]);
+    assert!(!ok && err.contains("/nonexistent/j2.toml"), "{err}");
 }
 
 #[test]

@@ -37,6 +37,7 @@ fn the_demo_shows_the_loop_and_draws_it() {
     let _one = closed::one_at_a_time();
     let svg = std::env::temp_dir().join(format!("pontus-demo-{}.svg", std::process::id()));
     let demo = closed_loop::Demo {
+        scenario: closed::scenario("lisowski2024-j2"),
         config: Config::default_config().unwrap(),
         sim: SimOptions::default(),
         planner: Box::new(HoldCourse),
@@ -44,6 +45,7 @@ fn the_demo_shows_the_loop_and_draws_it() {
         offline: None,
         speed: 30.0,
         duration: 30.0,
+        settle_s: None,
         svg: Some(svg.clone()),
         tty: false,
         log_every_s: 10.0,
@@ -61,6 +63,83 @@ fn the_demo_shows_the_loop_and_draws_it() {
     assert!(drawn.contains("Lisowski 2024, Table 1 (j = 2)"));
     assert_eq!(out.sim.track().len(), 31);
     let _ = std::fs::remove_file(&svg);
+}
+
+/// `pontus demo` as the binary runs it (`demo_command`, no arguments but a
+/// faster pace and the SVG's path): the closed loop on j = 2 steered by the
+/// maximum principle through the default gear, the live view every 10 s,
+/// the run ending once own ship is steady on its course with every target
+/// clear; every target passed at Ds, and the SVG well formed with the
+/// realised track and the plan in it.
+#[test]
+fn pontus_demo_steers_j2_past_both_targets_and_draws_track_and_plan() {
+    let _one = closed::one_at_a_time();
+    let svg = std::env::temp_dir().join(format!("pontus-demo-cmd-{}.svg", std::process::id()));
+    let args = closed_loop::DemoArgs { speed: 40.0, svg: Some(svg.clone()), ..Default::default() };
+    let mut view = Vec::new();
+    let out = closed_loop::demo_command(&args, &mut view, false).unwrap();
+    let text = String::from_utf8(view).unwrap();
+    eprint!("{text}");
+    let s = closed::scenario("lisowski2024-j2");
+    let plan = closed::offline_plan(&s);
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    assert!(o.back_on_course(), "{o:?}");
+    // It ends a minute after settling, well before its 30 min.
+    assert!(o.duration < 600.0 && out.stats.stopped, "{o:?}");
+    assert!(
+        text.lines().next().is_some_and(|l| l.starts_with("00:00:00 55°33.000'N 010°57.000'E HDG 000.0"))
+    );
+    assert!(text.contains("| TGT  1 ") && text.contains("101 TGT 1 CPA"), "{text}");
+    assert!(
+        text.contains("target   1: closest 1.00") && text.contains("offline plan (pmp): path loss 1108 m")
+    );
+    assert!(text.contains(&format!("track and plan drawn in {}", svg.display())), "{text}");
+    let drawn = std::fs::read_to_string(&svg).unwrap();
+    let _ = std::fs::remove_file(&svg);
+    well_formed_xml(&drawn);
+    let points = |stroke: &str| {
+        let at = drawn.find(&format!("\" stroke=\"{stroke}\" stroke-width=\"2\"")).unwrap_or(0);
+        let start = drawn[..at].rfind("points=\"").map_or(at, |i| i + 8);
+        drawn[start..at].split_whitespace().count()
+    };
+    // The realised track, a point a second, and the plan, a row every 0.5 s.
+    assert!(points("#1f5fbf") as f64 >= o.duration, "{}", points("#1f5fbf"));
+    assert!(points("#777") > 500, "{}", points("#777"));
+}
+
+/// A small check that `text` is well-formed XML as the SVG writer writes it:
+/// one root, every element closed in order, attributes quoted, no stray `<`
+/// or `&` in text.
+fn well_formed_xml(text: &str) {
+    let mut open: Vec<&str> = Vec::new();
+    let mut rest = text.trim();
+    let mut roots = 0;
+    while !rest.is_empty() {
+        let Some(lt) = rest.find('<') else {
+            assert!(open.is_empty(), "unclosed: {open:?}");
+            break;
+        };
+        let between = &rest[..lt];
+        assert!(!between.contains('&') || between.contains("&amp;") || between.contains("&lt;"), "{between}");
+        let gt = rest[lt..].find('>').map(|i| lt + i).expect("a tag without its end");
+        let tag = &rest[lt + 1..gt];
+        assert!(!tag.contains('<'), "{tag}");
+        assert_eq!(tag.matches('"').count() % 2, 0, "unquoted attribute in <{tag}>");
+        if let Some(name) = tag.strip_prefix('/') {
+            assert_eq!(open.pop(), Some(name.trim()), "</{name}> closes the wrong element");
+        } else if !tag.ends_with('/') {
+            let name = tag.split_whitespace().next().unwrap_or("");
+            if open.is_empty() {
+                roots += 1;
+            }
+            open.push(name);
+        } else if open.is_empty() {
+            roots += 1;
+        }
+        rest = &rest[gt + 1..];
+    }
+    assert!(open.is_empty(), "unclosed: {open:?}");
+    assert_eq!(roots, 1, "one root element");
 }
 
 /// The issue's acceptance run, with the issue's default steering gear
@@ -84,7 +163,7 @@ fn j2_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
 
 /// Formerly the FIXME of the steering gear: with the default gear
 /// (2.5 deg/s) and the daemon ordering the plan's full-rudder turns, own
-/// ship weaved about its course (heading 30 deg rms). Steered by heading it
+/// ship weaved about its course (about 25 deg rms). Steered by heading it
 /// steadies: after the manoeuvre the heading stays on the course, the rudder
 /// near amidships, and no rudder angle of pontus's own is ever sent. At 10
 /// times real time (the acceptance run above is at 20).

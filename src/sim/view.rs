@@ -1,5 +1,6 @@
 //! The live view of a closed-loop run, one status line for the terminal:
-//! time, own position, heading, rudder order, the nearest target's distance,
+//! time, own position, heading, rudder and rudder order (and the heading
+//! the autopilot steers, when ordered one), the nearest target's distance,
 //! CPA and TCPA, and the daemon's active alarms. Pure: a string from the
 //! world and what the bridge heard (`pontus demo` prints it).
 
@@ -59,8 +60,12 @@ pub fn status_line(sim: &Simulation, bridge: &Bridge) -> String {
         None => "no targets".into(),
     };
     let alarms: Vec<String> = bridge.active_alarms().map(|(n, a)| format!("{n:03} {}", a.text)).collect();
+    // Ordered a heading (HTC mode H): the rudder order is the autopilot's.
+    let steer = sim
+        .heading_order()
+        .map_or(String::new(), |h| format!(" (AP {:05.1})", super::wire::wire_course(h).0));
     format!(
-        "{:02}:{:02}:{:02} {} HDG {:05.1} RUD {} ORD {} | {} | {}",
+        "{:02}:{:02}:{:02} {} HDG {:05.1} RUD {} ORD {}{steer} | {} | {}",
         t / 3600,
         t / 60 % 60,
         t % 60,
@@ -90,6 +95,9 @@ mod tests {
         assert!(line.starts_with("00:00:02 55°33.011'N 010°57.000'E HDG 000.0"), "{line}");
         assert!(line.contains("RUD P05.0 ORD P20.0"), "{line}");
         assert!(line.contains("| TGT  2  3.67 nm CPA ") && line.ends_with("| no alarms"), "{line}");
+        sim.command_heading(Degrees(315.0).radians(), f64::NAN);
+        let line = status_line(&sim, &Bridge::default());
+        assert!(line.contains(" ORD P31.3 (AP 315.0) | TGT"), "{line}");
         assert_eq!(position(LatLon { lat_deg: -0.99999999, lon_deg: -179.5 }), "01°00.000'S 179°30.000'W");
     }
 }

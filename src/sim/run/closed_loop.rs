@@ -83,6 +83,10 @@ pub enum LoopError {
     DaemonPanicked,
     #[error("the daemon sent nothing within 20 s of starting")]
     NotReady,
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    #[error("{0}")]
+    Usage(String),
 }
 
 fn io_err(what: &'static str) -> impl FnOnce(io::Error) -> LoopError {
@@ -167,11 +171,46 @@ pub fn run(
     Ok(LoopOutcome { sim, bridge, stats: stats_live, daemon: stats? })
 }
 
-/// The scenario `pontus demo` steers through: the paper's j = 2 (Table 1).
+/// The scenario `pontus demo` steers through by default: the paper's j = 2
+/// (Table 1).
 pub const DEMO_SCENARIO: &str = include_str!("../../../fixtures/scenarios/lisowski2024-j2.toml");
+
+/// `pontus demo`'s default pace: j = 2 is over in about 8 simulated
+/// minutes, under half a minute of wall clock.
+pub const DEMO_SPEED: f64 = 20.0;
+
+/// How long own ship must stay steady on its course, with no target left
+/// that would pass inside Ds, before the demo ends, simulated seconds.
+pub const DEMO_SETTLE_S: f64 = 60.0;
+
+/// `pontus demo`'s command line.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DemoArgs {
+    /// Simulated seconds per wall-clock second.
+    #[arg(long, default_value_t = DEMO_SPEED)]
+    pub speed: f64,
+    /// Where the SVG of the realised track beside the offline plan goes
+    /// (default: pontus-demo.svg in the temporary directory).
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<std::path::PathBuf>,
+    /// Another scenario file (default: the paper's j = 2, built in).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<std::path::PathBuf>,
+    /// The longest run, simulated seconds; it ends sooner once every target
+    /// is clear and own ship has been steady on its course for a minute.
+    #[arg(long, value_name = "S", default_value_t = 1800.0)]
+    pub duration: f64,
+}
+
+impl Default for DemoArgs {
+    fn default() -> Self {
+        DemoArgs { speed: DEMO_SPEED, svg: None, scenario: None, duration: 1800.0 }
+    }
+}
 
 /// How `pontus demo` runs the closed loop.
 pub struct Demo {
+    pub scenario: Scenario,
     /// The daemon's configuration (the embedded default, normally).
     pub config: Config,
     /// The simulator's options (the steering gear, noise, events).
@@ -181,7 +220,12 @@ pub struct Demo {
     /// The plan made offline for the same scenario, drawn beside the track.
     pub offline: Option<crate::plan::Plan>,
     pub speed: f64,
+    /// The longest run, simulated seconds.
     pub duration: f64,
+    /// End the run once no target would pass inside Ds on the present
+    /// heading and own ship has been steady on its original course (1 deg,
+    /// 0.05 deg/s) for this many simulated seconds; None: run the duration.
+    pub settle_s: Option<f64>,
     /// Where the SVG of the run goes, if anywhere.
     pub svg: Option<std::path::PathBuf>,
     /// The view is a terminal: one line rewritten in place, every second.
@@ -190,22 +234,92 @@ pub struct Demo {
     pub log_every_s: f64,
 }
 
-/// `pontus demo`: the closed loop on j = 2 with a live view written to
-/// `view`, the summary at the end, and the SVG of the realised track beside
-/// the offline plan.
+/// `pontus demo` from its command line: the scenario (j = 2 unless given),
+/// the daemon's default configuration with the maximum-principle planner
+/// steering, the simulator's default steering gear, the offline plan for
+/// the SVG; the view goes to `view` (`tty`: a terminal).
+pub fn demo_command(args: &DemoArgs, view: &mut dyn io::Write, tty: bool) -> Result<LoopOutcome, LoopError> {
+    if !(args.speed.is_finite() && args.speed > 0.0) {
+        return Err(LoopError::Usage(format!("--speed must be a positive number, found {}", args.speed)));
+    }
+    if !(args.duration.is_finite() && args.duration > 0.0) {
+        return Err(LoopError::Usage(format!(
+            "--duration must be a positive number, found {}",
+            args.duration
+        )));
+    }
+    let scenario = match &args.scenario {
+        Some(p) => Scenario::load(p)?,
+        None => Scenario::from_toml(DEMO_SCENARIO)?,
+    };
+    let mut config = Config::default_config().map_err(|e| LoopError::Usage(e.to_string()))?;
+    config.planner = crate::config::PlannerKind::Pmp;
+    let (planner, steering) = daemon::planner_for(config.planner)?;
+    let offline = crate::plan::Planner::plan(
+        &mut crate::plan::pmp::Pmp::default(),
+        &crate::plan::Problem::from_scenario(&scenario),
+    );
+    let svg = args.svg.clone().unwrap_or_else(|| std::env::temp_dir().join("pontus-demo.svg"));
+    let d = Demo {
+        scenario,
+        config,
+        sim: SimOptions::default(),
+        planner,
+        steering,
+        offline: Some(offline),
+        speed: args.speed,
+        duration: args.duration,
+        settle_s: Some(DEMO_SETTLE_S),
+        svg: Some(svg),
+        tty,
+        log_every_s: 10.0,
+    };
+    demo(d, view)
+}
+
+/// No target would pass inside `safe_distance` if own ship held its heading
+/// from here, and none is inside it now.
+fn clear_of_targets(sim: &Simulation, safe_distance: f64) -> bool {
+    let own = sim.own();
+    let own_vel = crate::geo::Vec2::velocity(sim.own_speed(), own.psi);
+    sim.target_positions().into_iter().zip(sim.target_velocities()).all(|((_, p), v)| {
+        let rel = p - own.pos;
+        let c = crate::geo::cpa(rel, v - own_vel);
+        rel.norm() >= safe_distance && (c.tcpa <= 0.0 || c.distance >= safe_distance)
+    })
+}
+
+/// Steady on the original course: the terminal tolerance of PROBLEM.md.
+fn steady_on_course(sim: &Simulation) -> bool {
+    use crate::sim::outcome::{ON_COURSE_HEADING_DEG, ON_COURSE_RATE_DEG_S};
+    let own = sim.own();
+    crate::units::wrap_pi(own.psi - sim.initial_course()).abs() <= ON_COURSE_HEADING_DEG.to_radians()
+        && own.r.abs() <= ON_COURSE_RATE_DEG_S.to_radians()
+}
+
+/// `pontus demo`: the closed loop with a live view written to `view`, the
+/// summary at the end, and the SVG of the realised track beside the
+/// offline plan.
 pub fn demo(d: Demo, view: &mut dyn io::Write) -> Result<LoopOutcome, LoopError> {
-    let scenario = Scenario::from_toml(DEMO_SCENARIO)
-        .map_err(|e| io_err("the demo scenario")(io::Error::other(e.to_string())))?;
-    let safe_distance = scenario.safe_distance;
-    let name = scenario.name.clone();
-    let mut setup = ClosedLoop::new(scenario, d.config, d.planner, d.steering);
+    let safe_distance = d.scenario.safe_distance;
+    let name = d.scenario.name.clone();
+    let mut setup = ClosedLoop::new(d.scenario, d.config, d.planner, d.steering);
     setup.sim = d.sim;
     setup.speed = d.speed;
     setup.duration = d.duration;
+    let stop = setup.stop.clone();
     let every = if d.tty { 1.0 } else { d.log_every_s.max(1.0) };
     let mut next = 0.0;
     let mut failed = None;
+    let mut settled_since: Option<f64> = None;
     let out = run(setup, &mut |sim, bridge| {
+        if let Some(settle) = d.settle_s {
+            let settled = clear_of_targets(sim, safe_distance) && steady_on_course(sim);
+            settled_since = if settled { settled_since.or(Some(sim.time())) } else { None };
+            if settled_since.is_some_and(|t0| sim.time() - t0 >= settle) {
+                stop.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
         if sim.time() + 1e-9 < next || failed.is_some() {
             return;
         }

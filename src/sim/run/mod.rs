@@ -368,7 +368,7 @@ pub struct SimArgs {
     /// to it and read rudder orders from it.
     #[arg(long, value_name = "LINK")]
     pub pty: Option<PathBuf>,
-    /// Read rudder orders (HTC mode R, ROR) from UDP datagrams on ADDR.
+    /// Read orders (HTC in mode R or H, ROR) from UDP datagrams on ADDR.
     #[arg(long, value_name = "ADDR")]
     pub orders: Option<SocketAddr>,
     /// Simulated seconds per wall-clock second.
