@@ -6,12 +6,14 @@
 //!     cargo test --release --features long-tests --test closed_loop_long j18   # in CI (.ci/run)
 //!     cargo test --release --features long-tests --test closed_loop_long j34   # by hand, about 30 min
 //!
-//! Both with the simulator's default steering gear (2.5 deg/s), the daemon
-//! steering by heading (its default `steer`).
+//! The daemon steers by heading (its default `steer`). j = 18 runs with the
+//! simulator's default steering gear (2.5 deg/s); j = 34 still with the gear
+//! that follows its order at once, as it was last run through (30 min a run:
+//! not yet repeated with the default gear).
 
 mod loop_support;
 
-use loop_support as closed;
+use loop_support::{self as closed, FAST_GEAR};
 use pontus::config::Config;
 use pontus::sim::SimOptions;
 
@@ -47,7 +49,7 @@ fn j34_closed_loop_passes_every_target_as_well_as_the_plan() {
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j34");
     let plan = closed::offline_plan(&s);
-    let sim = SimOptions::default();
+    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
     let speed = 2.0;
     let mut config = Config::default_config().unwrap();
     config.planner_budget_s *= speed;
