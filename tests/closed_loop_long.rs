@@ -6,15 +6,15 @@
 //!     cargo test --release --features long-tests --test closed_loop_long j18   # in CI (.ci/run)
 //!     cargo test --release --features long-tests --test closed_loop_long j34   # by hand, about 30 min
 //!
-//! The daemon steers by heading (its default `steer`). j = 18 runs with the
-//! simulator's default steering gear (2.5 deg/s); j = 34 still with the gear
-//! that follows its order at once, as it was last run through (30 min a run:
-//! not yet repeated with the default gear).
+//! j = 18 runs as the daemon and simulator come by default: steering by
+//! heading, the 2.5 deg/s steering gear. j = 34 is kept as it was last run
+//! through (30 min a run; not yet repeated with the defaults): the plan's
+//! rudder ordered (`steer = "rudder"`) to a gear that follows it at once.
 
 mod loop_support;
 
 use loop_support::{self as closed, FAST_GEAR};
-use pontus::config::Config;
+use pontus::config::{Config, SteerBy};
 use pontus::sim::SimOptions;
 
 /// j = 18 at 10 times real time: 25 min simulated, 2.5 min of wall clock.
@@ -53,6 +53,7 @@ fn j34_closed_loop_passes_every_target_as_well_as_the_plan() {
     let speed = 2.0;
     let mut config = Config::default_config().unwrap();
     config.planner_budget_s *= speed;
+    config.steer = SteerBy::Rudder;
     let out = closed::pmp_loop_with(&s, sim, speed, 3600.0, 30.0, config);
     eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
     let o = closed::verdict(&s, &out, &plan, 0.02);
