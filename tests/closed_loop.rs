@@ -9,7 +9,7 @@
 
 mod loop_support;
 
-use loop_support::{self as closed, FAST_GEAR};
+use loop_support as closed;
 use pontus::config::Config;
 use pontus::plan::HoldCourse;
 use pontus::sim::run::closed_loop::{self, ClosedLoop};
@@ -37,6 +37,7 @@ fn the_demo_shows_the_loop_and_draws_it() {
     let _one = closed::one_at_a_time();
     let svg = std::env::temp_dir().join(format!("pontus-demo-{}.svg", std::process::id()));
     let demo = closed_loop::Demo {
+        scenario: closed::scenario("lisowski2024-j2"),
         config: Config::default_config().unwrap(),
         sim: SimOptions::default(),
         planner: Box::new(HoldCourse),
@@ -44,6 +45,7 @@ fn the_demo_shows_the_loop_and_draws_it() {
         offline: None,
         speed: 30.0,
         duration: 30.0,
+        settle_s: None,
         svg: Some(svg.clone()),
         tty: false,
         log_every_s: 10.0,
@@ -63,45 +65,128 @@ fn the_demo_shows_the_loop_and_draws_it() {
     let _ = std::fs::remove_file(&svg);
 }
 
-/// The issue's acceptance run: j = 2 steered by the daemon keeps every
-/// target at Ds (2 % for sensor timing), comes back to its course, and
-/// loses within 10 % of the path the offline plan loses.
+/// `pontus demo` as the binary runs it (`demo_command`, no arguments but a
+/// faster pace and the SVG's path): the closed loop on j = 2 steered by the
+/// maximum principle through the default gear, the live view every 10 s,
+/// the run ending once own ship is steady on its course with every target
+/// clear; every target passed at Ds, and the SVG well formed with the
+/// realised track and the plan in it.
+#[test]
+fn pontus_demo_steers_j2_past_both_targets_and_draws_track_and_plan() {
+    let _one = closed::one_at_a_time();
+    let svg = std::env::temp_dir().join(format!("pontus-demo-cmd-{}.svg", std::process::id()));
+    let args = closed_loop::DemoArgs { speed: 40.0, svg: Some(svg.clone()), ..Default::default() };
+    let mut view = Vec::new();
+    let out = closed_loop::demo_command(&args, &mut view, false).unwrap();
+    let text = String::from_utf8(view).unwrap();
+    eprint!("{text}");
+    let s = closed::scenario("lisowski2024-j2");
+    let plan = closed::offline_plan(&s);
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    assert!(o.back_on_course(), "{o:?}");
+    // It ends a minute after settling, well before its 30 min.
+    assert!(o.duration < 600.0 && out.stats.stopped, "{o:?}");
+    assert!(
+        text.lines().next().is_some_and(|l| l.starts_with("00:00:00 55°33.000'N 010°57.000'E HDG 000.0"))
+    );
+    assert!(text.contains("| TGT  1 ") && text.contains("101 TGT 1 CPA"), "{text}");
+    assert!(
+        text.contains("target   1: closest 1.00") && text.contains("offline plan (pmp): path loss 1108 m")
+    );
+    assert!(text.contains(&format!("track and plan drawn in {}", svg.display())), "{text}");
+    let drawn = std::fs::read_to_string(&svg).unwrap();
+    let _ = std::fs::remove_file(&svg);
+    well_formed_xml(&drawn);
+    let points = |stroke: &str| {
+        let at = drawn.find(&format!("\" stroke=\"{stroke}\" stroke-width=\"2\"")).unwrap_or(0);
+        let start = drawn[..at].rfind("points=\"").map_or(at, |i| i + 8);
+        drawn[start..at].split_whitespace().count()
+    };
+    // The realised track, a point a second, and the plan, a row every 0.5 s.
+    assert!(points("#1f5fbf") as f64 >= o.duration, "{}", points("#1f5fbf"));
+    assert!(points("#777") > 500, "{}", points("#777"));
+}
+
+/// A small check that `text` is well-formed XML as the SVG writer writes it:
+/// one root, every element closed in order, attributes quoted, no stray `<`
+/// or `&` in text.
+fn well_formed_xml(text: &str) {
+    let mut open: Vec<&str> = Vec::new();
+    let mut rest = text.trim();
+    let mut roots = 0;
+    while !rest.is_empty() {
+        let Some(lt) = rest.find('<') else {
+            assert!(open.is_empty(), "unclosed: {open:?}");
+            break;
+        };
+        let between = &rest[..lt];
+        assert!(!between.contains('&') || between.contains("&amp;") || between.contains("&lt;"), "{between}");
+        let gt = rest[lt..].find('>').map(|i| lt + i).expect("a tag without its end");
+        let tag = &rest[lt + 1..gt];
+        assert!(!tag.contains('<'), "{tag}");
+        assert_eq!(tag.matches('"').count() % 2, 0, "unquoted attribute in <{tag}>");
+        if let Some(name) = tag.strip_prefix('/') {
+            assert_eq!(open.pop(), Some(name.trim()), "</{name}> closes the wrong element");
+        } else if !tag.ends_with('/') {
+            let name = tag.split_whitespace().next().unwrap_or("");
+            if open.is_empty() {
+                roots += 1;
+            }
+            open.push(name);
+        } else if open.is_empty() {
+            roots += 1;
+        }
+        rest = &rest[gt + 1..];
+    }
+    assert!(open.is_empty(), "unclosed: {open:?}");
+    assert_eq!(roots, 1, "one root element");
+}
+
+/// The issue's acceptance run, with the issue's default steering gear
+/// (2.5 deg/s): j = 2 steered by the daemon keeps every target at Ds (2 %
+/// for sensor timing), comes back to its course, and loses within 10 % of
+/// the path the offline plan loses. The daemon steers by heading (the
+/// default `steer`): the simulated autopilot turns through the gear.
 #[test]
 fn j2_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j2");
     let plan = closed::offline_plan(&s);
     assert!(plan.feasible);
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
-    let out = closed::pmp_loop(&s, sim, 20.0, 600.0);
+    let out = closed::pmp_loop(&s, SimOptions::default(), 20.0, 600.0);
     let o = closed::verdict(&s, &out, &plan, 0.02);
     closed::assert_back_on_course(&o, 60.0);
     closed::assert_path_loss_near(&o, &plan, 0.10);
     assert!(out.stats.orders_applied > 500, "{:?}", out.stats);
+    eprintln!("j2, 2.5 deg/s gear: {o:?}\noffline plan: path loss {:.0} m", plan.path_loss);
 }
 
-/// FIXME(steering gear): with the issue's default steering gear (2.5 deg/s)
-/// the loop does not settle. The planner's model takes the rudder to be
-/// wherever it is ordered at once, and the daemon replans from the present
-/// state every cycle; full-rudder corrections that the gear needs 14 to 28 s
-/// to carry out then overshoot, and own ship weaves about its course
-/// instead of steadying on it. This asserts the weaving that is there now;
-/// when the planner models the gear (or the daemon follows the plan in
-/// force), turn it round into the test above.
+/// Formerly the FIXME of the steering gear: with the default gear
+/// (2.5 deg/s) and the daemon ordering the plan's full-rudder turns, own
+/// ship weaved about its course (about 25 deg rms). Steered by heading it
+/// steadies: after the manoeuvre the heading stays on the course, the rudder
+/// near amidships, and no rudder angle of pontus's own is ever sent. At 10
+/// times real time (the acceptance run above is at 20).
 #[test]
-fn j2_with_the_default_steering_gear_weaves_fixme() {
+fn j2_with_the_default_steering_gear_steadies_on_its_course() {
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j2");
-    let out = closed::pmp_loop(&s, SimOptions::default(), 20.0, 600.0);
-    let tail: Vec<f64> = out
-        .sim
-        .track()
-        .iter()
-        .filter(|p| p.t >= 400.0)
-        .map(|p| pontus::units::wrap_pi(p.state.psi - s.own_course).to_degrees())
-        .collect();
-    let rms = (tail.iter().map(|d| d * d).sum::<f64>() / tail.len() as f64).sqrt();
-    assert!(rms > 3.0, "the ship steadied (heading rms {rms:.1} deg off course): the FIXME is fixed");
+    let plan = closed::offline_plan(&s);
+    let out = closed::pmp_loop(&s, SimOptions::default(), 10.0, 600.0);
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    closed::assert_back_on_course(&o, 120.0);
+    closed::assert_path_loss_near(&o, &plan, 0.10);
+    let since = o.back_on_course_at.unwrap_or(0.0);
+    let tail: Vec<_> = out.sim.track().iter().filter(|p| p.t >= since).collect();
+    let off = |p: &&pontus::sim::TrackPoint| pontus::units::wrap_pi(p.state.psi - s.own_course).to_degrees();
+    let rms = (tail.iter().map(|p| off(p).powi(2)).sum::<f64>() / tail.len() as f64).sqrt();
+    let rudder = tail.iter().map(|p| p.rudder.to_degrees().abs()).fold(0.0, f64::max);
+    assert!(rms < 0.3, "heading {rms:.2} deg rms off course after {since:.0} s");
+    assert!(rudder < 3.0, "rudder up to {rudder:.1} deg after {since:.0} s");
+    // Every order is a heading to steer (HTC mode H), none a rudder angle.
+    assert!(!out.bridge.orders.is_empty());
+    assert!(out.bridge.orders.iter().all(|(_, r)| r.is_none()), "a rudder angle was ordered");
+    assert_eq!(out.bridge.heard.get("ROR"), None);
 }
 
 /// The serial input falls silent for 10 s on the first leg of the
@@ -115,7 +200,7 @@ fn j2_serial_input_gone_for_ten_seconds_mid_manoeuvre() {
     let plan = closed::offline_plan(&s);
     let (from, to) = (150.0, 160.0);
     let events = vec![Scheduled { at: from, event: SimEvent::SensorOutage { duration: to - from } }];
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, events, ..SimOptions::default() };
+    let sim = SimOptions { events, ..SimOptions::default() };
     // 10 times real time and a 5 s silence: half a second of wall clock.
     let out = closed::pmp_loop_silent_after(&s, sim, 10.0, 600.0, 5.0);
     let b = &out.bridge;
@@ -146,7 +231,7 @@ fn j2_target_lost_and_reacquired_under_a_new_number() {
         Scheduled { at: 60.0, event: SimEvent::TargetLost { id: 1 } },
         Scheduled { at: 75.0, event: SimEvent::TargetReacquired { id: 1, number: 41 } },
     ];
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, events, ..SimOptions::default() };
+    let sim = SimOptions { events, ..SimOptions::default() };
     // Avoiding target 1 twice takes longer: 15 min.
     let out = closed::pmp_loop(&s, sim, 20.0, 900.0);
     let o = closed::verdict(&s, &out, &plan, 0.02);
@@ -168,7 +253,7 @@ fn j2_target_manoeuvres_mid_encounter_and_the_daemon_replans() {
     let old = closed::plan_against_manoeuvre(&s, &plan, 1, at, course, speed);
     assert!(old < 0.5 * s.safe_distance, "the plan in force stays safe ({old:.0} m): no test");
     let events = vec![Scheduled { at, event: SimEvent::TargetManoeuvre { id: 1, course, speed } }];
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, events, ..SimOptions::default() };
+    let sim = SimOptions { events, ..SimOptions::default() };
     let out = closed::pmp_loop(&s, sim, 20.0, 600.0);
     closed::verdict(&s, &out, &plan, 0.02);
 }

@@ -5,7 +5,7 @@
 //! alarms they must; every sentence sent parses back within 82 characters;
 //! a replay never orders the rudder unless allowed.
 
-use pontus::config::Config;
+use pontus::config::{Config, SteerBy};
 use pontus::daemon::replay::{Pace, Summary, TimeSource, replay};
 use pontus::model::{Domain, RudderArc, Shape};
 use pontus::nmea::{self, DecodeOptions, FramerOptions};
@@ -176,13 +176,16 @@ fn replay_orders_the_rudder_only_when_allowed() {
     assert!(!sent.contains_key("HTC") && !sent.contains_key("ROR") && !sent.contains_key("HSC"));
     let (s, sent) = run(encounter("lisowski2024-j2.nmea"), &mut TurnOnThreat, true, true);
     assert!(s.rudder_orders > 100, "{}", s.rudder_orders);
-    assert_eq!(sent.get("HTC"), sent.get("ROR"));
+    // Steered by heading (the default `steer`): HTC in mode H, no ROR.
+    assert_eq!(sent.get("ROR"), None, "{sent:?}");
     assert!(s.alarms.contains(&1));
 }
 
 /// The j = 2 encounter's first two minutes replayed with orders allowed
 /// under `cfg` and the planner it names: the summary, the advisories, the
-/// plan details and the rudder orders (HTC in rudder mode) sent.
+/// plan details and the orders (HTC) sent. Steered by heading (the
+/// default), each HTC orders a heading to port of 000 in mode H; with
+/// `steer = "rudder"`, the plan's rudder in mode R.
 fn steer_j2(cfg: &Config) -> (Summary, Vec<String>, Vec<nmea::Ppnt>, u64) {
     // Target 1 closes to 0.44 nm on the course held, so a steering planner
     // alters course at once.
@@ -197,7 +200,16 @@ fn steer_j2(cfg: &Config) -> (Summary, Vec<String>, Vec<nmea::Ppnt>, u64) {
             nmea::Sentence::Txt(t) => txt.push(t.text),
             nmea::Sentence::Ppnt(p) => ppnt.push(p),
             nmea::Sentence::Htc(h) => {
-                assert_eq!(h.control.steering_mode, Some(nmea::SteeringMode::RudderControl));
+                match cfg.steer {
+                    SteerBy::Rudder => {
+                        assert_eq!(h.control.steering_mode, Some(nmea::SteeringMode::RudderControl))
+                    }
+                    SteerBy::Heading => {
+                        assert_eq!(h.control.steering_mode, Some(nmea::SteeringMode::HeadingControl));
+                        let to = h.control.heading_to_steer.map_or(0.0, |d| d.0);
+                        assert!(to > 270.0 && to < 350.0, "heading to steer {to}");
+                    }
+                }
                 htc += 1;
             }
             _ => {}
@@ -214,29 +226,38 @@ fn config(planner: &str, extra: &str) -> Config {
 
 #[test]
 fn the_maximum_principle_planner_steers_a_replay_when_allowed() {
-    let (s, txt, ppnt, htc) = steer_j2(&config("pmp", ""));
-    assert!(s.stats.plans > 100, "{:?}", s.stats);
-    assert_eq!(htc, s.stats.cycles, "a rudder order every cycle");
-    assert!(txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")), "{txt:?}");
-    assert!(
-        ppnt.iter().all(|p| p.method == nmea::PlanMethod::Pmp && p.feasible && p.alteration.0.abs() > 10.0)
-    );
+    for steer in ["heading", "rudder"] {
+        let (s, txt, ppnt, htc) = steer_j2(&config("pmp", &format!("steer = \"{steer}\"\n")));
+        assert!(s.stats.plans > 100, "{:?}", s.stats);
+        assert_eq!(htc, s.stats.cycles, "an order every cycle");
+        assert!(txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")), "{txt:?}");
+        assert!(
+            ppnt.iter()
+                .all(|p| p.method == nmea::PlanMethod::Pmp && p.feasible && p.alteration.0.abs() > 10.0)
+        );
+    }
 }
 
 #[test]
 fn the_dp_planner_steers_a_replay_when_allowed() {
-    let cfg = config("dp", "");
-    assert_eq!(cfg.planner, pontus::config::PlannerKind::Dp);
-    let (s, txt, ppnt, htc) = steer_j2(&cfg);
-    // Target 1's alarm and the replay's; a plan and a rudder order every cycle.
-    assert!(s.alarms.contains(&101) && s.alarms.contains(&1), "{:?}", s.alarms);
-    assert!(s.stats.cycles > 100 && s.stats.plans == s.stats.cycles, "{:?}", s.stats);
-    assert_eq!(htc, s.stats.cycles, "a rudder order every cycle");
-    assert!(txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")), "{txt:?}");
-    assert!(
-        ppnt.iter().all(|p| p.method == nmea::PlanMethod::Dp && p.feasible && p.alteration.0.abs() > 10.0),
-        "{ppnt:?}"
-    );
+    for steer in ["heading", "rudder"] {
+        let cfg = config("dp", &format!("steer = \"{steer}\"\n"));
+        assert_eq!(cfg.planner, pontus::config::PlannerKind::Dp);
+        let (s, txt, ppnt, htc) = steer_j2(&cfg);
+        // Target 1's alarm and the replay's; a plan and an order every cycle.
+        assert!(s.alarms.contains(&101) && s.alarms.contains(&1), "{steer}: {:?}", s.alarms);
+        assert!(s.stats.cycles > 100 && s.stats.plans == s.stats.cycles, "{steer}: {:?}", s.stats);
+        assert_eq!(htc, s.stats.cycles, "{steer}: an order every cycle");
+        assert!(
+            txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")),
+            "{steer}: {txt:?}"
+        );
+        assert!(
+            ppnt.iter()
+                .all(|p| p.method == nmea::PlanMethod::Dp && p.feasible && p.alteration.0.abs() > 10.0),
+            "{steer}: {ppnt:?}"
+        );
+    }
 }
 
 /// A planner that hands every problem on to another and keeps its domains.
