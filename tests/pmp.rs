@@ -260,3 +260,45 @@ fn replanning_every_cycle_stays_safe() {
     // Ten minutes on, the ship is back on its course.
     assert!((p.start.psi - p.course).abs() < 1f64.to_radians());
 }
+
+/// The daemon's way through j = 34, where target 13 cannot be escaped: a
+/// warm replan (last cycle's plan refined) must fall short by no more than
+/// a cold plan of the same moment, and the ship flown along the
+/// successive plans keeps every other target at Dreq.
+#[test]
+fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
+    use pontus::geo::Vec2;
+    use pontus::model::{ShipState, Target};
+    let s = scenario("lisowski2024-j34.toml");
+    let mut p = Problem::from_scenario(&s);
+    let mut pmp = Pmp::default();
+    let cycle = 10.0;
+    let mut own = Vec2::ZERO;
+    let mut t = 0.0;
+    let mut warm_used = 0;
+    for _ in 0..30 {
+        let plan = pmp.plan(&p);
+        let c = verify(&p, &plan);
+        let cold = verify(&p, &Pmp::default().plan(&p));
+        assert!(
+            c.worst_shortfall.max(0.0) <= cold.worst_shortfall.max(0.0) + 2.0,
+            "t = {t} s: replan {} m short, cold plan {} m",
+            c.worst_shortfall,
+            cold.worst_shortfall
+        );
+        if plan.diagnostics.get("warm_start") == Some(&serde_json::json!(true)) {
+            warm_used += 1;
+        }
+        let i = ((cycle / pontus::plan::ROW_STEP_S) as usize).min(plan.rows.len() - 1);
+        let st = plan.rows[i].state;
+        own += st.pos;
+        t += cycle;
+        for tg in s.targets.iter().filter(|tg| tg.id != 13) {
+            let d = (tg.at(t) - own).norm();
+            assert!(d >= 1852.0 * 0.995, "target {} at {d:.0} m at t = {t} s", tg.id);
+        }
+        p.start = ShipState { pos: Vec2::ZERO, psi: st.psi, r: st.r };
+        p.targets = s.targets.iter().map(|tg| Target { pos: tg.at(t) - own, ..*tg }).collect();
+    }
+    assert!(warm_used > 10, "warm start used only {warm_used} times");
+}
