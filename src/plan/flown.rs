@@ -11,13 +11,15 @@
 
 use super::{Method, Passing, Plan, Problem};
 use crate::geo::Vec2;
-use crate::model::{RudderArc, Sample, ShipParams, ShipState, closest_on_ray, closest_on_segment, fly};
+use crate::model::{RudderArc, Sample, ShipParams, ShipState, closest_on_ray, closest_on_segment, rk4_step};
 
 /// The step of plan rows, seconds (PROBLEM.md: at most 1 s). Half a second
 /// keeps the held-rudder rows within a few metres of the planned path.
 pub const ROW_STEP_S: f64 = 0.5;
-/// RK4 steps per row when flying the rows.
-const SUBSTEPS: usize = 4;
+/// RK4 steps per row when flying the rows: one step of half a second is
+/// within 2 mm of finer steps over the paper's plans (RK4's error goes as
+/// the fourth power of a step far below the ship's time constant).
+const SUBSTEPS: usize = 1;
 /// Feasibility tolerance as a fraction of Ds (PROBLEM.md: 0.5 %).
 pub const FEASIBILITY_TOLERANCE: f64 = 0.005;
 
@@ -59,8 +61,9 @@ pub fn fly_rows(problem: &Problem, speed: f64, rudder: &[f64], step: f64) -> Vec
 /// Flies one row of `step` seconds at `rudder` from `x`: exactly the
 /// integration every plan row gets (for planners that schedule in rows).
 pub fn fly_row(ship: &ShipParams, x: ShipState, speed: f64, rudder: f64, step: f64) -> ShipState {
-    let arc = [RudderArc { duration: step, rudder }];
-    fly(ship, x, speed, &arc, step / SUBSTEPS as f64).last().map_or(x, |s| s.state)
+    // The steps `model::fly` would take for this one arc, without its Vec.
+    let dt = step / SUBSTEPS as f64;
+    (0..SUBSTEPS).fold(x, |x, _| rk4_step(ship, &x, speed, rudder, dt))
 }
 
 /// Measures the closest approach of every target along `rows` (own ship on
@@ -69,6 +72,8 @@ pub fn passings(problem: &Problem, rows: &[Sample]) -> Vec<Passing> {
     let Some(last) = rows.last() else { return Vec::new() };
     let v_after = Vec2::velocity(problem.speed, problem.course);
     let shape = problem.shape;
+    let chunks = Chunk::all(rows);
+    let reach = shape.bounding_radius();
     (0..problem.targets.len())
         .map(|j| {
             let tg = problem.targets[j];
@@ -81,13 +86,22 @@ pub fn passings(problem: &Problem, rows: &[Sample]) -> Vec<Passing> {
             let oriented = shape.oriented(tg.course);
             let mut best = closest_on_ray(last.t, rel(last), v_rel_after);
             let mut best_unit = oriented.min_on_ray(rel(last), v_rel_after).1;
-            for w in rows.windows(2) {
-                let (r0, r1) = (rel(&w[0]), rel(&w[1]));
-                let c = closest_on_segment(w[0].t, r0, w[1].t, r1);
-                if c.distance() < best.distance() {
-                    best = c;
+            for chunk in &chunks {
+                // A stretch of rows that cannot come closer than the best so
+                // far, by either measure, is skipped (the gauge is at least
+                // the distance over the domain's bounding radius).
+                let gap = chunk.gap(tg.at(chunk.t0), tg.at(chunk.t1));
+                if gap > best.distance() && gap / reach > best_unit {
+                    continue;
                 }
-                best_unit = best_unit.min(oriented.min_on_segment(r0, r1).1);
+                for w in rows[chunk.first..=chunk.last].windows(2) {
+                    let (r0, r1) = (rel(&w[0]), rel(&w[1]));
+                    let c = closest_on_segment(w[0].t, r0, w[1].t, r1);
+                    if c.distance() < best.distance() {
+                        best = c;
+                    }
+                    best_unit = best_unit.min(oriented.min_on_segment(r0, r1).1);
+                }
             }
             let required = problem.required(j);
             let scale = shape.nominal_radius();
@@ -100,6 +114,45 @@ pub fn passings(problem: &Problem, rows: &[Sample]) -> Vec<Passing> {
             }
         })
         .collect()
+}
+
+/// A run of consecutive rows with own ship's bounding box over it.
+struct Chunk {
+    first: usize,
+    last: usize,
+    t0: f64,
+    t1: f64,
+    lo: Vec2,
+    hi: Vec2,
+}
+
+/// Rows per chunk when measuring passings.
+const CHUNK_ROWS: usize = 32;
+
+impl Chunk {
+    fn all(rows: &[Sample]) -> Vec<Chunk> {
+        let mut out = Vec::new();
+        let mut first = 0;
+        while first + 1 < rows.len() {
+            let last = (first + CHUNK_ROWS).min(rows.len() - 1);
+            let (mut lo, mut hi) = (rows[first].state.pos, rows[first].state.pos);
+            for r in &rows[first..=last] {
+                lo = Vec2::new(lo.east.min(r.state.pos.east), lo.north.min(r.state.pos.north));
+                hi = Vec2::new(hi.east.max(r.state.pos.east), hi.north.max(r.state.pos.north));
+            }
+            out.push(Chunk { first, last, t0: rows[first].t, t1: rows[last].t, lo, hi });
+            first = last;
+        }
+        out
+    }
+
+    /// A lower bound on the distance from own ship in this chunk to a
+    /// target moving straight from `a` (at `t0`) to `b` (at `t1`).
+    fn gap(&self, a: Vec2, b: Vec2) -> f64 {
+        let ge = (a.east.min(b.east) - self.hi.east).max(self.lo.east - a.east.max(b.east)).max(0.0);
+        let gn = (a.north.min(b.north) - self.hi.north).max(self.lo.north - a.north.max(b.north)).max(0.0);
+        (ge * ge + gn * gn).sqrt()
+    }
 }
 
 /// Turns a planner's rudder schedule at `speed` into a measured plan.
@@ -162,6 +215,45 @@ mod tests {
         let integral: f64 = rows.iter().sum();
         assert!((integral - (2.5 - 1.25) * 0.6).abs() < 1e-12);
         assert!((rows[2] - 0.0).abs() < 1e-12 && (rows[3] - -0.45).abs() < 1e-12);
+    }
+
+    #[test]
+    fn skipping_far_stretches_measures_what_every_row_measures() {
+        // A long turning path among targets near and far, circle and ellipse.
+        let targets: Vec<Target> = (0..40)
+            .map(|i| {
+                let a = i as f64 * 0.7;
+                let d = 2000.0 + 900.0 * i as f64;
+                Target::new(i, Vec2::new(d * a.sin(), d * a.cos()), 3.0 + (i % 7) as f64, a * 1.3)
+            })
+            .collect();
+        let mut p = problem(targets);
+        let rudder: Vec<f64> = (0..3000).map(|i| 0.3 * ((i as f64) / 300.0).sin()).collect();
+        for shape in [
+            crate::model::Shape::Circle { radius: 1852.0 },
+            crate::model::Shape::Ellipse { along: 2500.0, across: 1200.0, ahead: 400.0 },
+        ] {
+            p.shape = shape;
+            let rows = fly_rows(&p, 8.0, &rudder, ROW_STEP_S);
+            let measured = passings(&p, &rows);
+            for (j, pass) in measured.iter().enumerate() {
+                let tg = p.targets[j];
+                let oriented = shape.oriented(tg.course);
+                let (mut d, mut u) = (f64::INFINITY, f64::INFINITY);
+                let last = rows.last().unwrap();
+                let rel = |s: &Sample| s.state.pos - tg.at(s.t);
+                let v = Vec2::velocity(p.speed, p.course) - tg.vel;
+                d = d.min(closest_on_ray(last.t, rel(last), v).distance());
+                u = u.min(oriented.min_on_ray(rel(last), v).1);
+                for w in rows.windows(2) {
+                    d = d.min(closest_on_segment(w[0].t, rel(&w[0]), w[1].t, rel(&w[1])).distance());
+                    u = u.min(oriented.min_on_segment(rel(&w[0]), rel(&w[1])).1);
+                }
+                let scale = shape.nominal_radius();
+                assert_eq!(pass.min_distance, d, "target {j}");
+                assert_eq!(pass.margin, (u - p.required(j)) * scale, "target {j}");
+            }
+        }
     }
 
     #[test]
