@@ -250,6 +250,19 @@ struct Scan<'a> {
     hi: Vec2,
     reach: f64,
     shift: f64,
+    /// Runs of segments with own ship's box over each: (first point, last
+    /// point, lo, hi).
+    chunks: Vec<(usize, usize, Vec2, Vec2)>,
+}
+
+/// Segments per chunk of a flight when scanning for touches.
+const CHUNK_SEGMENTS: usize = 8;
+
+/// The gap between the box `lo`..`hi` and the box of the segment `a`-`b`.
+fn box_gap(lo: Vec2, hi: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let gap_e = (a.east.min(b.east) - hi.east).max(lo.east - a.east.max(b.east)).max(0.0);
+    let gap_n = (a.north.min(b.north) - hi.north).max(lo.north - a.north.max(b.north)).max(0.0);
+    (gap_e * gap_e + gap_n * gap_n).sqrt()
 }
 
 impl<'a> Scan<'a> {
@@ -257,17 +270,28 @@ impl<'a> Scan<'a> {
         let last = *points.last()?;
         // Own ship's bounding box over the manoeuvre: a target whose own box
         // stays far from it cannot touch there, and is not scanned.
-        let (mut lo, mut hi) =
+        let empty =
             (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
-        for p in points {
-            lo = Vec2::new(lo.east.min(p.x.east), lo.north.min(p.x.north));
-            hi = Vec2::new(hi.east.max(p.x.east), hi.north.max(p.x.north));
+        let grow = |(lo, hi): (Vec2, Vec2), p: &Point<f64>| {
+            (
+                Vec2::new(lo.east.min(p.x.east), lo.north.min(p.x.north)),
+                Vec2::new(hi.east.max(p.x.east), hi.north.max(p.x.north)),
+            )
+        };
+        let (lo, hi) = points.iter().fold(empty, grow);
+        let mut chunks = Vec::with_capacity(points.len() / CHUNK_SEGMENTS + 1);
+        let mut first = 0;
+        while first + 1 < points.len() {
+            let end = (first + CHUNK_SEGMENTS).min(points.len() - 1);
+            let (clo, chi) = points[first..=end].iter().fold(empty, grow);
+            chunks.push((first, end, clo, chi));
+            first = end;
         }
         let (reach, shift) = match problem.domain {
             crate::model::Domain::Circle { radius } => (radius, 0.0),
             crate::model::Domain::Ellipse { along, across, ahead } => (along.max(across), ahead.abs()),
         };
-        Some(Scan { problem, points, last, lo, hi, reach, shift })
+        Some(Scan { problem, points, last, lo, hi, reach, shift, chunks })
     }
 
     /// Target `j`'s closest approach on the manoeuvre and on the continuation.
@@ -280,28 +304,33 @@ impl<'a> Scan<'a> {
             let (e, n) = unit(&map, p.x.east - q.east, p.x.north - q.north);
             Vec2::new(e, n)
         };
-        let (a, b) = (tg.pos, tg.at(last.t));
-        let gap_e = (a.east.min(b.east) - hi.east).max(lo.east - a.east.max(b.east)).max(0.0);
-        let gap_n = (a.north.min(b.north) - hi.north).max(lo.north - a.north.max(b.north)).max(0.0);
-        let bound = ((gap_e * gap_e + gap_n * gap_n).sqrt() - self.shift) / self.reach;
+        let bound = (box_gap(lo, hi, tg.pos, tg.at(last.t)) - self.shift) / self.reach;
         let mut best = (f64::INFINITY, 0usize, 0.0);
-        let mut prev = rel(&points[0]);
-        if bound > FAR {
-            // A lower bound stands in for the distance: far beyond any watch.
-            prev = rel(&last);
-        }
-        for (i, w) in points.windows(2).enumerate().take(if bound > FAR { 0 } else { usize::MAX }) {
-            let next = rel(&w[1]);
-            let c = closest_on_segment(w[0].t, prev, w[1].t, next);
-            // Own ship's start is data, not a touch: a target inside its
-            // domain at t = 0 is measured by where it comes closest after.
-            let at_start = i == 0 && c.t <= w[0].t;
-            let d2 = c.rel.norm2();
-            if d2 < best.0 && !at_start {
-                best = (d2, i, c.t);
+        if bound <= FAR {
+            // Only the chunks that could come closer than the best so far.
+            for &(a, b, clo, chi) in &self.chunks {
+                let gap =
+                    (box_gap(clo, chi, tg.at(points[a].t), tg.at(points[b].t)) - self.shift) / self.reach;
+                if gap > 0.0 && gap * gap > best.0 {
+                    continue;
+                }
+                let mut prev = rel(&points[a]);
+                for i in a..b {
+                    let next = rel(&points[i + 1]);
+                    let c = closest_on_segment(points[i].t, prev, points[i + 1].t, next);
+                    // Own ship's start is data, not a touch: a target inside its
+                    // domain at t = 0 is measured by where it comes closest after.
+                    let at_start = i == 0 && c.t <= points[i].t;
+                    let d2 = c.rel.norm2();
+                    if d2 < best.0 && !at_start {
+                        best = (d2, i, c.t);
+                    }
+                    prev = next;
+                }
             }
-            prev = next;
         }
+        // A lower bound stands in for the distance far beyond any watch.
+        let prev = rel(&last);
         // Squared distances were compared; the touch keeps the distance.
         best.0 = if bound > FAR { bound } else { best.0.sqrt() };
         if points.len() == 1 {
