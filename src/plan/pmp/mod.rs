@@ -59,7 +59,7 @@ impl Default for Settings {
             speed_factors: vec![1.0, 0.75, 0.5, 0.3],
             margin_m: 2.0,
             starts_per_side: 1,
-            samples: 300,
+            samples: 100,
         }
     }
 }
@@ -117,6 +117,12 @@ struct Search<'a> {
 /// required distance at t = 0 may lie beyond any escape: their own
 /// unavoidable shortfall is measured first.
 const ESCAPE_HORIZON_S: f64 = 300.0;
+/// Sampled guesses refined per side (more than one: the sampled landscape
+/// has several basins near the best).
+const SAMPLED_STARTS: usize = 2;
+/// How far a warm replan may fall short of this cycle's best escape from
+/// a target beyond escape, as a fraction of Ds.
+const ESCAPE_SLACK: f64 = 1e-3;
 /// PROBLEM.md's tolerance on every distance, as a fraction of Ds.
 const FEASIBILITY_TOLERANCE: f64 = 0.005;
 
@@ -250,10 +256,11 @@ impl<'a> Search<'a> {
         layout: Layout,
         speed: f64,
         guesses: Vec<Vec<f64>>,
+        k: usize,
         best: &mut Option<Outcome>,
     ) -> Vec<Outcome> {
         let spec = self.spec(layout, speed);
-        let k = self.settings.starts_per_side.max(1);
+        let k = k.max(1);
         // The best k guesses on each side, by (largest shortfall, path loss).
         let mut kept: [Vec<(f64, f64, Vec<f64>)>; 2] = [Vec::new(), Vec::new()];
         // Targets visited most dangerous first, so that a hopeless guess is
@@ -409,12 +416,12 @@ impl<'a> Search<'a> {
                 break;
             }
             let before = best.as_ref().map(|b| (b.worst, b.path_loss));
-            stage = self.refine(layout, speed, guesses, &mut best);
+            stage = self.refine(layout, speed, guesses, self.settings.starts_per_side, &mut best);
             // Branching did not reach a plan that keeps every distance: look
             // over the whole space of this structure too.
             if legs > first_legs && !route && best.as_ref().is_some_and(|b| b.worst > self.tol) {
                 let sampled = Self::sampled_guesses(layout, self.settings.samples);
-                stage.extend(self.refine(layout, speed, sampled, &mut best));
+                stage.extend(self.refine(layout, speed, sampled, SAMPLED_STARTS, &mut best));
                 stage.sort_by(|a, b| {
                     if better(a, b, self.tol) {
                         std::cmp::Ordering::Less
@@ -491,7 +498,7 @@ impl<'a> Search<'a> {
                 }
             }
         }
-        self.refine(layout, speed, guesses, &mut best);
+        self.refine(layout, speed, guesses, self.settings.starts_per_side, &mut best);
         best.unwrap_or_else(|| full.clone())
     }
 
@@ -607,7 +614,14 @@ impl Planner for Pmp {
             let back =
                 search.solve(&search.spec(Layout { initial_hold: false, legs: 0 }, problem.speed), &[]);
             let o = if back.worst <= 0.0 { back } else { search.warm(&w) };
-            if o.worst <= 0.0 || (w.worst > 0.0 && o.worst <= w.worst + 0.005) {
+            // Where a target is beyond escape, last cycle's manoeuvre refined
+            // may miss this cycle's best escape from it by a little (the two
+            // are found apart): within 0.1 % of Ds it stands.
+            let escaping = bounds.iter().any(|b| *b > 0.0);
+            if o.worst <= 0.0
+                || (escaping && o.worst <= ESCAPE_SLACK)
+                || (w.worst > 0.0 && o.worst <= w.worst + 0.005)
+            {
                 chosen = Some(o);
                 warm_used = true;
             }

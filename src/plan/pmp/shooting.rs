@@ -333,10 +333,10 @@ impl<'a> Spec<'a> {
                 break;
             }
             mu = mu.max(2.0 * lam.iter().fold(0.0f64, |m, l| m.max(l.abs())));
-            // Trust region: alterations by 0.35 rad, holds by 2 units at most.
-            let scale = p
-                .iter()
-                .fold(1.0f64, |s, x| s.min(0.35 / x.abs().max(1e-300)).min(2.0 / x.abs().max(1e-300)));
+            // Trust region: no unknown moves by more than 0.35 per step (rad
+            // for alterations, hundreds of seconds for holds; longer steps
+            // for the holds were tried and cost more iterations overall).
+            let scale = p.iter().fold(1.0f64, |s, x| s.min(0.35 / x.abs().max(1e-300)));
             let merit0 = ev.f + mu * ev.violation;
             let slope = dot(&ev.grad, &p) - mu * ev.violation;
             let mut alpha = scale.min(1.0);
