@@ -365,10 +365,9 @@ fn boxed_in_falls_short_as_little_as_it_can() {
 
 /// Both planners on single targets: they pass on the same side, and their
 /// path losses agree within the lattice tolerance of BENCHMARKS.md (2.5 %
-/// and 2 m). On `single-overtaking` the lattice finds a two-step return (a
-/// three-leg path wrapping the domain) 3.7 % cheaper than the maximum
-/// principle's single return turn; there only the lattice's side of the
-/// tolerance is asserted, the rest is reported to the maximum principle.
+/// and 2 m), both ways. (On `single-overtaking` the lattice's path wraps the
+/// domain; the maximum principle follows it with further legs since
+/// session 2, 1.8 % above the lattice, where one return turn was 3.7 %.)
 #[test]
 fn both_planners_agree_on_single_targets() {
     let tolerance = |loss: f64| 0.025 * loss + 2.0;
@@ -390,13 +389,11 @@ fn both_planners_agree_on_single_targets() {
             dp.path_loss,
             pmp.path_loss
         );
-        if name != "single-overtaking" {
-            assert!(
-                pmp.path_loss <= dp.path_loss + tolerance(dp.path_loss),
-                "{name}: dp {} pmp {}",
-                dp.path_loss,
-                pmp.path_loss
-            );
-        }
+        assert!(
+            pmp.path_loss <= dp.path_loss + tolerance(dp.path_loss),
+            "{name}: dp {} pmp {}",
+            dp.path_loss,
+            pmp.path_loss
+        );
     }
 }
