@@ -90,9 +90,8 @@ fn pontus_demo_steers_j2_past_both_targets_and_draws_track_and_plan() {
         text.lines().next().is_some_and(|l| l.starts_with("00:00:00 55°33.000'N 010°57.000'E HDG 000.0"))
     );
     assert!(text.contains("| TGT  1 ") && text.contains("101 TGT 1 CPA"), "{text}");
-    assert!(
-        text.contains("target   1: closest 1.00") && text.contains("offline plan (pmp): path loss 1108 m")
-    );
+    let offline = format!("offline plan (pmp): path loss {:.0} m", plan.path_loss);
+    assert!(text.contains("target   1: closest 1.00") && text.contains(&offline), "{text}");
     assert!(text.contains(&format!("track and plan drawn in {}", svg.display())), "{text}");
     let drawn = std::fs::read_to_string(&svg).unwrap();
     let _ = std::fs::remove_file(&svg);
