@@ -410,7 +410,22 @@ impl<'a> Search<'a> {
             let guesses = if legs == first_legs {
                 self.first_guesses(layout, route)
             } else {
-                stage.iter().filter(|o| o.layout.legs + 1 == legs).flat_map(Self::next_guesses).collect()
+                // A plan that keeps every distance, shaped by one target: only
+                // its own structure is refined further (its boundary followed
+                // closer), not the other side's.
+                let single = best.as_ref().filter(|b| {
+                    let shaping: std::collections::BTreeSet<usize> =
+                        b.multipliers.iter().map(|(t, _)| t.target).collect();
+                    b.worst <= self.tol && shaping.len() <= 1
+                });
+                match single {
+                    Some(b) if b.layout.legs + 1 == legs => Self::next_guesses(b),
+                    _ => stage
+                        .iter()
+                        .filter(|o| o.layout.legs + 1 == legs)
+                        .flat_map(Self::next_guesses)
+                        .collect(),
+                }
             };
             if guesses.is_empty() {
                 break;
