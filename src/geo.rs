@@ -158,6 +158,15 @@ pub fn cpa(rel_pos: Vec2, rel_vel: Vec2) -> Cpa {
     Cpa { distance: (rel_pos + rel_vel * tcpa).norm(), tcpa }
 }
 
+/// The distance between the axis-aligned box `lo`..`hi` and the box of the
+/// segment `a`-`b` (zero where they overlap): a lower bound on how close
+/// anything in the one comes to anything on the other, for culling.
+pub fn box_gap(lo: Vec2, hi: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let gap_e = (a.east.min(b.east) - hi.east).max(lo.east - a.east.max(b.east)).max(0.0);
+    let gap_n = (a.north.min(b.north) - hi.north).max(lo.north - a.north.max(b.north)).max(0.0);
+    (gap_e * gap_e + gap_n * gap_n).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -223,24 +223,28 @@ fn mirror_gives_the_mirrored_plan() {
     }
 }
 
-/// The daemon's way: replan every cycle from where the ship is, warm from
-/// the last plan. Each plan must verify, and the ship flown along the
-/// successive plans' first seconds must keep every distance.
-#[test]
-fn replanning_every_cycle_stays_safe() {
+/// The daemon's loop: replan every 10 s from where own ship is, warm from
+/// the last plan, for `cycles` cycles; `check` sees each problem and plan
+/// (at time `t`). Own ship flown along each plan's first cycle must keep Ds
+/// (0.5 %) from every target `kept` says. Returns the last problem and how
+/// many replans used the warm start.
+fn replan_every_cycle(
+    s: &Scenario,
+    cycles: usize,
+    kept: impl Fn(&pontus::model::Target) -> bool,
+    mut check: impl FnMut(&Problem, &pontus::plan::Plan, f64),
+) -> (Problem, usize) {
     use pontus::geo::Vec2;
     use pontus::model::{ShipState, Target};
-    let s = scenario("lisowski2024-j2.toml");
-    let mut p = Problem::from_scenario(&s);
+    let mut p = Problem::from_scenario(s);
     let mut pmp = Pmp::default();
     let cycle = 10.0;
     let mut own = Vec2::ZERO;
     let mut t = 0.0;
     let mut warm_used = 0;
-    for _ in 0..60 {
+    for _ in 0..cycles {
         let plan = pmp.plan(&p);
-        verify(&p, &plan);
-        assert!(plan.feasible, "replan at t = {t} s infeasible");
+        check(&p, &plan, t);
         if plan.diagnostics.get("warm_start") == Some(&serde_json::json!(true)) {
             warm_used += 1;
         }
@@ -249,13 +253,31 @@ fn replanning_every_cycle_stays_safe() {
         let st = plan.rows[i].state;
         own += st.pos;
         t += cycle;
-        for tg in &s.targets {
+        for tg in s.targets.iter().filter(|tg| kept(tg)) {
             let d = (tg.at(t) - own).norm();
             assert!(d >= 1852.0 * 0.995, "target {} at {d:.0} m at t = {t} s", tg.id);
         }
         p.start = ShipState { pos: Vec2::ZERO, psi: st.psi, r: st.r };
         p.targets = s.targets.iter().map(|tg| Target { pos: tg.at(t) - own, ..*tg }).collect();
     }
+    (p, warm_used)
+}
+
+/// The daemon's way: replan every cycle from where the ship is, warm from
+/// the last plan. Each plan must verify, and the ship flown along the
+/// successive plans' first seconds must keep every distance.
+#[test]
+fn replanning_every_cycle_stays_safe() {
+    let s = scenario("lisowski2024-j2.toml");
+    let (p, warm_used) = replan_every_cycle(
+        &s,
+        60,
+        |_| true,
+        |p, plan, t| {
+            verify(p, plan);
+            assert!(plan.feasible, "replan at t = {t} s infeasible");
+        },
+    );
     assert!(warm_used > 10, "warm start used only {warm_used} times");
     // Ten minutes on, the ship is back on its course.
     assert!((p.start.psi - p.course).abs() < 1f64.to_radians());
@@ -267,38 +289,21 @@ fn replanning_every_cycle_stays_safe() {
 /// successive plans keeps every other target at Dreq.
 #[test]
 fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
-    use pontus::geo::Vec2;
-    use pontus::model::{ShipState, Target};
     let s = scenario("lisowski2024-j34.toml");
-    let mut p = Problem::from_scenario(&s);
-    let mut pmp = Pmp::default();
-    let cycle = 10.0;
-    let mut own = Vec2::ZERO;
-    let mut t = 0.0;
-    let mut warm_used = 0;
-    for _ in 0..30 {
-        let plan = pmp.plan(&p);
-        let c = verify(&p, &plan);
-        let cold = verify(&p, &Pmp::default().plan(&p));
-        assert!(
-            c.worst_shortfall.max(0.0) <= cold.worst_shortfall.max(0.0) + 2.0,
-            "t = {t} s: replan {} m short, cold plan {} m",
-            c.worst_shortfall,
-            cold.worst_shortfall
-        );
-        if plan.diagnostics.get("warm_start") == Some(&serde_json::json!(true)) {
-            warm_used += 1;
-        }
-        let i = ((cycle / pontus::plan::ROW_STEP_S) as usize).min(plan.rows.len() - 1);
-        let st = plan.rows[i].state;
-        own += st.pos;
-        t += cycle;
-        for tg in s.targets.iter().filter(|tg| tg.id != 13) {
-            let d = (tg.at(t) - own).norm();
-            assert!(d >= 1852.0 * 0.995, "target {} at {d:.0} m at t = {t} s", tg.id);
-        }
-        p.start = ShipState { pos: Vec2::ZERO, psi: st.psi, r: st.r };
-        p.targets = s.targets.iter().map(|tg| Target { pos: tg.at(t) - own, ..*tg }).collect();
-    }
+    let (_, warm_used) = replan_every_cycle(
+        &s,
+        30,
+        |tg| tg.id != 13,
+        |p, plan, t| {
+            let c = verify(p, plan);
+            let cold = verify(p, &Pmp::default().plan(p));
+            assert!(
+                c.worst_shortfall.max(0.0) <= cold.worst_shortfall.max(0.0) + 2.0,
+                "t = {t} s: replan {} m short, cold plan {} m",
+                c.worst_shortfall,
+                cold.worst_shortfall
+            );
+        },
+    );
     assert!(warm_used > 10, "warm start used only {warm_used} times");
 }

@@ -149,9 +149,7 @@ impl Chunk {
     /// A lower bound on the distance from own ship in this chunk to a
     /// target moving straight from `a` (at `t0`) to `b` (at `t1`).
     fn gap(&self, a: Vec2, b: Vec2) -> f64 {
-        let ge = (a.east.min(b.east) - self.hi.east).max(self.lo.east - a.east.max(b.east)).max(0.0);
-        let gn = (a.north.min(b.north) - self.hi.north).max(self.lo.north - a.north.max(b.north)).max(0.0);
-        (ge * ge + gn * gn).sqrt()
+        crate::geo::box_gap(self.lo, self.hi, a, b)
     }
 }
 

@@ -258,13 +258,6 @@ struct Scan<'a> {
 /// Segments per chunk of a flight when scanning for touches.
 const CHUNK_SEGMENTS: usize = 8;
 
-/// The gap between the box `lo`..`hi` and the box of the segment `a`-`b`.
-fn box_gap(lo: Vec2, hi: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let gap_e = (a.east.min(b.east) - hi.east).max(lo.east - a.east.max(b.east)).max(0.0);
-    let gap_n = (a.north.min(b.north) - hi.north).max(lo.north - a.north.max(b.north)).max(0.0);
-    (gap_e * gap_e + gap_n * gap_n).sqrt()
-}
-
 impl<'a> Scan<'a> {
     fn new(problem: &'a Problem, points: &'a [Point<f64>]) -> Option<Scan<'a>> {
         let last = *points.last()?;
@@ -304,13 +297,14 @@ impl<'a> Scan<'a> {
             let (e, n) = unit(&map, p.x.east - q.east, p.x.north - q.north);
             Vec2::new(e, n)
         };
-        let bound = (box_gap(lo, hi, tg.pos, tg.at(last.t)) - self.shift) / self.reach;
+        let bound = (crate::geo::box_gap(lo, hi, tg.pos, tg.at(last.t)) - self.shift) / self.reach;
         let mut best = (f64::INFINITY, 0usize, 0.0);
         if bound <= FAR {
             // Only the chunks that could come closer than the best so far.
             for &(a, b, clo, chi) in &self.chunks {
-                let gap =
-                    (box_gap(clo, chi, tg.at(points[a].t), tg.at(points[b].t)) - self.shift) / self.reach;
+                let gap = (crate::geo::box_gap(clo, chi, tg.at(points[a].t), tg.at(points[b].t))
+                    - self.shift)
+                    / self.reach;
                 if gap > 0.0 && gap * gap > best.0 {
                     continue;
                 }

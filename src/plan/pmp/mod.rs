@@ -191,12 +191,15 @@ impl<'a> Search<'a> {
 
     /// The largest shortfall of `o` against the true Dreq of every target.
     fn true_worst(&self, o: &Outcome) -> f64 {
-        let p = self.problem;
-        let pts = manoeuvre::fly(p, o.speed, &arcs(p, &o.layout, &o.z));
-        manoeuvre::touches(p, &pts)
-            .iter()
-            .map(|t| p.required(t.target) - t.rho)
-            .fold(f64::NEG_INFINITY, f64::max)
+        // `Spec::new` asks the unrelaxed Dreq of every target.
+        Spec::new(self.problem, o.layout, o.speed).score(&o.z).0
+    }
+
+    /// Sorts outcomes best first (by [`better`]).
+    fn rank(&self, outcomes: &mut [Outcome]) {
+        outcomes.sort_by(|a, b| {
+            if better(a, b, self.tol) { std::cmp::Ordering::Less } else { std::cmp::Ordering::Greater }
+        });
     }
 
     fn spec(&self, layout: Layout, speed: f64) -> Spec<'a> {
@@ -290,9 +293,7 @@ impl<'a> Search<'a> {
                 refined.push(o);
             }
         }
-        refined.sort_by(|a, b| {
-            if better(a, b, self.tol) { std::cmp::Ordering::Less } else { std::cmp::Ordering::Greater }
-        });
+        self.rank(&mut refined);
         refined
     }
 
@@ -437,13 +438,7 @@ impl<'a> Search<'a> {
             if legs > first_legs && !route && best.as_ref().is_some_and(|b| b.worst > self.tol) {
                 let sampled = Self::sampled_guesses(layout, self.settings.samples);
                 stage.extend(self.refine(layout, speed, sampled, SAMPLED_STARTS, &mut best));
-                stage.sort_by(|a, b| {
-                    if better(a, b, self.tol) {
-                        std::cmp::Ordering::Less
-                    } else {
-                        std::cmp::Ordering::Greater
-                    }
-                });
+                self.rank(&mut stage);
                 stage.truncate(2);
             }
             let Some(b) = best.as_ref() else { continue };
