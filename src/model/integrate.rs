@@ -37,9 +37,10 @@ pub struct StateOf<S> {
 impl<S: Scalar> StateOf<S> {
     fn derivative(&self, p: &ShipParams, speed: f64, rudder: f64) -> StateOf<S> {
         let d = rudder.clamp(-p.max_rudder, p.max_rudder);
+        let (sin, cos) = self.psi.sin_cos();
         StateOf {
-            east: self.psi.sin() * speed,
-            north: self.psi.cos() * speed,
+            east: sin * speed,
+            north: cos * speed,
             psi: self.r,
             r: (-self.r - self.r * self.r.abs() * p.nonlinearity + S::constant(p.gain * d))
                 * (1.0 / p.time_constant),

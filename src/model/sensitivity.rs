@@ -27,6 +27,10 @@ pub trait Scalar:
     fn value(&self) -> f64;
     fn sin(self) -> Self;
     fn cos(self) -> Self;
+    /// Both at once (one evaluation of the pair where the type allows).
+    fn sin_cos(self) -> (Self, Self) {
+        (self.sin(), self.cos())
+    }
     fn abs(self) -> Self;
     fn sqrt(self) -> Self;
     fn ln(self) -> Self;
@@ -161,6 +165,10 @@ impl<const N: usize> Scalar for Dual<N> {
     fn cos(self) -> Self {
         let (s, c) = self.v.sin_cos();
         self.chain(c, -s)
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = self.v.sin_cos();
+        (self.chain(s, c), self.chain(c, -s))
     }
     fn abs(self) -> Self {
         if self.v < 0.0 { -self } else { self }

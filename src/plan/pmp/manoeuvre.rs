@@ -25,8 +25,10 @@ use crate::units::wrap_pi;
 
 /// Seconds in one unit of a hold variable (keeps `z` well scaled).
 pub const HOLD_UNIT: f64 = 100.0;
-/// RK4 steps per full-rudder arc (fixed, so the path is smooth in `z`).
+/// RK4 steps per full-rudder arc (fixed for all but long arcs, so the path
+/// is smooth in `z`), and the longest step on a long one.
 const TURN_STEPS: usize = 6;
+const MAX_TURN_STEP_S: f64 = 3.0;
 /// Below this rate of turn (rad/s) own ship counts as steady at t = 0.
 pub const STEADY_RATE: f64 = 1e-4;
 
@@ -135,7 +137,9 @@ pub struct Point<S> {
 /// against T for RK4 to stay stable; a turn takes a fixed number.
 pub fn arc_steps<S: Scalar>(a: &Arc<S>, r: f64) -> usize {
     if !a.straight {
-        TURN_STEPS
+        // A long turn (most of 180 deg) needs shorter steps: RK4 over 9 s
+        // of full rudder misses the closed form's heading by 2 deg.
+        TURN_STEPS.max((a.duration.value() / MAX_TURN_STEP_S).ceil() as usize).min(1000)
     } else if r == 0.0 {
         1
     } else {
@@ -217,6 +221,128 @@ pub fn touches(problem: &Problem, points: &[Point<f64>]) -> Vec<Touch> {
     (0..problem.targets.len()).flat_map(|j| scan.target(j)).collect()
 }
 
+/// The key of the continuation's touch in [`touch_points`].
+pub const CONTINUATION: usize = usize::MAX;
+
+/// How far (normalised) the distance must rise between two local minima
+/// for them to be two touch points rather than one: a path that curves
+/// around a domain has a local minimum on every chord of the flight, and
+/// those are the discretisation's, not the path's.
+const PROMINENCE: f64 = 0.005;
+
+/// Every touch point closer than `limit(j)`: each local minimum of target
+/// j's distance along the manoeuvre and its continuation that stands out
+/// by [`PROMINENCE`], keyed by its place among that target's touches in
+/// time (a key that stays while a touch slides along the path), the
+/// continuation's keyed [`CONTINUATION`]. A path that rides along a moving
+/// domain meets it at several isolated points (a third-order constraint
+/// has touch points rather than boundary arcs), and each is a constraint of
+/// its own with its own costate jump.
+pub fn touch_points(
+    problem: &Problem,
+    points: &[Point<f64>],
+    limit: impl Fn(usize) -> f64,
+) -> Vec<(usize, Touch)> {
+    let Some(scan) = Scan::new(problem, points) else { return Vec::new() };
+    let mut out = Vec::new();
+    for j in 0..problem.targets.len() {
+        let limit = limit(j);
+        let continuation = scan.continuation(j);
+        let mut minima = Minima::new(j, limit);
+        if scan.bound(j) <= limit {
+            scan.distances(j, limit, |x2, at| minima.push(x2, at));
+        }
+        let c = continuation;
+        minima.push(c.rho * c.rho, Some((Part::Continuation, c.seg, c.t)));
+        minima.finish();
+        let mut ordinal = 0;
+        for touch in minima.found {
+            if touch.part == Part::Continuation {
+                out.push((CONTINUATION, touch));
+            } else {
+                out.push((ordinal, touch));
+                ordinal += 1;
+            }
+        }
+    }
+    out
+}
+
+/// Local minima of a sequence of distances that stand out by
+/// [`PROMINENCE`] (a descending/ascending state machine). It takes squared
+/// distances and takes a square root only where a run turns.
+struct Minima {
+    target: usize,
+    limit2: f64,
+    descending: bool,
+    low2: f64,
+    /// (sqrt(low2) + PROMINENCE)^2, once asked.
+    rise2: Option<f64>,
+    /// The lowest candidate of the present descent: (part, segment, time).
+    pending: Option<(Part, usize, f64)>,
+    high2: f64,
+    /// (sqrt(high2) - PROMINENCE)^2, once asked.
+    fall2: Option<f64>,
+    found: Vec<Touch>,
+}
+
+impl Minima {
+    fn new(target: usize, limit: f64) -> Minima {
+        Minima {
+            target,
+            limit2: limit * limit,
+            descending: true,
+            low2: f64::INFINITY,
+            rise2: None,
+            pending: None,
+            high2: 0.0,
+            fall2: None,
+            found: Vec::new(),
+        }
+    }
+
+    /// The next squared distance `x2`, a candidate touch where `at` is given.
+    fn push(&mut self, x2: f64, at: Option<(Part, usize, f64)>) {
+        if !self.descending {
+            if x2 > self.high2 {
+                (self.high2, self.fall2) = (x2, None);
+                return;
+            }
+            let high2 = self.high2;
+            let fall2 = *self.fall2.get_or_insert_with(|| {
+                let h = high2.sqrt() - PROMINENCE;
+                if h > 0.0 { h * h } else { f64::NEG_INFINITY }
+            });
+            if x2 >= fall2 {
+                return;
+            }
+            (self.descending, self.low2, self.rise2, self.pending) = (true, f64::INFINITY, None, None);
+        }
+        if at.is_some() && x2 < self.low2 {
+            (self.low2, self.rise2, self.pending) = (x2, None, at);
+            return;
+        }
+        let low2 = self.low2;
+        let rise2 = *self.rise2.get_or_insert_with(|| {
+            let l = low2.sqrt() + PROMINENCE;
+            l * l
+        });
+        if x2 > rise2 {
+            self.finish();
+            (self.descending, self.high2, self.fall2) = (false, x2, None);
+        }
+    }
+
+    /// Takes the pending minimum, if it is close enough to count.
+    fn finish(&mut self) {
+        if let Some((part, seg, t)) = self.pending.take()
+            && self.low2 < self.limit2
+        {
+            self.found.push(Touch { target: self.target, part, rho: self.low2.sqrt(), seg, t });
+        }
+    }
+}
+
 /// The largest shortfall `required[j] - rho` over every touch, visiting the
 /// targets in `order` and giving up (returning `None`) as soon as one falls
 /// short by more than `cutoff`: screening many candidates needs only to
@@ -253,6 +379,10 @@ struct Scan<'a> {
     /// Runs of segments with own ship's box over each: (first point, last
     /// point, lo, hi).
     chunks: Vec<(usize, usize, Vec2, Vec2)>,
+    /// Each target's domain map (see [`domain_map`]).
+    maps: Vec<(Vec2, Vec2, Vec2)>,
+    /// Own ship's velocity on the continuation.
+    v_after: Vec2,
 }
 
 /// Segments per chunk of a flight when scanning for touches.
@@ -284,20 +414,62 @@ impl<'a> Scan<'a> {
             crate::model::Domain::Circle { radius } => (radius, 0.0),
             crate::model::Domain::Ellipse { along, across, ahead } => (along.max(across), ahead.abs()),
         };
-        Some(Scan { problem, points, last, lo, hi, reach, shift, chunks })
+        let maps = (0..problem.targets.len()).map(|j| domain_map(problem, j)).collect();
+        let v_after = Vec2::velocity(problem.speed, problem.course);
+        Some(Scan { problem, points, last, lo, hi, reach, shift, chunks, maps, v_after })
     }
 
-    /// Target `j`'s closest approach on the manoeuvre and on the continuation.
-    fn target(&self, j: usize) -> [Touch; 2] {
-        let (problem, points, last, lo, hi) = (self.problem, self.points, self.last, self.lo, self.hi);
-        let tg = &problem.targets[j];
-        let map = domain_map(problem, j);
+    /// A lower bound on target `j`'s normalised distance over the whole
+    /// manoeuvre.
+    fn bound(&self, j: usize) -> f64 {
+        let tg = &self.problem.targets[j];
+        (crate::geo::box_gap(self.lo, self.hi, tg.pos, tg.at(self.last.t)) - self.shift) / self.reach
+    }
+
+    /// Target `j`'s squared distance along the manoeuvre in time order,
+    /// for [`touch_points`]: each point's, and each segment's closest
+    /// approach as a candidate touch (own ship's start excepted); a chunk
+    /// that cannot come closer than `limit` gives only its lower bound.
+    fn distances(&self, j: usize, limit: f64, mut visit: impl FnMut(f64, Option<(Part, usize, f64)>)) {
+        let points = self.points;
+        let tg = &self.problem.targets[j];
+        let map = self.maps[j];
         let rel = |p: &Point<f64>| {
             let q = tg.at(p.t);
             let (e, n) = unit(&map, p.x.east - q.east, p.x.north - q.north);
             Vec2::new(e, n)
         };
-        let bound = (crate::geo::box_gap(lo, hi, tg.pos, tg.at(last.t)) - self.shift) / self.reach;
+        for &(a, b, clo, chi) in &self.chunks {
+            let gap = (crate::geo::box_gap(clo, chi, tg.at(points[a].t), tg.at(points[b].t)) - self.shift)
+                / self.reach;
+            if gap > limit {
+                visit(gap * gap, None);
+                continue;
+            }
+            let mut prev = rel(&points[a]);
+            for i in a..b {
+                let next = rel(&points[i + 1]);
+                let c = closest_on_segment(points[i].t, prev, points[i + 1].t, next);
+                visit(prev.norm2(), None);
+                let at_start = i == 0 && c.t <= points[i].t;
+                visit(c.rel.norm2(), (!at_start).then_some((Part::Manoeuvre, i, c.t)));
+                prev = next;
+            }
+            visit(prev.norm2(), None);
+        }
+    }
+
+    /// Target `j`'s closest approach on the manoeuvre and on the continuation.
+    fn target(&self, j: usize) -> [Touch; 2] {
+        let (problem, points, last) = (self.problem, self.points, self.last);
+        let tg = &problem.targets[j];
+        let map = self.maps[j];
+        let rel = |p: &Point<f64>| {
+            let q = tg.at(p.t);
+            let (e, n) = unit(&map, p.x.east - q.east, p.x.north - q.north);
+            Vec2::new(e, n)
+        };
+        let bound = self.bound(j);
         let mut best = (f64::INFINITY, 0usize, 0.0);
         if bound <= FAR {
             // Only the chunks that could come closer than the best so far.
@@ -324,21 +496,30 @@ impl<'a> Scan<'a> {
             }
         }
         // A lower bound stands in for the distance far beyond any watch.
-        let prev = rel(&last);
         // Squared distances were compared; the touch keeps the distance.
         best.0 = if bound > FAR { bound } else { best.0.sqrt() };
         if points.len() == 1 {
-            best = (prev.norm(), 0, 0.0);
+            best = (rel(&last).norm(), 0, 0.0);
         }
-        let v_after = Vec2::velocity(problem.speed, problem.course);
-        let w = v_after - tg.vel;
-        let (we, wn) = unit(&map, w.east, w.north);
-        let wv = Vec2::new(we - map.0.east, wn - map.0.north);
-        let c = closest_on_ray(last.t, prev, wv);
         [
             Touch { target: j, part: Part::Manoeuvre, rho: best.0, seg: best.1, t: best.2 },
-            Touch { target: j, part: Part::Continuation, rho: c.distance(), seg: points.len() - 1, t: c.t },
+            self.continuation(j),
         ]
+    }
+
+    /// Target `j`'s closest approach on the straight continuation at psi0
+    /// and V0 after the manoeuvre.
+    fn continuation(&self, j: usize) -> Touch {
+        let (problem, last) = (self.problem, self.last);
+        let tg = &problem.targets[j];
+        let map = self.maps[j];
+        let q = tg.at(last.t);
+        let (e, n) = unit(&map, last.x.east - q.east, last.x.north - q.north);
+        let w = self.v_after - tg.vel;
+        let (we, wn) = unit(&map, w.east, w.north);
+        let wv = Vec2::new(we - map.0.east, wn - map.0.north);
+        let c = closest_on_ray(last.t, Vec2::new(e, n), wv);
+        Touch { target: j, part: Part::Continuation, rho: c.distance(), seg: self.points.len() - 1, t: c.t }
     }
 }
 

@@ -27,6 +27,7 @@ pub mod shooting;
 pub mod turn;
 
 use super::{Method, Plan, Planner, Problem, finish};
+use crate::geo::Vec2;
 use manoeuvre::{Layout, STEADY_RATE, arcs, rudder_arcs};
 use serde_json::{Map, Value, json};
 use shooting::{Outcome, Spec};
@@ -111,6 +112,11 @@ struct Search<'a> {
     margin: f64,
     solves: usize,
     iterations: usize,
+    /// Escapes from targets beyond escape (one leg each, at `seeds_speed`):
+    /// the best effort's first leg is nearly theirs.
+    seeds: Vec<Outcome>,
+    /// The largest shortfall of the best candidate so far.
+    best_worst: Option<f64>,
 }
 
 /// Targets within this many seconds of closing (at both speeds) of their
@@ -123,6 +129,15 @@ const SAMPLED_STARTS: usize = 2;
 /// How far a warm replan may fall short of this cycle's best escape from
 /// a target beyond escape, as a fraction of Ds.
 const ESCAPE_SLACK: f64 = 1e-3;
+/// An elastic solve still this far (a fraction of Ds) behind the best
+/// candidate's largest shortfall after [`GIVE_UP_AFTER`] iterations stops.
+const GIVE_UP_BEHIND: f64 = 0.05;
+const GIVE_UP_AFTER: usize = 6;
+/// Candidates that fall short of the distances asked by no more than this
+/// (a fraction of Ds; a tenth of PROBLEM.md's tolerance, within the
+/// planning margin) are ranked as keeping them, by path loss: a few
+/// decimetres of clearance are not worth kilometres of detour.
+const RANKING_TOLERANCE: f64 = 5e-4;
 /// PROBLEM.md's tolerance on every distance, as a fraction of Ds.
 const FEASIBILITY_TOLERANCE: f64 = 0.005;
 
@@ -138,6 +153,7 @@ impl<'a> Search<'a> {
         let p = self.problem;
         let radius = p.domain.nominal_radius();
         let mut bounds = vec![0.0; p.targets.len()];
+        let mut seeds = Vec::new();
         for (j, tg) in p.targets.iter().enumerate() {
             let range = (p.start.pos - tg.pos).norm();
             let reach = self.required[j] * radius + (speed + tg.vel.norm()) * ESCAPE_HORIZON_S;
@@ -168,12 +184,20 @@ impl<'a> Search<'a> {
                 margin: self.margin,
                 solves: 0,
                 iterations: 0,
+                seeds: Vec::new(),
+                best_worst: None,
             };
             let o = sub.at_speed(speed);
             self.solves += sub.solves;
             self.iterations += sub.iterations;
             bounds[j] = o.worst.max(0.0);
+            if o.worst > 0.0 && o.layout.legs > 0 {
+                seeds.push(o);
+            }
         }
+        // (Kept for every speed asked: the search picks its speed's.)
+        self.seeds.retain(|o| o.speed != speed);
+        self.seeds.extend(seeds);
         bounds
     }
 
@@ -212,6 +236,7 @@ impl<'a> Search<'a> {
             margin: self.margin,
             max_iterations: self.settings.max_iterations,
             required: self.required.clone(),
+            give_up: None,
         }
     }
 
@@ -236,6 +261,8 @@ impl<'a> Search<'a> {
             // The elastic phase only has to reach the feasible region (or the
             // least shortfall) roughly: the hard solve after it converges.
             elastic.max_iterations = elastic.max_iterations.min(25);
+            // Far behind the best candidate after a few steps: not this one.
+            elastic.give_up = self.best_worst.map(|w| (GIVE_UP_AFTER, w.max(0.0) + GIVE_UP_BEHIND));
             let o = self.solve_one(&elastic, z);
             if o.worst > -0.5 * self.margin {
                 return o;
@@ -290,6 +317,7 @@ impl<'a> Search<'a> {
                 if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
                     *best = Some(o.clone());
                 }
+                self.best_worst = best.as_ref().map(|b| b.worst);
                 refined.push(o);
             }
         }
@@ -324,8 +352,12 @@ impl<'a> Search<'a> {
     /// sequence: deterministic, so a replay plans the same): where many
     /// targets leave a rugged landscape of the largest shortfall, the basin
     /// of the best plan is found by looking everywhere, not by branching.
-    fn sampled_guesses(layout: Layout, n: usize) -> Vec<Vec<f64>> {
-        const PRIMES: [u32; 7] = [2, 3, 5, 7, 11, 13, 17];
+    fn sampled_guesses(layout: Layout, n: usize, hold_limit: f64) -> Vec<Vec<f64>> {
+        // One prime base per dimension, however many legs the layout has.
+        let primes: Vec<u32> = (2u32..)
+            .filter(|n| (2..*n).take_while(|d| d * d <= *n).all(|d| n % d != 0))
+            .take(layout.len())
+            .collect();
         let halton = |mut i: u32, b: u32| {
             let (mut f, mut r) = (1.0, 0.0);
             while i > 0 {
@@ -337,11 +369,11 @@ impl<'a> Search<'a> {
         };
         (1..=n as u32)
             .map(|i| {
-                (0..layout.len().min(PRIMES.len()))
+                (0..layout.len())
                     .map(|d| {
-                        let u = halton(i, PRIMES[d]);
+                        let u = halton(i, primes[d]);
                         if layout.initial_hold_index() == Some(d) {
-                            5.0 * u
+                            hold_limit.min(5.0) * u
                         } else if layout.is_hold(d) {
                             15.0 * u
                         } else {
@@ -351,6 +383,31 @@ impl<'a> Search<'a> {
                     .collect()
             })
             .collect()
+    }
+
+    /// How long (in hold units) own ship may hold its present heading
+    /// before some target comes within its required distance (of its
+    /// largest extent): no initial hold is worth sampling past that.
+    fn hold_limit(&self, speed: f64) -> f64 {
+        let p = self.problem;
+        let radius = p.domain.nominal_radius();
+        let own = Vec2::velocity(speed, p.start.psi);
+        p.targets
+            .iter()
+            .zip(&self.required)
+            .map(|(tg, req)| {
+                let (d, w) = (p.start.pos - tg.pos, own - tg.vel);
+                let r = req * radius;
+                // |d + w t| = r: the first t >= 0.
+                let (a, b, c) = (w.dot(w), d.dot(w), d.dot(d) - r * r);
+                if c <= 0.0 {
+                    return if b < 0.0 { 0.0 } else { f64::INFINITY };
+                }
+                let disc = b * b - a * c;
+                if a == 0.0 || disc < 0.0 || b >= 0.0 { f64::INFINITY } else { (-b - disc.sqrt()) / a }
+            })
+            .fold(f64::INFINITY, f64::min)
+            / manoeuvre::HOLD_UNIT
     }
 
     /// Stage k + 1's guesses from a stage-k solution: a new leg for the next
@@ -393,6 +450,7 @@ impl<'a> Search<'a> {
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
         let route = self.problem.mode == crate::scenario::Mode::ReturnToRoute;
         let mut best: Option<Outcome> = None;
+        self.best_worst = None;
         // Stage 0: no leg at all (back to the course now, or hold it).
         if !route || self.problem.cross_track(self.problem.start.pos).abs() < 1.0 {
             let l0 = Layout { initial_hold: false, legs: 0 };
@@ -406,7 +464,9 @@ impl<'a> Search<'a> {
         // The best solution of the previous stage on each side: the next
         // stage branches from both (a beam of two).
         let mut stage: Vec<Outcome> = Vec::new();
-        for legs in first_legs..=self.settings.max_legs {
+        // (No more legs than the sensitivities carry.)
+        let max_legs = self.settings.max_legs.min((shooting::MAX_UNKNOWNS - 1) / 2);
+        for legs in first_legs..=max_legs {
             let layout = Layout { initial_hold: steady, legs };
             let guesses = if legs == first_legs {
                 self.first_guesses(layout, route)
@@ -433,13 +493,36 @@ impl<'a> Search<'a> {
             }
             let before = best.as_ref().map(|b| (b.worst, b.path_loss));
             stage = self.refine(layout, speed, guesses, self.settings.starts_per_side, &mut best);
+            // The escapes from targets beyond escape start the first stage too.
+            if legs == first_legs {
+                let seeds: Vec<Vec<f64>> = self
+                    .seeds
+                    .iter()
+                    .filter(|o| o.layout == layout && o.speed == speed)
+                    .map(|o| o.z.clone())
+                    .collect();
+                if !seeds.is_empty() {
+                    stage.extend(self.refine(layout, speed, seeds, 1, &mut best));
+                    self.rank(&mut stage);
+                }
+            }
             // Branching did not reach a plan that keeps every distance: look
             // over the whole space of this structure too.
             if legs > first_legs && !route && best.as_ref().is_some_and(|b| b.worst > self.tol) {
-                let sampled = Self::sampled_guesses(layout, self.settings.samples);
+                let sampled = Self::sampled_guesses(layout, self.settings.samples, self.hold_limit(speed));
                 stage.extend(self.refine(layout, speed, sampled, SAMPLED_STARTS, &mut best));
                 self.rank(&mut stage);
                 stage.truncate(2);
+            }
+            if std::env::var_os("PONTUS_TRACE2").is_some() {
+                for o in &stage {
+                    eprintln!(
+                        "legs {legs} stage worst {:.1} loss {:.1} z {:?}",
+                        o.worst * 1852.0,
+                        o.path_loss,
+                        o.z
+                    );
+                }
             }
             let Some(b) = best.as_ref() else { continue };
             // Another stage only while it helps: a target still violated, or
@@ -601,10 +684,12 @@ impl Planner for Pmp {
             problem,
             required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
             settings: &self.settings,
-            tol: 0.0,
+            tol: RANKING_TOLERANCE,
             margin: self.settings.margin_m / problem.domain.nominal_radius(),
             solves: 0,
             iterations: 0,
+            seeds: Vec::new(),
+            best_worst: None,
         };
         // A replan starts from last cycle's solution: when it still keeps
         // every distance it kept (the situation moved on by one cycle, not
@@ -624,9 +709,10 @@ impl Planner for Pmp {
             // may miss this cycle's best escape from it by a little (the two
             // are found apart): within 0.1 % of Ds it stands.
             let escaping = bounds.iter().any(|b| *b > 0.0);
+            // (A warm plan that falls short where no target is beyond escape
+            // is not kept: the full search may find every distance kept.)
             if o.worst <= 0.0
-                || (escaping && o.worst <= ESCAPE_SLACK)
-                || (w.worst > 0.0 && o.worst <= w.worst + 0.005)
+                || (escaping && (o.worst <= ESCAPE_SLACK || (w.worst > 0.0 && o.worst <= w.worst + 0.005)))
             {
                 chosen = Some(o);
                 warm_used = true;

@@ -16,7 +16,7 @@
 //! of the flown schedule ([`crate::model::sensitivity`]).
 
 use super::manoeuvre::{
-    Layout, Part, Point, Touch, arcs, final_deviation, fly, path_loss, touch_rho, touches,
+    Layout, Point, Touch, arcs, final_deviation, fly, path_loss, touch_points, touch_rho, touches,
 };
 use crate::model::sensitivity::{Dual, MAX_PARAMS};
 use crate::plan::Problem;
@@ -26,6 +26,9 @@ use nalgebra::{DMatrix, DVector};
 pub const MAX_ALTERATION: f64 = 100.0 * std::f64::consts::PI / 180.0;
 /// Longest hold of one leg, in hold units (see `HOLD_UNIT`): 2 hours.
 const MAX_HOLD: f64 = 72.0;
+/// Most unknowns of a layout that the sensitivities carry (an initial
+/// hold and seven legs).
+pub const MAX_UNKNOWNS: usize = 15;
 
 /// What one solve is asked to do.
 #[derive(Debug, Clone)]
@@ -49,6 +52,10 @@ pub struct Spec<'a> {
     /// Each target's required normalised clearance (`Problem::required`),
     /// computed once.
     pub required: Vec<f64>,
+    /// Gives up after this many iterations while the largest shortfall is
+    /// still above the given level (a search that has a far better
+    /// candidate need not refine a hopeless one to the end).
+    pub give_up: Option<(usize, f64)>,
 }
 
 /// A constraint `c >= 0` (or `c = 0`) at the current point.
@@ -62,7 +69,8 @@ struct Constraint {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Key {
-    Touch(usize, Part),
+    /// A touch point: target and its key from `touch_points`.
+    Touch(usize, usize),
     Lower(usize),
     Upper(usize),
     Route,
@@ -94,7 +102,8 @@ struct Eval {
     /// Sum of constraint violations (inequalities below 0, equalities off 0).
     violation: f64,
     worst: f64,
-    touches: Vec<Touch>,
+    /// The touch points, with their keys.
+    touches: Vec<(usize, Touch)>,
 }
 
 /// Constraints closer than this to binding (normalised units) are
@@ -115,6 +124,7 @@ impl<'a> Spec<'a> {
             shortfall_first: false,
             margin: 0.0,
             max_iterations: 40,
+            give_up: None,
             required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
         }
     }
@@ -157,7 +167,9 @@ impl<'a> Spec<'a> {
             2 => self.eval_n::<2>(z),
             3 => self.eval_n::<3>(z),
             4..=5 => self.eval_n::<5>(z),
-            _ => self.eval_n::<MAX_PARAMS>(z),
+            6..=MAX_PARAMS => self.eval_n::<MAX_PARAMS>(z),
+            9..=11 => self.eval_n::<11>(z),
+            _ => self.eval_n::<MAX_UNKNOWNS>(z),
         }
     }
 
@@ -168,7 +180,6 @@ impl<'a> Spec<'a> {
         let sched = arcs(self.problem, &self.layout, &zd);
         let pts: Vec<Point<Dual<N>>> = fly(self.problem, self.speed, &sched);
         let pts_f: Vec<Point<f64>> = pts.iter().map(value_point).collect();
-        let all = touches(self.problem, &pts_f);
         let ds = self.problem.safe_distance;
         let j = path_loss(self.problem, &pts);
         let mut grad: Vec<f64> = (0..n).map(|i| if i < nl { j.d[i] / ds } else { 0.0 }).collect();
@@ -180,10 +191,12 @@ impl<'a> Spec<'a> {
         }
         let mut cons = Vec::new();
         let mut violation = 0.0;
-        let mut worst = f64::NEG_INFINITY;
-        for t in &all {
+        let local = touch_points(self.problem, &pts_f, |j| self.wanted(j) - s + WATCH);
+        // Every shortfall is at a touch point within the watch; with none
+        // there, every target is at least that far beyond its requirement.
+        let worst = local.iter().map(|(_, t)| self.required[t.target] - t.rho).fold(-WATCH, f64::max);
+        for (arc, t) in &local {
             let req = self.wanted(t.target);
-            worst = worst.max(self.required[t.target] - t.rho);
             let c = t.rho - req + s;
             if c < 0.0 {
                 violation -= c;
@@ -191,15 +204,16 @@ impl<'a> Spec<'a> {
             if c < WATCH {
                 let rho = touch_rho(self.problem, &pts, t);
                 let mut g: Vec<f64> = (0..n).map(|i| if i < nl { rho.d[i] } else { 0.0 }).collect();
-                // A touch that no decision moves (own ship's start) is data,
-                // not a constraint to steer by.
-                if g.iter().all(|x| x.abs() < 1e-12) {
+                // A touch that no decision moves (own ship's start, or a
+                // stretch of the initial hold before its end) is data, not a
+                // constraint to steer by; but it does bound the shortfall.
+                if !self.shortfall_first && g.iter().all(|x| x.abs() < 1e-12) {
                     continue;
                 }
                 if self.shortfall_first {
                     g[nl] = 1.0;
                 }
-                cons.push(Constraint { key: Key::Touch(t.target, t.part), c, grad: g, equality: false });
+                cons.push(Constraint { key: Key::Touch(t.target, *arc), c, grad: g, equality: false });
             }
         }
         if self.problem.mode == crate::scenario::Mode::ReturnToRoute {
@@ -225,7 +239,7 @@ impl<'a> Spec<'a> {
                 });
             }
         }
-        Eval { f, grad, cons, violation, worst, touches: all }
+        Eval { f, grad, cons, violation, worst, touches: local }
     }
 
     /// The merit's parts at `z` without sensitivities: objective and the
@@ -238,8 +252,10 @@ impl<'a> Spec<'a> {
         let mut f = path_loss(self.problem, &pts) / ds;
         let s = if self.shortfall_first { z[nl] } else { 0.0 };
         f += SHORTFALL_WEIGHT * s;
-        let mut violation: f64 =
-            touches(self.problem, &pts).iter().map(|t| (self.wanted(t.target) - s - t.rho).max(0.0)).sum();
+        let mut violation: f64 = touch_points(self.problem, &pts, |j| self.wanted(j) - s + WATCH)
+            .iter()
+            .map(|(_, t)| (self.wanted(t.target) - s - t.rho).max(0.0))
+            .sum();
         if self.problem.mode == crate::scenario::Mode::ReturnToRoute {
             violation += (final_deviation(self.problem, &pts) / ds).abs();
         }
@@ -249,7 +265,7 @@ impl<'a> Spec<'a> {
     /// Solves from `z0` (projected onto the bounds first).
     pub fn solve(&self, z0: &[f64]) -> Outcome {
         let n = self.n();
-        debug_assert!(self.layout.len() <= MAX_PARAMS);
+        debug_assert!(self.layout.len() <= MAX_UNKNOWNS);
         let mut z: Vec<f64> = z0.to_vec();
         z.resize(n, 0.0);
         if self.shortfall_first {
@@ -332,6 +348,9 @@ impl<'a> Spec<'a> {
                 converged = true;
                 break;
             }
+            if self.give_up.is_some_and(|(after, level)| it >= after && ev.worst > level) {
+                break;
+            }
             mu = mu.max(2.0 * lam.iter().fold(0.0f64, |m, l| m.max(l.abs())));
             // Trust region: no unknown moves by more than 0.35 per step (rad
             // for alterations, hundreds of seconds for holds; longer steps
@@ -382,8 +401,8 @@ impl<'a> Spec<'a> {
         let multipliers = lambdas
             .iter()
             .filter_map(|(k, l)| match k {
-                Key::Touch(j, part) => {
-                    ev.touches.iter().find(|t| t.target == *j && t.part == *part).map(|t| (*t, *l))
+                Key::Touch(j, arc) => {
+                    ev.touches.iter().find(|(a, t)| t.target == *j && a == arc).map(|(_, t)| (*t, *l))
                 }
                 _ => None,
             })
