@@ -578,3 +578,80 @@ pub fn final_deviation<S: Scalar>(problem: &Problem, points: &[Point<S>]) -> S {
     let s = problem.start.pos;
     (last.x.east + (-s.east)) * problem.course.cos() - (last.x.north + (-s.north)) * problem.course.sin()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{ShipParams, ShipState, Target};
+    use crate::scenario::Mode;
+
+    fn problem(targets: Vec<Target>) -> Problem {
+        Problem {
+            ship: ShipParams::DEFAULT,
+            start: ShipState { pos: Vec2::ZERO, psi: 0.0, r: 0.0 },
+            speed: 10.0,
+            course: 0.0,
+            mode: Mode::ReturnToCourse,
+            safe_distance: 1000.0,
+            domain: crate::model::Domain::Circle { radius: 1000.0 },
+            shape: crate::model::Shape::Circle { radius: 1000.0 },
+            targets,
+        }
+    }
+
+    fn point(t: f64, east: f64, north: f64) -> Point<f64> {
+        Point { t, x: StateOf { east, north, psi: 0.0, r: 0.0 } }
+    }
+
+    /// Two passes of a stationary target are two touch points; a path that
+    /// curves around it in many short chords is one.
+    #[test]
+    fn each_separate_approach_is_a_touch_point() {
+        let p = problem(vec![Target::new(1, Vec2::new(0.0, 5000.0), 0.0, 0.0)]);
+        // North past the target 900 m off, then back south 1100 m off: the
+        // distance rises to 5 km between the two approaches.
+        let out_and_back = [
+            point(0.0, 900.0, 0.0),
+            point(1000.0, 900.0, 10_000.0),
+            point(1100.0, 1100.0, 10_000.0),
+            point(2100.0, 1100.0, 0.0),
+        ];
+        let touches: Vec<(usize, Touch)> =
+            touch_points(&p, &out_and_back, |_| 1.2).into_iter().filter(|(_, t)| t.part == Part::Manoeuvre).collect();
+        assert_eq!(touches.len(), 2, "{touches:?}");
+        assert_eq!((touches[0].0, touches[1].0), (0, 1));
+        assert!((touches[0].1.rho - 0.9).abs() < 1e-9 && (touches[0].1.t - 500.0).abs() < 1e-6);
+        assert!((touches[1].1.rho - 1.1).abs() < 1e-9 && (touches[1].1.t - 1600.0).abs() < 1e-6);
+        // Half way round the target at 1000 m in 10 deg chords: every chord
+        // has its own minimum, 1000 cos 5 deg, but the path never draws away.
+        let around: Vec<Point<f64>> = (0..=18)
+            .map(|k| {
+                let a = (k as f64 * 10.0).to_radians();
+                point(k as f64 * 17.5, -1000.0 * a.cos(), 5000.0 + 1000.0 * a.sin())
+            })
+            .collect();
+        let touches: Vec<(usize, Touch)> =
+            touch_points(&p, &around, |_| 1.2).into_iter().filter(|(_, t)| t.part == Part::Manoeuvre).collect();
+        assert_eq!(touches.len(), 1, "{touches:?}");
+        assert!((touches[0].1.rho - 5f64.to_radians().cos()).abs() < 1e-9);
+        // Beyond the limit there is no touch at all.
+        assert!(touch_points(&p, &out_and_back, |_| 0.85).is_empty());
+    }
+
+    /// The planner's flight of a long turn (most of 180 deg) agrees with a
+    /// fine integration of the same rudder schedule.
+    #[test]
+    fn long_turns_are_flown_true() {
+        let p = problem(Vec::new());
+        let layout = Layout { initial_hold: false, legs: 2 };
+        // Out 100 deg to port, then 160 deg across to 60 deg starboard.
+        let z = [-100f64.to_radians(), 3.0, 60f64.to_radians(), 3.0];
+        let sched = arcs(&p, &layout, &z);
+        let pts = fly(&p, p.speed, &sched);
+        let fine = crate::model::integrate::fly(&p.ship, p.start, p.speed, &rudder_arcs(&sched), 0.01);
+        let (Some(a), Some(b)) = (pts.last(), fine.last()) else { panic!("empty flight") };
+        let miss = Vec2::new(a.x.east - b.state.pos.east, a.x.north - b.state.pos.north).norm();
+        assert!(miss < 0.5, "planner's flight {miss} m from the fine one");
+        assert!((a.x.psi - b.state.psi).abs() < 1e-3);
+    }
+}
