@@ -177,6 +177,8 @@ pub struct Config {
     pub steer: SteerBy,
     /// Seconds a planner may take before its result is discarded.
     pub planner_budget_s: f64,
+    /// The maximum-principle planner's most legs.
+    pub pmp_max_legs: usize,
     /// Seconds the last valid plan stays in force without a new one.
     pub plan_valid_s: f64,
     /// The talker of every sentence sent (two characters).
@@ -248,6 +250,7 @@ struct RawConfig {
     planner: Option<S<String>>,
     steer: Option<S<String>>,
     planner_budget_s: Option<S<Num>>,
+    pmp_max_legs: Option<S<i64>>,
     plan_valid_s: Option<S<Num>>,
     talker: Option<S<String>>,
     #[serde(default)]
@@ -478,6 +481,7 @@ impl Config {
             &[("heading", SteerBy::Heading), ("rudder", SteerBy::Rudder)],
         )?;
         let planner_budget_s = c.num("planner_budget_s", &raw.planner_budget_s, 0.8, 0.001, 600.0)?;
+        let pmp_max_legs = c.int("pmp_max_legs", &raw.pmp_max_legs, 3, 1, 7)? as usize;
         let plan_valid_s = c.num("plan_valid_s", &raw.plan_valid_s, 10.0, 0.0, 3600.0)?;
         let talker = match &raw.talker {
             None => "II".to_string(),
@@ -603,6 +607,7 @@ impl Config {
             planner,
             steer,
             planner_budget_s,
+            pmp_max_legs,
             plan_valid_s,
             talker,
             safe_distance,
@@ -876,6 +881,8 @@ mod tests {
         for (text, key) in [
             ("cycle_s = 0.0\n", "cycle_s"),
             ("planner = \"pnp\"\n", "planner"),
+            ("pmp_max_legs = 8\n", "pmp_max_legs"),
+            ("pmp_max_legs = 2.5\n", "pmp_max_legs"),
             ("steer = \"wheel\"\n", "steer"),
             ("talker = \"ii\"\n", "talker"),
             ("[safety]\ncourse_deg = 360.0\n", "safety.course_deg"),

@@ -53,7 +53,7 @@ pub fn run(config: &Path, speed: f64) -> Result<()> {
         bail!("--speed must be a positive number, found {speed}");
     }
     let cfg = Config::load(config)?;
-    let (planner, steering) = daemon::planner_for(cfg.planner)?;
+    let (planner, steering) = daemon::planner_for(&cfg)?;
     tracing::info!(config = %config.display(), planner = cfg.planner.as_str(), "pontus starting");
     let rt = runtime()?;
     let stats = rt.block_on(daemon::run_accelerated(cfg, planner, steering, shutdown_signal(), speed))?;
@@ -65,11 +65,14 @@ pub fn run(config: &Path, speed: f64) -> Result<()> {
 
 pub fn check_config(file: &Path) -> Result<()> {
     let c = Config::load(file)?;
-    daemon::planner_for(c.planner)?;
-    let domain = match c.domain {
+    daemon::planner_for(&c)?;
+    let mut domain = match c.domain {
         pontus::model::Shape::Circle { .. } => String::new(),
         shape => format!(", {} domain", shape.kind()),
     };
+    if c.planner == pontus::config::PlannerKind::Pmp && c.pmp_max_legs != 3 {
+        domain = format!(" (up to {} legs){domain}", c.pmp_max_legs);
+    }
     println!(
         "{}: ok ({} inputs, {} outputs, planner {}{domain}, cycle {} s{})",
         file.display(),
@@ -95,7 +98,7 @@ fn replay_lines(
         (false, Some(x)) => bail!("--speed must be a number greater than 0, found {x}"),
         (false, None) => replay::Pace::Speed(1.0),
     };
-    let (mut planner, steering) = daemon::planner_for(cfg.planner)?;
+    let (mut planner, steering) = daemon::planner_for(&cfg)?;
     let rt = runtime()?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());

@@ -27,6 +27,10 @@ enum Command {
         /// Draws the plan as SVG (like the paper's Figures 3-5).
         #[arg(long)]
         svg: Option<PathBuf>,
+        /// The maximum-principle planner's most legs (more follow a moving
+        /// domain closer, at more planning time).
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=7))]
+        max_legs: u8,
     },
     /// Runs several planners on a scenario: one table, one plot (Figure 6).
     Compare {
@@ -36,6 +40,9 @@ enum Command {
         methods: String,
         #[arg(long)]
         svg: Option<PathBuf>,
+        /// The maximum-principle planner's most legs.
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=7))]
+        max_legs: u8,
     },
     /// Plays a scenario as live NMEA, own ship steered by the rudder orders it receives.
     Sim(pontus::sim::run::SimArgs),
@@ -71,11 +78,12 @@ enum Command {
 }
 
 /// The planner called `name` on the command line.
-fn planner(name: &str) -> Result<Box<dyn pontus::plan::Planner>> {
+fn planner(name: &str, max_legs: u8) -> Result<Box<dyn pontus::plan::Planner>> {
+    use pontus::plan::pmp::{Pmp, Settings};
     Ok(match name {
         "dp" => Box::new(pontus::plan::dp::Dp::default()),
         "hold" => Box::new(pontus::plan::HoldCourse),
-        "pmp" => Box::new(pontus::plan::pmp::Pmp::default()),
+        "pmp" => Box::new(Pmp::new(Settings { max_legs: max_legs.into(), ..Settings::default() })),
         other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
     })
 }
@@ -99,10 +107,10 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Demo(args) => gateway::demo(&args),
         Command::Sim(args) => Ok(pontus::sim::run::main(args)?),
-        Command::Plan { scenario, method, csv, json, svg } => {
+        Command::Plan { scenario, method, csv, json, svg, max_legs } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;
             let problem = pontus::plan::Problem::from_scenario(&s);
-            let mut planner = planner(&method)?;
+            let mut planner = planner(&method, max_legs)?;
             let started = std::time::Instant::now();
             let mut plan = planner.plan(&problem);
             plan.solve_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -123,12 +131,12 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Compare { scenario, methods, svg } => {
+        Command::Compare { scenario, methods, svg, max_legs } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;
             let problem = pontus::plan::Problem::from_scenario(&s);
             let mut plans = Vec::new();
             for name in methods.split(',').map(str::trim).filter(|n| !n.is_empty()) {
-                let mut p = planner(name)?;
+                let mut p = planner(name, max_legs)?;
                 let started = std::time::Instant::now();
                 let mut plan = p.plan(&problem);
                 plan.solve_ms = started.elapsed().as_secs_f64() * 1e3;

@@ -46,6 +46,7 @@ fn check_config_accepts_the_dp_planner_and_a_domain() {
     let f = dir.join("dp.toml");
     for (text, said) in [
         ("planner = \"dp\"\n", "planner dp, cycle 1 s"),
+        ("planner = \"pmp\"\npmp_max_legs = 5\n", "planner pmp (up to 5 legs), cycle 1 s"),
         (
             "planner = \"dp\"\n[domain]\nkind = \"ellipse\"\nalong_nm = 1.5\nacross_nm = 0.8\n",
             "planner dp, ellipse domain, cycle 1 s",

@@ -339,7 +339,7 @@ async fn dp_planner_steers_the_daemon() {
              [[output]]\nname = \"test\"\nkind = \"udp\"\nto = \"{out_addr}\"\n"
         );
         let cfg = Config::from_toml(&text).unwrap();
-        let (planner, steering) = daemon::planner_for(cfg.planner).unwrap();
+        let (planner, steering) = daemon::planner_for(&cfg).unwrap();
         assert!(steering);
         let daemon = Running::start(cfg, planner, steering);
         let feed = udp_feeder(port, vec![own_ship(true) + &collision_target()]);

@@ -36,6 +36,40 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
     assert!(diag["iterations"].as_u64().unwrap_or(0) > 0);
 }
 
+/// Where the path rides along a moving domain (j = 34: target 13 is
+/// touched again and again), more legs follow it closer: five legs lose
+/// less path than three, with the same checks passed.
+#[test]
+fn more_legs_follow_a_moving_domain_closer() {
+    use pontus::plan::pmp::Settings;
+    let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
+    let three = verify(&p, &plan(&p));
+    let five_plan = Pmp::new(Settings { max_legs: 5, ..Settings::default() }).plan(&p);
+    let five = verify(&p, &five_plan);
+    assert!(
+        five_plan.diagnostics["layout"]["legs"].as_u64().unwrap_or(0) > 3,
+        "{}",
+        five_plan.diagnostics["layout"]
+    );
+    assert!(
+        five.path_loss < 0.95 * three.path_loss,
+        "five legs lose {} m, three {} m",
+        five.path_loss,
+        three.path_loss
+    );
+    assert!(five.worst_shortfall < 25.0, "five legs fall {} m short", five.worst_shortfall);
+    for (j, t) in p.targets.iter().enumerate() {
+        if t.id != 13 {
+            assert!(kept(&p, j, five.min_distance[j]), "target {} at {} m", t.id, five.min_distance[j]);
+        }
+    }
+}
+
+/// Target j kept at its Dreq within the 0.5 % tolerance.
+fn kept(p: &Problem, j: usize, distance: f64) -> bool {
+    distance >= p.required(j) * p.safe_distance - 0.005 * p.safe_distance
+}
+
 #[test]
 fn paper_j18_is_feasible() {
     let p = Problem::from_scenario(&scenario("lisowski2024-j18.toml"));
@@ -68,12 +102,7 @@ fn paper_j34_is_best_effort_and_says_so() {
     assert!(c.worst_shortfall < 25.0, "best effort falls {} m short", c.worst_shortfall);
     for (j, t) in p.targets.iter().enumerate() {
         if t.id != 13 {
-            assert!(
-                c.min_distance[j] >= p.required(j) * p.safe_distance - 0.005 * p.safe_distance,
-                "target {} at {} m",
-                t.id,
-                c.min_distance[j]
-            );
+            assert!(kept(&p, j, c.min_distance[j]), "target {} at {} m", t.id, c.min_distance[j]);
         }
     }
 }

@@ -49,10 +49,13 @@ pub enum DaemonError {
 /// rudder) or only monitors. Both steering planners run alike: on the
 /// planning thread within `planner_budget_s`, their plans checked and put
 /// in force by the same gateway.
-pub fn planner_for(kind: PlannerKind) -> Result<(BoxPlanner, bool), DaemonError> {
-    match kind {
+pub fn planner_for(cfg: &crate::config::Config) -> Result<(BoxPlanner, bool), DaemonError> {
+    use crate::plan::pmp::{Pmp, Settings};
+    match cfg.planner {
         PlannerKind::Monitor => Ok((Box::new(HoldCourse), false)),
-        PlannerKind::Pmp => Ok((Box::new(crate::plan::pmp::Pmp::default()), true)),
+        PlannerKind::Pmp => {
+            Ok((Box::new(Pmp::new(Settings { max_legs: cfg.pmp_max_legs, ..Settings::default() })), true))
+        }
         // Kept across cycles, so its turn table is built once per ship.
         PlannerKind::Dp => Ok((Box::new(crate::plan::dp::Dp::default()), true)),
     }

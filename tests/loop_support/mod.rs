@@ -62,7 +62,7 @@ pub fn pmp_loop_with(
     mut config: Config,
 ) -> LoopOutcome {
     config.planner = PlannerKind::Pmp;
-    let (planner, steering) = pontus::daemon::planner_for(config.planner).unwrap();
+    let (planner, steering) = pontus::daemon::planner_for(&config).unwrap();
     let mut setup = ClosedLoop::new(s.clone(), config, planner, steering);
     setup.sim = sim;
     setup.speed = speed;

@@ -616,8 +616,10 @@ mod tests {
             point(1100.0, 1100.0, 10_000.0),
             point(2100.0, 1100.0, 0.0),
         ];
-        let touches: Vec<(usize, Touch)> =
-            touch_points(&p, &out_and_back, |_| 1.2).into_iter().filter(|(_, t)| t.part == Part::Manoeuvre).collect();
+        let touches: Vec<(usize, Touch)> = touch_points(&p, &out_and_back, |_| 1.2)
+            .into_iter()
+            .filter(|(_, t)| t.part == Part::Manoeuvre)
+            .collect();
         assert_eq!(touches.len(), 2, "{touches:?}");
         assert_eq!((touches[0].0, touches[1].0), (0, 1));
         assert!((touches[0].1.rho - 0.9).abs() < 1e-9 && (touches[0].1.t - 500.0).abs() < 1e-6);
@@ -630,8 +632,10 @@ mod tests {
                 point(k as f64 * 17.5, -1000.0 * a.cos(), 5000.0 + 1000.0 * a.sin())
             })
             .collect();
-        let touches: Vec<(usize, Touch)> =
-            touch_points(&p, &around, |_| 1.2).into_iter().filter(|(_, t)| t.part == Part::Manoeuvre).collect();
+        let touches: Vec<(usize, Touch)> = touch_points(&p, &around, |_| 1.2)
+            .into_iter()
+            .filter(|(_, t)| t.part == Part::Manoeuvre)
+            .collect();
         assert_eq!(touches.len(), 1, "{touches:?}");
         assert!((touches[0].1.rho - 5f64.to_radians().cos()).abs() < 1e-9);
         // Beyond the limit there is no touch at all.

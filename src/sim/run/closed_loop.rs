@@ -254,7 +254,7 @@ pub fn demo_command(args: &DemoArgs, view: &mut dyn io::Write, tty: bool) -> Res
     };
     let mut config = Config::default_config().map_err(|e| LoopError::Usage(e.to_string()))?;
     config.planner = crate::config::PlannerKind::Pmp;
-    let (planner, steering) = daemon::planner_for(config.planner)?;
+    let (planner, steering) = daemon::planner_for(&config)?;
     let offline = crate::plan::Planner::plan(
         &mut crate::plan::pmp::Pmp::default(),
         &crate::plan::Problem::from_scenario(&scenario),
