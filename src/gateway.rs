@@ -98,7 +98,7 @@ fn replay_lines(
         (false, Some(x)) => bail!("--speed must be a number greater than 0, found {x}"),
         (false, None) => replay::Pace::Speed(1.0),
     };
-    let (mut planner, steering) = daemon::planner_for(&cfg)?;
+    let (mut planner, steering) = daemon::planner_for(cfg)?;
     let rt = runtime()?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());

@@ -190,7 +190,7 @@ fn steer_j2(cfg: &Config) -> (Summary, Vec<String>, Vec<nmea::Ppnt>, u64) {
     // Target 1 closes to 0.44 nm on the course held, so a steering planner
     // alters course at once.
     let lines: Vec<Vec<u8>> = encounter("lisowski2024-j2.nmea").into_iter().take(800).collect();
-    let (mut planner, steering) = pontus::daemon::planner_for(&cfg).unwrap();
+    let (mut planner, steering) = pontus::daemon::planner_for(cfg).unwrap();
     assert!(steering, "{:?} steers", cfg.planner);
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
     let (mut txt, mut ppnt, mut htc) = (Vec::new(), Vec::new(), 0);
