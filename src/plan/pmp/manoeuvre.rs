@@ -232,7 +232,7 @@ const PROMINENCE: f64 = 0.005;
 
 /// Every touch point closer than `limit(j)`: each local minimum of target
 /// j's distance along the manoeuvre and its continuation that stands out
-/// by [`PROMINENCE`], keyed by its place among that target's touches in
+/// by `PROMINENCE`, keyed by its place among that target's touches in
 /// time (a key that stays while a touch slides along the path), the
 /// continuation's keyed [`CONTINUATION`]. A path that rides along a moving
 /// domain meets it at several isolated points (a third-order constraint

@@ -5,7 +5,11 @@
 //! turns (`delta = delta_max sign(l_r)`) between straight legs (singular
 //! arcs, `l_r = 0`, r = 0), the legs' headings changing only where the path
 //! touches a moving domain, where the position costate jumps outward
-//! ([`manoeuvre`], [`turn`]). For a given arc structure the switching and
+//! ([`manoeuvre`], [`turn`]). The distance constraint is of third order, so
+//! it is met at isolated touch points rather than along boundary arcs: a
+//! path that rides along a moving domain touches it at several points, each
+//! a constraint of its own, and more legs follow it closer
+//! (`Settings::max_legs`). For a given arc structure the switching and
 //! junction times are found by Newton steps on the junction and
 //! stationarity conditions with exact sensitivities ([`shooting`]); the
 //! costates, the Hamiltonian and the switching function of the result are
@@ -616,8 +620,13 @@ impl<'a> Search<'a> {
             }
             self.relax(&chosen);
             let o = self.at_speed(speed);
-            if o.worst <= 0.0 || speed == v0 {
+            if o.worst <= self.tol {
                 return o;
+            }
+            // The other targets' shortfalls add to the escape's at full
+            // speed (boxed in): the speed-change branch from there.
+            if speed == v0 {
+                return self.slow_down(o);
             }
             // The shortfalls interact at the lower speed: the course-only
             // gaps, and the general best effort from there.
@@ -626,6 +635,12 @@ impl<'a> Search<'a> {
             bounds.clear();
         }
         let full = self.at_speed(v0);
+        self.slow_down(full)
+    }
+
+    /// The speed-change branch from the best plan at full speed, while it
+    /// falls short: slower while slowing helps.
+    fn slow_down(&mut self, full: Outcome) -> Outcome {
         let mut chosen = full.clone();
         if full.worst > 0.0 {
             for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
