@@ -29,6 +29,10 @@ fn paper(c: &mut Criterion) {
         let p = Problem::from_scenario(&scenario(&format!("lisowski2024-{name}.toml")));
         g.bench_function(name, |b| b.iter(|| Pmp::default().plan(black_box(&p))));
     }
+    // More legs (`pmp_max_legs`): j = 34's path rides along target 13's domain.
+    let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
+    let five = pontus::plan::pmp::Settings { max_legs: 5, ..Default::default() };
+    g.bench_function("j34_five_legs", |b| b.iter(|| Pmp::new(five.clone()).plan(black_box(&p))));
     // The daemon's replan: warm-started from the previous cycle's solution.
     for name in ["j34", "j2"] {
         let p = Problem::from_scenario(&scenario(&format!("lisowski2024-{name}.toml")));
