@@ -661,10 +661,16 @@ impl<'a> Search<'a> {
     /// No plan keeps every distance: the largest shortfall first, then the
     /// path loss with only the targets that set it allowed that shortfall.
     fn best_effort(&mut self, o: Outcome) -> Outcome {
-        let mut spec = self.spec(o.layout, o.speed);
-        spec.shortfall_first = true;
-        let phase1 = self.solve_one(&spec, &o.z);
-        let base = if better(&phase1, &o, self.tol) { phase1 } else { o };
+        // Within the ranking tolerance of the distances asked already, the
+        // largest shortfall has nothing left worth gaining.
+        let base = if o.worst <= self.tol {
+            o
+        } else {
+            let mut spec = self.spec(o.layout, o.speed);
+            spec.shortfall_first = true;
+            let phase1 = self.solve_one(&spec, &o.z);
+            if better(&phase1, &o, self.tol) { phase1 } else { o }
+        };
         let shortfall = base.worst.max(0.0) + 1e-4;
         let p = self.problem;
         let (_, pts) = {
