@@ -116,8 +116,8 @@ struct Search<'a> {
     margin: f64,
     solves: usize,
     iterations: usize,
-    /// Escapes from targets beyond escape (one leg each, at `seeds_speed`):
-    /// the best effort's first leg is nearly theirs.
+    /// Escapes from targets beyond escape (one leg each, at the speed they
+    /// were found for): the best effort's first leg is nearly theirs.
     seeds: Vec<Outcome>,
     /// The largest shortfall of the best candidate so far.
     best_worst: Option<f64>,
@@ -517,16 +517,6 @@ impl<'a> Search<'a> {
                 stage.extend(self.refine(layout, speed, sampled, SAMPLED_STARTS, &mut best));
                 self.rank(&mut stage);
                 stage.truncate(2);
-            }
-            if std::env::var_os("PONTUS_TRACE2").is_some() {
-                for o in &stage {
-                    eprintln!(
-                        "legs {legs} stage worst {:.1} loss {:.1} z {:?}",
-                        o.worst * 1852.0,
-                        o.path_loss,
-                        o.z
-                    );
-                }
             }
             let Some(b) = best.as_ref() else { continue };
             // Another stage only while it helps: a target still violated, or
