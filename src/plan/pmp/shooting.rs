@@ -338,12 +338,6 @@ impl<'a> Spec<'a> {
             }
             stationarity = lag.iter().map(|x| x * x).sum::<f64>().sqrt();
             let step = p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            if std::env::var_os("PONTUS_TRACE").is_some() {
-                eprintln!(
-                    "it {it} f {:.6} viol {:.2e} step {step:.2e} stat {stationarity:.2e} z {:?} w {:?} lam {:?}",
-                    ev.f, ev.violation, z, working, lam
-                );
-            }
             if step < 1e-7 && ev.violation < 1e-7 {
                 converged = true;
                 break;
