@@ -336,3 +336,34 @@ fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
     );
     assert!(warm_used > 10, "warm start used only {warm_used} times");
 }
+
+/// More legs on the seeded random family: every plan still verifies, and
+/// none falls shorter or (where both keep every distance) loses more path
+/// than the three-leg plan, beyond 1 m and 1 %.
+#[test]
+fn five_legs_on_the_random_family() {
+    use pontus::plan::pmp::Settings;
+    let five = Settings { max_legs: 5, ..Settings::default() };
+    let cases = [1usize, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
+    for (i, &n) in cases.iter().enumerate() {
+        let p = Problem::from_scenario(&random_scenario(1000 + i as u64, n));
+        let three_plan = plan(&p);
+        let five_plan = Pmp::new(five.clone()).plan(&p);
+        let (a, b) = (verify(&p, &three_plan), verify(&p, &five_plan));
+        let seed = 1000 + i;
+        assert!(
+            b.worst_shortfall.max(0.0) <= a.worst_shortfall.max(0.0) + 1.0,
+            "seed {seed}: five legs {} m short, three {} m",
+            b.worst_shortfall,
+            a.worst_shortfall
+        );
+        if three_plan.feasible && five_plan.feasible {
+            assert!(
+                b.path_loss <= 1.01 * a.path_loss + 1.0,
+                "seed {seed}: five legs lose {} m, three {} m",
+                b.path_loss,
+                a.path_loss
+            );
+        }
+    }
+}
