@@ -184,21 +184,10 @@ pub fn finish(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{ShipParams, Target};
-    use crate::scenario::Mode;
+    use crate::model::Target;
 
     fn problem(targets: Vec<Target>) -> Problem {
-        Problem {
-            ship: ShipParams::DEFAULT,
-            start: crate::model::ShipState { pos: Vec2::ZERO, psi: 0.0, r: 0.0 },
-            speed: 10.0,
-            course: 0.0,
-            mode: Mode::ReturnToCourse,
-            safe_distance: 1852.0,
-            domain: crate::model::Domain::Circle { radius: 1852.0 },
-            shape: crate::model::Shape::Circle { radius: 1852.0 },
-            targets,
-        }
+        Problem::north_at_10(targets, 1852.0)
     }
 
     #[test]

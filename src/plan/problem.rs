@@ -78,4 +78,21 @@ impl Problem {
     pub fn along_track(&self, pos: Vec2) -> f64 {
         (pos - self.start.pos).dot(self.course_dir())
     }
+
+    /// A test situation: own ship at the origin heading north at 10 m/s
+    /// (the default ship, return to course), a circle of `safe_distance`.
+    #[cfg(test)]
+    pub fn north_at_10(targets: Vec<crate::model::Target>, safe_distance: f64) -> Problem {
+        Problem {
+            ship: crate::model::ShipParams::DEFAULT,
+            start: crate::model::ShipState { pos: Vec2::ZERO, psi: 0.0, r: 0.0 },
+            speed: 10.0,
+            course: 0.0,
+            mode: crate::scenario::Mode::ReturnToCourse,
+            safe_distance,
+            domain: crate::model::Domain::Circle { radius: safe_distance },
+            shape: crate::model::Shape::Circle { radius: safe_distance },
+            targets,
+        }
+    }
 }

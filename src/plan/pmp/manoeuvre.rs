@@ -582,21 +582,10 @@ pub fn final_deviation<S: Scalar>(problem: &Problem, points: &[Point<S>]) -> S {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{ShipParams, ShipState, Target};
-    use crate::scenario::Mode;
+    use crate::model::Target;
 
     fn problem(targets: Vec<Target>) -> Problem {
-        Problem {
-            ship: ShipParams::DEFAULT,
-            start: ShipState { pos: Vec2::ZERO, psi: 0.0, r: 0.0 },
-            speed: 10.0,
-            course: 0.0,
-            mode: Mode::ReturnToCourse,
-            safe_distance: 1000.0,
-            domain: crate::model::Domain::Circle { radius: 1000.0 },
-            shape: crate::model::Shape::Circle { radius: 1000.0 },
-            targets,
-        }
+        Problem::north_at_10(targets, 1000.0)
     }
 
     fn point(t: f64, east: f64, north: f64) -> Point<f64> {
