@@ -481,7 +481,13 @@ impl Config {
             &[("heading", SteerBy::Heading), ("rudder", SteerBy::Rudder)],
         )?;
         let planner_budget_s = c.num("planner_budget_s", &raw.planner_budget_s, 0.8, 0.001, 600.0)?;
-        let pmp_max_legs = c.int("pmp_max_legs", &raw.pmp_max_legs, 3, 1, 7)? as usize;
+        let pmp_max_legs = c.int(
+            "pmp_max_legs",
+            &raw.pmp_max_legs,
+            crate::plan::pmp::Settings::default().max_legs as i64,
+            1,
+            crate::plan::pmp::MAX_LEGS as i64,
+        )? as usize;
         let plan_valid_s = c.num("plan_valid_s", &raw.plan_valid_s, 10.0, 0.0, 3600.0)?;
         let talker = match &raw.talker {
             None => "II".to_string(),

@@ -66,15 +66,19 @@ pub fn run(config: &Path, speed: f64) -> Result<()> {
 pub fn check_config(file: &Path) -> Result<()> {
     let c = Config::load(file)?;
     daemon::planner_for(&c)?;
-    let mut domain = match c.domain {
+    let domain = match c.domain {
         pontus::model::Shape::Circle { .. } => String::new(),
         shape => format!(", {} domain", shape.kind()),
     };
-    if c.planner == pontus::config::PlannerKind::Pmp && c.pmp_max_legs != 3 {
-        domain = format!(" (up to {} legs){domain}", c.pmp_max_legs);
-    }
+    let legs = if c.planner == pontus::config::PlannerKind::Pmp
+        && c.pmp_max_legs != pontus::plan::pmp::Settings::default().max_legs
+    {
+        format!(" (up to {} legs)", c.pmp_max_legs)
+    } else {
+        String::new()
+    };
     println!(
-        "{}: ok ({} inputs, {} outputs, planner {}{domain}, cycle {} s{})",
+        "{}: ok ({} inputs, {} outputs, planner {}{legs}{domain}, cycle {} s{})",
         file.display(),
         c.inputs.len(),
         c.outputs.len(),

@@ -29,7 +29,7 @@ enum Command {
         svg: Option<PathBuf>,
         /// The maximum-principle planner's most legs (more follow a moving
         /// domain closer, at more planning time).
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=7))]
+        #[arg(long, default_value_t = default_legs(), value_parser = legs_parser())]
         max_legs: u8,
     },
     /// Runs several planners on a scenario: one table, one plot (Figure 6).
@@ -41,7 +41,7 @@ enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
         /// The maximum-principle planner's most legs.
-        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=7))]
+        #[arg(long, default_value_t = default_legs(), value_parser = legs_parser())]
         max_legs: u8,
     },
     /// Plays a scenario as live NMEA, own ship steered by the rudder orders it receives.
@@ -75,6 +75,14 @@ enum Command {
     },
     /// The closed loop on the paper's j = 2 at accelerated time: pontus steers the simulated ship.
     Demo(pontus::sim::run::closed_loop::DemoArgs),
+}
+
+/// `--max-legs`: the planner's own default and limit.
+fn default_legs() -> u8 {
+    pontus::plan::pmp::Settings::default().max_legs as u8
+}
+fn legs_parser() -> clap::builder::RangedI64ValueParser<u8> {
+    clap::value_parser!(u8).range(1..=pontus::plan::pmp::MAX_LEGS as i64)
 }
 
 /// The planner called `name` on the command line.

@@ -212,6 +212,14 @@ fn unit<S: Scalar>(map: &(Vec2, Vec2, Vec2), e: S, n: S) -> (S, S) {
     (e * me.east + n * mn.east + o.east, e * me.north + n * mn.north + o.north)
 }
 
+/// Own ship at `p` relative to target `tg`, in the unit measure of its
+/// domain map.
+fn relative(map: &(Vec2, Vec2, Vec2), tg: &crate::model::Target, p: &Point<f64>) -> Vec2 {
+    let q = tg.at(p.t);
+    let (e, n) = unit(map, p.x.east - q.east, p.x.north - q.north);
+    Vec2::new(e, n)
+}
+
 /// Normalised distance beyond which a touch is not worth locating exactly.
 const FAR: f64 = 1.6;
 
@@ -247,12 +255,11 @@ pub fn touch_points(
     let mut out = Vec::new();
     for j in 0..problem.targets.len() {
         let limit = limit(j);
-        let continuation = scan.continuation(j);
         let mut minima = Minima::new(j, limit);
         if scan.bound(j) <= limit {
             scan.distances(j, limit, |x2, at| minima.push(x2, at));
         }
-        let c = continuation;
+        let c = scan.continuation(j);
         minima.push(c.rho * c.rho, Some((Part::Continuation, c.seg, c.t)));
         minima.finish();
         let mut ordinal = 0;
@@ -379,8 +386,6 @@ struct Scan<'a> {
     /// Runs of segments with own ship's box over each: (first point, last
     /// point, lo, hi).
     chunks: Vec<(usize, usize, Vec2, Vec2)>,
-    /// Each target's domain map (see [`domain_map`]).
-    maps: Vec<(Vec2, Vec2, Vec2)>,
     /// Own ship's velocity on the continuation.
     v_after: Vec2,
 }
@@ -414,9 +419,8 @@ impl<'a> Scan<'a> {
             crate::model::Domain::Circle { radius } => (radius, 0.0),
             crate::model::Domain::Ellipse { along, across, ahead } => (along.max(across), ahead.abs()),
         };
-        let maps = (0..problem.targets.len()).map(|j| domain_map(problem, j)).collect();
         let v_after = Vec2::velocity(problem.speed, problem.course);
-        Some(Scan { problem, points, last, lo, hi, reach, shift, chunks, maps, v_after })
+        Some(Scan { problem, points, last, lo, hi, reach, shift, chunks, v_after })
     }
 
     /// A lower bound on target `j`'s normalised distance over the whole
@@ -433,12 +437,8 @@ impl<'a> Scan<'a> {
     fn distances(&self, j: usize, limit: f64, mut visit: impl FnMut(f64, Option<(Part, usize, f64)>)) {
         let points = self.points;
         let tg = &self.problem.targets[j];
-        let map = self.maps[j];
-        let rel = |p: &Point<f64>| {
-            let q = tg.at(p.t);
-            let (e, n) = unit(&map, p.x.east - q.east, p.x.north - q.north);
-            Vec2::new(e, n)
-        };
+        let map = domain_map(self.problem, j);
+        let rel = |p: &Point<f64>| relative(&map, tg, p);
         for &(a, b, clo, chi) in &self.chunks {
             let gap = (crate::geo::box_gap(clo, chi, tg.at(points[a].t), tg.at(points[b].t)) - self.shift)
                 / self.reach;
@@ -463,12 +463,8 @@ impl<'a> Scan<'a> {
     fn target(&self, j: usize) -> [Touch; 2] {
         let (problem, points, last) = (self.problem, self.points, self.last);
         let tg = &problem.targets[j];
-        let map = self.maps[j];
-        let rel = |p: &Point<f64>| {
-            let q = tg.at(p.t);
-            let (e, n) = unit(&map, p.x.east - q.east, p.x.north - q.north);
-            Vec2::new(e, n)
-        };
+        let map = domain_map(problem, j);
+        let rel = |p: &Point<f64>| relative(&map, tg, p);
         let bound = self.bound(j);
         let mut best = (f64::INFINITY, 0usize, 0.0);
         if bound <= FAR {
@@ -512,13 +508,11 @@ impl<'a> Scan<'a> {
     fn continuation(&self, j: usize) -> Touch {
         let (problem, last) = (self.problem, self.last);
         let tg = &problem.targets[j];
-        let map = self.maps[j];
-        let q = tg.at(last.t);
-        let (e, n) = unit(&map, last.x.east - q.east, last.x.north - q.north);
+        let map = domain_map(problem, j);
         let w = self.v_after - tg.vel;
         let (we, wn) = unit(&map, w.east, w.north);
         let wv = Vec2::new(we - map.0.east, wn - map.0.north);
-        let c = closest_on_ray(last.t, Vec2::new(e, n), wv);
+        let c = closest_on_ray(last.t, relative(&map, tg, &last), wv);
         Touch { target: j, part: Part::Continuation, rho: c.distance(), seg: self.points.len() - 1, t: c.t }
     }
 }

@@ -36,10 +36,15 @@ use manoeuvre::{Layout, STEADY_RATE, arcs, rudder_arcs};
 use serde_json::{Map, Value, json};
 use shooting::{Outcome, Spec};
 
+/// Most legs a manoeuvre may have (an initial hold and seven legs are what
+/// the sensitivities carry).
+pub const MAX_LEGS: usize = (shooting::MAX_UNKNOWNS - 1) / 2;
+
 /// Tuning of the maximum-principle planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
-    /// Most legs in a manoeuvre (stages of Algorithm 1).
+    /// Most legs in a manoeuvre (stages of Algorithm 1), at most
+    /// [`MAX_LEGS`].
     pub max_legs: usize,
     /// Newton iterations per solve.
     pub max_iterations: usize,
@@ -468,8 +473,7 @@ impl<'a> Search<'a> {
         // The best solution of the previous stage on each side: the next
         // stage branches from both (a beam of two).
         let mut stage: Vec<Outcome> = Vec::new();
-        // (No more legs than the sensitivities carry.)
-        let max_legs = self.settings.max_legs.min((shooting::MAX_UNKNOWNS - 1) / 2);
+        let max_legs = self.settings.max_legs.min(MAX_LEGS);
         for legs in first_legs..=max_legs {
             let layout = Layout { initial_hold: steady, legs };
             let guesses = if legs == first_legs {

@@ -195,7 +195,7 @@ impl<'a> Spec<'a> {
         // Every shortfall is at a touch point within the watch; with none
         // there, every target is at least that far beyond its requirement.
         let worst = local.iter().map(|(_, t)| self.required[t.target] - t.rho).fold(-WATCH, f64::max);
-        for (arc, t) in &local {
+        for (key, t) in &local {
             let req = self.wanted(t.target);
             let c = t.rho - req + s;
             if c < 0.0 {
@@ -213,7 +213,7 @@ impl<'a> Spec<'a> {
                 if self.shortfall_first {
                     g[nl] = 1.0;
                 }
-                cons.push(Constraint { key: Key::Touch(t.target, *arc), c, grad: g, equality: false });
+                cons.push(Constraint { key: Key::Touch(t.target, *key), c, grad: g, equality: false });
             }
         }
         if self.problem.mode == crate::scenario::Mode::ReturnToRoute {
@@ -395,8 +395,8 @@ impl<'a> Spec<'a> {
         let multipliers = lambdas
             .iter()
             .filter_map(|(k, l)| match k {
-                Key::Touch(j, arc) => {
-                    ev.touches.iter().find(|(a, t)| t.target == *j && a == arc).map(|(_, t)| (*t, *l))
+                Key::Touch(j, key) => {
+                    ev.touches.iter().find(|(k, t)| t.target == *j && k == key).map(|(_, t)| (*t, *l))
                 }
                 _ => None,
             })
