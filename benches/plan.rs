@@ -19,6 +19,7 @@ fn one_cycle_later(p: &Problem, plan: &pontus::plan::Plan, dt: f64) -> Problem {
     let s = plan.rows[i].state;
     let mut q = p.clone();
     q.start = ShipState { pos: Vec2::ZERO, psi: s.psi, r: s.r };
+    q.time = p.time + dt;
     q.targets = p.targets.iter().map(|t| Target { pos: t.at(dt) - s.pos, ..*t }).collect();
     q
 }

@@ -542,6 +542,8 @@ mod tests {
                 .filter(|t| t.is_planned())
                 .filter_map(|t| Some(Target { id: t.id, pos: t.rel, vel: t.vel?, course: t.vel?.bearing() }))
                 .collect(),
+            remembered: Vec::new(),
+            time: 0.0,
         }
     }
 

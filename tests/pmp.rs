@@ -287,6 +287,7 @@ fn replan_every_cycle(
             assert!(d >= 1852.0 * 0.995, "target {} at {d:.0} m at t = {t} s", tg.id);
         }
         p.start = ShipState { pos: Vec2::ZERO, psi: st.psi, r: st.r };
+        p.time = t;
         p.targets = s.targets.iter().map(|tg| Target { pos: tg.at(t) - own, ..*tg }).collect();
     }
     (p, warm_used)
@@ -366,4 +367,64 @@ fn five_legs_on_the_random_family() {
             );
         }
     }
+}
+
+/// Riding a domain it cannot clear, replanned every second: j = 34's target
+/// 13 starts inside Ds and closing, and the plan rides its domain for ten
+/// minutes. The ship flies each plan's first second exactly (its rows); the
+/// targets are seen as the radar reports them, range to 0.001 nm and
+/// bearing to 0.1 deg (TTM); each target is asked, as the daemon asks it,
+/// what the manoeuvre's first plan kept of it. Over two minutes of replans
+/// neither the plans nor the flown track may pass target 13 nearer than the
+/// first plan by more than 1 m.
+///
+/// Open: this fails. From this first plan (the best effort's own, 1808 m)
+/// each replan keeps about 0.3 m less than the one before, with the picture
+/// exact too, and the track is 37 m nearer after 120 s. The daemon's closed
+/// loop on j = 34 (tests/closed_loop_long.rs), whose first plan is made
+/// from the radar's picture and leaves room below it, holds its distance.
+#[test]
+#[ignore = "open: replans at the best effort's own limit lose 0.3 m a cycle (issue 3 note)"]
+fn replanning_every_second_along_a_domain_loses_no_clearance() {
+    use pontus::geo::Vec2;
+    use pontus::model::{ShipState, Target};
+    let s = scenario("lisowski2024-j34.toml");
+    let j13 = s.targets.iter().position(|t| t.id == 13).expect("target 13");
+    let mut p = Problem::from_scenario(&s);
+    let mut pmp = Pmp::default();
+    let passing = |plan: &pontus::plan::Plan| {
+        plan.passings.iter().find(|q| q.target_id == 13).map(|q| q.required + q.margin).expect("passing 13")
+    };
+    let first = pmp.plan(&p);
+    let bar = passing(&first);
+    p.remembered =
+        first.passings.iter().map(|q| Some((q.required + q.margin.min(0.0)) / s.safe_distance)).collect();
+    let mut plan = first;
+    let (mut own, mut t) = (Vec2::ZERO, 0.0);
+    let mut flown = f64::INFINITY;
+    for _ in 0..120 {
+        let st = plan.rows[1].state;
+        own += st.pos;
+        t += 1.0;
+        flown = flown.min((s.targets[j13].at(t) - own).norm());
+        p.start = ShipState { pos: Vec2::ZERO, psi: st.psi, r: st.r };
+        p.time = t;
+        p.targets = s
+            .targets
+            .iter()
+            .map(|tg| {
+                let rel = tg.at(t) - own;
+                let range = (rel.norm() / 1852.0 * 1000.0).round() / 1000.0 * 1852.0;
+                let bearing = (rel.bearing().to_degrees() * 10.0).round() / 10.0;
+                Target { pos: Vec2::from_heading(bearing.to_radians()) * range, ..*tg }
+            })
+            .collect();
+        plan = pmp.plan(&p);
+        let now = passing(&plan);
+        assert!(
+            now >= bar - 1.0,
+            "t = {t} s: replan passes target 13 at {now:.1} m, the first plan at {bar:.1} m"
+        );
+    }
+    assert!(flown >= bar - 1.0, "flown to {flown:.1} m of target 13, the first plan {bar:.1} m");
 }

@@ -7,6 +7,12 @@
 //! own heading (the watch steers), and when a plan that alters course is
 //! accepted it is frozen until that manoeuvre is over, so every later plan
 //! of the same manoeuvre returns to the same course.
+//!
+//! So is each target's required distance: Dreq, or the distance the
+//! manoeuvre's plan could keep where it falls short, from the first plan of
+//! the manoeuvre that saw the target. Measured afresh each cycle from where
+//! the ship now is, `min(Ds, d(now))` would take each cycle's slip inward as
+//! the new bar, and a ship riding a domain it cannot clear would ratchet in.
 
 use crate::config::Config;
 use crate::geo::Vec2;
@@ -15,6 +21,7 @@ use crate::orders::InForce;
 use crate::plan::{Plan, Problem};
 use crate::scenario::Mode;
 use crate::state::World;
+use std::collections::BTreeMap;
 
 /// A plan accepted at `t0` (its snapshot's time) with the course it
 /// returns to.
@@ -63,11 +70,18 @@ impl PlanSettings {
 pub struct Steering {
     settings: PlanSettings,
     last: Option<Accepted>,
+    /// The normalised clearance asked of each target (by id) for the rest
+    /// of the manoeuvre in force.
+    remembered: BTreeMap<u32, f64>,
 }
 
 impl Steering {
     pub fn new(settings: PlanSettings) -> Steering {
-        Steering { settings, last: None }
+        Steering { settings, last: None, remembered: BTreeMap::new() }
+    }
+
+    fn manoeuvring(&self, now: f64) -> bool {
+        self.last.as_ref().is_some_and(|a| a.manoeuvring(now))
     }
 
     /// psi0 for a plan starting at `now` with own heading `heading`.
@@ -86,7 +100,7 @@ impl Steering {
     pub fn problem(&self, world: &World) -> Option<Problem> {
         let own = world.own.valid()?;
         let s = &self.settings;
-        let targets = world
+        let targets: Vec<Target> = world
             .targets
             .iter()
             .filter(|t| t.is_planned())
@@ -95,6 +109,7 @@ impl Steering {
                 Some(Target { id: t.id, pos: t.rel, vel, course: vel.bearing() })
             })
             .collect();
+        let remembered = self.remembered_for(&targets, world.now);
         Some(Problem {
             ship: s.ship,
             start: ShipState { pos: Vec2::ZERO, psi: own.heading, r: own.rate },
@@ -105,7 +120,18 @@ impl Steering {
             domain: s.shape.envelope(),
             shape: s.shape,
             targets,
+            remembered,
+            time: world.now,
         })
+    }
+
+    /// The clearance remembered for each of `targets` while a manoeuvre is
+    /// in force at `now` (None: measured afresh).
+    fn remembered_for(&self, targets: &[Target], now: f64) -> Vec<Option<f64>> {
+        if !self.manoeuvring(now) {
+            return Vec::new();
+        }
+        targets.iter().map(|t| self.remembered.get(&t.id).copied()).collect()
     }
 
     /// Puts a plan made for the problem of the snapshot at `t0` in force.
@@ -114,10 +140,25 @@ impl Steering {
         let finite = plan.rows.iter().all(|s| s.state.is_finite() && s.rudder.is_finite())
             && plan.return_time.is_finite()
             && reference.is_finite();
-        if finite {
-            self.last = Some(Accepted { plan, t0, reference });
+        if !finite {
+            return false;
         }
-        finite
+        if !self.manoeuvring(t0) || !plan.is_manoeuvre() {
+            self.remembered.clear();
+        }
+        if plan.is_manoeuvre() {
+            let scale = self.settings.shape.nominal_radius();
+            for p in &plan.passings {
+                // What this plan keeps of the distance it was asked: Dreq, or
+                // less where it falls short (the escape's best).
+                let kept = (p.required + p.margin.min(0.0)) / scale;
+                if kept.is_finite() {
+                    self.remembered.entry(p.target_id).or_insert(kept.max(0.0));
+                }
+            }
+        }
+        self.last = Some(Accepted { plan, t0, reference });
+        true
     }
 
     /// The plan in force at `now`: the last accepted one, if younger than
@@ -159,6 +200,8 @@ mod tests {
             domain: Domain::Circle { radius: 1852.0 },
             shape: Domain::Circle { radius: 1852.0 }.into(),
             targets: vec![],
+            remembered: Vec::new(),
+            time: 0.0,
         }
     }
 
@@ -176,6 +219,51 @@ mod tests {
         assert_eq!(s.reference(0.9, 10.0 + turn.return_time + 1.0), 0.9);
         // A configured course always wins.
         assert_eq!(Steering::new(settings(Some(1.0))).reference(0.3, 0.0), 1.0);
+    }
+
+    /// Target 7 starts inside Ds (0.9 Ds) and the manoeuvre's first plan
+    /// passes it 10 m nearer still (it cannot do better); target 8 is kept
+    /// at Ds. Both are remembered for the rest of the manoeuvre, a target
+    /// first seen later is measured afresh, and once the manoeuvre is over
+    /// everything is measured afresh again.
+    #[test]
+    fn required_distances_are_remembered_for_the_manoeuvre() {
+        use crate::plan::Passing;
+        let ds = 1852.0;
+        let mut s = Steering::new(settings(None));
+        let p = problem(0.0);
+        let mut turn =
+            finish(&p, Method::Pmp, 8.0, &[RudderArc { duration: 30.0, rudder: 0.2 }], Default::default());
+        let passing = |id, required: f64, margin| Passing {
+            target_id: id,
+            min_distance: 0.0,
+            at: 60.0,
+            required,
+            margin,
+        };
+        turn.passings = vec![passing(7, 0.9 * ds, -10.0), passing(8, ds, 40.0)];
+        assert!(s.accept(turn.clone(), 0.0, 0.0));
+        let tg = |id| Target { id, pos: Vec2::new(0.0, 1000.0), vel: Vec2::ZERO, course: 0.0 };
+        let targets = [tg(8), tg(9), tg(7)];
+        let asked = s.remembered_for(&targets, 20.0);
+        assert_eq!(asked.len(), 3);
+        assert!((asked[0].unwrap() - 1.0).abs() < 1e-12);
+        assert_eq!(asked[1], None);
+        assert!((asked[2].unwrap() - (0.9 * ds - 10.0) / ds).abs() < 1e-12);
+        // A later plan of the same manoeuvre passing target 7 nearer does not
+        // lower what is asked of it.
+        let mut later = turn.clone();
+        later.passings = vec![passing(7, 0.85 * ds, -30.0)];
+        assert!(s.accept(later, 10.0, 0.0));
+        assert!((s.remembered_for(&targets, 20.0)[2].unwrap() - (0.9 * ds - 10.0) / ds).abs() < 1e-12);
+        // After the manoeuvre, measured afresh.
+        assert!(s.remembered_for(&targets, 10.0 + turn.return_time + 1.0).is_empty());
+        // A new manoeuvre remembers anew.
+        let t1 = 10.0 + turn.return_time + 1.0;
+        let mut next = turn.clone();
+        next.passings = vec![passing(7, 0.5 * ds, 0.0)];
+        assert!(s.accept(next, t1, 0.0));
+        assert_eq!(s.remembered_for(&targets, t1 + 1.0), vec![None, None, Some(0.5)]);
     }
 
     #[test]

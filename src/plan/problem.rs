@@ -23,6 +23,16 @@ pub struct Problem {
     /// Every target's domain exactly: what the plan's checks measure.
     pub shape: Shape,
     pub targets: Vec<Target>,
+    /// Dreq remembered from the start of the manoeuvre in force, per target
+    /// (normalised, as [`Problem::required`]): set by the daemon, so that a
+    /// replan halfway through asks what the manoeuvre set out to keep, not
+    /// whatever is left at the replan's own start (re-measured each cycle,
+    /// each cycle's small slip would lower the bar for good). Empty, or None
+    /// for a target, means measured at t = 0.
+    pub remembered: Vec<Option<f64>>,
+    /// The clock at t = 0, seconds (the daemon's snapshot time; 0 for a
+    /// scenario): how far a warm start's plan has run since it was made.
+    pub time: f64,
 }
 
 impl Problem {
@@ -37,6 +47,8 @@ impl Problem {
             domain: s.domain,
             shape: s.shape,
             targets: s.targets.clone(),
+            remembered: Vec::new(),
+            time: 0.0,
         }
     }
 
@@ -50,16 +62,33 @@ impl Problem {
     /// The required normalised clearance of target `j`: 1 (the domain's
     /// boundary), or less for a target already inside it at t = 0, which
     /// must then come no closer (`Dreq = min(Ds, d(0))`). Measured by the
-    /// exact shape (for circle and ellipse the same as `normalised`).
+    /// exact shape (for circle and ellipse the same as `normalised`); or
+    /// the one remembered for it.
     pub fn required(&self, j: usize) -> f64 {
+        match self.remembered.get(j) {
+            Some(Some(r)) => r.min(1.0),
+            _ => self.start_clearance(j).min(1.0),
+        }
+    }
+
+    /// Target `j`'s normalised distance at t = 0, by the exact shape.
+    pub fn start_clearance(&self, j: usize) -> f64 {
         let tg = &self.targets[j];
         let rel = self.start.pos - tg.pos;
-        let g = match self.shape {
+        match self.shape {
             // The common case, without the shape's frame.
             crate::model::Shape::Circle { radius } => rel.norm() / radius,
             shape => shape.gauge(rel, tg.course),
-        };
-        g.min(1.0)
+        }
+    }
+
+    /// The same problem with target `j` alone.
+    pub fn only(&self, j: usize) -> Problem {
+        Problem {
+            targets: vec![self.targets[j]],
+            remembered: vec![self.remembered.get(j).copied().flatten()],
+            ..self.clone()
+        }
     }
 
     /// The unit vector of the original course.
@@ -93,6 +122,8 @@ impl Problem {
             domain: crate::model::Domain::Circle { radius: safe_distance },
             shape: crate::model::Shape::Circle { radius: safe_distance },
             targets,
+            remembered: Vec::new(),
+            time: 0.0,
         }
     }
 }

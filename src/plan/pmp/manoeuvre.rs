@@ -120,6 +120,48 @@ pub fn arcs<S: Scalar>(problem: &Problem, layout: &Layout, z: &[S]) -> Vec<Arc<S
     out
 }
 
+/// The manoeuvre of `layout` and `z` (flown as `sched`, its [`arcs`])
+/// `elapsed` seconds into it, as a layout and decision vector from there:
+/// the hold or the turn under way comes first, the legs before it are
+/// dropped, and legs on the course with no hold fill the layout back to its
+/// size. None unless `elapsed` is positive and within the legs.
+pub fn shifted(layout: &Layout, z: &[f64], sched: &[Arc<f64>], elapsed: f64) -> Option<(Layout, Vec<f64>)> {
+    if elapsed.is_nan() || elapsed <= 0.0 || sched.len() < layout.initial_hold as usize + 3 * layout.legs {
+        return None;
+    }
+    let legs = layout.legs;
+    let from = |first: usize, head: Vec<f64>| {
+        let size = head.len() + 2 * legs;
+        let mut out = head;
+        for k in first..legs {
+            out.extend([z[layout.alteration_index(k)], z[layout.hold_index(k)]]);
+        }
+        out.resize(size, 0.0);
+        out
+    };
+    let mut t = 0.0;
+    if layout.initial_hold {
+        t = sched[0].duration;
+        if elapsed < t {
+            return Some((*layout, from(0, vec![(t - elapsed) / HOLD_UNIT])));
+        }
+    }
+    for k in 0..legs {
+        let base = layout.initial_hold as usize + 3 * k;
+        let turned = t + sched[base].duration + sched[base + 1].duration;
+        t = turned + sched[base + 2].duration;
+        if elapsed < turned {
+            // Still turning onto leg k: its turn is flown on from the rate now.
+            return Some((Layout { initial_hold: false, legs }, from(k, Vec::new())));
+        }
+        if elapsed < t {
+            // On leg k: what is left of its hold is the initial hold.
+            return Some((Layout { initial_hold: true, legs }, from(k + 1, vec![(t - elapsed) / HOLD_UNIT])));
+        }
+    }
+    None
+}
+
 /// The schedule as rudder arcs for [`crate::plan::finish`].
 pub fn rudder_arcs(arcs: &[Arc<f64>]) -> Vec<RudderArc> {
     arcs.iter().map(|a| RudderArc { duration: a.duration.max(0.0), rudder: a.rudder }).collect()
@@ -640,5 +682,47 @@ mod tests {
         let miss = Vec2::new(a.x.east - b.state.pos.east, a.x.north - b.state.pos.north).norm();
         assert!(miss < 0.5, "planner's flight {miss} m from the fine one");
         assert!((a.x.psi - b.state.psi).abs() < 1e-3);
+    }
+
+    /// A manoeuvre picked up part way (in its initial hold, in a turn, on a
+    /// leg) and flown on from the state there ends where the whole one ends;
+    /// past its legs there is nothing to pick up.
+    #[test]
+    fn a_manoeuvre_picked_up_part_way_ends_where_it_ends() {
+        let p = problem(Vec::new());
+        let layout = Layout { initial_hold: true, legs: 2 };
+        let z = [0.3, 40f64.to_radians(), 2.0, -20f64.to_radians(), 1.5];
+        let sched = arcs(&p, &layout, &z);
+        let whole = crate::model::integrate::fly(&p.ship, p.start, p.speed, &rudder_arcs(&sched), 0.01);
+        let Some(end) = whole.last() else { panic!("empty flight") };
+        let turn = sched[1].duration + sched[2].duration;
+        for elapsed in [10.0, 30.0 + 0.5 * turn, 30.0 + turn + 100.0] {
+            let Some((l, z2)) = shifted(&layout, &z, &sched, elapsed) else {
+                panic!("{elapsed} s not picked up")
+            };
+            assert_eq!(l.legs, 2);
+            assert_eq!(z2.len(), l.len());
+            let at = whole.iter().min_by(|a, b| (a.t - elapsed).abs().total_cmp(&(b.t - elapsed).abs()));
+            let Some(at) = at else { panic!("no sample") };
+            let from = Problem { start: at.state, ..p.clone() };
+            let rest = crate::model::integrate::fly(
+                &p.ship,
+                at.state,
+                p.speed,
+                &rudder_arcs(&arcs(&from, &l, &z2)),
+                0.01,
+            );
+            let Some(b) = rest.last() else { panic!("empty flight") };
+            let miss = (b.state.pos - end.state.pos).norm();
+            assert!(miss < 1.0, "{elapsed} s in: ends {miss} m off");
+            assert!(
+                (b.t + at.t - end.t).abs() < 0.05,
+                "{elapsed} s in: ends at {} s, not {}",
+                b.t + at.t,
+                end.t
+            );
+        }
+        assert!(shifted(&layout, &z, &sched, 0.0).is_none());
+        assert!(shifted(&layout, &z, &sched, 30.0 + 2.0 * turn + 400.0).is_none());
     }
 }

@@ -91,6 +91,12 @@ struct Warm {
     speed_factor: f64,
     /// Its largest shortfall, normalised.
     worst: f64,
+    /// The normalised distance it keeps of each target, by target id.
+    kept: Vec<(u32, f64)>,
+    /// Its problem's clock at t = 0 and its schedule, to pick it up where
+    /// the ship now is.
+    time: f64,
+    sched: Vec<manoeuvre::Arc<f64>>,
 }
 
 impl Pmp {
@@ -116,6 +122,8 @@ fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
 struct Search<'a> {
     problem: &'a Problem,
     required: Vec<f64>,
+    /// Each target's normalised distance at t = 0.
+    start: Vec<f64>,
     settings: &'a Settings,
     tol: f64,
     margin: f64,
@@ -169,7 +177,7 @@ impl<'a> Search<'a> {
             if range > reach {
                 continue;
             }
-            let single = Problem { targets: vec![*tg], ..p.clone() };
+            let single = p.only(j);
             // Most near targets are escaped by a hard turn either way.
             let steady = p.start.r.abs() <= STEADY_RATE;
             let layout = Layout { initial_hold: steady, legs: 1 };
@@ -188,6 +196,7 @@ impl<'a> Search<'a> {
             let mut sub = Search {
                 problem: &single,
                 required: vec![self.required[j]],
+                start: vec![self.start[j]],
                 settings: &settings,
                 tol: 0.0,
                 margin: self.margin,
@@ -243,6 +252,7 @@ impl<'a> Search<'a> {
             allowance: Vec::new(),
             shortfall_first: false,
             margin: self.margin,
+            start: self.start.clone(),
             max_iterations: self.settings.max_iterations,
             required: self.required.clone(),
             give_up: None,
@@ -541,17 +551,48 @@ impl<'a> Search<'a> {
 
     /// Last cycle's solution, re-solved for this cycle's situation: once
     /// own ship has started to turn its initial hold is over and drops out.
-    fn warm(&mut self, w: &Warm) -> Outcome {
+    /// Last cycle's solution as a guess for this cycle's start: an initial
+    /// hold added or dropped as own ship now turns or not.
+    fn warm_guess(&self, w: &Warm) -> (Layout, Vec<f64>) {
+        // Last cycle's manoeuvre as far as it has run: fed unshifted, the
+        // same manoeuvre a cycle late keeps a cycle's closing less of a
+        // closing target, and the replan must first win that back.
+        let (layout, z) = manoeuvre::shifted(&w.layout, &w.z, &w.sched, self.problem.time - w.time)
+            .unwrap_or_else(|| (w.layout, w.z.clone()));
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
-        let (layout, z) = match (w.layout.initial_hold, steady) {
-            (true, false) => (Layout { initial_hold: false, legs: w.layout.legs }, w.z[1..].to_vec()),
+        match (layout.initial_hold, steady) {
+            (true, false) => (Layout { initial_hold: false, legs: layout.legs }, z[1..].to_vec()),
             (false, true) => {
-                let mut z = vec![0.0];
-                z.extend_from_slice(&w.z);
-                (Layout { initial_hold: true, legs: w.layout.legs }, z)
+                let mut z2 = vec![0.0];
+                z2.extend_from_slice(&z);
+                (Layout { initial_hold: true, legs: layout.legs }, z2)
             }
-            _ => (w.layout, w.z.clone()),
-        };
+            _ => (layout, z),
+        }
+    }
+
+    /// Raises the distance asked of each target beyond escape to what last
+    /// cycle's plan kept of it (at most its Dreq). The escape is one leg; a
+    /// plan riding the domain in several keeps more. Asked only the one-leg
+    /// escape's distance from where the ship now is, a replan would trade
+    /// the difference for path loss, and the next cycle's escape, from
+    /// nearer, would reach less again: each cycle a little closer. (Not
+    /// what last cycle's solution keeps flown from this cycle's start: it
+    /// is the same manoeuvre a cycle late, which against a closing target
+    /// keeps a cycle's closing less.) The planning margin on top pushes the
+    /// replan back out by as much as a cycle's slip.
+    fn keep_warm_clearance(&mut self, w: &Warm, bounds: &[f64]) {
+        for (j, b) in bounds.iter().enumerate() {
+            let id = self.problem.targets[j].id;
+            if let (true, Some(&(_, kept))) = (*b > 0.0, w.kept.iter().find(|k| k.0 == id)) {
+                let dreq = self.problem.required(j);
+                self.required[j] = self.required[j].max(kept.min(dreq));
+            }
+        }
+    }
+
+    fn warm(&mut self, w: &Warm) -> Outcome {
+        let (layout, z) = self.warm_guess(w);
         let mut spec = self.spec(layout, self.problem.speed * w.speed_factor);
         // Last cycle's optimum moved by one cycle: a few Newton steps suffice.
         spec.max_iterations = spec.max_iterations.min(12);
@@ -698,6 +739,7 @@ impl Planner for Pmp {
         let mut search = Search {
             problem,
             required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
+            start: (0..problem.targets.len()).map(|j| problem.start_clearance(j)).collect(),
             settings: &self.settings,
             tol: RANKING_TOLERANCE,
             margin: self.settings.margin_m / problem.domain.nominal_radius(),
@@ -714,7 +756,9 @@ impl Planner for Pmp {
         if let Some(w) = self.warm.clone() {
             // The same unavoidable shortfalls as the full search would ask.
             let bounds = search.escape_bounds(problem.speed * w.speed_factor);
+            let escaping = bounds.iter().any(|b| *b > 0.0);
             search.relax(&bounds);
+            search.keep_warm_clearance(&w, &bounds);
             // Once the danger is past, no manoeuvre at all (or straight back
             // to the course) beats any warm start.
             let back =
@@ -723,7 +767,6 @@ impl Planner for Pmp {
             // Where a target is beyond escape, last cycle's manoeuvre refined
             // may miss this cycle's best escape from it by a little (the two
             // are found apart): within 0.1 % of Ds it stands.
-            let escaping = bounds.iter().any(|b| *b > 0.0);
             // (A warm plan that falls short where no target is beyond escape
             // is not kept: the full search may find every distance kept.)
             if o.worst <= 0.0
@@ -744,11 +787,18 @@ impl Planner for Pmp {
         if best.worst > 0.0 && !warm_used {
             best = search.best_effort(best);
         }
-        self.warm = (best.layout.legs > 0).then(|| Warm {
-            layout: best.layout,
-            z: best.z.clone(),
-            speed_factor: best.speed / problem.speed,
-            worst: best.worst,
+        self.warm = (best.layout.legs > 0).then(|| {
+            let short = Spec::new(problem, best.layout, best.speed).shortfalls(&best.z);
+            let kept = problem.targets.iter().zip(short).enumerate();
+            Warm {
+                layout: best.layout,
+                z: best.z.clone(),
+                speed_factor: best.speed / problem.speed,
+                worst: best.worst,
+                kept: kept.map(|(j, (t, s))| (t.id, problem.required(j) - s)).collect(),
+                time: problem.time,
+                sched: arcs(problem, &best.layout, &best.z),
+            }
         });
         let sched = arcs(problem, &best.layout, &best.z);
         let mut diag = Map::new();

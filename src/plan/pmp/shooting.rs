@@ -48,6 +48,9 @@ pub struct Spec<'a> {
     /// Extra clearance planned for, normalised units, so the plan-file rows
     /// keep the required distance too.
     pub margin: f64,
+    /// Each target's normalised distance at t = 0 (empty: asked no margin
+    /// below the domain's boundary).
+    pub start: Vec<f64>,
     pub max_iterations: usize,
     /// Each target's required normalised clearance (`Problem::required`),
     /// computed once.
@@ -123,6 +126,7 @@ impl<'a> Spec<'a> {
             allowance: Vec::new(),
             shortfall_first: false,
             margin: 0.0,
+            start: Vec::new(),
             max_iterations: 40,
             give_up: None,
             required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
@@ -153,8 +157,11 @@ impl<'a> Spec<'a> {
     fn wanted(&self, j: usize) -> f64 {
         let req = self.required[j];
         // A target inside its domain at t = 0 must only come no closer: its
-        // start is on the limit, so no margin can be asked there.
-        let margin = if req >= 1.0 { self.margin } else { 0.0 };
+        // start is on the limit, so no margin can be asked there. Asked less
+        // than its distance now (a requirement remembered or relaxed), it is
+        // asked as much of the margin as the start leaves.
+        let room = self.start.get(j).map_or(0.0, |g| (g - req).max(0.0));
+        let margin = if req >= 1.0 { self.margin } else { self.margin.min(room) };
         req + margin - self.allowance.get(j).copied().unwrap_or(0.0)
     }
 
