@@ -5,10 +5,9 @@
 //!
 //!     cargo test --release --features long-tests --test closed_loop_long   # in CI (.ci/run)
 //!
-//! j = 18 runs as the daemon and simulator come by default: steering by
-//! heading, the 2.5 deg/s steering gear. j = 34 orders the plan's rudder
-//! (`steer = "rudder"`) to a gear that follows it at once, as it was first
-//! run through.
+//! Both run as the daemon and simulator come by default (steering by
+//! heading, the 2.5 deg/s steering gear); j = 34 also with the plan's rudder
+//! ordered to a gear that follows it at once.
 
 mod loop_support;
 
@@ -49,19 +48,33 @@ fn j18_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
 /// The planner gets the wall-clock budget it has at real time (0.8 s) in
 /// the daemon's seconds: a solve takes milliseconds, a cycle 50 ms of wall
 /// clock.
-#[test]
-fn j34_closed_loop_passes_every_target_as_well_as_the_plan() {
+fn j34_loop(sim: SimOptions, steer: SteerBy) {
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j34");
     let plan = closed::offline_plan(&s);
-    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
     let speed = 20.0;
     let mut config = Config::default_config().unwrap();
     config.planner_budget_s *= speed;
-    config.steer = SteerBy::Rudder;
+    config.steer = steer;
     let out = closed::pmp_loop_with(&s, sim, speed, 3600.0, 30.0, config);
     eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
     assert_eq!(out.daemon.overruns, 0, "{:?}", out.daemon);
     let o = closed::verdict(&s, &out, &plan, 0.02);
     closed::assert_back_on_course(&o, 60.0);
+}
+
+/// As the daemon and simulator come: steering by heading, the 2.5 deg/s
+/// gear. The gear's slower first turn passes target 13 at 0.962 nm at 40 s,
+/// 26 m nearer than the plan; the rest of the ride holds.
+#[test]
+fn j34_closed_loop_passes_every_target_as_well_as_the_plan() {
+    j34_loop(SimOptions::default(), SteerBy::Heading);
+}
+
+/// The plan's rudder ordered (`steer = "rudder"`) to a gear that follows it
+/// at once: the loop flies the plan as planned, so a replan's loss shows
+/// undiluted.
+#[test]
+fn j34_closed_loop_flying_the_plan_s_rudder_passes_every_target_as_well_as_the_plan() {
+    j34_loop(SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() }, SteerBy::Rudder);
 }
