@@ -518,3 +518,31 @@ fn bfgs_update(b: &mut DMatrix<f64>, s: &[f64], y: &[f64]) {
         b[(i, i)] = b[(i, i)].max(1e-8);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geo::Vec2;
+    use crate::model::Target;
+
+    /// The margin asked of each target: all of it at Ds; none for a target
+    /// inside its domain whose start is its limit; as much as the start
+    /// leaves for one asked less than its present distance (a remembered or
+    /// relaxed bar), so that a replan has room above its bar for a cycle's
+    /// slip.
+    #[test]
+    fn the_margin_is_what_the_start_leaves() {
+        let tg = |north| Target::new(1, Vec2::new(0.0, north), 0.0, 0.0);
+        let p = Problem::north_at_10(vec![tg(5000.0), tg(1500.0), tg(1500.0), tg(1500.0)], 1852.0);
+        let mut spec = Spec::new(&p, Layout { initial_hold: false, legs: 1 }, 10.0);
+        spec.margin = 0.002;
+        spec.start = (0..4).map(|j| p.start_clearance(j)).collect();
+        let g = 1500.0 / 1852.0;
+        spec.required = vec![1.0, g, g - 0.001, g - 0.01];
+        let wanted: Vec<f64> = (0..4).map(|j| spec.wanted(j) - spec.required[j]).collect();
+        assert!((wanted[0] - 0.002).abs() < 1e-12, "{}", wanted[0]);
+        assert!(wanted[1].abs() < 1e-12, "{}", wanted[1]);
+        assert!((wanted[2] - 0.001).abs() < 1e-12, "{}", wanted[2]);
+        assert!((wanted[3] - 0.002).abs() < 1e-12, "{}", wanted[3]);
+    }
+}
