@@ -549,14 +549,12 @@ impl<'a> Search<'a> {
         })
     }
 
-    /// Last cycle's solution, re-solved for this cycle's situation: once
-    /// own ship has started to turn its initial hold is over and drops out.
-    /// Last cycle's solution as a guess for this cycle's start: an initial
-    /// hold added or dropped as own ship now turns or not.
+    /// Last cycle's solution as a guess for this cycle's start, picked up
+    /// where the ship now is; an initial hold added or dropped as own ship
+    /// now turns or not (once it has started to turn, its hold is over).
     fn warm_guess(&self, w: &Warm) -> (Layout, Vec<f64>) {
-        // Last cycle's manoeuvre as far as it has run: fed unshifted, the
-        // same manoeuvre a cycle late keeps a cycle's closing less of a
-        // closing target, and the replan must first win that back.
+        // Fed unshifted, the guess is the same manoeuvre a cycle late, and
+        // the replan must first win a cycle back.
         let (layout, z) = manoeuvre::shifted(&w.layout, &w.z, &w.sched, self.problem.time - w.time)
             .unwrap_or_else(|| (w.layout, w.z.clone()));
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
@@ -576,11 +574,10 @@ impl<'a> Search<'a> {
     /// plan riding the domain in several keeps more. Asked only the one-leg
     /// escape's distance from where the ship now is, a replan would trade
     /// the difference for path loss, and the next cycle's escape, from
-    /// nearer, would reach less again: each cycle a little closer. (Not
-    /// what last cycle's solution keeps flown from this cycle's start: it
-    /// is the same manoeuvre a cycle late, which against a closing target
-    /// keeps a cycle's closing less.) The planning margin on top pushes the
-    /// replan back out by as much as a cycle's slip.
+    /// nearer, would reach less again: each cycle a little closer. (What
+    /// last cycle's plan kept, not what it keeps flown from here: the two
+    /// differ by the cycle's slip, which the bar must not take in.) The
+    /// planning margin on top pushes the replan back out by as much.
     fn keep_warm_clearance(&mut self, w: &Warm, bounds: &[f64]) {
         for (j, b) in bounds.iter().enumerate() {
             let id = self.problem.targets[j].id;
@@ -591,6 +588,7 @@ impl<'a> Search<'a> {
         }
     }
 
+    /// Last cycle's solution, re-solved for this cycle's situation.
     fn warm(&mut self, w: &Warm) -> Outcome {
         let (layout, z) = self.warm_guess(w);
         let mut spec = self.spec(layout, self.problem.speed * w.speed_factor);
