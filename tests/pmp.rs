@@ -395,8 +395,7 @@ fn replanning_every_second_along_a_domain_loses_no_clearance() {
     };
     let first = pmp.plan(&p);
     let bar = passing(&first);
-    p.remembered =
-        first.passings.iter().map(|q| Some((q.required + q.margin.min(0.0)) / s.safe_distance)).collect();
+    p.remembered = first.passings.iter().map(|q| Some(q.kept() / s.safe_distance)).collect();
     let mut plan = first;
     let (mut own, mut t) = (Vec2::ZERO, 0.0);
     let mut flown = f64::INFINITY;

@@ -149,9 +149,8 @@ impl Steering {
         if plan.is_manoeuvre() {
             let scale = self.settings.shape.nominal_radius();
             for p in &plan.passings {
-                // What this plan keeps of the distance it was asked: Dreq, or
-                // less where it falls short (the escape's best).
-                let kept = (p.required + p.margin.min(0.0)) / scale;
+                // Dreq, or less where the plan falls short (the escape's best).
+                let kept = p.kept() / scale;
                 if kept.is_finite() {
                     self.remembered.entry(p.target_id).or_insert(kept.max(0.0));
                 }

@@ -55,6 +55,14 @@ pub struct Passing {
     pub margin: f64,
 }
 
+impl Passing {
+    /// What the plan keeps of the distance asked, metres: `required`, or
+    /// less where it falls short.
+    pub fn kept(&self) -> f64 {
+        self.required + self.margin.min(0.0)
+    }
+}
+
 /// A planned manoeuvre, flown through the model and measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {

@@ -785,6 +785,7 @@ impl Planner for Pmp {
         if best.worst > 0.0 && !warm_used {
             best = search.best_effort(best);
         }
+        let sched = arcs(problem, &best.layout, &best.z);
         self.warm = (best.layout.legs > 0).then(|| {
             let short = Spec::new(problem, best.layout, best.speed).shortfalls(&best.z);
             let kept = problem.targets.iter().zip(short).enumerate();
@@ -795,10 +796,9 @@ impl Planner for Pmp {
                 worst: best.worst,
                 kept: kept.map(|(j, (t, s))| (t.id, problem.required(j) - s)).collect(),
                 time: problem.time,
-                sched: arcs(problem, &best.layout, &best.z),
+                sched: sched.clone(),
             }
         });
-        let sched = arcs(problem, &best.layout, &best.z);
         let mut diag = Map::new();
         diag.insert(
             "layout".into(),
