@@ -144,3 +144,35 @@ pub fn plan_against_manoeuvre(s: &Scenario, plan: &Plan, id: u32, at: f64, cours
     }
     best
 }
+
+/// The lock-step closed loop on `s` (`sim::run::lockstep`) with `pmp` in
+/// the daemon and `config` otherwise, for `duration` simulated seconds,
+/// the daemon's sentences `latency_s` late (beyond the tick).
+pub fn pmp_lockstep(
+    s: &Scenario,
+    sim: SimOptions,
+    duration: f64,
+    latency_s: f64,
+    config: Config,
+) -> LoopOutcome {
+    pmp_lockstep_phased(s, sim, duration, latency_s, config.cycle_s, config)
+}
+
+/// [`pmp_lockstep`] with the daemon's first cycle at `first_cycle_s`.
+pub fn pmp_lockstep_phased(
+    s: &Scenario,
+    sim: SimOptions,
+    duration: f64,
+    latency_s: f64,
+    first_cycle_s: f64,
+    mut config: Config,
+) -> LoopOutcome {
+    config.planner = PlannerKind::Pmp;
+    let (planner, steering) = pontus::daemon::planner_for(&config).unwrap();
+    let mut setup = pontus::sim::run::lockstep::Lockstep::new(s.clone(), config, planner, steering);
+    setup.sim = sim;
+    setup.duration = duration;
+    setup.latency_s = latency_s;
+    setup.first_cycle_s = first_cycle_s;
+    pontus::sim::run::lockstep::run(setup, &mut |_, _| true).unwrap()
+}

@@ -11,6 +11,7 @@
 //! dropped, as a real serial line drops what no one listens to.
 
 pub mod closed_loop;
+pub mod lockstep;
 
 use super::bridge::Bridge;
 use super::outcome::Outcome;
@@ -228,7 +229,6 @@ pub fn run_live(
 ) -> io::Result<RunStats> {
     let mut stats = RunStats::default();
     let mut framer = Framer::new(FramerOptions::default());
-    let decode = DecodeOptions::default();
     let ticks = if options.duration.is_finite() && options.duration > 0.0 {
         (options.duration / TICK_S).round() as u64
     } else {
@@ -246,32 +246,7 @@ pub fn run_live(
         for src in &mut ends.orders {
             src.poll(&mut buf)?;
         }
-        if !buf.is_empty() {
-            for frame in framer.push(&buf) {
-                let Ok(frame) = frame else {
-                    stats.orders_refused += 1;
-                    continue;
-                };
-                match nmea::decode(&frame, &decode) {
-                    Ok(s @ (nmea::Sentence::Htc(_) | nmea::Sentence::Ror(_))) => {
-                        bridge.hear(sim.time(), &s);
-                        match sim.apply_order(&s) {
-                            Ok(_) => stats.orders_applied += 1,
-                            Err(e) => {
-                                stats.orders_refused += 1;
-                                stats.last_refusal = Some(e.to_string());
-                            }
-                        }
-                    }
-                    // The daemon's other output (ALR, TXT, HSC, PPNT) is no order.
-                    Ok(s) => bridge.hear(sim.time(), &s),
-                    Err(e) => {
-                        stats.orders_refused += 1;
-                        stats.last_refusal = Some(e.to_string());
-                    }
-                }
-            }
-        }
+        hear_orders(&mut framer, &buf, sim, bridge, &mut stats);
         let tagged = lines_due(sim, true).map_err(io::Error::other)?;
         if !tagged.is_empty() {
             let plain = if options.tag_blocks { None } else { Some(without_tag_blocks(&tagged)) };
@@ -312,6 +287,45 @@ pub fn run_live(
         r.flush()?;
     }
     Ok(stats)
+}
+
+/// What the daemon sent, as the bridge hears it: rudder orders (HTC, ROR)
+/// steer the ship, everything else (ALR, TXT, HSC, PPNT) is only heard, and
+/// what does not decode is counted refused.
+pub(crate) fn hear_orders(
+    framer: &mut Framer,
+    bytes: &[u8],
+    sim: &mut Simulation,
+    bridge: &mut Bridge,
+    stats: &mut RunStats,
+) {
+    if bytes.is_empty() {
+        return;
+    }
+    let decode = DecodeOptions::default();
+    for frame in framer.push(bytes) {
+        let Ok(frame) = frame else {
+            stats.orders_refused += 1;
+            continue;
+        };
+        match nmea::decode(&frame, &decode) {
+            Ok(s @ (nmea::Sentence::Htc(_) | nmea::Sentence::Ror(_))) => {
+                bridge.hear(sim.time(), &s);
+                match sim.apply_order(&s) {
+                    Ok(_) => stats.orders_applied += 1,
+                    Err(e) => {
+                        stats.orders_refused += 1;
+                        stats.last_refusal = Some(e.to_string());
+                    }
+                }
+            }
+            Ok(s) => bridge.hear(sim.time(), &s),
+            Err(e) => {
+                stats.orders_refused += 1;
+                stats.last_refusal = Some(e.to_string());
+            }
+        }
+    }
 }
 
 /// The same lines without their TAG blocks (everything up to the `$`).

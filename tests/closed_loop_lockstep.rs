@@ -1,0 +1,142 @@
+//! The closed loop on one simulated clock (`sim::run::lockstep`): the
+//! daemon's gateway and planner and the simulator in one thread, the orders
+//! a fixed latency late. A run is exact: the verdicts on steering (path
+//! loss against the offline plan, the heading settling, j = 18 and j = 34
+//! over an hour) are measured here, on any machine, in seconds. The same
+//! daemon behind its real pty and UDP on the wall clock is
+//! `tests/closed_loop.rs`.
+
+mod loop_support;
+
+use loop_support::{self as closed, FAST_GEAR};
+use pontus::config::{Config, SteerBy};
+use pontus::sim::SimOptions;
+
+fn defaults() -> Config {
+    Config::default_config().unwrap()
+}
+
+/// j = 2 as the daemon and simulator come (steering by heading, the
+/// 2.5 deg/s gear): every target passed at Ds (2 % for sensor timing),
+/// back on its course, within 10 % of the offline plan's path loss; and a
+/// second run is the same run to the metre.
+#[test]
+fn j2_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
+    let s = closed::scenario("lisowski2024-j2");
+    let plan = closed::offline_plan(&s);
+    let out = closed::pmp_lockstep(&s, SimOptions::default(), 600.0, 0.0, defaults());
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    closed::assert_back_on_course(&o, 60.0);
+    closed::assert_path_loss_near(&o, &plan, 0.10);
+    assert!(out.stats.orders_applied > 500 && out.stats.orders_refused == 0, "{:?}", out.stats);
+    assert_eq!(out.daemon.refused_plans, 0, "{:?}", out.daemon);
+    let again = closed::pmp_lockstep(&s, SimOptions::default(), 600.0, 0.0, defaults());
+    let (a, b) = (out.sim.track(), again.sim.track());
+    assert_eq!(a.len(), b.len());
+    assert!(a.iter().zip(b).all(|(p, q)| p.state.pos == q.state.pos && p.rudder == q.rudder));
+    eprintln!("j2 in lock step: {o:?}\noffline plan: path loss {:.0} m", plan.path_loss);
+}
+
+/// Steered by heading through the default gear, own ship steadies after
+/// the manoeuvre: heading within 0.3 deg rms of the course, rudder under
+/// 3 deg, and every order a heading to steer (HTC mode H), none a rudder
+/// angle.
+#[test]
+fn j2_with_the_default_steering_gear_steadies_on_its_course() {
+    let s = closed::scenario("lisowski2024-j2");
+    let plan = closed::offline_plan(&s);
+    let out = closed::pmp_lockstep(&s, SimOptions::default(), 600.0, 0.0, defaults());
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    closed::assert_back_on_course(&o, 120.0);
+    let since = o.back_on_course_at.unwrap_or(0.0);
+    let tail: Vec<_> = out.sim.track().iter().filter(|p| p.t >= since).collect();
+    let off = |p: &&pontus::sim::TrackPoint| pontus::units::wrap_pi(p.state.psi - s.own_course).to_degrees();
+    let rms = (tail.iter().map(|p| off(p).powi(2)).sum::<f64>() / tail.len() as f64).sqrt();
+    let rudder = tail.iter().map(|p| p.rudder.to_degrees().abs()).fold(0.0, f64::max);
+    assert!(rms < 0.3, "heading {rms:.2} deg rms off course after {since:.0} s");
+    assert!(rudder < 3.0, "rudder up to {rudder:.1} deg after {since:.0} s");
+    assert!(!out.bridge.orders.is_empty());
+    assert!(out.bridge.orders.iter().all(|(_, r)| r.is_none()), "a rudder angle was ordered");
+    assert_eq!(out.bridge.heard.get("ROR"), None);
+}
+
+/// What the live loop's timing does to the loop, swept: the daemon's
+/// sentences 0 to 0.5 s late, and its cycle at ten phases against the
+/// sensors' ticks. Fifty runs; in every one each target is passed at Ds
+/// (2 %) and own ship comes back to its course. The path loss is not the
+/// same in all: the plan rides target 1's domain, and where the gear's
+/// turn lags the plan's near the closest approach the replan that follows
+/// costs more. Half the runs lose within 5 % of the plan; the worst (about
+/// +29 %, as a CI machine once saw on the live loop) within 35 %.
+#[test]
+fn j2_over_the_loop_s_latencies_and_phases() {
+    let s = closed::scenario("lisowski2024-j2");
+    let plan = closed::offline_plan(&s);
+    let mut losses = Vec::new();
+    for latency in [0.0, 0.1, 0.2, 0.3, 0.5] {
+        for k in 0..10 {
+            let phase = 1.0 + 0.1 * k as f64;
+            let out =
+                closed::pmp_lockstep_phased(&s, SimOptions::default(), 600.0, latency, phase, defaults());
+            let o = closed::verdict(&s, &out, &plan, 0.02);
+            closed::assert_back_on_course(&o, 60.0);
+            losses.push((o.path_loss, latency, phase));
+        }
+    }
+    losses.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (median, worst) = (losses[losses.len() / 2], losses[losses.len() - 1]);
+    eprintln!(
+        "j2 over latencies and phases: plan {:.0} m; median {median:?}, worst {worst:?}",
+        plan.path_loss
+    );
+    assert!(median.0 <= 1.05 * plan.path_loss, "median {median:?}, plan {:.0} m", plan.path_loss);
+    assert!(worst.0 <= 1.35 * plan.path_loss, "worst {worst:?}, plan {:.0} m", plan.path_loss);
+    assert!(losses[0].0 >= 0.97 * plan.path_loss, "best {:?}: less than the plan?", losses[0]);
+}
+
+/// j = 18 for 25 minutes: every target at Ds, back on course, within 10 %
+/// of the plan's path loss.
+#[test]
+fn j18_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
+    let s = closed::scenario("lisowski2024-j18");
+    let plan = closed::offline_plan(&s);
+    assert!(plan.feasible);
+    let out = closed::pmp_lockstep(&s, SimOptions::default(), 1500.0, 0.0, defaults());
+    eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    closed::assert_back_on_course(&o, 60.0);
+    closed::assert_path_loss_near(&o, &plan, 0.10);
+}
+
+/// j = 34 for an hour simulated (target 22 reaches its CPA at 52 min). No
+/// plan keeps every distance (target 13 starts 0.985 nm away and closing),
+/// so each target must be passed as far off as the offline plan passes
+/// it, or at Ds. The path loss is not compared: the offline plan is a best
+/// effort for an infeasible problem, and the loop, replanning every cycle
+/// as targets pass, ends elsewhere. This is the run that found the ratchet
+/// (target 13 passed at 1700 m against the plan's 1806 m).
+fn j34_loop(sim: SimOptions, steer: SteerBy) {
+    let s = closed::scenario("lisowski2024-j34");
+    let plan = closed::offline_plan(&s);
+    let mut config = defaults();
+    config.steer = steer;
+    let out = closed::pmp_lockstep(&s, sim, 3600.0, 0.0, config);
+    eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
+    assert_eq!(out.daemon.refused_plans, 0, "{:?}", out.daemon);
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    closed::assert_back_on_course(&o, 60.0);
+}
+
+/// As the daemon and simulator come: steering by heading, the 2.5 deg/s gear.
+#[test]
+fn j34_passes_every_target_as_well_as_the_plan() {
+    j34_loop(SimOptions::default(), SteerBy::Heading);
+}
+
+/// The plan's rudder ordered (`steer = "rudder"`) to a gear that follows it
+/// at once: the loop flies the plan as planned, so a replan's loss shows
+/// undiluted.
+#[test]
+fn j34_flying_the_plan_s_rudder_passes_every_target_as_well_as_the_plan() {
+    j34_loop(SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() }, SteerBy::Rudder);
+}
