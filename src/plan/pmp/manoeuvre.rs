@@ -31,6 +31,9 @@ const TURN_STEPS: usize = 6;
 const MAX_TURN_STEP_S: f64 = 3.0;
 /// Below this rate of turn (rad/s) own ship counts as steady at t = 0.
 pub const STEADY_RATE: f64 = 1e-4;
+/// Off the course by more than this (rad), a steady own ship is on a leg
+/// of its own.
+pub const OFF_COURSE: f64 = 1.0 * std::f64::consts::PI / 180.0;
 
 /// The arc structure of a manoeuvre.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -122,10 +125,21 @@ pub fn arcs<S: Scalar>(problem: &Problem, layout: &Layout, z: &[S]) -> Vec<Arc<S
 
 /// The manoeuvre of `layout` and `z` (flown as `sched`, its [`arcs`])
 /// `elapsed` seconds into it, as a layout and decision vector from there:
-/// the hold or the turn under way comes first, the legs before it are
+/// the leg or the turn under way comes first, the legs before it are
 /// dropped, and legs on the course with no hold fill the layout back to its
-/// size. None unless `elapsed` is positive and within the legs.
-pub fn shifted(layout: &Layout, z: &[f64], sched: &[Arc<f64>], elapsed: f64) -> Option<(Layout, Vec<f64>)> {
+/// size. Picked up in its initial hold on a heading off the course
+/// (`hold_heading`, more than [`OFF_COURSE`] off), the hold becomes a leg of
+/// that heading while the layout has room.
+/// Either way the leg the ship is on keeps a heading of its own, which a
+/// replan can trim: an initial hold would steer whatever heading the ship
+/// happens to have. None unless `elapsed` is positive and within the legs.
+pub fn shifted(
+    layout: &Layout,
+    z: &[f64],
+    sched: &[Arc<f64>],
+    elapsed: f64,
+    hold_heading: f64,
+) -> Option<(Layout, Vec<f64>)> {
     if elapsed.is_nan() || elapsed <= 0.0 || sched.len() < layout.initial_hold as usize + 3 * layout.legs {
         return None;
     }
@@ -143,7 +157,15 @@ pub fn shifted(layout: &Layout, z: &[f64], sched: &[Arc<f64>], elapsed: f64) -> 
     if layout.initial_hold {
         t = sched[0].duration;
         if elapsed < t {
-            return Some((*layout, from(0, vec![(t - elapsed) / HOLD_UNIT])));
+            let rest = (t - elapsed) / HOLD_UNIT;
+            // (On the course, the hold is a wait before the first turn.)
+            if legs < super::MAX_LEGS && wrap_pi(hold_heading).abs() > OFF_COURSE {
+                return Some((
+                    Layout { initial_hold: false, legs: legs + 1 },
+                    from(0, vec![hold_heading, rest]),
+                ));
+            }
+            return Some((*layout, from(0, vec![rest])));
         }
     }
     for k in 0..legs {
@@ -155,8 +177,10 @@ pub fn shifted(layout: &Layout, z: &[f64], sched: &[Arc<f64>], elapsed: f64) -> 
             return Some((Layout { initial_hold: false, legs }, from(k, Vec::new())));
         }
         if elapsed < t {
-            // On leg k: what is left of its hold is the initial hold.
-            return Some((Layout { initial_hold: true, legs }, from(k + 1, vec![(t - elapsed) / HOLD_UNIT])));
+            // On leg k: leg k still, with what is left of its hold.
+            let mut z = from(k, Vec::new());
+            z[1] = (t - elapsed) / HOLD_UNIT;
+            return Some((Layout { initial_hold: false, legs }, z));
         }
     }
     None
@@ -689,7 +713,16 @@ mod tests {
     /// past its legs there is nothing to pick up.
     #[test]
     fn a_manoeuvre_picked_up_part_way_ends_where_it_ends() {
-        let p = problem(Vec::new());
+        // On the course (a wait before the first turn) and on a heading 20 deg
+        // off it (a leg the ship is on: picked up, the hold is a leg).
+        for off in [0.0, -20f64.to_radians()] {
+            picked_up_part_way(off);
+        }
+    }
+
+    fn picked_up_part_way(off: f64) {
+        let mut p = problem(Vec::new());
+        p.start.psi = p.course + off;
         let layout = Layout { initial_hold: true, legs: 2 };
         let z = [0.3, 40f64.to_radians(), 2.0, -20f64.to_radians(), 1.5];
         let sched = arcs(&p, &layout, &z);
@@ -697,10 +730,15 @@ mod tests {
         let Some(end) = whole.last() else { panic!("empty flight") };
         let turn = sched[1].duration + sched[2].duration;
         for elapsed in [10.0, 30.0 + 0.5 * turn, 30.0 + turn + 100.0] {
-            let Some((l, z2)) = shifted(&layout, &z, &sched, elapsed) else {
+            let Some((l, z2)) = shifted(&layout, &z, &sched, elapsed, off) else {
                 panic!("{elapsed} s not picked up")
             };
-            assert_eq!(l.legs, 2);
+            let (legs, hold) = match (elapsed < 30.0, off == 0.0) {
+                (true, true) => (2, true),
+                (true, false) => (3, false),
+                _ => (2, false),
+            };
+            assert_eq!((l.legs, l.initial_hold), (legs, hold), "{elapsed} s in, {off} off");
             assert_eq!(z2.len(), l.len());
             let at = whole.iter().min_by(|a, b| (a.t - elapsed).abs().total_cmp(&(b.t - elapsed).abs()));
             let Some(at) = at else { panic!("no sample") };
@@ -722,7 +760,7 @@ mod tests {
                 end.t
             );
         }
-        assert!(shifted(&layout, &z, &sched, 0.0).is_none());
-        assert!(shifted(&layout, &z, &sched, 30.0 + 2.0 * turn + 400.0).is_none());
+        assert!(shifted(&layout, &z, &sched, 0.0, 0.0).is_none());
+        assert!(shifted(&layout, &z, &sched, 30.0 + 2.0 * turn + 400.0, 0.0).is_none());
     }
 }

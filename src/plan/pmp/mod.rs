@@ -32,7 +32,8 @@ pub mod turn;
 
 use super::{Method, Plan, Planner, Problem, finish};
 use crate::geo::Vec2;
-use manoeuvre::{Layout, STEADY_RATE, arcs, rudder_arcs};
+use crate::units::wrap_pi;
+use manoeuvre::{Layout, OFF_COURSE, STEADY_RATE, arcs, rudder_arcs};
 use serde_json::{Map, Value, json};
 use shooting::{Outcome, Spec};
 
@@ -97,6 +98,8 @@ struct Warm {
     /// the ship now is.
     time: f64,
     sched: Vec<manoeuvre::Arc<f64>>,
+    /// Its start heading off the course, rad: the initial hold's.
+    hold_heading: f64,
 }
 
 impl Pmp {
@@ -349,6 +352,18 @@ impl<'a> Search<'a> {
     fn first_guesses(&self, layout: Layout, route: bool) -> Vec<Vec<f64>> {
         let deg = std::f64::consts::PI / 180.0;
         let mut guesses = Vec::new();
+        // Already steady on a heading of its own (a manoeuvre picked up on
+        // its leg): the leg it is on, trimmed, is a guess too. The
+        // alterations below start from the course and reach it only by luck.
+        let p = self.problem;
+        let off = wrap_pi(p.start.psi - p.course);
+        if layout.initial_hold && !route && off.abs() > OFF_COURSE {
+            for h in [0.4, 1.2, 3.0, 7.0] {
+                let mut z = vec![0.0, off, h];
+                z.resize(layout.len(), 0.0);
+                guesses.push(z);
+            }
+        }
         for side in [1.0, -1.0] {
             for a in [12.0, 25.0, 40.0, 60.0, 90.0] {
                 for h in [0.4, 1.2, 3.0, 7.0, 15.0] {
@@ -555,12 +570,17 @@ impl<'a> Search<'a> {
     fn warm_guess(&self, w: &Warm) -> (Layout, Vec<f64>) {
         // Fed unshifted, the guess is the same manoeuvre a cycle late, and
         // the replan must first win a cycle back.
-        let (layout, z) = manoeuvre::shifted(&w.layout, &w.z, &w.sched, self.problem.time - w.time)
-            .unwrap_or_else(|| (w.layout, w.z.clone()));
+        let shifted =
+            manoeuvre::shifted(&w.layout, &w.z, &w.sched, self.problem.time - w.time, w.hold_heading);
+        let picked_up = shifted.is_some();
+        let (layout, z) = shifted.unwrap_or_else(|| (w.layout, w.z.clone()));
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
         match (layout.initial_hold, steady) {
             (true, false) => (Layout { initial_hold: false, legs: layout.legs }, z[1..].to_vec()),
-            (false, true) => {
+            // Picked up on a leg, the ship is on it: no hold before it (one
+            // would be picked up next cycle as a leg of its own, and the
+            // layout would grow by a leg a cycle).
+            (false, true) if !picked_up => {
                 let mut z2 = vec![0.0];
                 z2.extend_from_slice(&z);
                 (Layout { initial_hold: true, legs: layout.legs }, z2)
@@ -797,6 +817,7 @@ impl Planner for Pmp {
                 kept: kept.map(|(j, (t, s))| (t.id, problem.required(j) - s)).collect(),
                 time: problem.time,
                 sched: sched.clone(),
+                hold_heading: wrap_pi(problem.start.psi - problem.course),
             }
         });
         let mut diag = Map::new();
