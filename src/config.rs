@@ -21,6 +21,16 @@ pub const MAX_INPUTS: usize = 80;
 
 /// The configuration shipped as `config/pontus.toml`: the defaults, used by
 /// `pontus demo` and as the base of `pontus replay` without `--config`.
+/// The daemon's planning margin by default, metres. Offline plans keep
+/// 2 m (`plan::pmp::Settings`: room for the plan file's rows); the daemon's
+/// plans are flown by a gear that lags them, and near a closest approach
+/// the lag is metres. In the lock-step loop on j = 2, fifty runs over order
+/// latencies and cycle phases: at 2 m one run in ten cost 20 to 30 % more
+/// path and passed target 1 down to 0.991 nm (the replans each asked a
+/// little more of a ship that had not yet done the last); at 5 m every run
+/// passed at 1.003 nm or more, within 5 % of the plan's path loss.
+pub const DAEMON_PMP_MARGIN_M: f64 = 5.0;
+
 pub const DEFAULT_TOML: &str = include_str!("../config/pontus.toml");
 
 /// Which planner the daemon runs every cycle.
@@ -179,6 +189,10 @@ pub struct Config {
     pub planner_budget_s: f64,
     /// The maximum-principle planner's most legs.
     pub pmp_max_legs: usize,
+    /// The clearance the daemon's maximum-principle planner plans beyond
+    /// each required distance, metres: room for the steering loop to lag
+    /// the plan (see `DAEMON_PMP_MARGIN_M`).
+    pub pmp_margin_m: f64,
     /// Seconds the last valid plan stays in force without a new one.
     pub plan_valid_s: f64,
     /// The talker of every sentence sent (two characters).
@@ -251,6 +265,7 @@ struct RawConfig {
     steer: Option<S<String>>,
     planner_budget_s: Option<S<Num>>,
     pmp_max_legs: Option<S<i64>>,
+    pmp_margin_m: Option<S<Num>>,
     plan_valid_s: Option<S<Num>>,
     talker: Option<S<String>>,
     #[serde(default)]
@@ -488,6 +503,7 @@ impl Config {
             1,
             crate::plan::pmp::MAX_LEGS as i64,
         )? as usize;
+        let pmp_margin_m = c.num("pmp_margin_m", &raw.pmp_margin_m, DAEMON_PMP_MARGIN_M, 0.0, 185.2)?;
         let plan_valid_s = c.num("plan_valid_s", &raw.plan_valid_s, 10.0, 0.0, 3600.0)?;
         let talker = match &raw.talker {
             None => "II".to_string(),
@@ -614,6 +630,7 @@ impl Config {
             steer,
             planner_budget_s,
             pmp_max_legs,
+            pmp_margin_m,
             plan_valid_s,
             talker,
             safe_distance,
@@ -889,6 +906,8 @@ mod tests {
             ("planner = \"pnp\"\n", "planner"),
             ("pmp_max_legs = 8\n", "pmp_max_legs"),
             ("pmp_max_legs = 2.5\n", "pmp_max_legs"),
+            ("pmp_margin_m = -1.0\n", "pmp_margin_m"),
+            ("pmp_margin_m = 500.0\n", "pmp_margin_m"),
             ("steer = \"wheel\"\n", "steer"),
             ("talker = \"ii\"\n", "talker"),
             ("[safety]\ncourse_deg = 360.0\n", "safety.course_deg"),

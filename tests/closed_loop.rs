@@ -170,11 +170,10 @@ fn j2_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
     let out = closed::pmp_loop(&s, SimOptions::default(), 20.0, 600.0);
     let o = closed::verdict(&s, &out, &plan, 0.02);
     closed::assert_back_on_course(&o, 60.0);
-    // Within the spread that the loop's latency and phase give it (the
-    // lock-step sweep, `tests/closed_loop_lockstep.rs`: the worst of fifty
-    // runs +29 %); the 10 % verdict is the lock-step loop's, which the
-    // machine's timing does not touch.
-    closed::assert_path_loss_near(&o, &plan, 0.35);
+    // The 10 % verdict is the lock-step loop's (`tests/closed_loop_lockstep.rs`,
+    // fifty latencies and phases within it), which the machine's timing does
+    // not touch; live, a busy machine's stalls come on top.
+    closed::assert_path_loss_near(&o, &plan, 0.25);
     assert!(out.stats.orders_applied > 500, "{:?}", out.stats);
     eprintln!("j2, 2.5 deg/s gear: {o:?}\noffline plan: path loss {:.0} m", plan.path_loss);
 }

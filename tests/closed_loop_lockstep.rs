@@ -63,35 +63,56 @@ fn j2_with_the_default_steering_gear_steadies_on_its_course() {
 /// What the live loop's timing does to the loop, swept: the daemon's
 /// sentences 0 to 0.5 s late, and its cycle at ten phases against the
 /// sensors' ticks. Fifty runs; in every one each target is passed at Ds
-/// (2 %) and own ship comes back to its course. The path loss is not the
-/// same in all: the plan rides target 1's domain, and where the gear's
-/// turn lags the plan's near the closest approach the replan that follows
-/// costs more. Half the runs lose within 5 % of the plan; the worst (about
-/// +29 %, as a CI machine once saw on the live loop) within 35 %.
+/// (to 0.1 %), own ship comes back to its course, and the path loss is
+/// within 10 % of the plan's (half of them within 5 %). This is what the
+/// daemon's planning margin (`pmp_margin_m`, 5 m) buys: with the offline
+/// plans' 2 m, one run in ten lost 20 to 30 % more path and passed target 1
+/// at 0.991 nm (as a CI machine once saw on the live loop), because the
+/// replans near the closest approach each asked a little more of a ship
+/// that had not yet done the last.
 #[test]
 fn j2_over_the_loop_s_latencies_and_phases() {
     let s = closed::scenario("lisowski2024-j2");
     let plan = closed::offline_plan(&s);
-    let mut losses = Vec::new();
-    for latency in [0.0, 0.1, 0.2, 0.3, 0.5] {
-        for k in 0..10 {
-            let phase = 1.0 + 0.1 * k as f64;
-            let out =
-                closed::pmp_lockstep_phased(&s, SimOptions::default(), 600.0, latency, phase, defaults());
-            let o = closed::verdict(&s, &out, &plan, 0.02);
-            closed::assert_back_on_course(&o, 60.0);
-            losses.push((o.path_loss, latency, phase));
+    let sweep = |margin: Option<f64>| {
+        let mut runs = Vec::new();
+        for latency in [0.0, 0.1, 0.2, 0.3, 0.5] {
+            for k in 0..10 {
+                let phase = 1.0 + 0.1 * k as f64;
+                let mut config = defaults();
+                if let Some(m) = margin {
+                    config.pmp_margin_m = m;
+                }
+                let out =
+                    closed::pmp_lockstep_phased(&s, SimOptions::default(), 600.0, latency, phase, config);
+                let o = closed::verdict(&s, &out, &plan, 0.02);
+                closed::assert_back_on_course(&o, 60.0);
+                let closest = o.passings.iter().map(|p| p.closest()).fold(f64::INFINITY, f64::min);
+                runs.push((o.path_loss, closest, latency, phase));
+            }
         }
-    }
-    losses.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (median, worst) = (losses[losses.len() / 2], losses[losses.len() - 1]);
+        runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        runs
+    };
+    let runs = sweep(None);
+    let (median, worst) = (runs[runs.len() / 2], runs[runs.len() - 1]);
+    let nearest = runs.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
     eprintln!(
-        "j2 over latencies and phases: plan {:.0} m; median {median:?}, worst {worst:?}",
+        "j2 swept: plan {:.0} m; median {median:?}, worst {worst:?}, nearest {nearest:?}",
         plan.path_loss
     );
+    assert!(nearest.1 >= 0.999 * s.safe_distance, "nearest {nearest:?}");
     assert!(median.0 <= 1.05 * plan.path_loss, "median {median:?}, plan {:.0} m", plan.path_loss);
-    assert!(worst.0 <= 1.35 * plan.path_loss, "worst {worst:?}, plan {:.0} m", plan.path_loss);
-    assert!(losses[0].0 >= 0.97 * plan.path_loss, "best {:?}: less than the plan?", losses[0]);
+    assert!(worst.0 <= 1.10 * plan.path_loss, "worst {worst:?}, plan {:.0} m", plan.path_loss);
+    assert!(runs[0].0 >= 0.97 * plan.path_loss, "best {:?}: less than the plan?", runs[0]);
+    // The offline margin in the daemon: the tail this margin removes.
+    let tight = sweep(Some(2.0));
+    let worst_tight = tight[tight.len() - 1];
+    eprintln!("with a 2 m margin: worst {worst_tight:?}");
+    assert!(
+        worst_tight.0 > 1.2 * plan.path_loss,
+        "{worst_tight:?}: the 2 m margin's tail is gone, revisit the margin"
+    );
 }
 
 /// j = 18 for 25 minutes: every target at Ds, back on course, within 10 %

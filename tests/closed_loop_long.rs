@@ -31,9 +31,9 @@ fn j18_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
     eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
     let o = closed::verdict(&s, &out, &plan, 0.02);
     closed::assert_back_on_course(&o, 60.0);
-    // The 10 % verdict is the lock-step loop's; live, the loop's timing
-    // spreads the path loss (j = 2's sweep: up to +29 %).
-    closed::assert_path_loss_near(&o, &plan, 0.35);
+    // The 10 % verdict is the lock-step loop's; live, a busy machine's
+    // stalls come on top.
+    closed::assert_path_loss_near(&o, &plan, 0.25);
 }
 
 /// j = 34 at 20 times real time for an hour simulated (target 22 reaches

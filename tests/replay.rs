@@ -184,8 +184,8 @@ fn replay_orders_the_rudder_only_when_allowed() {
 /// The j = 2 encounter's first two minutes replayed with orders allowed
 /// under `cfg` and the planner it names: the summary, the advisories, the
 /// plan details and the orders (HTC) sent. Steered by heading (the
-/// default), each HTC orders a heading to port of 000 in mode H; with
-/// `steer = "rudder"`, the plan's rudder in mode R.
+/// default), each HTC orders a heading well off 000 in mode H, the first to
+/// port; with `steer = "rudder"`, the plan's rudder in mode R.
 fn steer_j2(cfg: &Config) -> (Summary, Vec<String>, Vec<nmea::Ppnt>, u64) {
     // Target 1 closes to 0.44 nm on the course held, so a steering planner
     // alters course at once.
@@ -206,8 +206,13 @@ fn steer_j2(cfg: &Config) -> (Summary, Vec<String>, Vec<nmea::Ppnt>, u64) {
                     }
                     SteerBy::Heading => {
                         assert_eq!(h.control.steering_mode, Some(nmea::SteeringMode::HeadingControl));
-                        let to = h.control.heading_to_steer.map_or(0.0, |d| d.0);
-                        assert!(to > 270.0 && to < 350.0, "heading to steer {to}");
+                        let to = h.control.heading_to_steer.map_or(f64::NAN, |d| d.0);
+                        // The recorded ship never turns: as target 1 closes,
+                        // the port alteration it needs grows, and a plan may
+                        // go to starboard once that is the shorter way.
+                        let port = to > 270.0 && to < 350.0;
+                        assert!(port || (to > 10.0 && to < 90.0), "heading to steer {to}");
+                        assert!(port || htc > 0, "the first order is to port, not {to}");
                     }
                 }
                 htc += 1;

@@ -54,7 +54,9 @@ pub fn planner_for(cfg: &crate::config::Config) -> Result<(BoxPlanner, bool), Da
     match cfg.planner {
         PlannerKind::Monitor => Ok((Box::new(HoldCourse), false)),
         PlannerKind::Pmp => {
-            Ok((Box::new(Pmp::new(Settings { max_legs: cfg.pmp_max_legs, ..Settings::default() })), true))
+            let settings =
+                Settings { max_legs: cfg.pmp_max_legs, margin_m: cfg.pmp_margin_m, ..Settings::default() };
+            Ok((Box::new(Pmp::new(settings)), true))
         }
         // Kept across cycles, so its turn table is built once per ship.
         PlannerKind::Dp => Ok((Box::new(crate::plan::dp::Dp::default()), true)),
