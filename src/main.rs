@@ -85,15 +85,14 @@ fn legs_parser() -> clap::builder::RangedI64ValueParser<u8> {
     clap::value_parser!(u8).range(1..=pontus::plan::pmp::MAX_LEGS as i64)
 }
 
-/// The planner called `name` on the command line.
-fn planner(name: &str, max_legs: u8) -> Result<Box<dyn pontus::plan::Planner>> {
-    use pontus::plan::pmp::{Pmp, Settings};
-    Ok(match name {
-        "dp" => Box::new(pontus::plan::dp::Dp::default()),
-        "hold" => Box::new(pontus::plan::HoldCourse),
-        "pmp" => Box::new(Pmp::new(Settings { max_legs: max_legs.into(), ..Settings::default() })),
-        other => anyhow::bail!("--method must be pmp, dp or hold, found {other:?}"),
-    })
+/// The planner called `name` on the command line (offline: the planning
+/// margin is the plan file's 2 m, not the daemon's).
+fn planner(name: &str, max_legs: u8) -> Result<Box<dyn pontus::plan::Planner + Send>> {
+    use pontus::plan::{Method, pmp::Settings};
+    let Some(method) = Method::from_name(name) else {
+        anyhow::bail!("--method must be pmp, dp or hold, found {name:?}")
+    };
+    Ok(pontus::plan::planner(method, Settings { max_legs: max_legs.into(), ..Settings::default() }))
 }
 
 fn main() -> std::process::ExitCode {

@@ -25,7 +25,7 @@ pub mod systemd;
 
 use crate::config::{Config, PlannerKind};
 use crate::io::{self, InputEvent, record::Recorder, sink::Mailbox};
-use crate::plan::{HoldCourse, Plan, Planner};
+use crate::plan::{Plan, Planner};
 use crate::state::World;
 use gateway::Gateway;
 use std::future::Future;
@@ -50,17 +50,14 @@ pub enum DaemonError {
 /// planning thread within `planner_budget_s`, their plans checked and put
 /// in force by the same gateway.
 pub fn planner_for(cfg: &crate::config::Config) -> Result<(BoxPlanner, bool), DaemonError> {
-    use crate::plan::pmp::{Pmp, Settings};
-    match cfg.planner {
-        PlannerKind::Monitor => Ok((Box::new(HoldCourse), false)),
-        PlannerKind::Pmp => {
-            let settings =
-                Settings { max_legs: cfg.pmp_max_legs, margin_m: cfg.pmp_margin_m, ..Settings::default() };
-            Ok((Box::new(Pmp::new(settings)), true))
-        }
-        // Kept across cycles, so its turn table is built once per ship.
-        PlannerKind::Dp => Ok((Box::new(crate::plan::dp::Dp::default()), true)),
-    }
+    use crate::plan::{Method, pmp::Settings};
+    let (method, steers) = match cfg.planner {
+        PlannerKind::Monitor => (Method::Hold, false),
+        PlannerKind::Pmp => (Method::Pmp, true),
+        PlannerKind::Dp => (Method::Dp, true),
+    };
+    let pmp = Settings { max_legs: cfg.pmp_max_legs, margin_m: cfg.pmp_margin_m, ..Settings::default() };
+    Ok((crate::plan::planner(method, pmp), steers))
 }
 
 /// Everything the loop reacts to.

@@ -36,6 +36,24 @@ impl Method {
             Method::Hold => "hold",
         }
     }
+
+    /// The method called `name` (`pmp`, `dp`, `hold`).
+    pub fn from_name(name: &str) -> Option<Method> {
+        [Method::Pmp, Method::Dp, Method::Hold].into_iter().find(|m| m.as_str() == name)
+    }
+}
+
+/// The planner of `method`, the maximum-principle one with `pmp`'s
+/// settings: the one place a planner is made, for the command line and
+/// the daemon alike.
+pub fn planner(method: Method, pmp: pmp::Settings) -> Box<dyn Planner + Send> {
+    match method {
+        Method::Pmp => Box::new(pmp::Pmp::new(pmp)),
+        // Kept across calls (the daemon's cycles), its turn table is built
+        // once per ship.
+        Method::Dp => Box::new(dp::Dp::default()),
+        Method::Hold => Box::new(HoldCourse),
+    }
 }
 
 /// The closest approach to one target along the flown plan and its
@@ -125,3 +143,18 @@ impl Planner for HoldCourse {
     }
 }
 pub mod pmp;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_method_is_named_as_it_prints_and_makes_its_planner() {
+        for m in [Method::Pmp, Method::Dp, Method::Hold] {
+            assert_eq!(Method::from_name(m.as_str()), Some(m));
+            assert_eq!(planner(m, pmp::Settings::default()).method(), m);
+        }
+        assert_eq!(Method::from_name("pnp"), None);
+        assert_eq!(Method::from_name("PMP"), None);
+    }
+}
