@@ -161,3 +161,22 @@ fn j34_passes_every_target_as_well_as_the_plan() {
 fn j34_flying_the_plan_s_rudder_passes_every_target_as_well_as_the_plan() {
     j34_loop(SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() }, SteerBy::Rudder);
 }
+
+/// Boxed in: j = 34's targets repeated to 50 and to 100. No plan keeps
+/// every distance (the offline plans fall 273 m and 625 m short); for an
+/// hour the loop replans through it, passes every target as far off as the
+/// offline plan (2 %), and comes back to its course. (Once it let a warm
+/// replan fall 0.5 % of Ds shorter than last cycle's: no more.)
+#[test]
+fn boxed_in_the_loop_passes_every_target_as_well_as_the_plan() {
+    for n in [50, 100] {
+        let s = closed::crowd(n);
+        let plan = closed::offline_plan(&s);
+        assert!(!plan.feasible, "{n} targets: a plan keeps every distance?");
+        let out = closed::pmp_lockstep(&s, SimOptions::default(), 3600.0, 0.0, defaults());
+        eprint!("{n} targets: {}", pontus::sim::run::summary(&out.sim, &out.stats));
+        assert_eq!(out.daemon.refused_plans, 0, "{:?}", out.daemon);
+        let o = closed::verdict(&s, &out, &plan, 0.02);
+        closed::assert_back_on_course(&o, 60.0);
+    }
+}

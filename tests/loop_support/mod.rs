@@ -176,3 +176,20 @@ pub fn pmp_lockstep_phased(
     setup.first_cycle_s = first_cycle_s;
     pontus::sim::run::lockstep::run(setup, &mut |_, _| true).unwrap()
 }
+
+/// The boxed-in family: j = 34's targets repeated beyond 34 with small
+/// offsets (700 m east, 500 m south per round), cut to `n` (as the
+/// benchmarks' `crowd`).
+pub fn crowd(n: usize) -> Scenario {
+    let base = scenario("lisowski2024-j34");
+    let mut s = base.clone();
+    s.targets = (0..n)
+        .map(|i| {
+            let t = base.targets[i % base.targets.len()];
+            let k = (i / base.targets.len()) as f64;
+            Target { id: i as u32 + 1, pos: t.pos + Vec2::new(700.0 * k, -500.0 * k), ..t }
+        })
+        .collect();
+    s.name = format!("j = 34's targets repeated to {n}");
+    s
+}

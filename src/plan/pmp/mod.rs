@@ -784,11 +784,13 @@ impl Planner for Pmp {
             let o = if back.worst <= 0.0 { back } else { search.warm(&w) };
             // Where a target is beyond escape, last cycle's manoeuvre refined
             // may miss this cycle's best escape from it by a little (the two
-            // are found apart): within 0.1 % of Ds it stands.
+            // are found apart): within 0.1 % of Ds it stands, and so does
+            // one no shorter than last cycle's plan (never more short than
+            // that, so a shortfall cannot grow cycle on cycle).
             // (A warm plan that falls short where no target is beyond escape
             // is not kept: the full search may find every distance kept.)
             if o.worst <= 0.0
-                || (escaping && (o.worst <= ESCAPE_SLACK || (w.worst > 0.0 && o.worst <= w.worst + 0.005)))
+                || (escaping && (o.worst <= ESCAPE_SLACK || (w.worst > 0.0 && o.worst <= w.worst)))
             {
                 chosen = Some(o);
                 warm_used = true;
