@@ -34,10 +34,15 @@ fn paper(c: &mut Criterion) {
     let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
     let five = pontus::plan::pmp::Settings { max_legs: 5, ..Default::default() };
     g.bench_function("j34_five_legs", |b| b.iter(|| Pmp::new(five.clone()).plan(black_box(&p))));
-    // The daemon's replan: warm-started from the previous cycle's solution.
+    // The daemon's replan: warm-started from the previous cycle's solution,
+    // with the daemon's planning margin.
+    let daemon = pontus::plan::pmp::Settings {
+        margin_m: pontus::config::DAEMON_PMP_MARGIN_M,
+        ..pontus::plan::pmp::Settings::default()
+    };
     for name in ["j34", "j2"] {
         let p = Problem::from_scenario(&scenario(&format!("lisowski2024-{name}.toml")));
-        let mut pmp = Pmp::default();
+        let mut pmp = Pmp::new(daemon.clone());
         let first = pmp.plan(&p);
         let next = one_cycle_later(&p, &first, 1.0);
         g.bench_function(format!("{name}_warm_replan"), |b| {

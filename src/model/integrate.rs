@@ -35,9 +35,9 @@ pub struct StateOf<S> {
 }
 
 impl<S: Scalar> StateOf<S> {
-    fn derivative(&self, p: &ShipParams, speed: f64, rudder: f64) -> StateOf<S> {
+    /// The state's rate of change, `sin` and `cos` being those of its heading.
+    fn derivative(&self, p: &ShipParams, speed: f64, rudder: f64, (sin, cos): (S, S)) -> StateOf<S> {
         let d = rudder.clamp(-p.max_rudder, p.max_rudder);
-        let (sin, cos) = self.psi.sin_cos();
         StateOf {
             east: sin * speed,
             north: cos * speed,
@@ -68,14 +68,53 @@ impl From<StateOf<f64>> for ShipState {
     }
 }
 
+/// Below this turn (rad) a stage's heading takes its sine and cosine from
+/// the step's by [`turned`]: the series' first omitted terms are below
+/// 3e-15 there.
+const SMALL_TURN: f64 = 0.1;
+
+/// `(sin, cos)` of a heading `turn` radians on from the one whose sine and
+/// cosine are `(s, c)`: the angle sum, with the small turn's sine to the
+/// seventh power and cosine to the eighth.
+fn turned((s, c): (f64, f64), turn: f64) -> (f64, f64) {
+    let d2 = turn * turn;
+    let sin = turn * ((((d2 * (-1.0 / 42.0) + 1.0) * d2 * (-1.0 / 20.0)) + 1.0) * d2 * (-1.0 / 6.0) + 1.0);
+    let cos = (((((d2 * (-1.0 / 56.0) + 1.0) * d2 * (-1.0 / 30.0)) + 1.0) * d2 * (-1.0 / 12.0)) + 1.0)
+        * d2
+        * (-0.5)
+        + 1.0;
+    (s * cos + c * sin, c * cos - s * sin)
+}
+
 /// One RK4 step of `dt` seconds at constant speed and rudder, over any
 /// scalar: the one integrator of pontus.
 pub fn rk4<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: f64, dt: S) -> StateOf<S> {
     let half = dt * 0.5;
-    let k1 = x.derivative(p, speed, rudder);
-    let k2 = x.axpy(half, &k1).derivative(p, speed, rudder);
-    let k3 = x.axpy(half, &k2).derivative(p, speed, rudder);
-    let k4 = x.axpy(dt, &k3).derivative(p, speed, rudder);
+    // One sine and cosine per step: the stages' headings differ from the
+    // step's by a small turn, whose own sine and cosine are a short series.
+    // (The planner's flights spent a third of their time in sincos.)
+    // (The values only: a series over sensitivities would cost more than
+    // the sincos it saves.)
+    let sc = x.psi.sin_cos();
+    let sc0 = (sc.0.value(), sc.1.value());
+    let stage = |k: &StateOf<S>, h: S| {
+        let y = x.axpy(h, k);
+        let turn = (h * k.psi).value();
+        let at = if turn.abs() <= SMALL_TURN {
+            let (s, c) = turned(sc0, turn);
+            y.psi.sin_cos_valued(s, c)
+        } else {
+            y.psi.sin_cos()
+        };
+        (y, at)
+    };
+    let k1 = x.derivative(p, speed, rudder, sc);
+    let (y, at) = stage(&k1, half);
+    let k2 = y.derivative(p, speed, rudder, at);
+    let (y, at) = stage(&k2, half);
+    let k3 = y.derivative(p, speed, rudder, at);
+    let (y, at) = stage(&k3, dt);
+    let k4 = y.derivative(p, speed, rudder, at);
     let w = dt * (1.0 / 6.0);
     StateOf {
         east: x.east + w * (k1.east + k2.east * 2.0 + k3.east * 2.0 + k4.east),
@@ -117,6 +156,53 @@ pub fn fly(p: &ShipParams, start: ShipState, speed: f64, arcs: &[RudderArc], max
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The textbook step, every stage's heading through `sin_cos`.
+    fn rk4_reference(p: &ShipParams, x: &StateOf<f64>, speed: f64, rudder: f64, dt: f64) -> StateOf<f64> {
+        let f = |y: &StateOf<f64>| y.derivative(p, speed, rudder, y.psi.sin_cos());
+        let k1 = f(x);
+        let k2 = f(&x.axpy(dt * 0.5, &k1));
+        let k3 = f(&x.axpy(dt * 0.5, &k2));
+        let k4 = f(&x.axpy(dt, &k3));
+        let w = dt / 6.0;
+        StateOf {
+            east: x.east + w * (k1.east + 2.0 * k2.east + 2.0 * k3.east + k4.east),
+            north: x.north + w * (k1.north + 2.0 * k2.north + 2.0 * k3.north + k4.north),
+            psi: x.psi + w * (k1.psi + 2.0 * k2.psi + 2.0 * k3.psi + k4.psi),
+            r: x.r + w * (k1.r + 2.0 * k2.r + 2.0 * k3.r + k4.r),
+        }
+    }
+
+    /// The step with one sine and cosine is the textbook step: headings all
+    /// round, rates to 3 deg/s, full rudder either way, steps to 20 s (past
+    /// the small-turn series, where every stage takes its own).
+    #[test]
+    fn one_sincos_per_step_is_the_textbook_step() {
+        let p = ShipParams::DEFAULT;
+        let mut worst: f64 = 0.0;
+        for i in 0..36 {
+            for r_deg in [-3.0, -0.7, 0.0, 0.05, 1.2, 3.0] {
+                for rudder_deg in [-35.0, 0.0, 10.0, 35.0] {
+                    for dt in [0.1, 0.5, 3.0, 5.0, 20.0] {
+                        let x = StateOf {
+                            east: 10.0,
+                            north: -20.0,
+                            psi: (10.0 * i as f64).to_radians(),
+                            r: f64::to_radians(r_deg),
+                        };
+                        let (a, b) = (
+                            rk4(&p, &x, 7.0, f64::to_radians(rudder_deg), dt),
+                            rk4_reference(&p, &x, 7.0, f64::to_radians(rudder_deg), dt),
+                        );
+                        for d in [a.east - b.east, a.north - b.north, a.psi - b.psi, a.r - b.r] {
+                            worst = worst.max(d.abs());
+                        }
+                    }
+                }
+            }
+        }
+        assert!(worst < 1e-11, "{worst}");
+    }
 
     #[test]
     fn straight_run_is_exact() {

@@ -31,6 +31,9 @@ pub trait Scalar:
     fn sin_cos(self) -> (Self, Self) {
         (self.sin(), self.cos())
     }
+    /// Sine and cosine, their values `(s, c)` found some cheaper way: only
+    /// the derivatives are taken here.
+    fn sin_cos_valued(self, s: f64, c: f64) -> (Self, Self);
     fn abs(self) -> Self;
     fn sqrt(self) -> Self;
     fn ln(self) -> Self;
@@ -49,6 +52,9 @@ impl Scalar for f64 {
     }
     fn cos(self) -> Self {
         f64::cos(self)
+    }
+    fn sin_cos_valued(self, s: f64, c: f64) -> (Self, Self) {
+        (s, c)
     }
     fn abs(self) -> Self {
         f64::abs(self)
@@ -168,6 +174,9 @@ impl<const N: usize> Scalar for Dual<N> {
     }
     fn sin_cos(self) -> (Self, Self) {
         let (s, c) = self.v.sin_cos();
+        (self.chain(s, c), self.chain(c, -s))
+    }
+    fn sin_cos_valued(self, s: f64, c: f64) -> (Self, Self) {
         (self.chain(s, c), self.chain(c, -s))
     }
     fn abs(self) -> Self {
