@@ -147,3 +147,51 @@ pub fn run(
     let daemon = gw.stats().clone();
     Ok(LoopOutcome { sim, bridge, stats, daemon })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::HoldCourse;
+    use crate::sim::run::closed_loop::DEMO_SCENARIO;
+
+    fn j2(planner: BoxPlanner, steering: bool) -> Lockstep {
+        let scenario = Scenario::from_toml(DEMO_SCENARIO).unwrap();
+        Lockstep::new(scenario, Config::default_config().unwrap(), planner, steering)
+    }
+
+    #[test]
+    fn a_setup_that_is_not_seconds_is_refused_by_name() {
+        for (what, set) in [
+            ("latency_s", (|l: &mut Lockstep| l.latency_s = -0.1) as fn(&mut Lockstep)),
+            ("duration", |l: &mut Lockstep| l.duration = f64::NAN),
+            ("first_cycle_s", |l: &mut Lockstep| l.first_cycle_s = f64::INFINITY),
+        ] {
+            let mut setup = j2(Box::new(HoldCourse), false);
+            set(&mut setup);
+            match run(setup, &mut |_, _| true) {
+                Err(LoopError::Usage(m)) => assert!(m.starts_with(what), "{m}"),
+                Err(e) => panic!("{what}: {e}"),
+                Ok(_) => panic!("{what}: ran"),
+            }
+        }
+    }
+
+    /// Monitoring only, the daemon alarms on target 1 (CPA 0.44 nm on the
+    /// course held) within a few cycles and orders nothing; the ship holds
+    /// its course; a stop from `on_tick` ends the run there.
+    #[test]
+    fn a_monitor_alarms_and_orders_nothing() {
+        let mut setup = j2(Box::new(HoldCourse), false);
+        setup.duration = 60.0;
+        let out = run(setup, &mut |sim, _| sim.time() < 30.0 - 1e-9).unwrap();
+        assert!(out.stats.stopped && (out.sim.time() - 30.0).abs() < 1e-6, "{}", out.sim.time());
+        assert!(
+            out.bridge.alarm_log.iter().any(|c| c.number == 101 && c.active),
+            "{:?}",
+            out.bridge.alarm_log
+        );
+        assert!(out.bridge.orders.is_empty() && out.stats.orders_applied == 0, "{:?}", out.bridge.orders);
+        assert!(out.sim.track().iter().all(|p| p.state.psi == out.sim.initial_course()));
+        assert!(out.daemon.cycles >= 29 && out.stats.lines_sent > 100, "{:?} {:?}", out.daemon, out.stats);
+    }
+}
