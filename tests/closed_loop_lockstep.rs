@@ -180,3 +180,30 @@ fn boxed_in_the_loop_passes_every_target_as_well_as_the_plan() {
         closed::assert_back_on_course(&o, 60.0);
     }
 }
+
+/// Bellman's dynamic programming steers the same loop (the paper's
+/// comparison, closed): on j = 2, j = 18 and j = 34 every target passed as
+/// far off as dp's own offline plan (2 %), back on course, and within 10 %
+/// of that plan's path loss. (Measured beside the maximum principle in the
+/// same loop: dp 1166, 2080, 1260 m; pmp 1139, 2043, 1238 m.)
+#[test]
+fn dp_steers_the_loop_too() {
+    use pontus::plan::Planner;
+    for (name, duration) in
+        [("lisowski2024-j2", 600.0), ("lisowski2024-j18", 1500.0), ("lisowski2024-j34", 3600.0)]
+    {
+        let s = closed::scenario(name);
+        let offline = pontus::plan::dp::Dp::default().plan(&pontus::plan::Problem::from_scenario(&s));
+        let mut config = defaults();
+        config.planner = pontus::config::PlannerKind::Dp;
+        let (planner, steering) = pontus::daemon::planner_for(&config).unwrap();
+        assert!(steering);
+        let mut setup = pontus::sim::run::lockstep::Lockstep::new(s.clone(), config, planner, steering);
+        setup.duration = duration;
+        let out = pontus::sim::run::lockstep::run(setup, &mut |_, _| true).unwrap();
+        assert_eq!(out.daemon.refused_plans, 0, "{name}: {:?}", out.daemon);
+        let o = closed::verdict(&s, &out, &offline, 0.02);
+        closed::assert_back_on_course(&o, 60.0);
+        closed::assert_path_loss_near(&o, &offline, 0.10);
+    }
+}
