@@ -50,6 +50,9 @@ pub enum Mode {
 pub const ALARM_REPLAY: u16 = 1;
 pub const ALARM_INFEASIBLE: u16 = 2;
 pub const ALARM_NO_PLAN: u16 = 3;
+/// Own ship does not answer the helm: the heading ordered is not being
+/// steered.
+pub const ALARM_HELM: u16 = 4;
 /// Own-ship quantities: position, heading, rate, speed.
 pub const ALARM_OWN_SHIP: u16 = 10;
 /// Input `i` lost: 20 + i.
@@ -284,6 +287,46 @@ impl Alarms {
 pub struct Orders {
     limits: Limits,
     alarms: Alarms,
+    helm: Helm,
+}
+
+/// Heading ordered this far off the heading steered (rad) is an order
+/// still to answer.
+const HELM_TOLERANCE: f64 = 10.0 * std::f64::consts::PI / 180.0;
+/// An answering ship closes the gap by this much (rad)...
+const HELM_CLOSING: f64 = 5.0 * std::f64::consts::PI / 180.0;
+/// ...within this long (s): a 2.5 deg/s gear and a slow ship close 5 deg
+/// in well under half a minute.
+const HELM_WAIT_S: f64 = 60.0;
+
+/// Whether own ship answers the helm. An order it does not follow (the
+/// autopilot not in the mode the order needs, a steering failure, a log
+/// replayed with orders on) is told to the bridge, rather than left for
+/// each cycle's plan to chase: a plan made for a ship that turns, given to
+/// one that does not, changes from cycle to cycle, and may change side.
+#[derive(Debug, Default, Clone, Copy)]
+struct Helm {
+    /// Since when the gap has not closed, and how wide it was then.
+    open: Option<(f64, f64)>,
+}
+
+impl Helm {
+    /// The gap `error` (rad) between the heading ordered and the heading
+    /// steered at `now`, None while no order is sent; true once the gap has
+    /// stayed over the tolerance without closing for `HELM_WAIT_S`.
+    fn not_answering(&mut self, now: f64, error: Option<f64>) -> bool {
+        let Some(e) = error.map(f64::abs).filter(|e| *e > HELM_TOLERANCE) else {
+            self.open = None;
+            return false;
+        };
+        match self.open {
+            Some((since, was)) if e > was - HELM_CLOSING => now - since >= HELM_WAIT_S,
+            _ => {
+                self.open = Some((now, e));
+                false
+            }
+        }
+    }
 }
 
 /// The key a sentence waits under in a sampled output: one per kind, one
@@ -298,7 +341,7 @@ pub fn key(s: &Sentence) -> String {
 
 impl Orders {
     pub fn new(limits: Limits) -> Orders {
-        Orders { limits, alarms: Alarms::default() }
+        Orders { limits, alarms: Alarms::default(), helm: Helm::default() }
     }
 
     pub fn limits(&self) -> &Limits {
@@ -332,9 +375,11 @@ impl Orders {
     /// This cycle's sentences, rudder order first.
     pub fn cycle(&mut self, s: &Situation) -> Vec<Sentence> {
         let mut out = Vec::new();
+        let mut gap = None;
         if let (Some(rudder), Some(f)) = (self.rudder_order(s), s.plan) {
             let limit = Degrees::from_radians(self.limits.max_rudder);
             let h = planned_heading(f.plan, f.elapsed, f.reference_course);
+            gap = s.world.own.valid().map(|o| crate::units::wrap_pi(h - o.heading));
             let manoeuvring = f.plan.is_manoeuvre() && f.elapsed < f.plan.return_time;
             if manoeuvring && self.limits.steer == SteerBy::Rudder {
                 // `steer = "rudder"`: the plan's rudder is ordered (mode R).
@@ -352,7 +397,12 @@ impl Orders {
                 heading_magnetic: None,
             }));
         }
-        let active = self.conditions(s);
+        let helm = self.helm.not_answering(s.world.now, gap);
+        let mut active = self.conditions(s);
+        if helm {
+            active.push((ALARM_HELM, "OWN SHIP NOT ANSWERING THE HELM".to_string()));
+            active.sort_by_key(|(n, _)| *n);
+        }
         out.extend(self.alarms.update(&active, s.utc).into_iter().map(Sentence::Alr));
         out.push(Sentence::Txt(Txt::new(1, 1, 1, self.advisory(s))));
         if let Some(f) = s.plan {
@@ -495,6 +545,27 @@ mod tests {
     use crate::scenario::Mode as EndMode;
     use crate::state::{SourceId, Tracker};
 
+    /// A ship that turns toward the order (even slowly, 5 deg at a time)
+    /// answers; one whose heading stays or goes the other way does not,
+    /// after a minute; an order within 10 deg, or none, is answered.
+    #[test]
+    fn the_helm_is_answered_while_the_gap_closes() {
+        let deg = |d: f64| d.to_radians();
+        let mut h = Helm::default();
+        // Closing from 50 deg at 0.2 deg/s: 5 deg every 25 s.
+        assert!((0..250).all(|t| !h.not_answering(t as f64, Some(deg(50.0 - 0.2 * t as f64)))));
+        let mut h = Helm::default();
+        let stuck: Vec<bool> = (0..=70).map(|t| h.not_answering(t as f64, Some(deg(-48.0)))).collect();
+        assert!(!stuck[59] && stuck[60] && stuck[70], "{stuck:?}");
+        // The order dropped (or met): the watch starts again.
+        assert!(!h.not_answering(71.0, None) && !h.not_answering(72.0, Some(deg(-48.0))));
+        let mut h = Helm::default();
+        assert!((0..100).all(|t| !h.not_answering(t as f64, Some(deg(9.0)))));
+        let mut h = Helm::default();
+        let away: Vec<bool> =
+            (0..=60).map(|t| h.not_answering(t as f64, Some(deg(20.0 + 0.5 * t as f64)))).collect();
+        assert!(!away[59] && away[60]);
+    }
     const LIMITS: Limits = Limits {
         safe_distance: 1852.0,
         horizon_s: 1200.0,

@@ -234,6 +234,8 @@ fn the_maximum_principle_planner_steers_a_replay_when_allowed() {
     for steer in ["heading", "rudder"] {
         let (s, txt, ppnt, htc) = steer_j2(&config("pmp", &format!("steer = \"{steer}\"\n")));
         assert!(s.stats.plans > 100, "{:?}", s.stats);
+        // The recorded ship never turns: after a minute the bridge is told.
+        assert!(s.alarms.contains(&pontus::orders::ALARM_HELM), "{:?}", s.alarms);
         assert_eq!(htc, s.stats.cycles, "an order every cycle");
         assert!(txt.iter().all(|t| t.starts_with("ALTER ") && t.contains(", BACK ON 000 AT 10:")), "{txt:?}");
         assert!(

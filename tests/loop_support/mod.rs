@@ -73,7 +73,8 @@ pub fn pmp_loop_with(
 
 /// Every target passed at its required distance `min(Ds, d(0))` (or, where
 /// the offline plan cannot keep that, at the plan's own distance), within
-/// `tolerance` of it, over the run and its straight continuation.
+/// `tolerance` of it, over the run and its straight continuation; and the
+/// daemon never found own ship not answering the helm.
 pub fn verdict(s: &Scenario, out: &LoopOutcome, plan: &Plan, tolerance: f64) -> Outcome {
     let o = Outcome::of(&out.sim);
     let mut bad = Vec::new();
@@ -87,6 +88,10 @@ pub fn verdict(s: &Scenario, out: &LoopOutcome, plan: &Plan, tolerance: f64) -> 
                 p.target_id, p.min_distance, p.at, p.ahead, required
             ));
         }
+    }
+    // A ship that follows its orders answers the helm throughout.
+    if let Some(c) = out.bridge.alarm_log.iter().find(|c| c.number == pontus::orders::ALARM_HELM) {
+        bad.push(format!("not answering the helm at {:.0} s: {}", c.t, c.text));
     }
     assert!(
         bad.is_empty(),
