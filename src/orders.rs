@@ -398,11 +398,7 @@ impl Orders {
             }));
         }
         let helm = self.helm.not_answering(s.world.now, gap);
-        let mut active = self.conditions(s);
-        if helm {
-            active.push((ALARM_HELM, "OWN SHIP NOT ANSWERING THE HELM".to_string()));
-            active.sort_by_key(|(n, _)| *n);
-        }
+        let active = self.conditions(s, helm);
         out.extend(self.alarms.update(&active, s.utc).into_iter().map(Sentence::Alr));
         out.push(Sentence::Txt(Txt::new(1, 1, 1, self.advisory(s))));
         if let Some(f) = s.plan {
@@ -412,7 +408,7 @@ impl Orders {
     }
 
     /// The alarm conditions that hold now, with their texts.
-    fn conditions(&mut self, s: &Situation) -> Vec<(u16, String)> {
+    fn conditions(&mut self, s: &Situation, not_answering: bool) -> Vec<(u16, String)> {
         let mut v = Vec::new();
         if let Mode::Replay { allow_orders } = s.mode {
             let orders = if allow_orders { "ORDERS ON" } else { "NO ORDERS" };
@@ -430,6 +426,9 @@ impl Orders {
         }
         if s.plan.is_none() && own_valid {
             v.push((ALARM_NO_PLAN, "NO VALID PLAN IN FORCE".to_string()));
+        }
+        if not_answering {
+            v.push((ALARM_HELM, "OWN SHIP NOT ANSWERING THE HELM".to_string()));
         }
         for (q, why) in s.world.own.problems() {
             let n = ALARM_OWN_SHIP

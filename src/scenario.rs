@@ -264,6 +264,26 @@ impl Checker<'_> {
 }
 
 impl Scenario {
+    /// This situation with `n` targets: its own cut to `n`, or repeated
+    /// beyond their number, each round 700 m further east and 500 m further
+    /// south, numbered 1 to `n`. j = 34's grown this way is the boxed-in
+    /// family of the growth benches and the closed-loop tests.
+    pub fn with_targets(&self, n: usize) -> Scenario {
+        let own = &self.targets;
+        let targets = if own.is_empty() {
+            Vec::new()
+        } else {
+            (0..n)
+                .map(|i| {
+                    let t = own[i % own.len()];
+                    let k = (i / own.len()) as f64;
+                    Target { id: i as u32 + 1, pos: t.pos + Vec2::new(700.0 * k, -500.0 * k), ..t }
+                })
+                .collect()
+        };
+        Scenario { targets, ..self.clone() }
+    }
+
     /// Reads a scenario from the text of a TOML file.
     pub fn from_toml(text: &str) -> Result<Scenario, ScenarioError> {
         let raw: RawScenario = toml::from_str(text).map_err(|e| {
@@ -377,6 +397,23 @@ impl Scenario {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Cut to fewer targets, the first ones; grown, each round of the same
+    /// targets 700 m east and 500 m south of the last, numbered on.
+    #[test]
+    fn a_situation_is_cut_or_grown_to_any_number_of_targets() {
+        let s = Scenario::from_toml(crate::sim::run::closed_loop::DEMO_SCENARIO).unwrap();
+        let n = s.targets.len();
+        let cut = s.with_targets(1);
+        assert_eq!(cut.targets, s.targets[..1].to_vec());
+        let grown = s.with_targets(2 * n + 1);
+        assert_eq!(grown.targets.len(), 2 * n + 1);
+        let ids: Vec<u32> = grown.targets.iter().map(|t| t.id).collect();
+        assert_eq!(ids, (1..=2 * n as u32 + 1).collect::<Vec<_>>());
+        let (a, b) = (grown.targets[0], grown.targets[2 * n]);
+        assert_eq!(b.pos - a.pos, Vec2::new(1400.0, -1000.0));
+        assert_eq!((b.vel, grown.own_speed, &grown.name), (a.vel, s.own_speed, &s.name));
+    }
 
     const J2: &str = r#"
 name = "Lisowski 2024, Table 1 (j = 2)"

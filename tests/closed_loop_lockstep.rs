@@ -196,11 +196,8 @@ fn dp_steers_the_loop_too() {
         let offline = pontus::plan::dp::Dp::default().plan(&pontus::plan::Problem::from_scenario(&s));
         let mut config = defaults();
         config.planner = pontus::config::PlannerKind::Dp;
-        let (planner, steering) = pontus::daemon::planner_for(&config).unwrap();
-        assert!(steering);
-        let mut setup = pontus::sim::run::lockstep::Lockstep::new(s.clone(), config, planner, steering);
-        setup.duration = duration;
-        let out = pontus::sim::run::lockstep::run(setup, &mut |_, _| true).unwrap();
+        let first_cycle = config.cycle_s;
+        let out = closed::lockstep(&s, SimOptions::default(), duration, 0.0, first_cycle, config);
         assert_eq!(out.daemon.refused_plans, 0, "{name}: {:?}", out.daemon);
         let o = closed::verdict(&s, &out, &offline, 0.02);
         closed::assert_back_on_course(&o, 60.0);

@@ -2,8 +2,6 @@
 //! and j = 34 grown or cut to any number of targets. Only builds problems;
 //! knows no planner and measures nothing.
 
-use pontus::geo::Vec2;
-use pontus::model::Target;
 use pontus::plan::Problem;
 use pontus::scenario::Scenario;
 use std::path::Path;
@@ -20,14 +18,5 @@ pub const TARGET_COUNTS: [usize; 7] = [2, 5, 10, 20, 34, 50, 100];
 /// The j = 34 situation with `n` targets: its own, cut to `n`, or repeated
 /// with small offsets beyond 34 (every planner's growth bench uses this).
 pub fn crowd(n: usize) -> Problem {
-    let base = scenario("lisowski2024-j34.toml");
-    let mut s = base.clone();
-    s.targets = (0..n)
-        .map(|i| {
-            let t = base.targets[i % base.targets.len()];
-            let k = (i / base.targets.len()) as f64;
-            Target { id: i as u32 + 1, pos: t.pos + Vec2::new(700.0 * k, -500.0 * k), ..t }
-        })
-        .collect();
-    Problem::from_scenario(&s)
+    Problem::from_scenario(&scenario("lisowski2024-j34.toml").with_targets(n))
 }

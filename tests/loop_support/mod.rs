@@ -173,7 +173,20 @@ pub fn pmp_lockstep_phased(
     mut config: Config,
 ) -> LoopOutcome {
     config.planner = PlannerKind::Pmp;
+    lockstep(s, sim, duration, latency_s, first_cycle_s, config)
+}
+
+/// The lock-step closed loop on `s` with the planner `config` names.
+pub fn lockstep(
+    s: &Scenario,
+    sim: SimOptions,
+    duration: f64,
+    latency_s: f64,
+    first_cycle_s: f64,
+    config: Config,
+) -> LoopOutcome {
     let (planner, steering) = pontus::daemon::planner_for(&config).unwrap();
+    assert!(steering, "{:?} steers", config.planner);
     let mut setup = pontus::sim::run::lockstep::Lockstep::new(s.clone(), config, planner, steering);
     setup.sim = sim;
     setup.duration = duration;
@@ -183,18 +196,9 @@ pub fn pmp_lockstep_phased(
 }
 
 /// The boxed-in family: j = 34's targets repeated beyond 34 with small
-/// offsets (700 m east, 500 m south per round), cut to `n` (as the
-/// benchmarks' `crowd`).
+/// offsets, cut to `n` (as the benchmarks' `crowd`).
 pub fn crowd(n: usize) -> Scenario {
-    let base = scenario("lisowski2024-j34");
-    let mut s = base.clone();
-    s.targets = (0..n)
-        .map(|i| {
-            let t = base.targets[i % base.targets.len()];
-            let k = (i / base.targets.len()) as f64;
-            Target { id: i as u32 + 1, pos: t.pos + Vec2::new(700.0 * k, -500.0 * k), ..t }
-        })
-        .collect();
+    let mut s = scenario("lisowski2024-j34").with_targets(n);
     s.name = format!("j = 34's targets repeated to {n}");
     s
 }
