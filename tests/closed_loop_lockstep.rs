@@ -163,17 +163,40 @@ fn j34_flying_the_plan_s_rudder_passes_every_target_as_well_as_the_plan() {
 }
 
 /// Boxed in: j = 34's targets repeated to 50 and to 100. No plan keeps
-/// every distance (the offline plans fall 273 m and 625 m short); for an
-/// hour the loop replans through it, passes every target as far off as the
-/// offline plan (2 %), and comes back to its course. (Once it let a warm
-/// replan fall 0.5 % of Ds shorter than last cycle's: no more.)
+/// every distance (the offline plans fall 16 m short of target 13, which
+/// is beyond escape, and keep every other target); for an hour the loop
+/// replans through it, passes every target as far off as the offline plan
+/// (2 %), and comes back to its course. No plan it acts on falls short of
+/// a target other than 13, passed within the hour, by more than 0.5 % of
+/// Ds. (Once it let a warm replan fall 0.5 % of Ds shorter than last
+/// cycle's; and a cold search in the crowd, run when last cycle's
+/// manoeuvre re-solved fell short, replaced that manoeuvre with plans 180 m
+/// short for a dozen cycles: no more.)
 #[test]
 fn boxed_in_the_loop_passes_every_target_as_well_as_the_plan() {
+    use std::sync::{Arc, Mutex};
     for n in [50, 100] {
         let s = closed::crowd(n);
         let plan = closed::offline_plan(&s);
         assert!(!plan.feasible, "{n} targets: a plan keeps every distance?");
-        let out = closed::pmp_lockstep(&s, SimOptions::default(), 3600.0, 0.0, defaults());
+        // Each cycle's worst margin to a target other than 13 within the hour.
+        let worst = Arc::new(Mutex::new((f64::INFINITY, 0.0, 0u32)));
+        let seen = worst.clone();
+        let watch = move |p: &pontus::plan::Problem, plan: &pontus::plan::Plan| {
+            let mut w = seen.lock().unwrap_or_else(|e| e.into_inner());
+            for q in plan.passings.iter().filter(|q| q.target_id != 13 && q.at <= 3600.0) {
+                if q.margin < w.0 {
+                    *w = (q.margin, p.time, q.target_id);
+                }
+            }
+        };
+        let out = closed::pmp_lockstep_watched(&s, 3600.0, defaults(), watch);
+        let (margin, at, id) = *worst.lock().unwrap_or_else(|e| e.into_inner());
+        assert!(
+            margin >= -0.005 * s.safe_distance,
+            "{n} targets: the plan at {at:.0} s falls {:.1} m short of target {id}",
+            -margin
+        );
         eprint!("{n} targets: {}", pontus::sim::run::summary(&out.sim, &out.stats));
         assert_eq!(out.daemon.refused_plans, 0, "{:?}", out.daemon);
         let o = closed::verdict(&s, &out, &plan, 0.02);

@@ -70,6 +70,37 @@ fn kept(p: &Problem, j: usize, distance: f64) -> bool {
     distance >= p.required(j) * p.safe_distance - 0.005 * p.safe_distance
 }
 
+/// Boxed in: j = 34's targets repeated to 50 and 100, with offsets. Three
+/// legs cannot thread them (the plans fell 273 m and 625 m short); while a
+/// target still falls short of what it is asked, the planner goes on adding
+/// legs (Algorithm 1's stages). Verified from outside, the plan keeps every
+/// target but 13 at its Dreq, and falls short of target 13 (beyond escape,
+/// as on j = 34) by no more than dynamic programming's plan falls short,
+/// beyond the 0.5 % tolerance.
+#[test]
+fn boxed_in_the_planner_adds_legs_until_only_target_13_falls_short() {
+    use pontus::plan::dp::Dp;
+    for n in [50, 100] {
+        let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml").with_targets(n));
+        let plan = plan(&p);
+        let c = verify(&p, &plan);
+        let dp = verify(&p, &Dp::default().plan(&p));
+        let legs = plan.diagnostics["layout"]["legs"].as_u64().unwrap_or(0);
+        assert!(legs > 3, "{n} targets: {legs} legs");
+        assert!(
+            c.worst_shortfall <= dp.worst_shortfall + 0.005 * p.safe_distance,
+            "{n} targets: {} m short, dp {} m",
+            c.worst_shortfall,
+            dp.worst_shortfall
+        );
+        for (j, t) in p.targets.iter().enumerate() {
+            if t.id != 13 {
+                assert!(kept(&p, j, c.min_distance[j]), "{n}: target {} at {} m", t.id, c.min_distance[j]);
+            }
+        }
+    }
+}
+
 #[test]
 fn paper_j18_is_feasible() {
     let p = Problem::from_scenario(&scenario("lisowski2024-j18.toml"));
@@ -96,8 +127,8 @@ fn paper_j34_is_best_effort_and_says_so() {
     );
     // The shortfall is target 13's own: escaping it alone still lacks about
     // 15 m (the dynamic-programming lattice finds 15.8 m). The best effort
-    // may lack little more than that (the planning margin and the rows'
-    // mean rudder), and only against target 13; every other target keeps
+    // may lack little more than that (the planning margin), and only
+    // against target 13; every other target keeps
     // its Dreq within the 0.5 % tolerance.
     assert!(c.worst_shortfall < 25.0, "best effort falls {} m short", c.worst_shortfall);
     for (j, t) in p.targets.iter().enumerate() {

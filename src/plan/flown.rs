@@ -2,9 +2,9 @@
 //! [`Plan`] out.
 //!
 //! The schedule (arcs of held rudder with any switching times) is turned
-//! into plan-file rows at a fixed step, each row holding the mean rudder of
-//! the schedule over that row (so the rudder's integral, and with it the
-//! heading change, is kept). The rows are flown through the one model and
+//! into plan-file rows at a fixed step, each row holding the schedule's
+//! rudder, and a row the schedule switches in the rudder that settles own
+//! ship on the schedule's heading ([`fly_schedule`]). The rows are flown through the one model and
 //! every figure is measured on the flown path, with the exact closest
 //! approach between rows and on the straight continuation at psi0 and V0
 //! after tf.
@@ -43,6 +43,125 @@ pub fn rows_of(arcs: &[RudderArc], step: f64) -> Vec<f64> {
         }
     }
     rudder
+}
+
+/// How far beyond its heading own ship turning at `r` settles with the
+/// rudder amidships, signed as `r`: with `T r' = -r - a r|r|`,
+/// `dpsi/dr = -T / (1 + a|r|)`, so `(T/a) ln(1 + a|r|)`.
+fn settling_turn(ship: &ShipParams, r: f64) -> f64 {
+    let (t, a) = (ship.time_constant, ship.nonlinearity);
+    let ahead = if a > 1e-9 { t / a * (a * r.abs()).ln_1p() } else { t * r.abs() };
+    r.signum() * ahead
+}
+
+/// The heading own ship settles on from `x` with the rudder amidships. It
+/// does not change while the rudder stays amidships.
+pub fn settling_heading(ship: &ShipParams, x: &ShipState) -> f64 {
+    x.psi + settling_turn(ship, x.r)
+}
+
+/// Heading and rate after `t` seconds amidships from `x`, in closed form
+/// (`r = r0 e / (1 + a |r0| (1 - e))`, `e = exp(-t/T)`); the position is
+/// left as it was.
+fn amidships(ship: &ShipParams, x: ShipState, t: f64) -> ShipState {
+    if t <= 0.0 || x.r == 0.0 {
+        return x;
+    }
+    let e = (-t / ship.time_constant).exp();
+    let r0 = x.r.abs();
+    let r = (r0 * e / (1.0 + ship.nonlinearity * r0 * (1.0 - e))).copysign(x.r);
+    ShipState { psi: settling_heading(ship, &x) - settling_turn(ship, r), r, ..x }
+}
+
+/// The plan rows of a schedule, flown from `start`: each row holds the
+/// schedule's rudder; a row the schedule switches in holds the one rudder
+/// that leaves the row's end state settling on the heading the schedule's
+/// own flight settles on there ([`settling_heading`]); where the rudder's
+/// limit leaves some of that heading to gain, the next row gains it.
+///
+/// Why not the mean rudder there: the turn rate's damping is nonlinear, so
+/// a mean over a switch turns own ship by about 1e-3 rad more or less than
+/// the switch does, and on a leg of a thousand seconds that is metres off
+/// the planned track for each switch. The settling heading is the one
+/// figure that the legs after the row inherit; matched, the rows' legs lie
+/// on the schedule's (to RK4's error), and the rudder's integral moves by a
+/// fraction of a degree-second (0.2 on a typical turn). A schedule that
+/// switches only between rows (dp's) is flown as it is.
+pub fn fly_schedule(
+    ship: &ShipParams,
+    start: ShipState,
+    speed: f64,
+    arcs: &[RudderArc],
+    step: f64,
+) -> Vec<Sample> {
+    let mut rudder = rows_of(arcs, step);
+    let mut rows = Vec::with_capacity(rudder.len() + 1);
+    // The schedule's own heading and rate, piece by piece within each row;
+    // its time amidships is flown in closed form when a rudder piece
+    // follows (the settling heading does not need it).
+    let (mut exact, mut idle) = (start, 0.0);
+    let mut x = start;
+    let (mut k, mut t_in_arc) = (0usize, 0.0f64);
+    let mut carry = false;
+    for (i, row) in rudder.iter_mut().enumerate() {
+        let row_end = (i + 1) as f64 * step;
+        let mut t = i as f64 * step;
+        let mut switched = false;
+        let mut first_rudder = None;
+        while t < row_end - 1e-12 && k < arcs.len() {
+            let left = arcs[k].duration.max(0.0) - t_in_arc;
+            let piece = left.min(row_end - t);
+            if piece > 1e-12 {
+                let d = arcs[k].rudder;
+                if d == 0.0 {
+                    idle += piece;
+                } else {
+                    exact = rk4_step(ship, &amidships(ship, exact, idle), speed, d, piece);
+                    idle = 0.0;
+                }
+                match first_rudder {
+                    None => first_rudder = Some(d),
+                    Some(f) if f != d => switched = true,
+                    _ => {}
+                }
+            }
+            t += piece;
+            t_in_arc += piece;
+            if t_in_arc >= arcs[k].duration.max(0.0) - 1e-12 {
+                k += 1;
+                t_in_arc = 0.0;
+            }
+        }
+        if t < row_end - 1e-12 {
+            // The schedule ended inside this row: amidships for the rest.
+            idle += row_end - t;
+            switched |= first_rudder.is_some_and(|d| d != 0.0);
+        }
+        if switched || carry {
+            let target = settling_heading(ship, &exact);
+            let miss = |d: f64| settling_heading(ship, &fly_row(ship, x, speed, d, step)) - target;
+            let limit = ship.max_rudder;
+            let mut d = *row;
+            for _ in 0..4 {
+                let f = miss(d);
+                let h = 1e-6;
+                let slope = (miss(d + h) - f) / h;
+                // (A flat or non-finite slope: the row keeps its mean.)
+                if !f.is_finite() || !slope.is_finite() || slope.abs() <= 1e-12 || f.abs() < 1e-13 {
+                    break;
+                }
+                d = (d - f / slope).clamp(-limit, limit);
+            }
+            *row = d;
+            // At the rudder's limit short of the heading: the next row
+            // makes up the rest.
+            carry = miss(d).abs() > 1e-9;
+        }
+        rows.push(Sample { t: i as f64 * step, state: x, rudder: *row });
+        x = fly_row(ship, x, speed, *row, step);
+    }
+    rows.push(Sample { t: rudder.len() as f64 * step, state: x, rudder: 0.0 });
+    rows
 }
 
 /// Flies per-row rudder values from the problem's start state: one sample a
@@ -161,8 +280,7 @@ pub fn finish(
     arcs: &[RudderArc],
     diagnostics: serde_json::Map<String, serde_json::Value>,
 ) -> Plan {
-    let rudder = rows_of(arcs, ROW_STEP_S);
-    let rows = fly_rows(problem, speed, &rudder, ROW_STEP_S);
+    let rows = fly_schedule(&problem.ship, problem.start, speed, arcs, ROW_STEP_S);
     let passings = passings(problem, &rows);
     let end = rows.last().map_or(problem.start, |s| s.state);
     let tf = rows.last().map_or(0.0, |s| s.t);
@@ -202,6 +320,73 @@ mod tests {
         let integral: f64 = rows.iter().sum();
         assert!((integral - (2.5 - 1.25) * 0.6).abs() < 1e-12);
         assert!((rows[2] - 0.0).abs() < 1e-12 && (rows[3] - -0.45).abs() < 1e-12);
+    }
+
+    /// A turn whose switches fall inside rows: a port turn, the
+    /// counter-rudder, then a long leg, flown finely (rows of a millisecond,
+    /// within micro-radians of the switches themselves).
+    fn turn_between_rows() -> (ShipParams, ShipState, Vec<RudderArc>, ShipState) {
+        let ship = ShipParams::DEFAULT;
+        let start = ShipState { pos: Vec2::ZERO, psi: 0.3, r: 0.0 };
+        let d = ship.max_rudder;
+        let arcs = vec![
+            RudderArc { duration: 0.3, rudder: 0.0 },
+            RudderArc { duration: 8.78, rudder: -d },
+            RudderArc { duration: 4.22, rudder: d },
+            RudderArc { duration: 1200.2, rudder: 0.0 },
+        ];
+        let fine = rows_of(&arcs, 1e-3);
+        let end = fine.iter().fold(start, |x, &dr| fly_row(&ship, x, 6.0, dr, 1e-3));
+        (ship, start, arcs, end)
+    }
+
+    #[test]
+    fn matched_rows_settle_on_the_heading_the_schedule_settles_on() {
+        let (ship, start, arcs, fine) = turn_between_rows();
+        let fly = |rows: &[f64]| rows.iter().fold(start, |x, &d| fly_row(&ship, x, 6.0, d, ROW_STEP_S));
+        let flown = fly_schedule(&ship, start, 6.0, &arcs, ROW_STEP_S);
+        let matched: Vec<f64> = flown[..flown.len() - 1].iter().map(|s| s.rudder).collect();
+        let mean = rows_of(&arcs, ROW_STEP_S);
+        assert_eq!(flown.last().map(|s| s.state), Some(fly(&matched)));
+        assert_eq!(matched.len(), mean.len());
+        let (m, a) = (fly(&matched), fly(&mean));
+        // The mean over a switch misses by about 1e-3 rad: 7 m across
+        // the leg's 1200 s. Matched, the leg lies on the schedule's.
+        assert!((a.psi - fine.psi).abs() > 3e-4, "mean rows miss by {}", a.psi - fine.psi);
+        assert!((m.psi - fine.psi).abs() < 2e-5, "matched rows miss by {}", m.psi - fine.psi);
+        assert!((m.pos - fine.pos).norm() < 0.5, "{:?} {:?}", m.pos, fine.pos);
+        assert!((a.pos - fine.pos).norm() > 3.0, "{:?} {:?}", a.pos, fine.pos);
+        // Only the rows around the switches change, within the rudder's
+        // limit, and the rudder's integral moves by under half a deg s.
+        let changed: Vec<usize> = (0..mean.len()).filter(|&i| matched[i] != mean[i]).collect();
+        assert!(!changed.is_empty() && changed.len() <= 6, "{changed:?}");
+        assert!(matched.iter().all(|d| d.abs() <= ship.max_rudder));
+        let (im, ia): (f64, f64) = (matched.iter().sum(), mean.iter().sum());
+        assert!(((im - ia) * ROW_STEP_S).abs() < 0.5f64.to_radians(), "{}", (im - ia) * ROW_STEP_S);
+    }
+
+    /// A schedule that switches only at row boundaries (dp's) is its rows.
+    #[test]
+    fn a_schedule_in_whole_rows_keeps_its_rows() {
+        let ship = ShipParams::DEFAULT;
+        let start = ShipState { pos: Vec2::ZERO, psi: 0.0, r: 0.01 };
+        let rows: Vec<f64> = (0..400).map(|i| [0.0, 0.61, -0.61, 0.2, 0.0][(i / 37) % 5]).collect();
+        let arcs: Vec<RudderArc> =
+            rows.iter().map(|&rudder| RudderArc { duration: ROW_STEP_S, rudder }).collect();
+        let flown = fly_schedule(&ship, start, 7.0, &arcs, ROW_STEP_S);
+        let direct = fly_rows(&Problem { start, ..problem(Vec::new()) }, 7.0, &rows, ROW_STEP_S);
+        assert_eq!(flown, direct);
+    }
+
+    #[test]
+    fn the_settling_heading_is_where_the_heading_settles() {
+        let ship = ShipParams::DEFAULT;
+        for r in [0.04, -0.02, 0.0] {
+            let x0 = ShipState { pos: Vec2::ZERO, psi: 1.0, r };
+            let settled = (0..200_000).fold(x0, |x, _| fly_row(&ship, x, 5.0, 0.0, 0.01));
+            assert!((settled.psi - settling_heading(&ship, &x0)).abs() < 1e-6, "{r}: {}", settled.psi);
+            assert!((settling_heading(&ship, &settled) - settling_heading(&ship, &x0)).abs() < 1e-6);
+        }
     }
 
     #[test]

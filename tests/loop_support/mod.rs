@@ -195,6 +195,40 @@ pub fn lockstep(
     pontus::sim::run::lockstep::run(setup, &mut |_, _| true).unwrap()
 }
 
+/// A planner that hands each cycle's problem and plan to `watch`: in lock
+/// step the planner runs in line, so the watch sees every plan the daemon
+/// acted on.
+pub struct Watched<F> {
+    pub inner: pontus::daemon::BoxPlanner,
+    pub watch: F,
+}
+
+impl<F: FnMut(&Problem, &Plan) + Send> Planner for Watched<F> {
+    fn method(&self) -> pontus::plan::Method {
+        self.inner.method()
+    }
+    fn plan(&mut self, problem: &Problem) -> Plan {
+        let plan = self.inner.plan(problem);
+        (self.watch)(problem, &plan);
+        plan
+    }
+}
+
+/// [`pmp_lockstep`] with every cycle's problem and plan shown to `watch`.
+pub fn pmp_lockstep_watched(
+    s: &Scenario,
+    duration: f64,
+    mut config: Config,
+    watch: impl FnMut(&Problem, &Plan) + Send + 'static,
+) -> LoopOutcome {
+    config.planner = PlannerKind::Pmp;
+    let (inner, steering) = pontus::daemon::planner_for(&config).unwrap();
+    let planner = Box::new(Watched { inner, watch });
+    let mut setup = pontus::sim::run::lockstep::Lockstep::new(s.clone(), config, planner, steering);
+    setup.duration = duration;
+    pontus::sim::run::lockstep::run(setup, &mut |_, _| true).unwrap()
+}
+
 /// The boxed-in family: j = 34's targets repeated beyond 34 with small
 /// offsets, cut to `n` (as the benchmarks' `crowd`).
 pub fn crowd(n: usize) -> Scenario {

@@ -47,6 +47,11 @@ pub struct Settings {
     /// Most legs in a manoeuvre (stages of Algorithm 1), at most
     /// [`MAX_LEGS`].
     pub max_legs: usize,
+    /// Most legs while the best plan still falls short of a distance asked
+    /// (beyond what its escape explains): Algorithm 1 adds stages until
+    /// every target is passed, and a crowd boxing own ship in takes more
+    /// than `max_legs` to thread. Never fewer than `max_legs`.
+    pub max_legs_while_short: usize,
     /// Newton iterations per solve.
     pub max_iterations: usize,
     /// Speeds tried, as fractions of V0, when no course alteration is
@@ -66,6 +71,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             max_legs: 3,
+            max_legs_while_short: MAX_LEGS,
             max_iterations: 40,
             speed_factors: vec![1.0, 0.75, 0.5, 0.3],
             margin_m: 2.0,
@@ -195,7 +201,8 @@ impl<'a> Search<'a> {
                 continue;
             }
             // Against one target the escape is one leg: turn away and run.
-            let settings = Settings { max_legs: 1, samples: 0, ..self.settings.clone() };
+            let settings =
+                Settings { max_legs: 1, max_legs_while_short: 1, samples: 0, ..self.settings.clone() };
             let mut sub = Search {
                 problem: &single,
                 required: vec![self.required[j]],
@@ -499,7 +506,11 @@ impl<'a> Search<'a> {
         // stage branches from both (a beam of two).
         let mut stage: Vec<Outcome> = Vec::new();
         let max_legs = self.settings.max_legs.min(MAX_LEGS);
-        for legs in first_legs..=max_legs {
+        let max_legs_while_short = self.settings.max_legs_while_short.clamp(max_legs, MAX_LEGS);
+        for legs in first_legs..=max_legs_while_short {
+            if legs > max_legs && best.as_ref().is_none_or(|b| b.worst <= self.tol) {
+                break;
+            }
             let layout = Layout { initial_hold: steady, legs };
             let guesses = if legs == first_legs {
                 self.first_guesses(layout, route)
@@ -608,13 +619,36 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// Last cycle's solution, re-solved for this cycle's situation.
+    /// Last cycle's solution, re-solved for this cycle's situation; or, when
+    /// the re-solve came out worse (its merit traded a distance for path
+    /// loss), last cycle's manoeuvre continued as it stands.
     fn warm(&mut self, w: &Warm) -> Outcome {
         let (layout, z) = self.warm_guess(w);
         let mut spec = self.spec(layout, self.problem.speed * w.speed_factor);
         // Last cycle's optimum moved by one cycle: a few Newton steps suffice.
         spec.max_iterations = spec.max_iterations.min(12);
-        self.solve(&spec, &z)
+        let refined = self.solve(&spec, &z);
+        let (worst, path_loss) = spec.score(&z);
+        let continued = Outcome {
+            layout,
+            z,
+            speed: spec.speed,
+            path_loss,
+            worst,
+            multipliers: Vec::new(),
+            iterations: 0,
+            stationarity: f64::INFINITY,
+            converged: false,
+        };
+        let refined = self.rescored(&refined);
+        if better(&continued, &refined, self.tol) { continued } else { refined }
+    }
+
+    /// `o` measured against the distances asked now, so that candidates
+    /// found under different bars compare on one.
+    fn rescored(&self, o: &Outcome) -> Outcome {
+        let (worst, path_loss) = self.spec(o.layout, o.speed).score(&o.z);
+        Outcome { worst, path_loss, ..o.clone() }
     }
 
     /// The speed-change branch: the best course-only structure and a fresh
@@ -771,6 +805,10 @@ impl Planner for Pmp {
         // its structure), it is the plan; otherwise the full search runs.
         let mut chosen = None;
         let mut warm_used = false;
+        // A warm plan not good enough to stand alone still competes with the
+        // full search's: a cold search in a crowd may find worse than last
+        // cycle's manoeuvre continued, and must not replace it.
+        let mut warm_candidate = None;
         if let Some(w) = self.warm.clone() {
             // The same unavoidable shortfalls as the full search would ask.
             let bounds = search.escape_bounds(problem.speed * w.speed_factor);
@@ -794,10 +832,19 @@ impl Planner for Pmp {
             {
                 chosen = Some(o);
                 warm_used = true;
+            } else {
+                warm_candidate = Some(o);
             }
         }
         if chosen.is_none() {
-            chosen = Some(search.full());
+            let full = search.full();
+            chosen = Some(match warm_candidate {
+                Some(o) if better(&search.rescored(&o), &search.rescored(&full), search.tol) => {
+                    warm_used = true;
+                    o
+                }
+                _ => full,
+            });
         }
         let mut best = match chosen {
             Some(o) => o,
