@@ -43,7 +43,7 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
 fn more_legs_follow_a_moving_domain_closer() {
     use pontus::plan::pmp::Settings;
     let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
-    let three = verify(&p, &plan(&p));
+    let three = verify(&p, &Pmp::new(Settings { max_legs: 3, ..Settings::default() }).plan(&p));
     let five_plan = Pmp::new(Settings { max_legs: 5, ..Settings::default() }).plan(&p);
     let five = verify(&p, &five_plan);
     assert!(
@@ -371,7 +371,7 @@ fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
 
 /// More legs on the seeded random family: every plan still verifies, and
 /// none falls shorter or (where both keep every distance) loses more path
-/// than the three-leg plan, beyond 1 m and 1 %.
+/// than the default's (four legs), beyond 1 m and 1 %.
 #[test]
 fn five_legs_on_the_random_family() {
     use pontus::plan::pmp::Settings;
@@ -379,20 +379,20 @@ fn five_legs_on_the_random_family() {
     let cases = [1usize, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
     for (i, &n) in cases.iter().enumerate() {
         let p = Problem::from_scenario(&random_scenario(1000 + i as u64, n));
-        let three_plan = plan(&p);
+        let four_plan = plan(&p);
         let five_plan = Pmp::new(five.clone()).plan(&p);
-        let (a, b) = (verify(&p, &three_plan), verify(&p, &five_plan));
+        let (a, b) = (verify(&p, &four_plan), verify(&p, &five_plan));
         let seed = 1000 + i;
         assert!(
             b.worst_shortfall.max(0.0) <= a.worst_shortfall.max(0.0) + 1.0,
-            "seed {seed}: five legs {} m short, three {} m",
+            "seed {seed}: five legs {} m short, four {} m",
             b.worst_shortfall,
             a.worst_shortfall
         );
-        if three_plan.feasible && five_plan.feasible {
+        if four_plan.feasible && five_plan.feasible {
             assert!(
                 b.path_loss <= 1.01 * a.path_loss + 1.0,
-                "seed {seed}: five legs lose {} m, three {} m",
+                "seed {seed}: five legs lose {} m, four {} m",
                 b.path_loss,
                 a.path_loss
             );

@@ -70,7 +70,7 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            max_legs: 3,
+            max_legs: 4,
             max_legs_while_short: MAX_LEGS,
             max_iterations: 40,
             speed_factors: vec![1.0, 0.75, 0.5, 0.3],
