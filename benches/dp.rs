@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{TARGET_COUNTS, crowd, scenario};
+use common::{TARGET_COUNTS, convoy, crowd, scenario};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use pontus::plan::dp::{Dp, DpConfig};
 use pontus::plan::{Planner, Problem};
@@ -63,9 +63,21 @@ fn scaling(c: &mut Criterion) {
     g.finish();
 }
 
+/// The per-target work alone: j = 2 among ships keeping station
+/// (`common::convoy`, as for pmp).
+fn scaling_convoy(c: &mut Criterion) {
+    let mut g = c.benchmark_group("dp_targets_convoy");
+    for n in TARGET_COUNTS {
+        let p = convoy(n);
+        let mut dp = Dp::default();
+        g.bench_with_input(BenchmarkId::from_parameter(n), &p, |b, p| b.iter(|| dp.plan(black_box(p))));
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(10).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
-    targets = paper, resolution, scaling
+    targets = paper, resolution, scaling, scaling_convoy
 }
 criterion_main!(benches);

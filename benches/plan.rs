@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{TARGET_COUNTS, crowd, scenario};
+use common::{TARGET_COUNTS, convoy, crowd, scenario};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use pontus::geo::Vec2;
 use pontus::model::{ShipState, Target};
@@ -57,7 +57,9 @@ fn paper(c: &mut Criterion) {
 }
 
 /// Growth with the number of targets: the j34 situation's targets, repeated
-/// with small offsets beyond 34, cut to n.
+/// with small offsets beyond 34, cut to n. The situation changes with n
+/// (target 13, beyond escape, from 13 on; boxed in beyond 34, where the
+/// search goes on to more legs), so this is the search's growth too.
 fn scaling(c: &mut Criterion) {
     let mut g = c.benchmark_group("pmp_targets");
     for n in TARGET_COUNTS {
@@ -69,9 +71,22 @@ fn scaling(c: &mut Criterion) {
     g.finish();
 }
 
+/// Growth of the per-target work alone: j = 2's encounter among ships
+/// keeping station with own ship (`common::convoy`), 2 to 100 targets.
+fn scaling_convoy(c: &mut Criterion) {
+    let mut g = c.benchmark_group("pmp_targets_convoy");
+    for n in TARGET_COUNTS {
+        let p = convoy(n);
+        g.bench_with_input(BenchmarkId::from_parameter(n), &p, |b, p| {
+            b.iter(|| Pmp::default().plan(black_box(p)))
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
-    targets = paper, scaling
+    targets = paper, scaling, scaling_convoy
 }
 criterion_main!(benches);
