@@ -7,6 +7,8 @@
 
 #![allow(dead_code)]
 
+pub mod direct;
+
 use pontus::geo::Vec2;
 use pontus::model::{ShipState, rk4_step};
 use pontus::plan::{Plan, Problem, output};

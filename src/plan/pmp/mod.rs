@@ -128,6 +128,11 @@ fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
     }
 }
 
+/// How many targets set `o` (a touch with a multiplier).
+fn shaped_by(o: &Outcome) -> usize {
+    o.multipliers.iter().map(|(t, _)| t.target).collect::<std::collections::BTreeSet<usize>>().len()
+}
+
 struct Search<'a> {
     problem: &'a Problem,
     required: Vec<f64>,
@@ -393,7 +398,7 @@ impl<'a> Search<'a> {
     /// sequence: deterministic, so a replay plans the same): where many
     /// targets leave a rugged landscape of the largest shortfall, the basin
     /// of the best plan is found by looking everywhere, not by branching.
-    fn sampled_guesses(layout: Layout, n: usize, hold_limit: f64) -> Vec<Vec<f64>> {
+    fn sampled_guesses(layout: Layout, n: usize, hold_limit: f64, mirrored: bool) -> Vec<Vec<f64>> {
         // One prime base per dimension, however many legs the layout has.
         let primes: Vec<u32> = (2u32..)
             .filter(|n| (2..*n).take_while(|d| d * d <= *n).all(|d| n % d != 0))
@@ -408,7 +413,11 @@ impl<'a> Search<'a> {
             }
             r
         };
-        (1..=n as u32)
+        // `mirrored`: half the points and their mirror images (every
+        // alteration to the other side), so that a situation mirrored about
+        // the course is searched the same.
+        let count = if mirrored { n.div_ceil(2) } else { n };
+        let points: Vec<Vec<f64>> = (1..=count as u32)
             .map(|i| {
                 (0..layout.len())
                     .map(|d| {
@@ -423,6 +432,18 @@ impl<'a> Search<'a> {
                     })
                     .collect()
             })
+            .collect();
+        if !mirrored {
+            return points;
+        }
+        points
+            .into_iter()
+            .flat_map(|z| {
+                let mirror: Vec<f64> =
+                    z.iter().enumerate().map(|(d, &x)| if layout.is_hold(d) { x } else { -x }).collect();
+                [z, mirror]
+            })
+            .take(n)
             .collect()
     }
 
@@ -551,9 +572,16 @@ impl<'a> Search<'a> {
                 }
             }
             // Branching did not reach a plan that keeps every distance: look
-            // over the whole space of this structure too.
-            if legs > first_legs && !route && best.as_ref().is_some_and(|b| b.worst > self.tol) {
-                let sampled = Self::sampled_guesses(layout, self.settings.samples, self.hold_limit(speed));
+            // over the whole space of this structure too. And where the plan
+            // keeps every distance but two targets or more shape it, at the
+            // second stage: threading between them may lie in a basin that
+            // branching from a wide first leg does not reach (on the seeded
+            // family, up to two thirds less path).
+            let short = best.as_ref().is_some_and(|b| b.worst > self.tol);
+            let threading = legs == first_legs + 1 && best.as_ref().is_some_and(|b| shaped_by(b) > 1);
+            if legs > first_legs && !route && (short || threading) {
+                let hold_limit = self.hold_limit(speed);
+                let sampled = Self::sampled_guesses(layout, self.settings.samples, hold_limit, !short);
                 stage.extend(self.refine(layout, speed, sampled, SAMPLED_STARTS, &mut best));
                 self.rank(&mut stage);
                 stage.truncate(2);

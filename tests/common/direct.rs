@@ -1,0 +1,245 @@
+//! An independent direct optimum, for the comparison the planner issue asks
+//! for (a direct method beside the maximum principle): the rudder held over
+//! pieces of [`PIECE_S`], flown by the model's RK4 in steps of [`STEP_S`],
+//! every distance penalised at every step and on the straight continuation,
+//! the return to the course (heading and rate at the end) penalised too;
+//! the gradient by the discrete adjoint (each step's Jacobian by
+//! differences); minimised by L-BFGS under penalties raised stage by stage.
+//!
+//! It shares nothing with the planners: no arcs, no touch points, no
+//! switching structure, only the scenario and the one ship model. What it
+//! finds is flown through the plan-file rows and measured by `verify`.
+
+use pontus::geo::Vec2;
+use pontus::model::{RudderArc, ShipState, rk4_step};
+use pontus::plan::{Method, Plan, Problem, flown};
+
+/// Seconds each rudder value is held.
+pub const PIECE_S: f64 = 1.0;
+/// RK4 steps, seconds (two a piece).
+const STEP_S: f64 = 0.5;
+const STEPS_PER_PIECE: usize = 2;
+
+/// The pieces' rudder (radians) of `plan`'s rows, `extra_s` of amidships
+/// added at the end: a start for [`optimise`].
+pub fn pieces_of(plan: &Plan, extra_s: f64) -> Vec<f64> {
+    let rows = &plan.rows[..plan.rows.len().saturating_sub(1)];
+    let per = (PIECE_S / pontus::plan::ROW_STEP_S).round() as usize;
+    let mut out: Vec<f64> =
+        rows.chunks(per).map(|c| c.iter().map(|r| r.rudder).sum::<f64>() / per as f64).collect();
+    out.extend(std::iter::repeat_n(0.0, (extra_s / PIECE_S).ceil() as usize));
+    out
+}
+
+struct Setup<'a> {
+    p: &'a Problem,
+    /// Distance asked of each target, metres (its Dreq and the margin).
+    asked: Vec<f64>,
+    mu: f64,
+}
+
+impl Setup<'_> {
+    fn rudder(&self, w: f64) -> f64 {
+        self.p.ship.max_rudder * w.sin()
+    }
+
+    /// Penalty on own ship at `pos` at time `t`, and its gradient in the
+    /// position.
+    fn distance_penalty(&self, pos: Vec2, t: f64) -> (f64, Vec2) {
+        let ds = self.p.safe_distance;
+        let mut f = 0.0;
+        let mut g = Vec2::ZERO;
+        for (tg, asked) in self.p.targets.iter().zip(&self.asked) {
+            let rel = pos - tg.at(t);
+            let d = rel.norm();
+            if d < *asked && d > 0.0 {
+                let short = (asked - d) / ds;
+                f += self.mu * short * short;
+                g += rel * (-2.0 * self.mu * short / (ds * d));
+            }
+        }
+        (f, g)
+    }
+
+    /// Penalty on the straight continuation at psi0 and V0 from `pos` at `t`.
+    fn continuation_penalty(&self, pos: Vec2, t: f64) -> (f64, Vec2) {
+        let ds = self.p.safe_distance;
+        let v = Vec2::velocity(self.p.speed, self.p.course);
+        let mut f = 0.0;
+        let mut g = Vec2::ZERO;
+        for (tg, asked) in self.p.targets.iter().zip(&self.asked) {
+            let rel = pos - tg.at(t);
+            let w = v - tg.vel;
+            let s = if w.norm2() > 0.0 { (-rel.dot(w) / w.norm2()).max(0.0) } else { 0.0 };
+            let c = rel + w * s;
+            let d = c.norm();
+            if d < *asked && d > 0.0 {
+                let short = (asked - d) / ds;
+                f += self.mu * short * short;
+                g += c * (-2.0 * self.mu * short / (ds * d));
+            }
+        }
+        (f, g)
+    }
+
+    /// Objective and gradient in the unconstrained variables `w`
+    /// (rudder = max sin w).
+    fn eval(&self, w: &[f64]) -> (f64, Vec<f64>) {
+        let p = self.p;
+        let (ship, v0, psi0, ds) = (&p.ship, p.speed, p.course, p.safe_distance);
+        let n = w.len() * STEPS_PER_PIECE;
+        let mut xs = Vec::with_capacity(n + 1);
+        let mut x = ShipState { pos: Vec2::ZERO, ..p.start };
+        xs.push(x);
+        for i in 0..n {
+            x = rk4_step(ship, &x, v0, self.rudder(w[i / STEPS_PER_PIECE]), STEP_S);
+            xs.push(x);
+        }
+        // Cost: path loss (per Ds), distances, the return at the end.
+        let mut f = 0.0;
+        let tf = n as f64 * STEP_S;
+        let end = xs[n];
+        let weight = self.mu;
+        let (dpsi, tr) = (end.psi - psi0, ship.time_constant * end.r);
+        f += weight * (dpsi * dpsi + tr * tr);
+        let (fc, gc) = self.continuation_penalty(end.pos, tf);
+        let (fe, ge) = self.distance_penalty(end.pos, tf);
+        f += fc + fe;
+        // Adjoint at the end: (east, north, psi, r).
+        let mut lam = [
+            gc.east + ge.east,
+            gc.north + ge.north,
+            2.0 * weight * dpsi,
+            2.0 * weight * tr * ship.time_constant,
+        ];
+        let mut grad = vec![0.0; w.len()];
+        for i in (0..n).rev() {
+            let xi = xs[i];
+            let t = i as f64 * STEP_S;
+            let d = self.rudder(w[i / STEPS_PER_PIECE]);
+            // The step's Jacobian in psi, r and the rudder, by differences
+            // (in east and north the step is a translation).
+            let base = xs[i + 1];
+            let col = |dx: ShipState, h: f64| {
+                [
+                    (dx.pos.east - base.pos.east) / h,
+                    (dx.pos.north - base.pos.north) / h,
+                    (dx.psi - base.psi) / h,
+                    (dx.r - base.r) / h,
+                ]
+            };
+            let h = 1e-7;
+            let a_psi = col(rk4_step(ship, &ShipState { psi: xi.psi + h, ..xi }, v0, d, STEP_S), h);
+            let a_r = col(rk4_step(ship, &ShipState { r: xi.r + h, ..xi }, v0, d, STEP_S), h);
+            let b = col(rk4_step(ship, &xi, v0, d + h, STEP_S), h);
+            let dot = |c: [f64; 4]| c.iter().zip(&lam).map(|(a, l)| a * l).sum::<f64>();
+            let k = i / STEPS_PER_PIECE;
+            grad[k] += dot(b) * p.ship.max_rudder * w[k].cos();
+            // The step's own cost at x_i.
+            let off = xi.psi - psi0;
+            f += v0 * (1.0 - off.cos()) * STEP_S / ds;
+            let (fd, gd) = if i > 0 { self.distance_penalty(xi.pos, t) } else { (0.0, Vec2::ZERO) };
+            f += fd;
+            lam = [lam[0] + gd.east, lam[1] + gd.north, dot(a_psi) + v0 * off.sin() * STEP_S / ds, dot(a_r)];
+        }
+        (f, grad)
+    }
+}
+
+/// L-BFGS from `w` for at most `iterations` steps.
+fn lbfgs(s: &Setup, w: &mut Vec<f64>, iterations: usize) {
+    let m = 12;
+    let (mut f, mut g) = s.eval(w);
+    let mut hist: Vec<(Vec<f64>, Vec<f64>, f64)> = Vec::new();
+    for _ in 0..iterations {
+        // Two-loop recursion.
+        let mut q = g.clone();
+        let mut alphas = Vec::with_capacity(hist.len());
+        for (sv, yv, rho) in hist.iter().rev() {
+            let a = rho * sv.iter().zip(&q).map(|(a, b)| a * b).sum::<f64>();
+            for (qi, yi) in q.iter_mut().zip(yv) {
+                *qi -= a * yi;
+            }
+            alphas.push(a);
+        }
+        let gamma = hist.last().map_or(1e-3, |(sv, yv, _)| {
+            sv.iter().zip(yv).map(|(a, b)| a * b).sum::<f64>() / yv.iter().map(|a| a * a).sum::<f64>()
+        });
+        for qi in q.iter_mut() {
+            *qi *= gamma;
+        }
+        for ((sv, yv, rho), a) in hist.iter().zip(alphas.iter().rev()) {
+            let b = rho * yv.iter().zip(&q).map(|(a, b)| a * b).sum::<f64>();
+            for (qi, si) in q.iter_mut().zip(sv) {
+                *qi += (a - b) * si;
+            }
+        }
+        let dir: Vec<f64> = q.iter().map(|x| -x).collect();
+        let slope: f64 = dir.iter().zip(&g).map(|(a, b)| a * b).sum();
+        if slope >= 0.0 {
+            hist.clear();
+            continue;
+        }
+        let mut step = 1.0;
+        let mut accepted = None;
+        for _ in 0..30 {
+            let wn: Vec<f64> = w.iter().zip(&dir).map(|(a, b)| a + step * b).collect();
+            let (fn_, gn) = s.eval(&wn);
+            if fn_ <= f + 1e-4 * step * slope {
+                accepted = Some((wn, fn_, gn));
+                break;
+            }
+            step *= 0.5;
+        }
+        let Some((wn, fn_, gn)) = accepted else { break };
+        let sv: Vec<f64> = wn.iter().zip(w.iter()).map(|(a, b)| a - b).collect();
+        let yv: Vec<f64> = gn.iter().zip(&g).map(|(a, b)| a - b).collect();
+        let sy: f64 = sv.iter().zip(&yv).map(|(a, b)| a * b).sum();
+        if sy > 1e-16 {
+            hist.push((sv, yv, 1.0 / sy));
+            if hist.len() > m {
+                hist.remove(0);
+            }
+        }
+        let done = (f - fn_).abs() < 1e-13 * f.abs().max(1.0);
+        *w = wn;
+        f = fn_;
+        g = gn;
+        if done {
+            break;
+        }
+    }
+}
+
+/// The direct optimum from the rudder pieces `start` (radians), every
+/// target asked `margin_m` beyond its Dreq: the rudder per piece.
+pub fn optimise(problem: &Problem, start: &[f64], margin_m: f64) -> Vec<f64> {
+    let ds = problem.safe_distance;
+    let asked: Vec<f64> = problem.targets.iter().map(|t| ds.min(t.pos.norm()) + margin_m).collect();
+    optimise_asking(problem, start, asked)
+}
+
+/// [`optimise`] with the distance asked of each target given, metres.
+pub fn optimise_asking(problem: &Problem, start: &[f64], asked: Vec<f64>) -> Vec<f64> {
+    let max = problem.ship.max_rudder;
+    let mut w: Vec<f64> = start.iter().map(|d| (d / max).clamp(-0.999, 0.999).asin()).collect();
+    for mu in [1e2, 1e3, 1e4, 1e5, 1e6] {
+        lbfgs(&Setup { p: problem, asked: asked.clone(), mu }, &mut w, 400);
+    }
+    w.iter().map(|x| max * x.sin()).collect()
+}
+
+/// Objective and gradient at `pieces` (for checking the adjoint).
+pub fn objective(problem: &Problem, pieces: &[f64], mu: f64) -> (f64, Vec<f64>) {
+    let ds = problem.safe_distance;
+    let asked = problem.targets.iter().map(|t| ds.min(t.pos.norm())).collect();
+    let max = problem.ship.max_rudder;
+    let w: Vec<f64> = pieces.iter().map(|d| (d / max).clamp(-0.999, 0.999).asin()).collect();
+    Setup { p: problem, asked, mu }.eval(&w)
+}
+
+/// `pieces` as a plan (rows flown and measured as any planner's).
+pub fn plan_of(problem: &Problem, pieces: &[f64]) -> Plan {
+    let arcs: Vec<RudderArc> = pieces.iter().map(|&rudder| RudderArc { duration: PIECE_S, rudder }).collect();
+    flown::finish(problem, Method::Dp, problem.speed, &arcs, serde_json::Map::new())
+}

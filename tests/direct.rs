@@ -1,0 +1,118 @@
+//! The maximum-principle plans against an independent direct optimum
+//! (tests/common/direct.rs: the rudder in pieces of one second, the model's
+//! RK4, every distance penalised, the gradient by the discrete adjoint,
+//! L-BFGS), started from the pmp plan itself and from dynamic programming's
+//! plan (another basin, found by a global search). Every plan the direct
+//! method returns is flown and measured from outside (`verify`).
+
+mod common;
+
+use common::{direct, verify};
+use pontus::plan::dp::Dp;
+use pontus::plan::pmp::Pmp;
+use pontus::plan::{Plan, Planner, Problem};
+
+fn problem(name: &str) -> Problem {
+    let path = format!("{}/fixtures/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    Problem::from_scenario(&pontus::scenario::Scenario::load(std::path::Path::new(&path)).unwrap())
+}
+
+/// The direct optimum from `start`'s rudder, every target asked `asked`
+/// (metres): its plan, verified.
+fn direct_from(p: &Problem, start: &Plan, asked: Vec<f64>) -> (Plan, common::Checked) {
+    let pieces = direct::optimise_asking(p, &direct::pieces_of(start, 60.0), asked);
+    let plan = direct::plan_of(p, &pieces);
+    let checked = verify(p, &plan);
+    (plan, checked)
+}
+
+/// j = 2 and j = 18: the direct method, from the pmp plan or from dp's,
+/// finds a plan that keeps every distance (3 m beyond Dreq), and none with
+/// more than 1 % less path loss than pmp's. (Measured: j = 2 pmp 1097.8 m,
+/// direct 1097.5 and 1097.8 m; j = 18 pmp 2014.2 m, direct 2007.6 and
+/// 2007.0 m.)
+#[test]
+fn no_direct_optimum_beats_the_maximum_principle_by_1_percent_on_j2_and_j18() {
+    for name in ["lisowski2024-j2", "lisowski2024-j18"] {
+        let p = problem(name);
+        let pmp = Pmp::default().plan(&p);
+        let mine = verify(&p, &pmp);
+        assert!(pmp.feasible, "{name}");
+        let asked: Vec<f64> = p.targets.iter().map(|t| p.safe_distance.min(t.pos.norm()) + 3.0).collect();
+        for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
+            let (plan, c) = direct_from(&p, &start, asked.clone());
+            assert!(
+                plan.feasible && c.worst_shortfall <= 0.0,
+                "{name} from {from}: {} m short",
+                c.worst_shortfall
+            );
+            assert!(
+                mine.path_loss <= 1.01 * c.path_loss + 1.0,
+                "{name}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
+                c.path_loss,
+                mine.path_loss
+            );
+        }
+    }
+}
+
+/// j = 34, where the path rides target 13's domain for twenty minutes: with
+/// target 13 asked what the pmp plan keeps of it and the rest Dreq (3 m
+/// beyond), the direct method finds less path loss than pmp's four legs:
+/// 1322 m from the pmp plan, 1256 m from dp's, against pmp's 1512 m. A
+/// known gap (BENCHMARKS.md): legs are a polygon along a moving domain.
+/// This keeps it from growing past 25 % and checks that the direct plans
+/// keep what they were asked.
+#[test]
+fn on_j34_the_direct_optimum_rides_target_13_closer() {
+    let p = problem("lisowski2024-j34");
+    let pmp = Pmp::default().plan(&p);
+    let mine = verify(&p, &pmp);
+    let kept13 = pmp.passings.iter().find(|q| q.target_id == 13).map(|q| q.min_distance).unwrap_or(0.0);
+    let asked: Vec<f64> = p
+        .targets
+        .iter()
+        .map(|t| if t.id == 13 { kept13 } else { p.safe_distance.min(t.pos.norm()) + 3.0 })
+        .collect();
+    let mut best = f64::INFINITY;
+    for start in [pmp.clone(), Dp::default().plan(&p)] {
+        let (_, c) = direct_from(&p, &start, asked.clone());
+        for (j, t) in p.targets.iter().enumerate() {
+            let dreq = p.safe_distance.min(t.pos.norm());
+            let want = if t.id == 13 { kept13 - 1.0 } else { dreq };
+            assert!(
+                c.min_distance[j] >= want,
+                "target {} at {:.1} m, asked {want:.1}",
+                t.id,
+                c.min_distance[j]
+            );
+        }
+        best = best.min(c.path_loss);
+    }
+    assert!(best < mine.path_loss, "direct {best:.0} m, pmp {:.0} m", mine.path_loss);
+    assert!(mine.path_loss <= 1.25 * best, "pmp {:.0} m, direct {best:.0} m", mine.path_loss);
+}
+
+/// A thread between targets (the seeded family's situation 2052, five
+/// targets): branching from the wide first leg that clears them all lost
+/// 16 % (3110 m); the second stage now also samples its whole space when
+/// two targets or more shape the plan. pmp is within 1 % of the direct
+/// optimum from either start (2691 m against 2684 m).
+#[test]
+fn a_thread_between_targets_is_found() {
+    let p = Problem::from_scenario(&common::random_scenario(2052, 5));
+    let pmp = Pmp::default().plan(&p);
+    let mine = verify(&p, &pmp);
+    assert!(pmp.feasible);
+    let asked: Vec<f64> = p.targets.iter().map(|t| p.safe_distance.min(t.pos.norm()) + 3.0).collect();
+    for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
+        let (plan, c) = direct_from(&p, &start, asked.clone());
+        assert!(plan.feasible, "from {from}: {} m short", c.worst_shortfall);
+        assert!(
+            mine.path_loss <= 1.01 * c.path_loss + 1.0,
+            "the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
+            c.path_loss,
+            mine.path_loss
+        );
+    }
+}
