@@ -93,26 +93,31 @@ fn on_j34_the_direct_optimum_rides_target_13_closer() {
     assert!(mine.path_loss <= 1.25 * best, "pmp {:.0} m, direct {best:.0} m", mine.path_loss);
 }
 
-/// A thread between targets (the seeded family's situation 2052, five
+/// Threads between targets. The seeded family's situation 2052 (five
 /// targets): branching from the wide first leg that clears them all lost
-/// 16 % (3110 m); the second stage now also samples its whole space when
-/// two targets or more shape the plan. pmp is within 1 % of the direct
-/// optimum from either start (2691 m against 2684 m).
+/// 16 % (3110 m); the second stage now also samples its space where two
+/// targets or more shape the plan, and pmp is within 1 % of the direct
+/// optimum from either start (2691 m against 2684 m). Situation 1007 (30
+/// targets): one wide leg lost 4779 m where a thread of 31 deg, then 12 deg
+/// loses 690 m; two-leg threads are now tried too, and pmp (698 m) is within
+/// 2 % of the direct optimum from dp's plan (689 m).
 #[test]
-fn a_thread_between_targets_is_found() {
-    let p = Problem::from_scenario(&common::random_scenario(2052, 5));
-    let pmp = Pmp::default().plan(&p);
-    let mine = verify(&p, &pmp);
-    assert!(pmp.feasible);
-    let asked: Vec<f64> = p.targets.iter().map(|t| p.safe_distance.min(t.pos.norm()) + 3.0).collect();
-    for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
-        let (plan, c) = direct_from(&p, &start, asked.clone());
-        assert!(plan.feasible, "from {from}: {} m short", c.worst_shortfall);
-        assert!(
-            mine.path_loss <= 1.01 * c.path_loss + 1.0,
-            "the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
-            c.path_loss,
-            mine.path_loss
-        );
+fn threads_between_targets_are_found() {
+    for (seed, n, slack) in [(2052, 5, 0.01), (1007, 30, 0.02)] {
+        let p = Problem::from_scenario(&common::random_scenario(seed, n));
+        let pmp = Pmp::default().plan(&p);
+        let mine = verify(&p, &pmp);
+        assert!(pmp.feasible, "seed {seed}");
+        let asked: Vec<f64> = p.targets.iter().map(|t| p.safe_distance.min(t.pos.norm()) + 3.0).collect();
+        for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
+            let (plan, c) = direct_from(&p, &start, asked.clone());
+            assert!(plan.feasible, "seed {seed} from {from}: {} m short", c.worst_shortfall);
+            assert!(
+                mine.path_loss <= (1.0 + slack) * c.path_loss + 1.0,
+                "seed {seed}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
+                c.path_loss,
+                mine.path_loss
+            );
+        }
     }
 }

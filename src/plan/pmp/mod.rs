@@ -447,6 +447,32 @@ impl<'a> Search<'a> {
             .collect()
     }
 
+    /// Two-leg threads on either side: out by an alteration, then a smaller
+    /// one the same way (a third or two thirds of it), each held a while.
+    /// The path that threads between targets is often of this shape, and
+    /// its basin is too narrow for the sampled guesses to hit.
+    fn thread_guesses(layout: Layout) -> Vec<Vec<f64>> {
+        let deg = std::f64::consts::PI / 180.0;
+        let mut guesses = Vec::new();
+        if layout.legs != 2 {
+            return guesses;
+        }
+        for side in [1.0, -1.0] {
+            for a in [12.0, 25.0, 40.0, 60.0] {
+                for f in [1.0 / 3.0, 2.0 / 3.0] {
+                    for h1 in [1.2, 3.0, 7.0] {
+                        for h2 in [3.0, 7.0, 15.0] {
+                            let mut z = if layout.initial_hold { vec![0.0] } else { Vec::new() };
+                            z.extend([side * a * deg, h1, side * f * a * deg, h2]);
+                            guesses.push(z);
+                        }
+                    }
+                }
+            }
+        }
+        guesses
+    }
+
     /// How long (in hold units) own ship may hold its present heading
     /// before some target comes within its required distance (of its
     /// largest extent): no initial hold is worth sampling past that.
@@ -583,6 +609,13 @@ impl<'a> Search<'a> {
                 let hold_limit = self.hold_limit(speed);
                 let sampled = Self::sampled_guesses(layout, self.settings.samples, hold_limit, !short);
                 stage.extend(self.refine(layout, speed, sampled, SAMPLED_STARTS, &mut best));
+                // (Screened apart: in one screening with the samples, a
+                // thread that looks best may lead the refinement away from
+                // the samples' better basin.)
+                if threading && !short {
+                    let threads = Self::thread_guesses(layout);
+                    stage.extend(self.refine(layout, speed, threads, SAMPLED_STARTS, &mut best));
+                }
                 self.rank(&mut stage);
                 stage.truncate(2);
             }
