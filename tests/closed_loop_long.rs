@@ -36,8 +36,11 @@ fn j18_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
     closed::assert_path_loss_near(&o, &plan, 0.25);
 }
 
-/// j = 34 at 20 times real time for an hour simulated (target 22 reaches
-/// its CPA at 52 min): 3 min of wall clock. No plan keeps every distance
+/// j = 34 at 10 times real time for an hour simulated (target 22 reaches
+/// its CPA at 52 min): 6 min of wall clock. (At 20 times a cycle is 50 ms of
+/// wall clock, and a plan still running at the next cycle is discarded as
+/// late: the cold searches of a crowd now take up to 35 ms, and a busy
+/// machine pushed one past 50 ms.) No plan keeps every distance
 /// here (target 13 starts 0.985 nm away and closing), so each target must
 /// be passed as far off as the offline plan passes it, or at Ds. The path
 /// loss is not compared: the offline plan is a best effort for an
@@ -52,13 +55,13 @@ fn j18_closed_loop_keeps_ds_returns_to_course_and_loses_what_the_plan_loses() {
 /// what the last plan kept.
 ///
 /// The planner gets the wall-clock budget it has at real time (0.8 s) in
-/// the daemon's seconds: a solve takes milliseconds, a cycle 50 ms of wall
+/// the daemon's seconds: a solve takes milliseconds, a cycle 100 ms of wall
 /// clock.
 fn j34_loop(sim: SimOptions, steer: SteerBy) {
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j34");
     let plan = closed::offline_plan(&s);
-    let speed = 20.0;
+    let speed = 10.0;
     let mut config = Config::default_config().unwrap();
     config.planner_budget_s *= speed;
     config.steer = steer;
