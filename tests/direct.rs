@@ -38,7 +38,7 @@ fn no_direct_optimum_beats_the_maximum_principle_by_1_percent_on_j2_and_j18() {
         let pmp = Pmp::default().plan(&p);
         let mine = verify(&p, &pmp);
         assert!(pmp.feasible, "{name}");
-        let asked: Vec<f64> = p.targets.iter().map(|t| p.safe_distance.min(t.pos.norm()) + 3.0).collect();
+        let asked = direct::asked_beyond_dreq(&p, 3.0);
         for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
             let (plan, c) = direct_from(&p, &start, asked.clone());
             assert!(
@@ -108,7 +108,7 @@ fn threads_between_targets_are_found() {
         let pmp = Pmp::default().plan(&p);
         let mine = verify(&p, &pmp);
         assert!(pmp.feasible, "seed {seed}");
-        let asked: Vec<f64> = p.targets.iter().map(|t| p.safe_distance.min(t.pos.norm()) + 3.0).collect();
+        let asked = direct::asked_beyond_dreq(&p, 3.0);
         for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
             let (plan, c) = direct_from(&p, &start, asked.clone());
             assert!(plan.feasible, "seed {seed} from {from}: {} m short", c.worst_shortfall);
@@ -119,5 +119,23 @@ fn threads_between_targets_are_found() {
                 mine.path_loss
             );
         }
+    }
+}
+
+/// The direct method's gradient (the discrete adjoint) is the objective's:
+/// against forward differences on j = 2 from the pmp plan, penalties on.
+#[test]
+fn the_direct_method_s_adjoint_is_the_objective_s_gradient() {
+    let p = problem("lisowski2024-j2");
+    let start = direct::pieces_of(&Pmp::default().plan(&p), 60.0);
+    let (f0, g) = direct::objective(&p, &start, 1e4);
+    let max = p.ship.max_rudder;
+    for k in [5, 30, 100, start.len() / 2] {
+        let h = 1e-6;
+        let w = (start[k] / max).clamp(-0.999, 0.999).asin() + h;
+        let mut moved = start.clone();
+        moved[k] = max * w.sin();
+        let fd = (direct::objective(&p, &moved, 1e4).0 - f0) / h;
+        assert!((g[k] - fd).abs() <= 1e-3 * fd.abs().max(1e-3), "piece {k}: adjoint {} against {fd}", g[k]);
     }
 }

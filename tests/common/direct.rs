@@ -43,26 +43,10 @@ impl Setup<'_> {
         self.p.ship.max_rudder * w.sin()
     }
 
-    /// Penalty on own ship at `pos` at time `t`, and its gradient in the
-    /// position.
-    fn distance_penalty(&self, pos: Vec2, t: f64) -> (f64, Vec2) {
-        let ds = self.p.safe_distance;
-        let mut f = 0.0;
-        let mut g = Vec2::ZERO;
-        for (tg, asked) in self.p.targets.iter().zip(&self.asked) {
-            let rel = pos - tg.at(t);
-            let d = rel.norm();
-            if d < *asked && d > 0.0 {
-                let short = (asked - d) / ds;
-                f += self.mu * short * short;
-                g += rel * (-2.0 * self.mu * short / (ds * d));
-            }
-        }
-        (f, g)
-    }
-
-    /// Penalty on the straight continuation at psi0 and V0 from `pos` at `t`.
-    fn continuation_penalty(&self, pos: Vec2, t: f64) -> (f64, Vec2) {
+    /// Penalty on every target's distance from own ship at `pos` at time
+    /// `t` (or, `continuation`, from the straight line at psi0 and V0 on
+    /// from there: its closest approach), and its gradient in the position.
+    fn penalty(&self, pos: Vec2, t: f64, continuation: bool) -> (f64, Vec2) {
         let ds = self.p.safe_distance;
         let v = Vec2::velocity(self.p.speed, self.p.course);
         let mut f = 0.0;
@@ -70,7 +54,8 @@ impl Setup<'_> {
         for (tg, asked) in self.p.targets.iter().zip(&self.asked) {
             let rel = pos - tg.at(t);
             let w = v - tg.vel;
-            let s = if w.norm2() > 0.0 { (-rel.dot(w) / w.norm2()).max(0.0) } else { 0.0 };
+            let s = if continuation && w.norm2() > 0.0 { (-rel.dot(w) / w.norm2()).max(0.0) } else { 0.0 };
+            // At the closest approach the gradient is the distance's at fixed s.
             let c = rel + w * s;
             let d = c.norm();
             if d < *asked && d > 0.0 {
@@ -102,8 +87,8 @@ impl Setup<'_> {
         let weight = self.mu;
         let (dpsi, tr) = (end.psi - psi0, ship.time_constant * end.r);
         f += weight * (dpsi * dpsi + tr * tr);
-        let (fc, gc) = self.continuation_penalty(end.pos, tf);
-        let (fe, ge) = self.distance_penalty(end.pos, tf);
+        let (fc, gc) = self.penalty(end.pos, tf, true);
+        let (fe, ge) = self.penalty(end.pos, tf, false);
         f += fc + fe;
         // Adjoint at the end: (east, north, psi, r).
         let mut lam = [
@@ -138,7 +123,7 @@ impl Setup<'_> {
             // The step's own cost at x_i.
             let off = xi.psi - psi0;
             f += v0 * (1.0 - off.cos()) * STEP_S / ds;
-            let (fd, gd) = if i > 0 { self.distance_penalty(xi.pos, t) } else { (0.0, Vec2::ZERO) };
+            let (fd, gd) = if i > 0 { self.penalty(xi.pos, t, false) } else { (0.0, Vec2::ZERO) };
             f += fd;
             lam = [lam[0] + gd.east, lam[1] + gd.north, dot(a_psi) + v0 * off.sin() * STEP_S / ds, dot(a_r)];
         }
@@ -211,15 +196,13 @@ fn lbfgs(s: &Setup, w: &mut Vec<f64>, iterations: usize) {
     }
 }
 
-/// The direct optimum from the rudder pieces `start` (radians), every
-/// target asked `margin_m` beyond its Dreq: the rudder per piece.
-pub fn optimise(problem: &Problem, start: &[f64], margin_m: f64) -> Vec<f64> {
-    let ds = problem.safe_distance;
-    let asked: Vec<f64> = problem.targets.iter().map(|t| ds.min(t.pos.norm()) + margin_m).collect();
-    optimise_asking(problem, start, asked)
+/// Each target's Dreq and `margin_m` beyond it, metres.
+pub fn asked_beyond_dreq(problem: &Problem, margin_m: f64) -> Vec<f64> {
+    problem.targets.iter().map(|t| problem.safe_distance.min(t.pos.norm()) + margin_m).collect()
 }
 
-/// [`optimise`] with the distance asked of each target given, metres.
+/// The direct optimum from the rudder pieces `start` (radians), each
+/// target asked its distance in `asked` (metres): the rudder per piece.
 pub fn optimise_asking(problem: &Problem, start: &[f64], asked: Vec<f64>) -> Vec<f64> {
     let max = problem.ship.max_rudder;
     let mut w: Vec<f64> = start.iter().map(|d| (d / max).clamp(-0.999, 0.999).asin()).collect();
@@ -231,8 +214,7 @@ pub fn optimise_asking(problem: &Problem, start: &[f64], asked: Vec<f64>) -> Vec
 
 /// Objective and gradient at `pieces` (for checking the adjoint).
 pub fn objective(problem: &Problem, pieces: &[f64], mu: f64) -> (f64, Vec<f64>) {
-    let ds = problem.safe_distance;
-    let asked = problem.targets.iter().map(|t| ds.min(t.pos.norm())).collect();
+    let asked = asked_beyond_dreq(problem, 0.0);
     let max = problem.ship.max_rudder;
     let w: Vec<f64> = pieces.iter().map(|d| (d / max).clamp(-0.999, 0.999).asin()).collect();
     Setup { p: problem, asked, mu }.eval(&w)
