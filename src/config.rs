@@ -193,6 +193,9 @@ pub struct Config {
     /// each required distance, metres: room for the steering loop to lag
     /// the plan (see `DAEMON_PMP_MARGIN_M`).
     pub pmp_margin_m: f64,
+    /// Whether the daemon's maximum-principle planner may ride a target's
+    /// domain on a boundary arc (off by default: see config/pontus.toml).
+    pub pmp_boundary_arcs: bool,
     /// Seconds the last valid plan stays in force without a new one.
     pub plan_valid_s: f64,
     /// The talker of every sentence sent (two characters).
@@ -266,6 +269,7 @@ struct RawConfig {
     planner_budget_s: Option<S<Num>>,
     pmp_max_legs: Option<S<i64>>,
     pmp_margin_m: Option<S<Num>>,
+    pmp_boundary_arcs: Option<bool>,
     plan_valid_s: Option<S<Num>>,
     talker: Option<S<String>>,
     #[serde(default)]
@@ -504,6 +508,7 @@ impl Config {
             crate::plan::pmp::MAX_LEGS as i64,
         )? as usize;
         let pmp_margin_m = c.num("pmp_margin_m", &raw.pmp_margin_m, DAEMON_PMP_MARGIN_M, 0.0, 185.2)?;
+        let pmp_boundary_arcs = raw.pmp_boundary_arcs.unwrap_or(false);
         let plan_valid_s = c.num("plan_valid_s", &raw.plan_valid_s, 10.0, 0.0, 3600.0)?;
         let talker = match &raw.talker {
             None => "II".to_string(),
@@ -631,6 +636,7 @@ impl Config {
             planner_budget_s,
             pmp_max_legs,
             pmp_margin_m,
+            pmp_boundary_arcs,
             plan_valid_s,
             talker,
             safe_distance,

@@ -133,21 +133,43 @@ pub fn rudder_at(plan: &Plan, elapsed: f64) -> f64 {
 /// The heading to steer `elapsed` seconds into a plan: the heading of the
 /// steady leg the ship is on, or the one the current turn ends on (a steady
 /// leg, or the far point of a turn that swings back without one, where the
-/// rate changes sign); the reference course once the plan is done.
+/// rate changes sign); on a boundary arc (a gentle turn, riding a target's
+/// domain) the plan's heading [`BOUNDARY_LEAD_S`] ahead, so the autopilot
+/// follows the arc rather than cutting across the domain to where it ends;
+/// the reference course once the plan is done.
 pub fn planned_heading(plan: &Plan, elapsed: f64, reference: f64) -> f64 {
     let i = (elapsed.max(0.0) / ROW_STEP_S) as usize;
     let rows = plan.rows.get(i..).unwrap_or(&[]);
     // The way the ship turns first (no sign: it does not turn).
     let turning = rows.iter().map(|s| s.state.r).find(|r| r.abs() >= STEADY_RATE).unwrap_or(0.0);
+    // A full-rudder turn holds its rudder at the limit but for a row at each
+    // switch; a boundary arc holds a few degrees (never none), row after
+    // row, for the lead and more.
+    let lead = (BOUNDARY_LEAD_S / ROW_STEP_S) as usize;
+    let gentle = |k: usize| {
+        rows.get(k..=k + lead)
+            .is_some_and(|w| w.iter().all(|s| s.rudder != 0.0 && s.rudder.abs() < GENTLE_RUDDER))
+    };
     rows.iter()
-        .find(|s| {
+        .enumerate()
+        .find_map(|(k, s)| {
             let steady = s.rudder == 0.0 && s.state.r.abs() < STEADY_RATE;
             // Turning the other way now: the turn has passed its far point.
             let reversed = s.state.r * turning < 0.0 && s.state.r.abs() >= STEADY_RATE;
-            steady || reversed
+            if steady || reversed {
+                return Some(s.state.psi);
+            }
+            gentle(k).then(|| rows[k + lead].state.psi)
         })
-        .map_or(reference, |s| s.state.psi)
+        .unwrap_or(reference)
 }
+
+/// Below this rudder (radians), held over two rows and more, a plan turns
+/// gently: it rides a target's domain on a boundary arc.
+const GENTLE_RUDDER: f64 = 10.0 * std::f64::consts::PI / 180.0;
+/// How far ahead on a boundary arc the heading to steer is taken, seconds
+/// (about the time the autopilot takes to follow a change of heading).
+pub const BOUNDARY_LEAD_S: f64 = 10.0;
 
 /// The largest heading change from the reference along the plan, signed
 /// (positive to starboard), radians.

@@ -58,11 +58,11 @@ fn no_direct_optimum_beats_the_maximum_principle_by_1_percent_on_j2_and_j18() {
 
 /// j = 34, where the path rides target 13's domain for twenty minutes: with
 /// target 13 asked what the pmp plan keeps of it and the rest Dreq (3 m
-/// beyond), the direct method finds less path loss than pmp's four legs:
-/// 1322 m from the pmp plan, 1256 m from dp's, against pmp's 1512 m. A
-/// known gap (BENCHMARKS.md): legs are a polygon along a moving domain.
-/// This keeps it from growing past 25 % and checks that the direct plans
-/// keep what they were asked.
+/// beyond), the direct method finds a little less path loss than pmp's
+/// plan, which rides 13's domain on a boundary arc (1358 m; with four legs
+/// and no arc 1512 m, 20 % above): dp's basin, which also rides target 4,
+/// is about 8 % better (BENCHMARKS.md). This keeps the gap within 10 % and
+/// checks that the direct plans keep what they were asked.
 #[test]
 fn on_j34_the_direct_optimum_rides_target_13_closer() {
     let p = problem("lisowski2024-j34");
@@ -90,7 +90,7 @@ fn on_j34_the_direct_optimum_rides_target_13_closer() {
         best = best.min(c.path_loss);
     }
     assert!(best < mine.path_loss, "direct {best:.0} m, pmp {:.0} m", mine.path_loss);
-    assert!(mine.path_loss <= 1.25 * best, "pmp {:.0} m, direct {best:.0} m", mine.path_loss);
+    assert!(mine.path_loss <= 1.10 * best, "pmp {:.0} m, direct {best:.0} m", mine.path_loss);
 }
 
 /// Threads between targets. The seeded family's situation 2052 (five

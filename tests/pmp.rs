@@ -36,15 +36,42 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
     assert!(diag["iterations"].as_u64().unwrap_or(0) > 0);
 }
 
+/// A boundary arc follows the moving domain itself: on j = 34 the plan
+/// rides target 13's domain from its first touch to its last (the legs
+/// between dropped), loses less path than seven legs do without it, keeps
+/// every other target at Dreq and target 13 no closer than the legs' plan,
+/// and the arc is reported.
+#[test]
+fn a_boundary_arc_rides_target_13_on_j34() {
+    use pontus::plan::pmp::{MAX_LEGS, Settings};
+    let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
+    let plan = Pmp::default().plan(&p);
+    let c = verify(&p, &plan);
+    let arc = &plan.diagnostics["layout"]["boundary_arc"];
+    assert_eq!(arc["target"], serde_json::json!(13), "{}", plan.diagnostics["layout"]);
+    assert!(arc["duration_s"].as_f64().unwrap_or(0.0) > 300.0, "{arc}");
+    let legs_only = Settings { max_legs: MAX_LEGS, boundary_arcs: false, ..Settings::default() };
+    let seven = verify(&p, &Pmp::new(legs_only).plan(&p));
+    assert!(c.path_loss < 0.97 * seven.path_loss, "ride {} m, seven legs {} m", c.path_loss, seven.path_loss);
+    for (j, t) in p.targets.iter().enumerate() {
+        let dreq = p.safe_distance.min(t.pos.norm());
+        let floor = if t.id == 13 { seven.min_distance[j] - 1.0 } else { 0.995 * dreq };
+        assert!(c.min_distance[j] >= floor, "target {} at {:.1} m", t.id, c.min_distance[j]);
+    }
+    assert!(plan.diagnostics["boundary_arc"]["largest_rudder_deg"].as_f64().unwrap_or(99.0) < 35.0);
+}
+
 /// Where the path rides along a moving domain (j = 34: target 13 is
 /// touched again and again), more legs follow it closer: five legs lose
-/// less path than three, with the same checks passed.
+/// less path than three, with the same checks passed (legs only: no
+/// boundary arc).
 #[test]
 fn more_legs_follow_a_moving_domain_closer() {
     use pontus::plan::pmp::Settings;
     let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
-    let three = verify(&p, &Pmp::new(Settings { max_legs: 3, ..Settings::default() }).plan(&p));
-    let five_plan = Pmp::new(Settings { max_legs: 5, ..Settings::default() }).plan(&p);
+    let legs = |max_legs| Settings { max_legs, boundary_arcs: false, ..Settings::default() };
+    let three = verify(&p, &Pmp::new(legs(3)).plan(&p));
+    let five_plan = Pmp::new(legs(5)).plan(&p);
     let five = verify(&p, &five_plan);
     assert!(
         five_plan.diagnostics["layout"]["legs"].as_u64().unwrap_or(0) > 3,
@@ -211,7 +238,7 @@ fn brute_force_finds_nothing_better() {
         if !plan.feasible || !plan.is_manoeuvre() {
             continue;
         }
-        let layout = Layout { initial_hold: true, legs: 1 };
+        let layout = Layout { initial_hold: true, legs: 1, ride: None };
         let spec = Spec::new(&p, layout, p.speed);
         let mut best: Option<(f64, Vec<f64>)> = None;
         for h0 in [0.0, 0.3, 0.6, 1.0, 1.5, 2.5] {

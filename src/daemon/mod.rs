@@ -56,7 +56,12 @@ pub fn planner_for(cfg: &crate::config::Config) -> Result<(BoxPlanner, bool), Da
         PlannerKind::Pmp => (Method::Pmp, true),
         PlannerKind::Dp => (Method::Dp, true),
     };
-    let pmp = Settings { max_legs: cfg.pmp_max_legs, margin_m: cfg.pmp_margin_m, ..Settings::default() };
+    let pmp = Settings {
+        max_legs: cfg.pmp_max_legs,
+        margin_m: cfg.pmp_margin_m,
+        boundary_arcs: cfg.pmp_boundary_arcs,
+        ..Settings::default()
+    };
     Ok((crate::plan::planner(method, pmp), steers))
 }
 

@@ -35,15 +35,14 @@ pub struct StateOf<S> {
 }
 
 impl<S: Scalar> StateOf<S> {
-    /// The state's rate of change, `sin` and `cos` being those of its heading.
-    fn derivative(&self, p: &ShipParams, speed: f64, rudder: f64, (sin, cos): (S, S)) -> StateOf<S> {
-        let d = rudder.clamp(-p.max_rudder, p.max_rudder);
+    /// The state's rate of change, `sin` and `cos` being those of its
+    /// heading, `kd` the rudder's term (gain times the rudder held).
+    fn derivative(&self, p: &ShipParams, speed: f64, kd: S, (sin, cos): (S, S)) -> StateOf<S> {
         StateOf {
             east: sin * speed,
             north: cos * speed,
             psi: self.r,
-            r: (-self.r - self.r * self.r.abs() * p.nonlinearity + S::constant(p.gain * d))
-                * (1.0 / p.time_constant),
+            r: (-self.r - self.r * self.r.abs() * p.nonlinearity + kd) * (1.0 / p.time_constant),
         }
     }
     fn axpy(&self, k: S, d: &StateOf<S>) -> StateOf<S> {
@@ -89,6 +88,45 @@ fn turned((s, c): (f64, f64), turn: f64) -> (f64, f64) {
 /// One RK4 step of `dt` seconds at constant speed and rudder, over any
 /// scalar: the one integrator of pontus.
 pub fn rk4<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: f64, dt: S) -> StateOf<S> {
+    let kd = S::constant(p.gain * rudder.clamp(-p.max_rudder, p.max_rudder));
+    rk4_with(p, x, speed, dt, |_, _| kd)
+}
+
+/// One RK4 step under a control law: `law(y, h)` is the rudder (radians,
+/// clamped here to the limit) at stage state `y`, `h` seconds into the
+/// step, a scalar carrying its sensitivities. Returns the state and the
+/// rudder the step applied on average (RK4's stage weights), which held
+/// over the step flies it to second order.
+pub fn rk4_law<S: Scalar>(
+    p: &ShipParams,
+    x: &StateOf<S>,
+    speed: f64,
+    dt: S,
+    law: impl Fn(&StateOf<S>, S) -> S,
+) -> (StateOf<S>, f64) {
+    // RK4's stage weights, in the order it asks for the stages.
+    const WEIGHTS: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
+    let (stage, applied) = (std::cell::Cell::new(0), std::cell::Cell::new(0.0));
+    let y = rk4_with(p, x, speed, dt, |y, h| {
+        let rudder = law(y, h);
+        let clamped = rudder.value().clamp(-p.max_rudder, p.max_rudder);
+        applied.set(applied.get() + WEIGHTS[stage.get()] * clamped);
+        stage.set((stage.get() + 1).min(3));
+        if rudder.value().abs() > p.max_rudder { S::constant(p.gain * clamped) } else { rudder * p.gain }
+    });
+    (y, applied.get())
+}
+
+/// One RK4 step whose rudder term (gain times rudder) is `kd(y, h)` at
+/// stage state `y`, `h` seconds into the step: the one integrator of
+/// pontus, for a rudder held and for a control law alike.
+fn rk4_with<S: Scalar>(
+    p: &ShipParams,
+    x: &StateOf<S>,
+    speed: f64,
+    dt: S,
+    kd: impl Fn(&StateOf<S>, S) -> S,
+) -> StateOf<S> {
     let half = dt * 0.5;
     // One sine and cosine per step: the stages' headings differ from the
     // step's by a small turn, whose own sine and cosine are a short series.
@@ -108,13 +146,13 @@ pub fn rk4<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: f64, d
         };
         (y, at)
     };
-    let k1 = x.derivative(p, speed, rudder, sc);
+    let k1 = x.derivative(p, speed, kd(x, S::constant(0.0)), sc);
     let (y, at) = stage(&k1, half);
-    let k2 = y.derivative(p, speed, rudder, at);
+    let k2 = y.derivative(p, speed, kd(&y, half), at);
     let (y, at) = stage(&k2, half);
-    let k3 = y.derivative(p, speed, rudder, at);
+    let k3 = y.derivative(p, speed, kd(&y, half), at);
     let (y, at) = stage(&k3, dt);
-    let k4 = y.derivative(p, speed, rudder, at);
+    let k4 = y.derivative(p, speed, kd(&y, dt), at);
     let w = dt * (1.0 / 6.0);
     StateOf {
         east: x.east + w * (k1.east + k2.east * 2.0 + k3.east * 2.0 + k4.east),
@@ -159,7 +197,9 @@ mod tests {
 
     /// The textbook step, every stage's heading through `sin_cos`.
     fn rk4_reference(p: &ShipParams, x: &StateOf<f64>, speed: f64, rudder: f64, dt: f64) -> StateOf<f64> {
-        let f = |y: &StateOf<f64>| y.derivative(p, speed, rudder, y.psi.sin_cos());
+        let f = |y: &StateOf<f64>| {
+            y.derivative(p, speed, p.gain * rudder.clamp(-p.max_rudder, p.max_rudder), y.psi.sin_cos())
+        };
         let k1 = f(x);
         let k2 = f(&x.axpy(dt * 0.5, &k1));
         let k3 = f(&x.axpy(dt * 0.5, &k2));

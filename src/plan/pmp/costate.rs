@@ -19,7 +19,7 @@
 //! legs), so these are measures of how nearly the solution satisfies the
 //! continuous conditions, reported as found, not assumed.
 
-use super::manoeuvre::{Part, Point, arc_steps, arcs, fly};
+use super::manoeuvre::{Part, Point, arc_steps, flight};
 use super::shooting::Outcome;
 use crate::geo::Vec2;
 use crate::plan::Problem;
@@ -69,8 +69,7 @@ fn position_costate(jumps: &[Jump], t: f64) -> Vec2 {
 
 /// Writes the costate checks of `o` into `diag`.
 pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
-    let sched = arcs(problem, &o.layout, &o.z);
-    let pts = fly(problem, o.speed, &sched);
+    let (sched, pts) = flight(problem, o.speed, &o.layout, &o.z);
     let jumps = jumps(problem, &pts, o);
     let (v0, v, psi0) = (problem.speed, o.speed, problem.course);
     let p = &problem.ship;
@@ -90,8 +89,21 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
     let mut t0 = 0.0;
     let mut turn_start: Option<f64> = None;
     let mut idx = 0;
+    // A boundary arc: where it runs, and the rudder it takes.
+    let mut boundary: Option<(f64, f64, f64)> = None;
     for a in &sched {
         let t1 = t0 + a.duration;
+        if a.ride {
+            // One RK4 step a piece. On the boundary the constraint's
+            // multiplier is a density rather than a jump: not a turn's
+            // switching function, and no leg's Hamiltonian.
+            idx += 1;
+            let b = boundary.get_or_insert((t0, t1, 0.0));
+            (b.1, b.2) = (t1, b.2.max(a.rudder.abs()));
+            turn_start = None;
+            t0 = t1;
+            continue;
+        }
         let steps = arc_steps(a, pts.get(idx).map_or(0.0, |q| q.x.r));
         let seg = &pts[idx.min(pts.len() - 1)..(idx + steps + 1).min(pts.len())];
         idx += steps;
@@ -193,6 +205,16 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
     diag.insert(
         "switching_function_agreement".into(),
         if switching_all > 0.0 { json!(switching_ok / switching_all) } else { Value::Null },
+    );
+    diag.insert(
+        "boundary_arc".into(),
+        match (boundary, o.layout.ride) {
+            (Some((from, to, rudder)), Some(r)) => json!({
+                "target": problem.targets[r.target].id, "from_s": from, "to_s": to,
+                "largest_rudder_deg": rudder.to_degrees(),
+            }),
+            _ => Value::Null,
+        },
     );
     diag.insert("legs".into(), Value::Array(legs));
     diag.insert("turns".into(), Value::Array(turns));

@@ -36,17 +36,30 @@ pub const STEADY_RATE: f64 = 1e-4;
 pub const OFF_COURSE: f64 = 1.0 * std::f64::consts::PI / 180.0;
 
 /// The arc structure of a manoeuvre.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Layout {
     /// Whether the manoeuvre may wait on the present heading first (only
     /// when own ship is steady).
     pub initial_hold: bool,
     pub legs: usize,
+    /// A boundary arc after one leg's hold, its duration the last unknown.
+    pub ride: Option<Ride>,
+}
+
+/// A boundary arc: after leg `leg`'s hold own ship rides target `target`'s
+/// moving domain at normalised distance `rho` (what is asked of it), the
+/// rudder the one that keeps the constraint's third derivative at zero
+/// ([`ride_rudder`]); the legs after it start from where the ride ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ride {
+    pub leg: usize,
+    pub target: usize,
+    pub rho: f64,
 }
 
 impl Layout {
     pub fn len(&self) -> usize {
-        self.initial_hold as usize + 2 * self.legs
+        self.initial_hold as usize + 2 * self.legs + self.ride.is_some() as usize
     }
     pub fn is_empty(&self) -> bool {
         self.len() == 0
@@ -60,8 +73,14 @@ impl Layout {
     pub fn hold_index(&self, leg: usize) -> usize {
         self.alteration_index(leg) + 1
     }
+    /// The boundary arc's duration, last in `z`.
+    pub fn ride_index(&self) -> Option<usize> {
+        self.ride.map(|_| self.len() - 1)
+    }
+    /// Whether unknown `i` is a duration (a hold or the ride's).
     pub fn is_hold(&self, i: usize) -> bool {
         (self.initial_hold && i == 0)
+            || self.ride_index() == Some(i)
             || (i >= self.initial_hold as usize && (i - self.initial_hold as usize) % 2 == 1)
     }
 }
@@ -76,15 +95,49 @@ pub struct Arc<S> {
     /// The arc ends a turn: the closed form puts the rate at zero here, and
     /// the flight takes that exactly rather than RK4's 1e-12 remainder.
     pub ends_at_rest: bool,
+    /// A piece of a boundary arc (its rudder the law's, held over the piece).
+    pub ride: bool,
 }
 
-/// The schedule of arcs for decision vector `z`.
+/// The schedule of arcs for decision vector `z` (of a layout without a
+/// boundary arc: one with is scheduled as it is flown, by [`flight`]).
 pub fn arcs<S: Scalar>(problem: &Problem, layout: &Layout, z: &[S]) -> Vec<Arc<S>> {
-    let p = &problem.ship;
     let mut out = Vec::with_capacity(3 * layout.legs + 3);
-    let mut heading = S::constant(problem.start.psi);
-    let mut rate = problem.start.r;
-    let push_turn = |out: &mut Vec<Arc<S>>, heading: S, rate: f64, target: S| {
+    if let Some(i) = layout.initial_hold_index() {
+        out.push(hold(z[i]));
+    }
+    let legs: Vec<(S, S)> =
+        (0..layout.legs).map(|k| (z[layout.alteration_index(k)], z[layout.hold_index(k)])).collect();
+    let back = layout.legs > 0;
+    push_legs(
+        problem,
+        &mut out,
+        S::constant(problem.start.psi),
+        S::constant(problem.start.r),
+        &legs,
+        Some(back),
+    );
+    out
+}
+
+fn hold<S: Scalar>(z: S) -> Arc<S> {
+    Arc { rudder: 0.0, duration: z * HOLD_UNIT, straight: true, ends_at_rest: false, ride: false }
+}
+
+/// Pushes each leg of `legs` (alteration, hold) from `heading` and `rate`:
+/// a turn onto it and its hold; then, with `back`, the turn back to the
+/// course (`Some(true)`: always; `Some(false)`: only when own ship is still
+/// turning or off the course).
+fn push_legs<S: Scalar>(
+    problem: &Problem,
+    out: &mut Vec<Arc<S>>,
+    mut heading: S,
+    mut rate: S,
+    legs: &[(S, S)],
+    back: Option<bool>,
+) {
+    let p = &problem.ship;
+    let push_turn = |out: &mut Vec<Arc<S>>, heading: S, rate: S, target: S| {
         // The short way round: headings are not wrapped, changes are.
         let raw = target - heading;
         let change = raw + (wrap_pi(raw.value()) - raw.value());
@@ -94,33 +147,136 @@ pub fn arcs<S: Scalar>(problem: &Problem, layout: &Layout, z: &[S]) -> Vec<Arc<S
             duration: t.first,
             straight: false,
             ends_at_rest: false,
+            ride: false,
         });
         out.push(Arc {
             rudder: -t.sign * p.max_rudder,
             duration: t.second,
             straight: false,
             ends_at_rest: true,
+            ride: false,
         });
     };
-    if let Some(i) = layout.initial_hold_index() {
-        out.push(Arc { rudder: 0.0, duration: z[i] * HOLD_UNIT, straight: true, ends_at_rest: false });
-    }
-    for leg in 0..layout.legs {
-        let target = z[layout.alteration_index(leg)] + problem.course;
-        push_turn(&mut out, heading, rate, target);
-        out.push(Arc {
-            rudder: 0.0,
-            duration: z[layout.hold_index(leg)] * HOLD_UNIT,
-            straight: true,
-            ends_at_rest: false,
-        });
+    for &(alteration, h) in legs {
+        let target = alteration + problem.course;
+        push_turn(out, heading, rate, target);
+        out.push(hold(h));
         heading = target;
-        rate = 0.0;
+        rate = S::constant(0.0);
     }
-    if layout.legs > 0 || rate.abs() > STEADY_RATE || wrap_pi(heading.value() - problem.course).abs() > 1e-9 {
-        push_turn(&mut out, heading, rate, S::constant(problem.course));
+    let Some(always) = back else { return };
+    if always || rate.value().abs() > STEADY_RATE || wrap_pi(heading.value() - problem.course).abs() > 1e-9 {
+        push_turn(out, heading, rate, S::constant(problem.course));
     }
-    out
+}
+
+/// Longest piece of a boundary arc over which the law's rudder is held
+/// (and one RK4 step), seconds.
+const RIDE_PIECE_S: f64 = 5.0;
+/// Bandwidth of the ride's law, 1/s: the distance's error, its rate and
+/// its acceleration decay as a triple pole here (entering the boundary
+/// from a tangent approach, and against the integration's drift).
+const RIDE_BANDWIDTH: f64 = 0.05;
+
+/// Schedules and flies the manoeuvre of `layout` and `z` at `speed`: the
+/// arcs and every RK4 step point from t = 0. A boundary arc is flown under
+/// its control law ([`ride_rudder`], at every RK4 stage, so over `Dual` the
+/// legs after it carry how the ride moves them) and recorded as pieces of
+/// the rudder each step applied; the legs after it are scheduled from the
+/// state where it ends.
+pub fn flight<S: Scalar>(
+    problem: &Problem,
+    speed: f64,
+    layout: &Layout,
+    z: &[S],
+) -> (Vec<Arc<S>>, Vec<Point<S>>) {
+    flight_in(problem, speed, layout, z, RIDE_PIECE_S)
+}
+
+/// [`flight`] with a boundary arc flown in pieces of at most `piece_s`: a
+/// plan's rows take the law's rudder every row ([`crate::plan::ROW_STEP_S`]),
+/// so that the rudder held over each follows the law as the search flew it.
+pub fn flight_in<S: Scalar>(
+    problem: &Problem,
+    speed: f64,
+    layout: &Layout,
+    z: &[S],
+    piece_s: f64,
+) -> (Vec<Arc<S>>, Vec<Point<S>>) {
+    let Some(ride) = layout.ride.filter(|r| r.leg < layout.legs) else {
+        let sched = arcs(problem, layout, z);
+        let pts = fly(problem, speed, &sched);
+        return (sched, pts);
+    };
+    let mut sched = Vec::with_capacity(3 * layout.legs + 8);
+    if let Some(i) = layout.initial_hold_index() {
+        sched.push(hold(z[i]));
+    }
+    let leg = |k: usize| (z[layout.alteration_index(k)], z[layout.hold_index(k)]);
+    let before: Vec<(S, S)> = (0..=ride.leg).map(leg).collect();
+    push_legs(
+        problem,
+        &mut sched,
+        S::constant(problem.start.psi),
+        S::constant(problem.start.r),
+        &before,
+        None,
+    );
+    let mut pts = fly(problem, speed, &sched);
+    let Some(&Point { mut t, mut x }) = pts.last() else { return (sched, pts) };
+    let tau = z[layout.len() - 1] * HOLD_UNIT;
+    let n = (tau.value() / piece_s).ceil().clamp(1.0, 100_000.0) as usize;
+    let dt = tau * (1.0 / n as f64);
+    for _ in 0..n {
+        let (y, rudder) = crate::model::integrate::rk4_law(&problem.ship, &x, speed, dt, |y, h| {
+            ride_rudder(problem, &ride, y, t + h, speed)
+        });
+        (x, t) = (y, t + dt);
+        pts.push(Point { t, x });
+        sched.push(Arc { rudder, duration: dt, straight: false, ends_at_rest: false, ride: true });
+    }
+    let first = sched.len();
+    let after: Vec<(S, S)> = (ride.leg + 1..layout.legs).map(leg).collect();
+    push_legs(problem, &mut sched, x.psi, x.r, &after, Some(true));
+    fly_on(problem, speed, &sched[first..], t, x, &mut pts);
+    (sched, pts)
+}
+
+/// The rudder that keeps own ship on target `ride.target`'s domain at
+/// `ride.rho`. With `h = |q|^2 - rho^2` (q own ship in the domain's unit
+/// measure), `h''' = A + B delta`: the constraint is of third order. The
+/// boundary arc's control makes `h''' = -(3w h'' + 3w^2 h' + w^3 h)`, which
+/// is `h''' = 0` on the boundary and pulls a path that arrives near it onto
+/// it. Unclamped (the integrator clamps).
+pub fn ride_rudder<S: Scalar>(problem: &Problem, ride: &Ride, x: &StateOf<S>, t: S, speed: f64) -> S {
+    let p = &problem.ship;
+    let tg = problem.targets[ride.target];
+    let map = domain_map(problem, ride.target);
+    let lin = |e: S, n: S| (e * map.1.east + n * map.2.east, e * map.1.north + n * map.2.north);
+    let dot = |a: (S, S), b: (S, S)| a.0 * b.0 + a.1 * b.1;
+    let q =
+        unit(&map, x.east - t * tg.vel.east + (-tg.pos.east), x.north - t * tg.vel.north + (-tg.pos.north));
+    let (s, c) = x.psi.sin_cos();
+    let r = x.r;
+    // Own velocity relative to the target, its acceleration, and the part
+    // of the acceleration's rate that does not depend on the rudder.
+    let qv = lin(s * speed + (-tg.vel.east), c * speed + (-tg.vel.north));
+    let qa = lin(c * r * speed, -(s * r * speed));
+    let drift = (-r - r * r.abs() * p.nonlinearity) * (1.0 / p.time_constant);
+    let qj = lin((c * drift - s * r * r) * speed, (-(s * drift) - c * r * r) * speed);
+    let g = speed * p.gain / p.time_constant;
+    let qb = lin(c * g, -(s * g));
+    let h = dot(q, q) + (-ride.rho * ride.rho);
+    let h1 = dot(q, qv) * 2.0;
+    let h2 = dot(qv, qv) * 2.0 + dot(q, qa) * 2.0;
+    let a = dot(qv, qa) * 6.0 + dot(q, qj) * 2.0;
+    let b = dot(q, qb) * 2.0;
+    let w = RIDE_BANDWIDTH;
+    let want = -(a + h2 * (3.0 * w) + h1 * (3.0 * w * w) + h * (w * w * w));
+    if b.value().abs() < 1e-12 {
+        return S::constant(p.max_rudder.copysign(want.value() * b.value().signum()));
+    }
+    want / b
 }
 
 /// The manoeuvre of `layout` and `z` (flown as `sched`, its [`arcs`])
@@ -139,8 +295,15 @@ pub fn shifted(
     sched: &[Arc<f64>],
     elapsed: f64,
     hold_heading: f64,
+    heading_now: f64,
 ) -> Option<(Layout, Vec<f64>)> {
-    if elapsed.is_nan() || elapsed <= 0.0 || sched.len() < layout.initial_hold as usize + 3 * layout.legs {
+    if elapsed.is_nan() || elapsed <= 0.0 {
+        return None;
+    }
+    if let Some(ride) = layout.ride {
+        return shifted_ride(layout, ride, z, sched, elapsed, heading_now);
+    }
+    if sched.len() < layout.initial_hold as usize + 3 * layout.legs {
         return None;
     }
     let legs = layout.legs;
@@ -161,7 +324,7 @@ pub fn shifted(
             // (On the course, the hold is a wait before the first turn.)
             if legs < super::MAX_LEGS && wrap_pi(hold_heading).abs() > OFF_COURSE {
                 return Some((
-                    Layout { initial_hold: false, legs: legs + 1 },
+                    Layout { initial_hold: false, legs: legs + 1, ride: None },
                     from(0, vec![hold_heading, rest]),
                 ));
             }
@@ -174,13 +337,92 @@ pub fn shifted(
         t = turned + sched[base + 2].duration;
         if elapsed < turned {
             // Still turning onto leg k: its turn is flown on from the rate now.
-            return Some((Layout { initial_hold: false, legs }, from(k, Vec::new())));
+            return Some((Layout { initial_hold: false, legs, ride: None }, from(k, Vec::new())));
         }
         if elapsed < t {
             // On leg k: leg k still, with what is left of its hold.
             let mut z = from(k, Vec::new());
             z[1] = (t - elapsed) / HOLD_UNIT;
-            return Some((Layout { initial_hold: false, legs }, z));
+            return Some((Layout { initial_hold: false, legs, ride: None }, z));
+        }
+    }
+    None
+}
+
+/// [`shifted`] for a layout with a boundary arc after leg `ride.leg`: before
+/// the ride, the legs under way and after (the legs passed dropped); on the
+/// ride, a leg on the heading own ship has now (`heading_now`, off the
+/// course; its turn only stops the ride's slow rate) and the ride's rest;
+/// after it, the legs after it, as [`shifted`] picks up legs.
+fn shifted_ride(
+    layout: &Layout,
+    ride: Ride,
+    z: &[f64],
+    sched: &[Arc<f64>],
+    elapsed: f64,
+    heading_now: f64,
+) -> Option<(Layout, Vec<f64>)> {
+    let ih = layout.initial_hold as usize;
+    let before = ih + 3 * (ride.leg + 1);
+    let pieces = sched.get(before..)?.iter().take_while(|a| a.ride).count();
+    if sched.len() < before + pieces + 3 * (layout.legs - ride.leg - 1) {
+        return None;
+    }
+    let tau = z[layout.len() - 1];
+    let leg = |k: usize| [z[layout.alteration_index(k)], z[layout.hold_index(k)]];
+    let mut t = if layout.initial_hold { sched[0].duration } else { 0.0 };
+    if elapsed < t {
+        let mut z2 = z.to_vec();
+        z2[0] = (t - elapsed) / HOLD_UNIT;
+        return Some((*layout, z2));
+    }
+    let rest = |from: usize, ride_leg: Option<usize>, head: &[f64]| {
+        let mut out = head.to_vec();
+        for k in from..layout.legs {
+            out.extend(leg(k));
+        }
+        let legs = out.len() / 2;
+        match ride_leg {
+            Some(l) => {
+                out.push(tau);
+                (Layout { initial_hold: false, legs, ride: Some(Ride { leg: l, ..ride }) }, out)
+            }
+            None => (Layout { initial_hold: false, legs, ride: None }, out),
+        }
+    };
+    for k in 0..=ride.leg {
+        let base = ih + 3 * k;
+        let turned = t + sched[base].duration + sched[base + 1].duration;
+        t = turned + sched[base + 2].duration;
+        if elapsed < turned {
+            return Some(rest(k, Some(ride.leg - k), &[]));
+        }
+        if elapsed < t {
+            let (l, mut z2) = rest(k, Some(ride.leg - k), &[]);
+            z2[1] = (t - elapsed) / HOLD_UNIT;
+            return Some((l, z2));
+        }
+    }
+    let ride_end = t + sched[before..before + pieces].iter().map(|a| a.duration).sum::<f64>();
+    if elapsed < ride_end {
+        let (l, mut z2) = rest(ride.leg + 1, Some(0), &[heading_now, 0.0]);
+        if let Some(last) = z2.last_mut() {
+            *last = (ride_end - elapsed) / HOLD_UNIT;
+        }
+        return Some((l, z2));
+    }
+    t = ride_end;
+    for k in ride.leg + 1..layout.legs {
+        let base = before + pieces + 3 * (k - ride.leg - 1);
+        let turned = t + sched[base].duration + sched[base + 1].duration;
+        t = turned + sched[base + 2].duration;
+        if elapsed < turned {
+            return Some(rest(k, None, &[]));
+        }
+        if elapsed < t {
+            let (l, mut z2) = rest(k, None, &[]);
+            z2[1] = (t - elapsed) / HOLD_UNIT;
+            return Some((l, z2));
         }
     }
     None
@@ -216,15 +458,28 @@ pub fn arc_steps<S: Scalar>(a: &Arc<S>, r: f64) -> usize {
 /// Flies the schedule at `speed`: every RK4 step point, starting at t = 0.
 pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Point<S>> {
     let s = problem.start;
-    let mut x = StateOf {
+    let x = StateOf {
         east: S::constant(s.pos.east),
         north: S::constant(s.pos.north),
         psi: S::constant(s.psi),
         r: S::constant(s.r),
     };
-    let mut t = S::constant(0.0);
+    let t = S::constant(0.0);
     let mut out = Vec::with_capacity(arcs.len() * TURN_STEPS + 1);
     out.push(Point { t, x });
+    fly_on(problem, speed, arcs, t, x, &mut out);
+    out
+}
+
+/// Flies `arcs` on from state `x` at time `t`, pushing every step point.
+fn fly_on<S: Scalar>(
+    problem: &Problem,
+    speed: f64,
+    arcs: &[Arc<S>],
+    mut t: S,
+    mut x: StateOf<S>,
+    out: &mut Vec<Point<S>>,
+) {
     for a in arcs {
         let n = arc_steps(a, x.r.value());
         let dt = a.duration * (1.0 / n as f64);
@@ -240,7 +495,6 @@ pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Poi
             }
         }
     }
-    out
 }
 
 /// Where a constraint is measured: on the manoeuvre, or on the straight
@@ -696,7 +950,7 @@ mod tests {
     #[test]
     fn long_turns_are_flown_true() {
         let p = problem(Vec::new());
-        let layout = Layout { initial_hold: false, legs: 2 };
+        let layout = Layout { initial_hold: false, legs: 2, ride: None };
         // Out 100 deg to port, then 160 deg across to 60 deg starboard.
         let z = [-100f64.to_radians(), 3.0, 60f64.to_radians(), 3.0];
         let sched = arcs(&p, &layout, &z);
@@ -723,14 +977,14 @@ mod tests {
     fn picked_up_part_way(off: f64) {
         let mut p = problem(Vec::new());
         p.start.psi = p.course + off;
-        let layout = Layout { initial_hold: true, legs: 2 };
+        let layout = Layout { initial_hold: true, legs: 2, ride: None };
         let z = [0.3, 40f64.to_radians(), 2.0, -20f64.to_radians(), 1.5];
         let sched = arcs(&p, &layout, &z);
         let whole = crate::model::integrate::fly(&p.ship, p.start, p.speed, &rudder_arcs(&sched), 0.01);
         let Some(end) = whole.last() else { panic!("empty flight") };
         let turn = sched[1].duration + sched[2].duration;
         for elapsed in [10.0, 30.0 + 0.5 * turn, 30.0 + turn + 100.0] {
-            let Some((l, z2)) = shifted(&layout, &z, &sched, elapsed, off) else {
+            let Some((l, z2)) = shifted(&layout, &z, &sched, elapsed, off, off) else {
                 panic!("{elapsed} s not picked up")
             };
             let (legs, hold) = match (elapsed < 30.0, off == 0.0) {
@@ -760,7 +1014,84 @@ mod tests {
                 end.t
             );
         }
-        assert!(shifted(&layout, &z, &sched, 0.0, 0.0).is_none());
-        assert!(shifted(&layout, &z, &sched, 30.0 + 2.0 * turn + 400.0, 0.0).is_none());
+        assert!(shifted(&layout, &z, &sched, 0.0, 0.0, 0.0).is_none());
+        assert!(shifted(&layout, &z, &sched, 30.0 + 2.0 * turn + 400.0, 0.0, 0.0).is_none());
+    }
+
+    /// A boundary arc rides the domain: from a straight leg tangent to a
+    /// stationary target's circle, the law takes own ship onto it and
+    /// round it at the distance asked, the heading turning as the arc does;
+    /// and the schedule it records flies the same path open loop.
+    #[test]
+    fn a_boundary_arc_rides_the_domain_and_flies_as_recorded() {
+        // The course passes 1000 m west of the target, tangent at t = 300 s.
+        let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 0.0, 0.0)]);
+        let ride = Ride { leg: 0, target: 0, rho: 1.0 };
+        let layout = Layout { initial_hold: false, legs: 1, ride: Some(ride) };
+        // On the course for 300 s, round the target for 250 s, then back.
+        let z = [0.0, 3.0, 2.5];
+        let (sched, pts) = flight(&p, p.speed, &layout, &z);
+        let tg = p.targets[0];
+        let distance = |q: &Point<f64>| (Vec2::new(q.x.east, q.x.north) - tg.at(q.t)).norm();
+        // Entering from a straight tangent (the curvature jumps), the law
+        // overshoots by metres and settles within two minutes.
+        for q in pts.iter().filter(|q| q.t > 300.0 && q.t <= 550.0) {
+            let d = distance(q);
+            let within = if q.t < 480.0 { 15.0 } else { 1.0 };
+            assert!((d - 1000.0).abs() < within, "{:.0} s: {d:.1} m from the target", q.t);
+        }
+        // Own ship turned with the circle: 10 m/s on a 1000 m radius is
+        // 0.01 rad/s, to starboard (the target is on that side).
+        let at = |t: f64| pts.iter().min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
+        let (Some(a), Some(b)) = (at(480.0), at(550.0)) else { panic!("no points") };
+        let rate = (b.x.psi - a.x.psi) / (b.t - a.t);
+        assert!((rate - 0.01).abs() < 5e-4, "turned {rate} rad/s");
+        // Back on the course, at rest, and the recorded rudder flies there.
+        let Some(end) = pts.last() else { panic!("empty flight") };
+        assert!(
+            wrap_pi(end.x.psi).abs() < 1e-3 && end.x.r == 0.0,
+            "ends on {} rad at {} rad/s",
+            end.x.psi,
+            end.x.r
+        );
+        assert_eq!(sched.iter().filter(|a| a.ride).count(), (250.0 / RIDE_PIECE_S) as usize);
+        let fine = crate::model::integrate::fly(&p.ship, p.start, p.speed, &rudder_arcs(&sched), 0.05);
+        let Some(f) = fine.last() else { panic!("empty flight") };
+        let miss = (Vec2::new(end.x.east, end.x.north) - f.state.pos).norm();
+        assert!(miss < 1.0, "recorded schedule ends {miss} m off the flight");
+    }
+
+    /// Over `Dual` the ride carries its sensitivities: every derivative of
+    /// the end of a manoeuvre with a boundary arc (the legs after it
+    /// scheduled from where it ends) agrees with central differences.
+    #[test]
+    fn a_boundary_arc_s_sensitivities_are_its_derivatives() {
+        use crate::model::sensitivity::Dual;
+        // A target coming down to starboard, met near a tangent at 250 s and
+        // ridden for two minutes; then a leg 17 deg to port, and back. (Not a
+        // zero alteration: a turn of nothing has an infinite derivative.)
+        let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 2.0, std::f64::consts::PI)]);
+        let layout = Layout { initial_hold: true, legs: 2, ride: Some(Ride { leg: 0, target: 0, rho: 1.0 }) };
+        let z = [0.5, 0.05, 2.0, -0.3, 1.0, 1.23];
+        let zd: Vec<Dual<6>> = z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
+        let (_, pts) = flight(&p, p.speed, &layout, &zd);
+        let Some(end) = pts.last() else { panic!("empty flight") };
+        let loss = path_loss(&p, &pts);
+        let east_of = |z: &[f64]| flight(&p, p.speed, &layout, z).1.last().map_or(f64::NAN, |q| q.x.east);
+        let loss_of = |z: &[f64]| path_loss(&p, &flight(&p, p.speed, &layout, z).1);
+        for i in 0..z.len() {
+            let h = 1e-6;
+            let (mut up, mut down) = (z, z);
+            up[i] += h;
+            down[i] -= h;
+            let de = (east_of(&up) - east_of(&down)) / (2.0 * h);
+            let dl = (loss_of(&up) - loss_of(&down)) / (2.0 * h);
+            assert!(
+                (end.x.east.d[i] - de).abs() < 1e-3 * (1.0 + de.abs()),
+                "d east/dz{i}: {} vs {de}",
+                end.x.east.d[i]
+            );
+            assert!((loss.d[i] - dl).abs() < 1e-3 * (1.0 + dl.abs()), "d loss/dz{i}: {} vs {dl}", loss.d[i]);
+        }
     }
 }

@@ -33,7 +33,7 @@ pub mod turn;
 use super::{Method, Plan, Planner, Problem, finish};
 use crate::geo::Vec2;
 use crate::units::wrap_pi;
-use manoeuvre::{Layout, OFF_COURSE, STEADY_RATE, arcs, rudder_arcs};
+use manoeuvre::{Layout, OFF_COURSE, STEADY_RATE, rudder_arcs};
 use serde_json::{Map, Value, json};
 use shooting::{Outcome, Spec};
 
@@ -65,6 +65,9 @@ pub struct Settings {
     /// Guesses sampled over the whole space per stage while no plan keeps
     /// every distance.
     pub samples: usize,
+    /// Whether a plan may ride a target's domain on a boundary arc where
+    /// its legs meet that domain again and again.
+    pub boundary_arcs: bool,
 }
 
 impl Default for Settings {
@@ -77,6 +80,7 @@ impl Default for Settings {
             margin_m: 2.0,
             starts_per_side: 1,
             samples: 100,
+            boundary_arcs: true,
         }
     }
 }
@@ -171,6 +175,12 @@ const GIVE_UP_AFTER: usize = 6;
 const RANKING_TOLERANCE: f64 = 5e-4;
 /// PROBLEM.md's tolerance on every distance, as a fraction of Ds.
 const FEASIBILITY_TOLERANCE: f64 = 0.005;
+/// A boundary arc rides this far (normalised) outside what is asked of its
+/// target, so that its own touches are not active constraints.
+const RIDE_CLEARANCE: f64 = 1e-4;
+/// Newton iterations of a boundary arc's refinement (its flight is the
+/// costliest: a law at every step).
+const RIDE_ITERATIONS: usize = 12;
 
 impl<'a> Search<'a> {
     /// Each target's unavoidable shortfall at `speed`, normalised: what the
@@ -194,7 +204,7 @@ impl<'a> Search<'a> {
             let single = p.only(j);
             // Most near targets are escaped by a hard turn either way.
             let steady = p.start.r.abs() <= STEADY_RATE;
-            let layout = Layout { initial_hold: steady, legs: 1 };
+            let layout = Layout { initial_hold: steady, legs: 1, ride: None };
             let mut escape = Spec::new(&single, layout, speed);
             escape.required = vec![self.required[j]];
             let escaped = [1.0, -1.0].iter().any(|side| {
@@ -541,7 +551,7 @@ impl<'a> Search<'a> {
         self.best_worst = None;
         // Stage 0: no leg at all (back to the course now, or hold it).
         if !route || self.problem.cross_track(self.problem.start.pos).abs() < 1.0 {
-            let l0 = Layout { initial_hold: false, legs: 0 };
+            let l0 = Layout { initial_hold: false, legs: 0, ride: None };
             let o = self.solve(&self.spec(l0, speed), &[]);
             if o.worst <= self.tol {
                 return o;
@@ -558,7 +568,7 @@ impl<'a> Search<'a> {
             if legs > max_legs && best.as_ref().is_none_or(|b| b.worst <= self.tol) {
                 break;
             }
-            let layout = Layout { initial_hold: steady, legs };
+            let layout = Layout { initial_hold: steady, legs, ride: None };
             let guesses = if legs == first_legs {
                 self.first_guesses(layout, route)
             } else {
@@ -630,10 +640,81 @@ impl<'a> Search<'a> {
             // return and on the continuation, a further leg follows its
             // boundary closer — 2 % less path loss when overtaking.)
         }
+        self.ride_along(speed, &mut best);
         best.unwrap_or_else(|| {
-            let l0 = Layout { initial_hold: false, legs: 0 };
+            let l0 = Layout { initial_hold: false, legs: 0, ride: None };
             self.spec(l0, speed).solve(&[])
         })
+    }
+
+    /// Boundary arcs: where the best plan meets one target's domain at
+    /// several points on the manoeuvre (legs as a polygon along a moving
+    /// domain), the same plan with a boundary arc from the first touch to
+    /// the last, the legs between them dropped, is refined too.
+    fn ride_along(&mut self, speed: f64, best: &mut Option<Outcome>) {
+        let Some(b) = best.clone() else { return };
+        if !self.settings.boundary_arcs || b.layout.ride.is_some() || b.layout.legs == 0 {
+            return;
+        }
+        let p = self.problem;
+        let (sched, _) = manoeuvre::flight(p, speed, &b.layout, &b.z);
+        // Each leg's start (its turn), its hold's start and end, seconds.
+        let ih = b.layout.initial_hold as usize;
+        let mut starts = Vec::with_capacity(sched.len() + 1);
+        let mut t = 0.0;
+        for a in &sched {
+            starts.push(t);
+            t += a.duration;
+        }
+        starts.push(t);
+        let leg_of = |t: f64| (0..b.layout.legs).rev().find(|&k| starts[ih + 3 * k] <= t).unwrap_or(0);
+        let targets: std::collections::BTreeSet<usize> =
+            b.multipliers.iter().map(|(t, _)| t.target).collect();
+        let mut guesses = Vec::new();
+        for j in targets {
+            let times: Vec<f64> = b
+                .multipliers
+                .iter()
+                .filter(|(t, _)| t.target == j && t.part == manoeuvre::Part::Manoeuvre)
+                .map(|(t, _)| t.t)
+                .collect();
+            if times.len() < 2 {
+                continue;
+            }
+            let first = times.iter().copied().fold(f64::INFINITY, f64::min);
+            let last = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let (kf, kl) = (leg_of(first), leg_of(last));
+            let legs = kf + 1 + (b.layout.legs - kl);
+            if legs > MAX_LEGS - 1 {
+                continue;
+            }
+            let alteration = |k: usize| b.z[b.layout.alteration_index(k)];
+            let hold = |k: usize| b.z[b.layout.hold_index(k)];
+            let mut z: Vec<f64> = b.layout.initial_hold_index().map(|i| b.z[i]).into_iter().collect();
+            for k in 0..kf {
+                z.extend([alteration(k), hold(k)]);
+            }
+            let hold_start = starts[ih + 3 * kf + 2];
+            z.extend([alteration(kf), ((first - hold_start) / manoeuvre::HOLD_UNIT).max(0.0)]);
+            let hold_end = starts[ih + 3 * kl + 3];
+            z.extend([alteration(kl), ((hold_end - last) / manoeuvre::HOLD_UNIT).max(0.0)]);
+            for k in kl + 1..b.layout.legs {
+                z.extend([alteration(k), hold(k)]);
+            }
+            z.push((last - first) / manoeuvre::HOLD_UNIT);
+            let spec = self.spec(b.layout, speed);
+            let ride = manoeuvre::Ride { leg: kf, target: j, rho: spec.wanted(j) + RIDE_CLEARANCE };
+            let layout = Layout { initial_hold: b.layout.initial_hold, legs, ride: Some(ride) };
+            guesses.push((layout, z));
+        }
+        for (layout, z) in guesses {
+            let mut spec = self.spec(layout, speed);
+            spec.max_iterations = spec.max_iterations.min(RIDE_ITERATIONS);
+            let o = self.solve(&spec, &z);
+            if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
+                *best = Some(o);
+            }
+        }
     }
 
     /// Last cycle's solution as a guess for this cycle's start, picked up
@@ -643,19 +724,21 @@ impl<'a> Search<'a> {
         // Fed unshifted, the guess is the same manoeuvre a cycle late, and
         // the replan must first win a cycle back.
         let shifted =
-            manoeuvre::shifted(&w.layout, &w.z, &w.sched, self.problem.time - w.time, w.hold_heading);
+            manoeuvre::shifted(&w.layout, &w.z, &w.sched, self.problem.time - w.time, w.hold_heading, {
+                wrap_pi(self.problem.start.psi - self.problem.course)
+            });
         let picked_up = shifted.is_some();
         let (layout, z) = shifted.unwrap_or_else(|| (w.layout, w.z.clone()));
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
         match (layout.initial_hold, steady) {
-            (true, false) => (Layout { initial_hold: false, legs: layout.legs }, z[1..].to_vec()),
+            (true, false) => (Layout { initial_hold: false, legs: layout.legs, ride: None }, z[1..].to_vec()),
             // Picked up on a leg, the ship is on it: no hold before it (one
             // would be picked up next cycle as a leg of its own, and the
             // layout would grow by a leg a cycle).
             (false, true) if !picked_up => {
                 let mut z2 = vec![0.0];
                 z2.extend_from_slice(&z);
-                (Layout { initial_hold: true, legs: layout.legs }, z2)
+                (Layout { initial_hold: true, legs: layout.legs, ride: None }, z2)
             }
             _ => (layout, z),
         }
@@ -724,6 +807,7 @@ impl<'a> Search<'a> {
         let layout = Layout {
             initial_hold: steady,
             legs: if self.problem.mode == crate::scenario::Mode::ReturnToRoute { 2 } else { 1 },
+            ride: None,
         };
         let deg = std::f64::consts::PI / 180.0;
         let mut guesses = Vec::new();
@@ -821,10 +905,7 @@ impl<'a> Search<'a> {
         };
         let shortfall = base.worst.max(0.0) + 1e-4;
         let p = self.problem;
-        let (_, pts) = {
-            let sched = arcs(p, &base.layout, &base.z);
-            ((), manoeuvre::fly(p, base.speed, &sched))
-        };
+        let (_, pts) = manoeuvre::flight(p, base.speed, &base.layout, &base.z);
         let t = manoeuvre::touches(p, &pts);
         let mut spec2 = self.spec(base.layout, base.speed);
         spec2.allowance = (0..p.targets.len())
@@ -878,8 +959,8 @@ impl Planner for Pmp {
             search.keep_warm_clearance(&w, &bounds);
             // Once the danger is past, no manoeuvre at all (or straight back
             // to the course) beats any warm start.
-            let back =
-                search.solve(&search.spec(Layout { initial_hold: false, legs: 0 }, problem.speed), &[]);
+            let back = search
+                .solve(&search.spec(Layout { initial_hold: false, legs: 0, ride: None }, problem.speed), &[]);
             let o = if back.worst <= 0.0 { back } else { search.warm(&w) };
             // Where a target is beyond escape, last cycle's manoeuvre refined
             // may miss this cycle's best escape from it by a little (the two
@@ -915,7 +996,7 @@ impl Planner for Pmp {
         if best.worst > 0.0 && !warm_used {
             best = search.best_effort(best);
         }
-        let sched = arcs(problem, &best.layout, &best.z);
+        let (sched, _) = manoeuvre::flight_in(problem, best.speed, &best.layout, &best.z, super::ROW_STEP_S);
         self.warm = (best.layout.legs > 0).then(|| {
             let short = Spec::new(problem, best.layout, best.speed).shortfalls(&best.z);
             let kept = problem.targets.iter().zip(short).enumerate();
@@ -933,7 +1014,16 @@ impl Planner for Pmp {
         let mut diag = Map::new();
         diag.insert(
             "layout".into(),
-            json!({"initial_hold": best.layout.initial_hold, "legs": best.layout.legs}),
+            json!({
+                "initial_hold": best.layout.initial_hold,
+                "legs": best.layout.legs,
+                "boundary_arc": best.layout.ride.map(|r| json!({
+                    "target": problem.targets[r.target].id,
+                    "after_leg": r.leg,
+                    "distance_m": r.rho * problem.domain.nominal_radius(),
+                    "duration_s": best.z[best.layout.len() - 1] * manoeuvre::HOLD_UNIT,
+                })),
+            }),
         );
         diag.insert("solves".into(), json!(search.solves));
         diag.insert("warm_start".into(), json!(warm_used));

@@ -16,7 +16,7 @@
 //! of the flown schedule ([`crate::model::sensitivity`]).
 
 use super::manoeuvre::{
-    Layout, Point, Touch, arcs, final_deviation, fly, path_loss, touch_points, touch_rho, touches,
+    Layout, Point, Touch, final_deviation, flight, path_loss, touch_points, touch_rho, touches,
 };
 use crate::model::sensitivity::{Dual, MAX_PARAMS};
 use crate::plan::Problem;
@@ -154,7 +154,7 @@ impl<'a> Spec<'a> {
         }
     }
 
-    fn wanted(&self, j: usize) -> f64 {
+    pub fn wanted(&self, j: usize) -> f64 {
         let req = self.required[j];
         // A target inside its domain at t = 0 must only come no closer: its
         // start is on the limit, so no margin can be asked there. Asked less
@@ -184,8 +184,7 @@ impl<'a> Spec<'a> {
         let n = self.n();
         let nl = self.layout.len();
         let zd: Vec<Dual<N>> = z[..nl].iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
-        let sched = arcs(self.problem, &self.layout, &zd);
-        let pts: Vec<Point<Dual<N>>> = fly(self.problem, self.speed, &sched);
+        let (_, pts): (_, Vec<Point<Dual<N>>>) = flight(self.problem, self.speed, &self.layout, &zd);
         let pts_f: Vec<Point<f64>> = pts.iter().map(value_point).collect();
         let ds = self.problem.safe_distance;
         let j = path_loss(self.problem, &pts);
@@ -253,8 +252,7 @@ impl<'a> Spec<'a> {
     /// sum of violations (for the line search).
     fn eval_merit(&self, z: &[f64]) -> (f64, f64) {
         let nl = self.layout.len();
-        let sched = arcs(self.problem, &self.layout, &z[..nl]);
-        let pts = fly(self.problem, self.speed, &sched);
+        let (_, pts) = flight(self.problem, self.speed, &self.layout, &z[..nl]);
         let ds = self.problem.safe_distance;
         let mut f = path_loss(self.problem, &pts) / ds;
         let s = if self.shortfall_first { z[nl] } else { 0.0 };
@@ -397,8 +395,7 @@ impl<'a> Spec<'a> {
             z = zn;
             ev = en;
         }
-        let sched = arcs(self.problem, &self.layout, &z[..self.layout.len()]);
-        let pts = fly(self.problem, self.speed, &sched);
+        let (_, pts) = flight(self.problem, self.speed, &self.layout, &z[..self.layout.len()]);
         let multipliers = lambdas
             .iter()
             .filter_map(|(k, l)| match k {
@@ -423,7 +420,7 @@ impl<'a> Spec<'a> {
 
     /// Each target's largest shortfall at `z` (for ordering a screening).
     pub fn shortfalls(&self, z: &[f64]) -> Vec<f64> {
-        let pts = fly(self.problem, self.speed, &arcs(self.problem, &self.layout, z));
+        let (_, pts) = flight(self.problem, self.speed, &self.layout, z);
         let mut out = vec![f64::NEG_INFINITY; self.problem.targets.len()];
         for t in touches(self.problem, &pts) {
             out[t.target] = out[t.target].max(self.required[t.target] - t.rho);
@@ -434,15 +431,14 @@ impl<'a> Spec<'a> {
     /// [`Spec::score`] for screening: `None` as soon as a target, visited in
     /// `order`, falls short by more than `cutoff`.
     pub fn screen(&self, z: &[f64], order: &[usize], cutoff: f64) -> Option<(f64, f64)> {
-        let pts = fly(self.problem, self.speed, &arcs(self.problem, &self.layout, z));
+        let (_, pts) = flight(self.problem, self.speed, &self.layout, z);
         let worst = super::manoeuvre::worst_shortfall(self.problem, &pts, &self.required, order, cutoff)?;
         Some((worst, path_loss(self.problem, &pts)))
     }
 
     /// The largest shortfall and the path loss of `z`, without solving.
     pub fn score(&self, z: &[f64]) -> (f64, f64) {
-        let sched = arcs(self.problem, &self.layout, z);
-        let pts = fly(self.problem, self.speed, &sched);
+        let (_, pts) = flight(self.problem, self.speed, &self.layout, z);
         let worst = touches(self.problem, &pts)
             .iter()
             .map(|t| self.required[t.target] - t.rho)
@@ -534,7 +530,7 @@ mod tests {
     fn the_margin_is_what_the_start_leaves() {
         let tg = |north| Target::new(1, Vec2::new(0.0, north), 0.0, 0.0);
         let p = Problem::north_at_10(vec![tg(5000.0), tg(1500.0), tg(1500.0), tg(1500.0)], 1852.0);
-        let mut spec = Spec::new(&p, Layout { initial_hold: false, legs: 1 }, 10.0);
+        let mut spec = Spec::new(&p, Layout { initial_hold: false, legs: 1, ride: None }, 10.0);
         spec.margin = 0.002;
         spec.start = (0..4).map(|j| p.start_clearance(j)).collect();
         let g = 1500.0 / 1852.0;

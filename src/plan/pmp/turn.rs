@@ -155,30 +155,35 @@ fn newton_peak(p: &ShipParams, rs: f64, want: f64) -> (f64, f64, f64) {
 /// The full-rudder turn from rate `rate` (rad/s) that changes the heading by
 /// `change` (radians, signed) and ends with the rate at zero.
 ///
-/// `change` may carry derivatives; the durations then carry theirs. The
-/// initial rate is data (a constant).
-pub fn turn<S: Scalar>(p: &ShipParams, rate: f64, change: S) -> Turn<S> {
+/// `change` and `rate` may carry derivatives (a turn after a boundary arc
+/// starts from the rate the ride ends with); the durations then carry theirs.
+pub fn turn<S: Scalar>(p: &ShipParams, rate: S, change: S) -> Turn<S> {
+    let rv = rate.value();
     // Mirror a port turn into a starboard one: the model is odd in (r, delta).
     let starboard = {
-        let stop = if rate == 0.0 {
+        let stop = if rv == 0.0 {
             0.0
-        } else if rate > 0.0 {
-            arc(p, -p.max_rudder, rate, 0.0).1
+        } else if rv > 0.0 {
+            arc(p, -p.max_rudder, rv, 0.0).1
         } else {
-            arc(p, p.max_rudder, rate, 0.0).1
+            arc(p, p.max_rudder, rv, 0.0).1
         };
         change.value() >= stop
     };
     let sign = if starboard { 1.0 } else { -1.0 };
     let (rs, want) = (rate * sign, change * sign);
-    if let Some(r1) = (rs == 0.0).then(|| rest_peak(p, want.value())).flatten() {
+    if let Some(r1) = (rv == 0.0).then(|| rest_peak(p, want.value())).flatten() {
         return from_rest(p, sign, want, r1);
     }
     let m = p.max_rudder;
-    let (r1, h, dh) = newton_peak(p, rs, want.value());
-    // One Newton step in the scalar type carries d(r1)/d(change).
-    let peak = S::constant(r1) + (want + (-h)) * (1.0 / dh.max(1e-300));
-    let (first, _) = arc_any(p, m, S::constant(rs), peak);
+    let (r1, h, dh) = newton_peak(p, rs.value(), want.value());
+    // One Newton step in the scalar type carries d(r1)/d(change) and, through
+    // the first arc's heading change from `rs`, d(r1)/d(rate).
+    let (_, h_first) = arc_any(p, m, rs, S::constant(r1));
+    let (_, h_second) = arc(p, -m, r1, 0.0);
+    let h = h_first + (h_second + (h - h_first.value() - h_second));
+    let peak = S::constant(r1) + (want - h) * (1.0 / dh.max(1e-300));
+    let (first, _) = arc_any(p, m, rs, peak);
     let (second, _) = arc(p, -m, peak, S::constant(0.0));
     Turn { sign, first, second, peak_rate: r1 * sign }
 }
@@ -319,7 +324,7 @@ mod tests {
     fn durations_carry_their_derivatives() {
         let p = ShipParams::DEFAULT;
         let c = 0.7;
-        let t = turn(&p, 0.0, Dual::<1>::param(c, 0));
+        let t = turn(&p, Dual::<1>::constant(0.0), Dual::<1>::param(c, 0));
         let h = 1e-6;
         let (tp, tm) = (turn(&p, 0.0, c + h), turn(&p, 0.0, c - h));
         let d1 = (tp.first - tm.first) / (2.0 * h);
