@@ -846,6 +846,24 @@ mod tests {
         assert!(back < h - 0.1, "{back} {h}");
     }
 
+    /// On a boundary arc (a few degrees of rudder held row after row) the
+    /// heading to steer leads the plan by `BOUNDARY_LEAD_S`; it does not
+    /// jump to where the gentle turn ends.
+    #[test]
+    fn a_gentle_turn_is_steered_a_little_ahead() {
+        let w = world(&[COLLISION], 0.0);
+        let p = problem(&w);
+        let arcs = [RudderArc { duration: 120.0, rudder: 0.05 }, RudderArc { duration: 120.0, rudder: 0.0 }];
+        let plan = finish(&p, Method::Pmp, p.speed, &arcs, Default::default());
+        let lead = (BOUNDARY_LEAD_S / ROW_STEP_S) as usize;
+        for at in [0usize, 40, 100] {
+            let h = planned_heading(&plan, at as f64 * ROW_STEP_S, 0.0);
+            assert_eq!(h, plan.rows[at + lead].state.psi, "{at}");
+        }
+        let end = plan.rows.iter().map(|r| r.state.psi).fold(f64::NEG_INFINITY, f64::max);
+        assert!(planned_heading(&plan, 0.0, 0.0) < 0.2 * end, "steers for the end of the arc");
+    }
+
     #[test]
     fn plan_rows_in_time() {
         let w = world(&[COLLISION], 0.0);

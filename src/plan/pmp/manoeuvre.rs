@@ -225,9 +225,7 @@ pub fn flight_in<S: Scalar>(
     let mut pts = fly(problem, speed, &sched);
     let Some(&Point { mut t, mut x }) = pts.last() else { return (sched, pts) };
     let tau = z[layout.len() - 1] * HOLD_UNIT;
-    let n = (tau.value() / piece_s).ceil().clamp(1.0, 100_000.0) as usize;
-    let dt = tau * (1.0 / n as f64);
-    for _ in 0..n {
+    for dt in ride_pieces(t, tau, piece_s) {
         let (y, rudder) = crate::model::integrate::rk4_law(&problem.ship, &x, speed, dt, |y, h| {
             ride_rudder(problem, &ride, y, t + h, speed)
         });
@@ -240,6 +238,30 @@ pub fn flight_in<S: Scalar>(
     push_legs(problem, &mut sched, x.psi, x.r, &after, Some(true));
     fly_on(problem, speed, &sched[first..], t, x, &mut pts);
     (sched, pts)
+}
+
+/// The pieces of a boundary arc of `tau` seconds from `t`: in the search,
+/// equal pieces of at most [`RIDE_PIECE_S`] (smooth in `tau`); for a plan's
+/// rows (`piece_s` a row), cut on the rows' own times, so that every row
+/// but the first and last of the arc holds one piece's rudder and flies it
+/// as the plan was scored.
+fn ride_pieces<S: Scalar>(t: S, tau: S, piece_s: f64) -> Vec<S> {
+    if piece_s < RIDE_PIECE_S {
+        let (start, end) = (t.value(), t.value() + tau.value().max(0.0));
+        let mut cuts = vec![start];
+        let mut c = (start / piece_s).floor() * piece_s + piece_s;
+        while c < end - 1e-9 {
+            cuts.push(c);
+            c += piece_s;
+        }
+        let mut out: Vec<S> = cuts.windows(2).map(|w| S::constant(w[1] - w[0])).collect();
+        // The last piece takes what is left, so the arc keeps its duration.
+        let last = cuts.last().map_or(start, |c| *c);
+        out.push(tau + S::constant(start - last));
+        return out;
+    }
+    let n = (tau.value() / piece_s).ceil().clamp(1.0, 100_000.0) as usize;
+    vec![tau * (1.0 / n as f64); n]
 }
 
 /// The rudder that keeps own ship on target `ride.target`'s domain at
@@ -1059,6 +1081,14 @@ mod tests {
         let Some(f) = fine.last() else { panic!("empty flight") };
         let miss = (Vec2::new(end.x.east, end.x.north) - f.state.pos).norm();
         assert!(miss < 1.0, "recorded schedule ends {miss} m off the flight");
+        // The rows' flight: pieces cut on the rows' times, the same path.
+        let (rows, _) = flight_in(&p, p.speed, &layout, &z, crate::plan::ROW_STEP_S);
+        let pieces: Vec<f64> = rows.iter().filter(|a| a.ride).map(|a| a.duration).collect();
+        assert!((pieces.iter().sum::<f64>() - 250.0).abs() < 1e-9 && pieces.len() >= 500);
+        let rows_flown = crate::model::integrate::fly(&p.ship, p.start, p.speed, &rudder_arcs(&rows), 0.05);
+        let Some(g) = rows_flown.last() else { panic!("empty flight") };
+        let apart = (g.state.pos - f.state.pos).norm();
+        assert!(apart < 2.0, "the rows' schedule ends {apart} m from the search's");
     }
 
     /// Over `Dual` the ride carries its sensitivities: every derivative of

@@ -16,7 +16,7 @@
 //! of the flown schedule ([`crate::model::sensitivity`]).
 
 use super::manoeuvre::{
-    Layout, Point, Touch, final_deviation, flight, path_loss, touch_points, touch_rho, touches,
+    Layout, Point, Touch, final_deviation, flight, flight_in, path_loss, touch_points, touch_rho, touches,
 };
 use crate::model::sensitivity::{Dual, MAX_PARAMS};
 use crate::plan::Problem;
@@ -418,9 +418,16 @@ impl<'a> Spec<'a> {
         }
     }
 
-    /// Each target's largest shortfall at `z` (for ordering a screening).
+    /// The flight of `z` as the plan's rows fly it: a boundary arc's law in
+    /// row-long pieces (the search's longer steps follow it to metres near
+    /// the boundary, but a law chasing it from afar can go elsewhere).
+    fn flown(&self, z: &[f64]) -> Vec<Point<f64>> {
+        flight_in(self.problem, self.speed, &self.layout, z, crate::plan::ROW_STEP_S).1
+    }
+
+    /// Each target's largest shortfall at `z`, as the rows fly it.
     pub fn shortfalls(&self, z: &[f64]) -> Vec<f64> {
-        let (_, pts) = flight(self.problem, self.speed, &self.layout, z);
+        let pts = self.flown(z);
         let mut out = vec![f64::NEG_INFINITY; self.problem.targets.len()];
         for t in touches(self.problem, &pts) {
             out[t.target] = out[t.target].max(self.required[t.target] - t.rho);
@@ -436,9 +443,10 @@ impl<'a> Spec<'a> {
         Some((worst, path_loss(self.problem, &pts)))
     }
 
-    /// The largest shortfall and the path loss of `z`, without solving.
+    /// The largest shortfall and the path loss of `z`, without solving, as
+    /// the rows fly it: what candidates are ranked by.
     pub fn score(&self, z: &[f64]) -> (f64, f64) {
-        let (_, pts) = flight(self.problem, self.speed, &self.layout, z);
+        let pts = self.flown(z);
         let worst = touches(self.problem, &pts)
             .iter()
             .map(|t| self.required[t.target] - t.rho)
