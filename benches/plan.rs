@@ -32,20 +32,30 @@ fn paper(c: &mut Criterion) {
     }
     // More legs (`pmp_max_legs`): j = 34's path rides along target 13's domain.
     let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
-    let five = pontus::plan::pmp::Settings { max_legs: 5, ..Default::default() };
+    let five = pontus::plan::pmp::Settings { max_legs: 5, boundary_arcs: false, ..Default::default() };
     g.bench_function("j34_five_legs", |b| b.iter(|| Pmp::new(five.clone()).plan(black_box(&p))));
+    // Legs only (no boundary arc), as the daemon plans by default.
+    let legs = pontus::plan::pmp::Settings { boundary_arcs: false, ..Default::default() };
+    g.bench_function("j34_legs_only", |b| b.iter(|| Pmp::new(legs.clone()).plan(black_box(&p))));
     // The daemon's replan: warm-started from the previous cycle's solution,
-    // with the daemon's planning margin.
+    // with the daemon's planning margin (and its default, no boundary arcs;
+    // `_boundary_arc`: with them).
     let daemon = pontus::plan::pmp::Settings {
         margin_m: pontus::config::DAEMON_PMP_MARGIN_M,
+        boundary_arcs: false,
         ..pontus::plan::pmp::Settings::default()
     };
-    for name in ["j34", "j2"] {
+    let with_arcs = pontus::plan::pmp::Settings { boundary_arcs: true, ..daemon.clone() };
+    for (name, settings, label) in [
+        ("j34", &daemon, "j34_warm_replan"),
+        ("j2", &daemon, "j2_warm_replan"),
+        ("j34", &with_arcs, "j34_warm_replan_boundary_arc"),
+    ] {
         let p = Problem::from_scenario(&scenario(&format!("lisowski2024-{name}.toml")));
-        let mut pmp = Pmp::new(daemon.clone());
+        let mut pmp = Pmp::new(settings.clone());
         let first = pmp.plan(&p);
         let next = one_cycle_later(&p, &first, 1.0);
-        g.bench_function(format!("{name}_warm_replan"), |b| {
+        g.bench_function(label, |b| {
             b.iter_batched(
                 || pmp.clone(),
                 |mut warm| warm.plan(black_box(&next)),

@@ -225,9 +225,13 @@ pub fn flight_in<S: Scalar>(
     let mut pts = fly(problem, speed, &sched);
     let Some(&Point { mut t, mut x }) = pts.last() else { return (sched, pts) };
     let tau = z[layout.len() - 1] * HOLD_UNIT;
+    // In the search the law acts at every RK4 stage (smooth in z); for the
+    // rows it is sampled at each row's start and held, as the rows hold it.
+    let sampled = piece_s < RIDE_PIECE_S;
     for dt in ride_pieces(t, tau, piece_s) {
-        let (y, rudder) = crate::model::integrate::rk4_law(&problem.ship, &x, speed, dt, |y, h| {
-            ride_rudder(problem, &ride, y, t + h, speed)
+        let held = sampled.then(|| ride_rudder(problem, &ride, &x, x.psi.sin_cos(), t, speed));
+        let (y, rudder) = crate::model::integrate::rk4_law(&problem.ship, &x, speed, dt, |y, h, sc| {
+            held.unwrap_or_else(|| ride_rudder(problem, &ride, y, sc, t + h, speed))
         });
         (x, t) = (y, t + dt);
         pts.push(Point { t, x });
@@ -269,8 +273,16 @@ fn ride_pieces<S: Scalar>(t: S, tau: S, piece_s: f64) -> Vec<S> {
 /// measure), `h''' = A + B delta`: the constraint is of third order. The
 /// boundary arc's control makes `h''' = -(3w h'' + 3w^2 h' + w^3 h)`, which
 /// is `h''' = 0` on the boundary and pulls a path that arrives near it onto
-/// it. Unclamped (the integrator clamps).
-pub fn ride_rudder<S: Scalar>(problem: &Problem, ride: &Ride, x: &StateOf<S>, t: S, speed: f64) -> S {
+/// it. `(s, c)` is the sine and cosine of own heading. Unclamped (the
+/// integrator clamps).
+pub fn ride_rudder<S: Scalar>(
+    problem: &Problem,
+    ride: &Ride,
+    x: &StateOf<S>,
+    (s, c): (S, S),
+    t: S,
+    speed: f64,
+) -> S {
     let p = &problem.ship;
     let tg = problem.targets[ride.target];
     let map = domain_map(problem, ride.target);
@@ -278,7 +290,6 @@ pub fn ride_rudder<S: Scalar>(problem: &Problem, ride: &Ride, x: &StateOf<S>, t:
     let dot = |a: (S, S), b: (S, S)| a.0 * b.0 + a.1 * b.1;
     let q =
         unit(&map, x.east - t * tg.vel.east + (-tg.pos.east), x.north - t * tg.vel.north + (-tg.pos.north));
-    let (s, c) = x.psi.sin_cos();
     let r = x.r;
     // Own velocity relative to the target, its acceleration, and the part
     // of the acceleration's rate that does not depend on the rudder.

@@ -183,7 +183,7 @@ const FEASIBILITY_TOLERANCE: f64 = 0.005;
 const RIDE_CLEARANCE: f64 = 1e-4;
 /// Newton iterations of a boundary arc's refinement (its flight is the
 /// costliest: a law at every step).
-const RIDE_ITERATIONS: usize = 12;
+const RIDE_ITERATIONS: usize = 8;
 
 impl<'a> Search<'a> {
     /// Each target's unavoidable shortfall at `speed`, normalised: what the
@@ -262,7 +262,7 @@ impl<'a> Search<'a> {
     /// The largest shortfall of `o` against the true Dreq of every target.
     fn true_worst(&self, o: &Outcome) -> f64 {
         // `Spec::new` asks the unrelaxed Dreq of every target.
-        Spec::new(self.problem, o.layout, o.speed).score(&o.z).0
+        Spec::new(self.problem, o.layout, o.speed).score_rows(&o.z).0
     }
 
     /// Sorts outcomes best first (by [`better`]).
@@ -777,7 +777,7 @@ impl<'a> Search<'a> {
         // Last cycle's optimum moved by one cycle: a few Newton steps suffice.
         spec.max_iterations = spec.max_iterations.min(12);
         let refined = self.solve(&spec, &z);
-        let (worst, path_loss) = spec.score(&z);
+        let (worst, path_loss) = spec.score_rows(&z);
         let continued = Outcome {
             layout,
             z,
@@ -796,7 +796,7 @@ impl<'a> Search<'a> {
     /// `o` measured against the distances asked now, so that candidates
     /// found under different bars compare on one.
     fn rescored(&self, o: &Outcome) -> Outcome {
-        let (worst, path_loss) = self.spec(o.layout, o.speed).score(&o.z);
+        let (worst, path_loss) = self.spec(o.layout, o.speed).score_rows(&o.z);
         Outcome { worst, path_loss, ..o.clone() }
     }
 

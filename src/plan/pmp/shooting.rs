@@ -443,15 +443,23 @@ impl<'a> Spec<'a> {
         Some((worst, path_loss(self.problem, &pts)))
     }
 
-    /// The largest shortfall and the path loss of `z`, without solving, as
-    /// the rows fly it: what candidates are ranked by.
+    /// The largest shortfall and the path loss of `z`, without solving.
     pub fn score(&self, z: &[f64]) -> (f64, f64) {
-        let pts = self.flown(z);
-        let worst = touches(self.problem, &pts)
+        self.score_points(&flight(self.problem, self.speed, &self.layout, z).1)
+    }
+
+    /// [`Spec::score`] as the plan's rows fly `z`: what candidates with a
+    /// boundary arc are ranked by (the same for any other).
+    pub fn score_rows(&self, z: &[f64]) -> (f64, f64) {
+        self.score_points(&self.flown(z))
+    }
+
+    fn score_points(&self, pts: &[Point<f64>]) -> (f64, f64) {
+        let worst = touches(self.problem, pts)
             .iter()
             .map(|t| self.required[t.target] - t.rho)
             .fold(f64::NEG_INFINITY, f64::max);
-        (worst, path_loss(self.problem, &pts))
+        (worst, path_loss(self.problem, pts))
     }
 }
 
