@@ -891,6 +891,16 @@ mod tests {
         Config::from_toml(text).unwrap_err().to_string()
     }
 
+    /// Boundary arcs are off in the daemon unless the config turns them on
+    /// (the shipped file says false), and the planner gets what it says.
+    #[test]
+    fn boundary_arcs_are_off_unless_asked() {
+        let ok = |text: &str| Config::from_toml(text).map(|c| c.pmp_boundary_arcs).map_err(|e| e.to_string());
+        assert_eq!(ok(""), Ok(false));
+        assert_eq!(ok("pmp_boundary_arcs = true\n"), Ok(true));
+        assert_eq!(Config::default_config().map(|c| c.pmp_boundary_arcs).ok(), Some(false));
+    }
+
     #[test]
     fn unknown_keys_are_named() {
         for (text, key, line) in [
@@ -914,6 +924,7 @@ mod tests {
             ("pmp_max_legs = 2.5\n", "pmp_max_legs"),
             ("pmp_margin_m = -1.0\n", "pmp_margin_m"),
             ("pmp_margin_m = 500.0\n", "pmp_margin_m"),
+            ("pmp_boundary_arcs = \"yes\"\n", "pmp_boundary_arcs"),
             ("steer = \"wheel\"\n", "steer"),
             ("talker = \"ii\"\n", "talker"),
             ("[safety]\ncourse_deg = 360.0\n", "safety.course_deg"),
