@@ -42,17 +42,18 @@ pub struct Layout {
     /// when own ship is steady).
     pub initial_hold: bool,
     pub legs: usize,
-    /// A boundary arc after one leg's hold, its duration the last unknown.
+    /// A boundary arc after some of the legs, its duration the last unknown.
     pub ride: Option<Ride>,
 }
 
-/// A boundary arc: after leg `leg`'s hold own ship rides target `target`'s
-/// moving domain at normalised distance `rho` (what is asked of it), the
-/// rudder the one that keeps the constraint's third derivative at zero
-/// ([`ride_rudder`]); the legs after it start from where the ride ends.
+/// A boundary arc: after the first `legs_before` legs (0: at once, after
+/// the initial hold if any) own ship rides target `target`'s moving domain
+/// at normalised distance `rho` (what is asked of it), the rudder the one
+/// that keeps the constraint's third derivative at zero ([`ride_rudder`]);
+/// the legs after it start from where the ride ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ride {
-    pub leg: usize,
+    pub legs_before: usize,
     pub target: usize,
     pub rho: f64,
 }
@@ -203,7 +204,7 @@ pub fn flight_in<S: Scalar>(
     z: &[S],
     piece_s: f64,
 ) -> (Vec<Arc<S>>, Vec<Point<S>>) {
-    let Some(ride) = layout.ride.filter(|r| r.leg < layout.legs) else {
+    let Some(ride) = layout.ride.filter(|r| r.legs_before <= layout.legs) else {
         let sched = arcs(problem, layout, z);
         let pts = fly(problem, speed, &sched);
         return (sched, pts);
@@ -213,7 +214,7 @@ pub fn flight_in<S: Scalar>(
         sched.push(hold(z[i]));
     }
     let leg = |k: usize| (z[layout.alteration_index(k)], z[layout.hold_index(k)]);
-    let before: Vec<(S, S)> = (0..=ride.leg).map(leg).collect();
+    let before: Vec<(S, S)> = (0..ride.legs_before).map(leg).collect();
     push_legs(
         problem,
         &mut sched,
@@ -238,7 +239,7 @@ pub fn flight_in<S: Scalar>(
         sched.push(Arc { rudder, duration: dt, straight: false, ends_at_rest: false, ride: true });
     }
     let first = sched.len();
-    let after: Vec<(S, S)> = (ride.leg + 1..layout.legs).map(leg).collect();
+    let after: Vec<(S, S)> = (ride.legs_before..layout.legs).map(leg).collect();
     push_legs(problem, &mut sched, x.psi, x.r, &after, Some(true));
     fly_on(problem, speed, &sched[first..], t, x, &mut pts);
     (sched, pts)
@@ -328,13 +329,12 @@ pub fn shifted(
     sched: &[Arc<f64>],
     elapsed: f64,
     hold_heading: f64,
-    heading_now: f64,
 ) -> Option<(Layout, Vec<f64>)> {
     if elapsed.is_nan() || elapsed <= 0.0 {
         return None;
     }
     if let Some(ride) = layout.ride {
-        return shifted_ride(layout, ride, z, sched, elapsed, heading_now);
+        return shifted_ride(layout, ride, z, sched, elapsed);
     }
     if sched.len() < layout.initial_hold as usize + 3 * layout.legs {
         return None;
@@ -382,23 +382,23 @@ pub fn shifted(
     None
 }
 
-/// [`shifted`] for a layout with a boundary arc after leg `ride.leg`: before
-/// the ride, the legs under way and after (the legs passed dropped); on the
-/// ride, a leg on the heading own ship has now (`heading_now`, off the
-/// course; its turn only stops the ride's slow rate) and the ride's rest;
-/// after it, the legs after it, as [`shifted`] picks up legs.
+/// [`shifted`] for a layout with a boundary arc after its first
+/// `ride.legs_before` legs: before the arc, the leg under way and after
+/// (the legs passed dropped); on the arc, what is left of it first, then
+/// the legs after it; after it, the legs after it, as [`shifted`] picks up
+/// legs.
 fn shifted_ride(
     layout: &Layout,
     ride: Ride,
     z: &[f64],
     sched: &[Arc<f64>],
     elapsed: f64,
-    heading_now: f64,
 ) -> Option<(Layout, Vec<f64>)> {
     let ih = layout.initial_hold as usize;
-    let before = ih + 3 * (ride.leg + 1);
+    let nb = ride.legs_before;
+    let before = ih + 3 * nb;
     let pieces = sched.get(before..)?.iter().take_while(|a| a.ride).count();
-    if sched.len() < before + pieces + 3 * (layout.legs - ride.leg - 1) {
+    if nb > layout.legs || sched.len() < before + pieces + 3 * (layout.legs - nb) {
         return None;
     }
     let tau = z[layout.len() - 1];
@@ -409,51 +409,43 @@ fn shifted_ride(
         z2[0] = (t - elapsed) / HOLD_UNIT;
         return Some((*layout, z2));
     }
-    let rest = |from: usize, ride_leg: Option<usize>, head: &[f64]| {
-        let mut out = head.to_vec();
-        for k in from..layout.legs {
-            out.extend(leg(k));
-        }
+    // Legs `from` on, the arc (with `tau` left) after `before` of them.
+    let rest = |from: usize, before: Option<usize>, tau: f64| {
+        let mut out: Vec<f64> = (from..layout.legs).flat_map(leg).collect();
         let legs = out.len() / 2;
-        match ride_leg {
-            Some(l) => {
-                out.push(tau);
-                (Layout { initial_hold: false, legs, ride: Some(Ride { leg: l, ..ride }) }, out)
-            }
-            None => (Layout { initial_hold: false, legs, ride: None }, out),
+        let ride = before.map(|legs_before| Ride { legs_before, ..ride });
+        if ride.is_some() {
+            out.push(tau);
         }
+        (Layout { initial_hold: false, legs, ride }, out)
     };
-    for k in 0..=ride.leg {
+    for k in 0..nb {
         let base = ih + 3 * k;
         let turned = t + sched[base].duration + sched[base + 1].duration;
         t = turned + sched[base + 2].duration;
         if elapsed < turned {
-            return Some(rest(k, Some(ride.leg - k), &[]));
+            return Some(rest(k, Some(nb - k), tau));
         }
         if elapsed < t {
-            let (l, mut z2) = rest(k, Some(ride.leg - k), &[]);
+            let (l, mut z2) = rest(k, Some(nb - k), tau);
             z2[1] = (t - elapsed) / HOLD_UNIT;
             return Some((l, z2));
         }
     }
     let ride_end = t + sched[before..before + pieces].iter().map(|a| a.duration).sum::<f64>();
     if elapsed < ride_end {
-        let (l, mut z2) = rest(ride.leg + 1, Some(0), &[heading_now, 0.0]);
-        if let Some(last) = z2.last_mut() {
-            *last = (ride_end - elapsed) / HOLD_UNIT;
-        }
-        return Some((l, z2));
+        return Some(rest(nb, Some(0), (ride_end - elapsed) / HOLD_UNIT));
     }
     t = ride_end;
-    for k in ride.leg + 1..layout.legs {
-        let base = before + pieces + 3 * (k - ride.leg - 1);
+    for k in nb..layout.legs {
+        let base = before + pieces + 3 * (k - nb);
         let turned = t + sched[base].duration + sched[base + 1].duration;
         t = turned + sched[base + 2].duration;
         if elapsed < turned {
-            return Some(rest(k, None, &[]));
+            return Some(rest(k, None, 0.0));
         }
         if elapsed < t {
-            let (l, mut z2) = rest(k, None, &[]);
+            let (l, mut z2) = rest(k, None, 0.0);
             z2[1] = (t - elapsed) / HOLD_UNIT;
             return Some((l, z2));
         }
@@ -1007,6 +999,46 @@ mod tests {
         }
     }
 
+    /// A manoeuvre with a boundary arc picked up part way (on the leg before
+    /// the arc, on the arc, on the leg after it) and flown on from the state
+    /// there, as a warm start picks it up, ends where it ends: the legs
+    /// passed are dropped, the arc keeps what is left of it.
+    #[test]
+    fn a_manoeuvre_with_a_boundary_arc_picked_up_part_way_ends_where_it_ends() {
+        let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 2.0, std::f64::consts::PI)]);
+        let layout =
+            Layout { initial_hold: false, legs: 2, ride: Some(Ride { legs_before: 1, target: 0, rho: 1.0 }) };
+        let z = [0.05, 2.0, -0.3, 1.0, 1.2];
+        let (sched, pts) = flight_in(&p, p.speed, &layout, &z, crate::plan::ROW_STEP_S);
+        let Some(end) = pts.last() else { panic!("empty flight") };
+        let ride_from: f64 = sched.iter().take_while(|a| !a.ride).map(|a| a.duration).sum();
+        let ride_to = ride_from + 120.0;
+        for elapsed in [100.0, ride_from + 60.0, ride_to + 50.0] {
+            let Some(at) = pts.iter().min_by(|a, b| (a.t - elapsed).abs().total_cmp(&(b.t - elapsed).abs()))
+            else {
+                panic!("no point")
+            };
+            let Some((l, z2)) = shifted(&layout, &z, &sched, at.t, 0.0) else {
+                panic!("{elapsed} s not picked up")
+            };
+            assert_eq!(z2.len(), l.len(), "{elapsed} s");
+            assert_eq!(l.ride.is_some(), elapsed < ride_to, "{elapsed} s: {l:?}");
+            // The situation then: own ship where it is, the target moved on.
+            let targets = p.targets.iter().map(|tg| Target { pos: tg.at(at.t), ..*tg }).collect();
+            let from = Problem { start: at.x.into(), targets, ..p.clone() };
+            let (_, rest) = flight_in(&from, p.speed, &l, &z2, crate::plan::ROW_STEP_S);
+            let Some(b) = rest.last() else { panic!("empty flight") };
+            let miss = (Vec2::new(b.x.east, b.x.north) - Vec2::new(end.x.east, end.x.north)).norm();
+            assert!(miss < 5.0, "{elapsed} s in: ends {miss} m off");
+            assert!(
+                (b.t + at.t - end.t).abs() < 1.0,
+                "{elapsed} s in: ends at {} s, not {}",
+                b.t + at.t,
+                end.t
+            );
+        }
+    }
+
     fn picked_up_part_way(off: f64) {
         let mut p = problem(Vec::new());
         p.start.psi = p.course + off;
@@ -1017,7 +1049,7 @@ mod tests {
         let Some(end) = whole.last() else { panic!("empty flight") };
         let turn = sched[1].duration + sched[2].duration;
         for elapsed in [10.0, 30.0 + 0.5 * turn, 30.0 + turn + 100.0] {
-            let Some((l, z2)) = shifted(&layout, &z, &sched, elapsed, off, off) else {
+            let Some((l, z2)) = shifted(&layout, &z, &sched, elapsed, off) else {
                 panic!("{elapsed} s not picked up")
             };
             let (legs, hold) = match (elapsed < 30.0, off == 0.0) {
@@ -1047,8 +1079,8 @@ mod tests {
                 end.t
             );
         }
-        assert!(shifted(&layout, &z, &sched, 0.0, 0.0, 0.0).is_none());
-        assert!(shifted(&layout, &z, &sched, 30.0 + 2.0 * turn + 400.0, 0.0, 0.0).is_none());
+        assert!(shifted(&layout, &z, &sched, 0.0, 0.0).is_none());
+        assert!(shifted(&layout, &z, &sched, 30.0 + 2.0 * turn + 400.0, 0.0).is_none());
     }
 
     /// A boundary arc rides the domain: from a straight leg tangent to a
@@ -1059,7 +1091,7 @@ mod tests {
     fn a_boundary_arc_rides_the_domain_and_flies_as_recorded() {
         // The course passes 1000 m west of the target, tangent at t = 300 s.
         let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 0.0, 0.0)]);
-        let ride = Ride { leg: 0, target: 0, rho: 1.0 };
+        let ride = Ride { legs_before: 1, target: 0, rho: 1.0 };
         let layout = Layout { initial_hold: false, legs: 1, ride: Some(ride) };
         // On the course for 300 s, round the target for 250 s, then back.
         let z = [0.0, 3.0, 2.5];
@@ -1112,7 +1144,8 @@ mod tests {
         // ridden for two minutes; then a leg 17 deg to port, and back. (Not a
         // zero alteration: a turn of nothing has an infinite derivative.)
         let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 2.0, std::f64::consts::PI)]);
-        let layout = Layout { initial_hold: true, legs: 2, ride: Some(Ride { leg: 0, target: 0, rho: 1.0 }) };
+        let layout =
+            Layout { initial_hold: true, legs: 2, ride: Some(Ride { legs_before: 1, target: 0, rho: 1.0 }) };
         let z = [0.5, 0.05, 2.0, -0.3, 1.0, 1.23];
         let zd: Vec<Dual<6>> = z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
         let (_, pts) = flight(&p, p.speed, &layout, &zd);

@@ -706,7 +706,8 @@ impl<'a> Search<'a> {
             }
             z.push((last - first) / manoeuvre::HOLD_UNIT);
             let spec = self.spec(b.layout, speed);
-            let ride = manoeuvre::Ride { leg: kf, target: j, rho: spec.wanted(j) + RIDE_CLEARANCE };
+            let ride =
+                manoeuvre::Ride { legs_before: kf + 1, target: j, rho: spec.wanted(j) + RIDE_CLEARANCE };
             let layout = Layout { initial_hold: b.layout.initial_hold, legs, ride: Some(ride) };
             guesses.push((layout, z));
         }
@@ -729,9 +730,7 @@ impl<'a> Search<'a> {
         // Fed unshifted, the guess is the same manoeuvre a cycle late, and
         // the replan must first win a cycle back.
         let shifted =
-            manoeuvre::shifted(&w.layout, &w.z, &w.sched, self.problem.time - w.time, w.hold_heading, {
-                wrap_pi(self.problem.start.psi - self.problem.course)
-            });
+            manoeuvre::shifted(&w.layout, &w.z, &w.sched, self.problem.time - w.time, w.hold_heading);
         let picked_up = shifted.is_some();
         let (layout, z) = shifted.unwrap_or_else(|| (w.layout, w.z.clone()));
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
@@ -1024,7 +1023,7 @@ impl Planner for Pmp {
                 "legs": best.layout.legs,
                 "boundary_arc": best.layout.ride.map(|r| json!({
                     "target": problem.targets[r.target].id,
-                    "after_leg": r.leg,
+                    "legs_before": r.legs_before,
                     "distance_m": r.rho * problem.domain.nominal_radius(),
                     "duration_s": best.z[best.layout.len() - 1] * manoeuvre::HOLD_UNIT,
                 })),
