@@ -374,15 +374,22 @@ fn replanning_every_cycle_stays_safe() {
 /// The daemon's way through j = 34, where target 13 cannot be escaped: a
 /// warm replan (last cycle's plan refined) must fall short by no more than
 /// a cold plan of the same moment, and the ship flown along the
-/// successive plans keeps every other target at Dreq.
+/// successive plans keeps every other target at Dreq. The plans ride
+/// target 13's domain on a boundary arc, and warm replans pick the arc up
+/// where the ship is.
 #[test]
 fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
     let s = scenario("lisowski2024-j34.toml");
+    let mut riding_warm = 0;
     let (_, warm_used) = replan_every_cycle(
         &s,
         30,
         |tg| tg.id != 13,
         |p, plan, t| {
+            let d = &plan.diagnostics;
+            if d["warm_start"] == serde_json::json!(true) && !d["layout"]["boundary_arc"].is_null() {
+                riding_warm += 1;
+            }
             let c = verify(p, plan);
             let cold = verify(p, &Pmp::default().plan(p));
             assert!(
@@ -394,6 +401,9 @@ fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
         },
     );
     assert!(warm_used > 10, "warm start used only {warm_used} times");
+    // (8 of the 30 plans: the other replans are cold, where the warm plan
+    // lost to the search, or warm without the arc, once it is dropped.)
+    assert!(riding_warm >= 5, "a warm replan rode the arc only {riding_warm} times");
 }
 
 /// More legs on the seeded random family: every plan still verifies, and

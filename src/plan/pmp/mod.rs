@@ -735,14 +735,14 @@ impl<'a> Search<'a> {
         let (layout, z) = shifted.unwrap_or_else(|| (w.layout, w.z.clone()));
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
         match (layout.initial_hold, steady) {
-            (true, false) => (Layout { initial_hold: false, legs: layout.legs, ride: None }, z[1..].to_vec()),
+            (true, false) => (Layout { initial_hold: false, ..layout }, z[1..].to_vec()),
             // Picked up on a leg, the ship is on it: no hold before it (one
             // would be picked up next cycle as a leg of its own, and the
             // layout would grow by a leg a cycle).
             (false, true) if !picked_up => {
                 let mut z2 = vec![0.0];
                 z2.extend_from_slice(&z);
-                (Layout { initial_hold: true, legs: layout.legs, ride: None }, z2)
+                (Layout { initial_hold: true, ..layout }, z2)
             }
             _ => (layout, z),
         }
