@@ -164,8 +164,9 @@ pub fn planned_heading(plan: &Plan, elapsed: f64, reference: f64) -> f64 {
         .unwrap_or(reference)
 }
 
-/// Below this rudder (radians), held over two rows and more, a plan turns
-/// gently: it rides a target's domain on a boundary arc.
+/// Below this rudder (radians), never amidships, held for
+/// [`BOUNDARY_LEAD_S`] of rows, a plan turns gently: it rides a target's
+/// domain on a boundary arc.
 const GENTLE_RUDDER: f64 = 10.0 * std::f64::consts::PI / 180.0;
 /// How far ahead on a boundary arc the heading to steer is taken, seconds
 /// (about the time the autopilot takes to follow a change of heading).

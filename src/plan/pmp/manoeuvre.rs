@@ -74,6 +74,10 @@ impl Layout {
     pub fn hold_index(&self, leg: usize) -> usize {
         self.alteration_index(leg) + 1
     }
+    /// Leg `leg`'s (alteration, hold) in `z`.
+    pub fn leg<S: Copy>(&self, z: &[S], leg: usize) -> (S, S) {
+        (z[self.alteration_index(leg)], z[self.hold_index(leg)])
+    }
     /// The boundary arc's duration, last in `z`.
     pub fn ride_index(&self) -> Option<usize> {
         self.ride.map(|_| self.len() - 1)
@@ -103,21 +107,25 @@ pub struct Arc<S> {
 /// The schedule of arcs for decision vector `z` (of a layout without a
 /// boundary arc: one with is scheduled as it is flown, by [`flight`]).
 pub fn arcs<S: Scalar>(problem: &Problem, layout: &Layout, z: &[S]) -> Vec<Arc<S>> {
-    let mut out = Vec::with_capacity(3 * layout.legs + 3);
+    first_legs(problem, layout, z, layout.legs, Some(layout.legs > 0))
+}
+
+/// The initial hold and the first `count` legs of `layout` from own ship's
+/// start, then (`back`, as [`push_legs`] takes it) the turn to the course.
+fn first_legs<S: Scalar>(
+    problem: &Problem,
+    layout: &Layout,
+    z: &[S],
+    count: usize,
+    back: Option<bool>,
+) -> Vec<Arc<S>> {
+    let mut out = Vec::with_capacity(3 * layout.legs + 8);
     if let Some(i) = layout.initial_hold_index() {
         out.push(hold(z[i]));
     }
-    let legs: Vec<(S, S)> =
-        (0..layout.legs).map(|k| (z[layout.alteration_index(k)], z[layout.hold_index(k)])).collect();
-    let back = layout.legs > 0;
-    push_legs(
-        problem,
-        &mut out,
-        S::constant(problem.start.psi),
-        S::constant(problem.start.r),
-        &legs,
-        Some(back),
-    );
+    let legs: Vec<(S, S)> = (0..count).map(|k| layout.leg(z, k)).collect();
+    let (psi, r) = (S::constant(problem.start.psi), S::constant(problem.start.r));
+    push_legs(problem, &mut out, psi, r, &legs, back);
     out
 }
 
@@ -209,20 +217,7 @@ pub fn flight_in<S: Scalar>(
         let pts = fly(problem, speed, &sched);
         return (sched, pts);
     };
-    let mut sched = Vec::with_capacity(3 * layout.legs + 8);
-    if let Some(i) = layout.initial_hold_index() {
-        sched.push(hold(z[i]));
-    }
-    let leg = |k: usize| (z[layout.alteration_index(k)], z[layout.hold_index(k)]);
-    let before: Vec<(S, S)> = (0..ride.legs_before).map(leg).collect();
-    push_legs(
-        problem,
-        &mut sched,
-        S::constant(problem.start.psi),
-        S::constant(problem.start.r),
-        &before,
-        None,
-    );
+    let mut sched = first_legs(problem, layout, z, ride.legs_before, None);
     let mut pts = fly(problem, speed, &sched);
     let Some(&Point { mut t, mut x }) = pts.last() else { return (sched, pts) };
     let tau = z[layout.len() - 1] * HOLD_UNIT;
@@ -239,7 +234,7 @@ pub fn flight_in<S: Scalar>(
         sched.push(Arc { rudder, duration: dt, straight: false, ends_at_rest: false, ride: true });
     }
     let first = sched.len();
-    let after: Vec<(S, S)> = (ride.legs_before..layout.legs).map(leg).collect();
+    let after: Vec<(S, S)> = (ride.legs_before..layout.legs).map(|k| layout.leg(z, k)).collect();
     push_legs(problem, &mut sched, x.psi, x.r, &after, Some(true));
     fly_on(problem, speed, &sched[first..], t, x, &mut pts);
     (sched, pts)
@@ -344,7 +339,8 @@ pub fn shifted(
         let size = head.len() + 2 * legs;
         let mut out = head;
         for k in first..legs {
-            out.extend([z[layout.alteration_index(k)], z[layout.hold_index(k)]]);
+            let (a, h) = layout.leg(z, k);
+            out.extend([a, h]);
         }
         out.resize(size, 0.0);
         out
@@ -364,22 +360,39 @@ pub fn shifted(
             return Some((*layout, from(0, vec![rest])));
         }
     }
-    for k in 0..legs {
-        let base = layout.initial_hold as usize + 3 * k;
+    let (k, left) = leg_under_way(sched, layout.initial_hold as usize, t, 0..legs, elapsed).ok()?;
+    let mut z = from(k, Vec::new());
+    if let Some(left) = left {
+        z[1] = left;
+    }
+    Some((Layout { initial_hold: false, legs, ride: None }, z))
+}
+
+/// Where `elapsed` falls among legs `legs`, whose arcs (three a leg) start
+/// at `sched[first]` and at time `t`: `Ok((k, None))` still turning onto
+/// leg k (its turn is flown on from the rate now), `Ok((k, Some(left)))` on
+/// leg k's hold with `left` of it (hold units); `Err(end)` past them all,
+/// `end` the time they end.
+fn leg_under_way(
+    sched: &[Arc<f64>],
+    first: usize,
+    mut t: f64,
+    legs: std::ops::Range<usize>,
+    elapsed: f64,
+) -> Result<(usize, Option<f64>), f64> {
+    let start = legs.start;
+    for k in legs {
+        let base = first + 3 * (k - start);
         let turned = t + sched[base].duration + sched[base + 1].duration;
         t = turned + sched[base + 2].duration;
         if elapsed < turned {
-            // Still turning onto leg k: its turn is flown on from the rate now.
-            return Some((Layout { initial_hold: false, legs, ride: None }, from(k, Vec::new())));
+            return Ok((k, None));
         }
         if elapsed < t {
-            // On leg k: leg k still, with what is left of its hold.
-            let mut z = from(k, Vec::new());
-            z[1] = (t - elapsed) / HOLD_UNIT;
-            return Some((Layout { initial_hold: false, legs, ride: None }, z));
+            return Ok((k, Some((t - elapsed) / HOLD_UNIT)));
         }
     }
-    None
+    Err(t)
 }
 
 /// [`shifted`] for a layout with a boundary arc after its first
@@ -402,16 +415,25 @@ fn shifted_ride(
         return None;
     }
     let tau = z[layout.len() - 1];
-    let leg = |k: usize| [z[layout.alteration_index(k)], z[layout.hold_index(k)]];
-    let mut t = if layout.initial_hold { sched[0].duration } else { 0.0 };
+    let t = if layout.initial_hold { sched[0].duration } else { 0.0 };
     if elapsed < t {
         let mut z2 = z.to_vec();
         z2[0] = (t - elapsed) / HOLD_UNIT;
         return Some((*layout, z2));
     }
     // Legs `from` on, the arc (with `tau` left) after `before` of them.
-    let rest = |from: usize, before: Option<usize>, tau: f64| {
-        let mut out: Vec<f64> = (from..layout.legs).flat_map(leg).collect();
+    // Legs `from` on (the first with `left` of its hold, if given), the arc
+    // (with `tau` left) after `before` of them.
+    let rest = |from: usize, left: Option<f64>, before: Option<usize>, tau: f64| {
+        let mut out: Vec<f64> = (from..layout.legs)
+            .flat_map(|k| {
+                let (a, h) = layout.leg(z, k);
+                [a, h]
+            })
+            .collect();
+        if let Some(left) = left {
+            out[1] = left;
+        }
         let legs = out.len() / 2;
         let ride = before.map(|legs_before| Ride { legs_before, ..ride });
         if ride.is_some() {
@@ -419,38 +441,16 @@ fn shifted_ride(
         }
         (Layout { initial_hold: false, legs, ride }, out)
     };
-    for k in 0..nb {
-        let base = ih + 3 * k;
-        let turned = t + sched[base].duration + sched[base + 1].duration;
-        t = turned + sched[base + 2].duration;
-        if elapsed < turned {
-            return Some(rest(k, Some(nb - k), tau));
-        }
-        if elapsed < t {
-            let (l, mut z2) = rest(k, Some(nb - k), tau);
-            z2[1] = (t - elapsed) / HOLD_UNIT;
-            return Some((l, z2));
-        }
-    }
+    let t = match leg_under_way(sched, ih, t, 0..nb, elapsed) {
+        Ok((k, left)) => return Some(rest(k, left, Some(nb - k), tau)),
+        Err(t) => t,
+    };
     let ride_end = t + sched[before..before + pieces].iter().map(|a| a.duration).sum::<f64>();
     if elapsed < ride_end {
-        return Some(rest(nb, Some(0), (ride_end - elapsed) / HOLD_UNIT));
+        return Some(rest(nb, None, Some(0), (ride_end - elapsed) / HOLD_UNIT));
     }
-    t = ride_end;
-    for k in nb..layout.legs {
-        let base = before + pieces + 3 * (k - nb);
-        let turned = t + sched[base].duration + sched[base + 1].duration;
-        t = turned + sched[base + 2].duration;
-        if elapsed < turned {
-            return Some(rest(k, None, 0.0));
-        }
-        if elapsed < t {
-            let (l, mut z2) = rest(k, None, 0.0);
-            z2[1] = (t - elapsed) / HOLD_UNIT;
-            return Some((l, z2));
-        }
-    }
-    None
+    let (k, left) = leg_under_way(sched, before + pieces, ride_end, nb..layout.legs, elapsed).ok()?;
+    Some(rest(k, left, None, 0.0))
 }
 
 /// The schedule as rudder arcs for [`crate::plan::finish`].
