@@ -88,47 +88,18 @@ fn turned((s, c): (f64, f64), turn: f64) -> (f64, f64) {
 /// One RK4 step of `dt` seconds at constant speed and rudder, over any
 /// scalar: the one integrator of pontus.
 pub fn rk4<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: f64, dt: S) -> StateOf<S> {
-    let kd = S::constant(p.gain * rudder.clamp(-p.max_rudder, p.max_rudder));
-    rk4_with(p, x, speed, dt, |_, _, _| kd)
+    rk4_held(p, x, speed, S::constant(rudder), dt)
 }
 
-/// One RK4 step under a control law: `law(y, h, (sin, cos))` is the rudder
-/// (radians, clamped here to the limit) at stage state `y`, `h` seconds
-/// into the step, its heading's sine and cosine given, a scalar carrying
-/// its sensitivities. Returns the state and the
-/// rudder the step applied on average (RK4's stage weights), which held
-/// over the step flies it to second order.
-pub fn rk4_law<S: Scalar>(
-    p: &ShipParams,
-    x: &StateOf<S>,
-    speed: f64,
-    dt: S,
-    law: impl Fn(&StateOf<S>, S, (S, S)) -> S,
-) -> (StateOf<S>, f64) {
-    // RK4's stage weights, in the order it asks for the stages.
-    const WEIGHTS: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
-    let (stage, applied) = (std::cell::Cell::new(0), std::cell::Cell::new(0.0));
-    let y = rk4_with(p, x, speed, dt, |y, h, sc| {
-        let rudder = law(y, h, sc);
-        let clamped = rudder.value().clamp(-p.max_rudder, p.max_rudder);
-        applied.set(applied.get() + WEIGHTS[stage.get()] * clamped);
-        stage.set((stage.get() + 1).min(3));
-        if rudder.value().abs() > p.max_rudder { S::constant(p.gain * clamped) } else { rudder * p.gain }
-    });
-    (y, applied.get())
-}
-
-/// One RK4 step whose rudder term (gain times rudder) is `kd(y, h, sc)` at
-/// stage state `y`, `h` seconds into the step, `sc` its heading's sine and
-/// cosine: the one integrator of pontus, for a rudder held and for a
-/// control law alike.
-fn rk4_with<S: Scalar>(
-    p: &ShipParams,
-    x: &StateOf<S>,
-    speed: f64,
-    dt: S,
-    kd: impl Fn(&StateOf<S>, S, (S, S)) -> S,
-) -> StateOf<S> {
+/// [`rk4`] with the rudder itself a scalar (a control law's, carrying its
+/// sensitivities), clamped here to the limit: at the limit it is a
+/// constant.
+pub fn rk4_held<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: S, dt: S) -> StateOf<S> {
+    let kd = if rudder.value().abs() > p.max_rudder {
+        S::constant(p.gain * p.max_rudder.copysign(rudder.value()))
+    } else {
+        rudder * p.gain
+    };
     let half = dt * 0.5;
     // One sine and cosine per step: the stages' headings differ from the
     // step's by a small turn, whose own sine and cosine are a short series.
@@ -148,13 +119,13 @@ fn rk4_with<S: Scalar>(
         };
         (y, at)
     };
-    let k1 = x.derivative(p, speed, kd(x, S::constant(0.0), sc), sc);
+    let k1 = x.derivative(p, speed, kd, sc);
     let (y, at) = stage(&k1, half);
-    let k2 = y.derivative(p, speed, kd(&y, half, at), at);
+    let k2 = y.derivative(p, speed, kd, at);
     let (y, at) = stage(&k2, half);
-    let k3 = y.derivative(p, speed, kd(&y, half, at), at);
+    let k3 = y.derivative(p, speed, kd, at);
     let (y, at) = stage(&k3, dt);
-    let k4 = y.derivative(p, speed, kd(&y, dt, at), at);
+    let k4 = y.derivative(p, speed, kd, at);
     let w = dt * (1.0 / 6.0);
     StateOf {
         east: x.east + w * (k1.east + k2.east * 2.0 + k3.east * 2.0 + k4.east),

@@ -189,10 +189,10 @@ const RIDE_BANDWIDTH: f64 = 0.05;
 
 /// Schedules and flies the manoeuvre of `layout` and `z` at `speed`: the
 /// arcs and every RK4 step point from t = 0. A boundary arc is flown under
-/// its control law ([`ride_rudder`], at every RK4 stage, so over `Dual` the
-/// legs after it carry how the ride moves them) and recorded as pieces of
-/// the rudder each step applied; the legs after it are scheduled from the
-/// state where it ends.
+/// its control law ([`ride_rudder`], taken at the start of each piece and
+/// held over it, so over `Dual` the legs after it carry how the ride moves
+/// them) and recorded as those pieces; the legs after it are scheduled
+/// from the state where it ends.
 pub fn flight<S: Scalar>(
     problem: &Problem,
     speed: f64,
@@ -221,17 +221,17 @@ pub fn flight_in<S: Scalar>(
     let mut pts = fly(problem, speed, &sched);
     let Some(&Point { mut t, mut x }) = pts.last() else { return (sched, pts) };
     let tau = z[layout.len() - 1] * HOLD_UNIT;
-    // In the search the law acts at every RK4 stage (smooth in z); for the
-    // rows it is sampled at each row's start and held, as the rows hold it.
-    let sampled = piece_s < RIDE_PIECE_S;
+    // The law's rudder is taken at each piece's start and held over it (a
+    // smooth function of z over `Dual`): in the search's pieces, and in the
+    // rows', as the rows hold it.
+    let limit = problem.ship.max_rudder;
     for dt in ride_pieces(t, tau, piece_s) {
-        let held = sampled.then(|| ride_rudder(problem, &ride, &x, x.psi.sin_cos(), t, speed));
-        let (y, rudder) = crate::model::integrate::rk4_law(&problem.ship, &x, speed, dt, |y, h, sc| {
-            held.unwrap_or_else(|| ride_rudder(problem, &ride, y, sc, t + h, speed))
-        });
-        (x, t) = (y, t + dt);
+        let rudder = ride_rudder(problem, &ride, &x, t, speed);
+        x = crate::model::integrate::rk4_held(&problem.ship, &x, speed, rudder, dt);
+        t = t + dt;
         pts.push(Point { t, x });
-        sched.push(Arc { rudder, duration: dt, straight: false, ends_at_rest: false, ride: true });
+        let applied = rudder.value().clamp(-limit, limit);
+        sched.push(Arc { rudder: applied, duration: dt, straight: false, ends_at_rest: false, ride: true });
     }
     let first = sched.len();
     let after: Vec<(S, S)> = (ride.legs_before..layout.legs).map(|k| layout.leg(z, k)).collect();
@@ -269,17 +269,10 @@ fn ride_pieces<S: Scalar>(t: S, tau: S, piece_s: f64) -> Vec<S> {
 /// measure), `h''' = A + B delta`: the constraint is of third order. The
 /// boundary arc's control makes `h''' = -(3w h'' + 3w^2 h' + w^3 h)`, which
 /// is `h''' = 0` on the boundary and pulls a path that arrives near it onto
-/// it. `(s, c)` is the sine and cosine of own heading. Unclamped (the
-/// integrator clamps).
-pub fn ride_rudder<S: Scalar>(
-    problem: &Problem,
-    ride: &Ride,
-    x: &StateOf<S>,
-    (s, c): (S, S),
-    t: S,
-    speed: f64,
-) -> S {
+/// it. Unclamped (the integrator clamps).
+pub fn ride_rudder<S: Scalar>(problem: &Problem, ride: &Ride, x: &StateOf<S>, t: S, speed: f64) -> S {
     let p = &problem.ship;
+    let (s, c) = x.psi.sin_cos();
     let tg = problem.targets[ride.target];
     let map = domain_map(problem, ride.target);
     let lin = |e: S, n: S| (e * map.1.east + n * map.2.east, e * map.1.north + n * map.2.north);

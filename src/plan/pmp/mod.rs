@@ -181,9 +181,11 @@ const FEASIBILITY_TOLERANCE: f64 = 0.005;
 /// A boundary arc rides this far (normalised) outside what is asked of its
 /// target, so that its own touches are not active constraints.
 const RIDE_CLEARANCE: f64 = 1e-4;
-/// Newton iterations of a boundary arc's refinement (its flight is the
-/// costliest: a law at every step).
-const RIDE_ITERATIONS: usize = 8;
+/// Newton iterations of a boundary arc's refinement, each phase (its
+/// flight is the costliest: the law every 5 s). From the legs' plan, three
+/// reach within 0.03 % of eight's path loss on j = 34 and j = 18 (0.24 %
+/// on the seeded family) in half the time.
+const RIDE_ITERATIONS: usize = 3;
 
 impl<'a> Search<'a> {
     /// Each target's unavoidable shortfall at `speed`, normalised: what the
