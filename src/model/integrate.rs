@@ -88,13 +88,20 @@ fn turned((s, c): (f64, f64), turn: f64) -> (f64, f64) {
 /// One RK4 step of `dt` seconds at constant speed and rudder, over any
 /// scalar: the one integrator of pontus.
 pub fn rk4<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: f64, dt: S) -> StateOf<S> {
-    rk4_held(p, x, speed, S::constant(rudder), dt)
+    rk4_held(p, x, x.psi.sin_cos(), speed, S::constant(rudder), dt)
 }
 
 /// [`rk4`] with the rudder itself a scalar (a control law's, carrying its
 /// sensitivities), clamped here to the limit: at the limit it is a
-/// constant.
-pub fn rk4_held<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: S, dt: S) -> StateOf<S> {
+/// constant. `sc` is the sine and cosine of `x.psi` (the law's own).
+pub fn rk4_held<S: Scalar>(
+    p: &ShipParams,
+    x: &StateOf<S>,
+    sc: (S, S),
+    speed: f64,
+    rudder: S,
+    dt: S,
+) -> StateOf<S> {
     let kd = if rudder.value().abs() > p.max_rudder {
         S::constant(p.gain * p.max_rudder.copysign(rudder.value()))
     } else {
@@ -106,7 +113,6 @@ pub fn rk4_held<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: S
     // (The planner's flights spent a third of their time in sincos.)
     // (The values only: a series over sensitivities would cost more than
     // the sincos it saves.)
-    let sc = x.psi.sin_cos();
     let sc0 = (sc.0.value(), sc.1.value());
     let stage = |k: &StateOf<S>, h: S| {
         let y = x.axpy(h, k);

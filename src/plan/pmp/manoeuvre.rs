@@ -221,13 +221,19 @@ pub fn flight_in<S: Scalar>(
     let mut pts = fly(problem, speed, &sched);
     let Some(&Point { mut t, mut x }) = pts.last() else { return (sched, pts) };
     let tau = z[layout.len() - 1] * HOLD_UNIT;
+    let pieces = ride_pieces(t, tau, piece_s);
+    // The arc's pieces, and the legs after it (three arcs each).
+    let after_legs = layout.legs - ride.legs_before;
+    pts.reserve(pieces.len() + after_legs * 3 * TURN_STEPS + TURN_STEPS);
+    sched.reserve(pieces.len() + after_legs * 3 + 2);
     // The law's rudder is taken at each piece's start and held over it (a
     // smooth function of z over `Dual`): in the search's pieces, and in the
     // rows', as the rows hold it.
     let limit = problem.ship.max_rudder;
-    for dt in ride_pieces(t, tau, piece_s) {
-        let rudder = ride_rudder(problem, &ride, &x, t, speed);
-        x = crate::model::integrate::rk4_held(&problem.ship, &x, speed, rudder, dt);
+    for dt in pieces {
+        let sc = x.psi.sin_cos();
+        let rudder = ride_rudder(problem, &ride, &x, sc, t, speed);
+        x = crate::model::integrate::rk4_held(&problem.ship, &x, sc, speed, rudder, dt);
         t = t + dt;
         pts.push(Point { t, x });
         let applied = rudder.value().clamp(-limit, limit);
@@ -269,10 +275,17 @@ fn ride_pieces<S: Scalar>(t: S, tau: S, piece_s: f64) -> Vec<S> {
 /// measure), `h''' = A + B delta`: the constraint is of third order. The
 /// boundary arc's control makes `h''' = -(3w h'' + 3w^2 h' + w^3 h)`, which
 /// is `h''' = 0` on the boundary and pulls a path that arrives near it onto
-/// it. Unclamped (the integrator clamps).
-pub fn ride_rudder<S: Scalar>(problem: &Problem, ride: &Ride, x: &StateOf<S>, t: S, speed: f64) -> S {
+/// it. `(s, c)` is the sine and cosine of own heading. Unclamped (the
+/// integrator clamps).
+pub fn ride_rudder<S: Scalar>(
+    problem: &Problem,
+    ride: &Ride,
+    x: &StateOf<S>,
+    (s, c): (S, S),
+    t: S,
+    speed: f64,
+) -> S {
     let p = &problem.ship;
-    let (s, c) = x.psi.sin_cos();
     let tg = problem.targets[ride.target];
     let map = domain_map(problem, ride.target);
     let lin = |e: S, n: S| (e * map.1.east + n * map.2.east, e * map.1.north + n * map.2.north);
