@@ -38,27 +38,41 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
 
 /// A boundary arc follows the moving domain itself: on j = 34 the plan
 /// rides target 13's domain from its first touch to its last (the legs
-/// between dropped), loses less path than seven legs do without it, keeps
-/// every other target at Dreq and target 13 no closer than the legs' plan,
-/// and the arc is reported.
+/// between dropped), then target 4's about where the legs after it touch
+/// it; loses less path than seven legs do without arcs, keeps every other
+/// target at Dreq and target 13 no closer than the legs' plan, and the
+/// arcs are reported.
 #[test]
-fn a_boundary_arc_rides_target_13_on_j34() {
+fn boundary_arcs_ride_targets_13_and_4_on_j34() {
     use pontus::plan::pmp::{MAX_LEGS, Settings};
     let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
     let plan = Pmp::default().plan(&p);
     let c = verify(&p, &plan);
-    let arc = &plan.diagnostics["layout"]["boundary_arc"];
-    assert_eq!(arc["target"], serde_json::json!(13), "{}", plan.diagnostics["layout"]);
-    assert!(arc["duration_s"].as_f64().unwrap_or(0.0) > 300.0, "{arc}");
+    let arcs = &plan.diagnostics["layout"]["boundary_arcs"];
+    let ridden: Vec<_> = arcs.as_array().into_iter().flatten().map(|a| a["target"].clone()).collect();
+    assert_eq!(ridden, [serde_json::json!(13), serde_json::json!(4)], "{}", plan.diagnostics["layout"]);
+    assert!(arcs[0]["duration_s"].as_f64().unwrap_or(0.0) > 300.0, "{arcs}");
+    assert!(arcs[1]["duration_s"].as_f64().unwrap_or(0.0) > 10.0, "{arcs}");
     let legs_only = Settings { max_legs: MAX_LEGS, boundary_arcs: false, ..Settings::default() };
     let seven = verify(&p, &Pmp::new(legs_only).plan(&p));
     assert!(c.path_loss < 0.97 * seven.path_loss, "ride {} m, seven legs {} m", c.path_loss, seven.path_loss);
+    // The second arc pays: the plan with the first alone loses more.
+    let one_arc = Settings { max_boundary_arcs: 1, ..Settings::default() };
+    let first_only = verify(&p, &Pmp::new(one_arc).plan(&p));
+    assert!(
+        c.path_loss < 0.98 * first_only.path_loss,
+        "two arcs {} m, one {} m",
+        c.path_loss,
+        first_only.path_loss
+    );
     for (j, t) in p.targets.iter().enumerate() {
         let dreq = p.safe_distance.min(t.pos.norm());
         let floor = if t.id == 13 { seven.min_distance[j] - 1.0 } else { 0.995 * dreq };
         assert!(c.min_distance[j] >= floor, "target {} at {:.1} m", t.id, c.min_distance[j]);
     }
-    assert!(plan.diagnostics["boundary_arc"]["largest_rudder_deg"].as_f64().unwrap_or(99.0) < 35.0);
+    for a in plan.diagnostics["boundary_arcs"].as_array().into_iter().flatten() {
+        assert!(a["largest_rudder_deg"].as_f64().unwrap_or(99.0) < 35.0, "{a}");
+    }
 }
 
 /// Where the path rides along a moving domain (j = 34: target 13 is
@@ -238,7 +252,7 @@ fn brute_force_finds_nothing_better() {
         if !plan.feasible || !plan.is_manoeuvre() {
             continue;
         }
-        let layout = Layout { initial_hold: true, legs: 1, ride: None };
+        let layout = Layout::legs(true, 1);
         let spec = Spec::new(&p, layout, p.speed);
         let mut best: Option<(f64, Vec<f64>)> = None;
         for h0 in [0.0, 0.3, 0.6, 1.0, 1.5, 2.5] {
@@ -387,7 +401,9 @@ fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
         |tg| tg.id != 13,
         |p, plan, t| {
             let d = &plan.diagnostics;
-            if d["warm_start"] == serde_json::json!(true) && !d["layout"]["boundary_arc"].is_null() {
+            if d["warm_start"] == serde_json::json!(true)
+                && d["layout"]["boundary_arcs"].as_array().is_some_and(|a| !a.is_empty())
+            {
                 riding_warm += 1;
             }
             let c = verify(p, plan);

@@ -89,8 +89,9 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
     let mut t0 = 0.0;
     let mut turn_start: Option<f64> = None;
     let mut idx = 0;
-    // A boundary arc: where it runs, and the rudder it takes.
-    let mut boundary: Option<(f64, f64, f64)> = None;
+    // The boundary arcs: where each runs, and the rudder it takes.
+    let mut boundary: Vec<(f64, f64, f64)> = Vec::new();
+    let mut on_arc = false;
     for a in &sched {
         let t1 = t0 + a.duration;
         if a.ride {
@@ -98,12 +99,18 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
             // multiplier is a density rather than a jump: not a turn's
             // switching function, and no leg's Hamiltonian.
             idx += 1;
-            let b = boundary.get_or_insert((t0, t1, 0.0));
-            (b.1, b.2) = (t1, b.2.max(a.rudder.abs()));
+            if !on_arc {
+                boundary.push((t0, t1, 0.0));
+            }
+            on_arc = true;
+            if let Some(b) = boundary.last_mut() {
+                (b.1, b.2) = (t1, b.2.max(a.rudder.abs()));
+            }
             turn_start = None;
             t0 = t1;
             continue;
         }
+        on_arc = false;
         let steps = arc_steps(a, pts.get(idx).map_or(0.0, |q| q.x.r));
         let seg = &pts[idx.min(pts.len() - 1)..(idx + steps + 1).min(pts.len())];
         idx += steps;
@@ -206,16 +213,17 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
         "switching_function_agreement".into(),
         if switching_all > 0.0 { json!(switching_ok / switching_all) } else { Value::Null },
     );
-    diag.insert(
-        "boundary_arc".into(),
-        match (boundary, o.layout.ride) {
-            (Some((from, to, rudder)), Some(r)) => json!({
+    let arcs: Vec<Value> = boundary
+        .iter()
+        .zip(o.layout.rides.iter())
+        .map(|(&(from, to, rudder), r)| {
+            json!({
                 "target": problem.targets[r.target].id, "from_s": from, "to_s": to,
                 "largest_rudder_deg": rudder.to_degrees(),
-            }),
-            _ => Value::Null,
-        },
-    );
+            })
+        })
+        .collect();
+    diag.insert("boundary_arcs".into(), Value::Array(arcs));
     diag.insert("legs".into(), Value::Array(legs));
     diag.insert("turns".into(), Value::Array(turns));
 }

@@ -42,8 +42,8 @@ pub struct Layout {
     /// when own ship is steady).
     pub initial_hold: bool,
     pub legs: usize,
-    /// A boundary arc after some of the legs, its duration the last unknown.
-    pub ride: Option<Ride>,
+    /// Boundary arcs among the legs, their durations the last unknowns.
+    pub rides: Rides,
 }
 
 /// A boundary arc: after the first `legs_before` legs (0: at once, after
@@ -58,9 +58,54 @@ pub struct Ride {
     pub rho: f64,
 }
 
-impl Layout {
+/// Most boundary arcs in one manoeuvre.
+pub const MAX_RIDES: usize = 2;
+
+/// The boundary arcs of a layout in the order flown (`legs_before`
+/// increasing, a leg at least between two).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Rides {
+    list: [Option<Ride>; MAX_RIDES],
+}
+
+impl Rides {
+    pub const NONE: Rides = Rides { list: [None; MAX_RIDES] };
+    pub fn one(ride: Ride) -> Rides {
+        let mut r = Rides::NONE;
+        r.list[0] = Some(ride);
+        r
+    }
     pub fn len(&self) -> usize {
-        self.initial_hold as usize + 2 * self.legs + self.ride.is_some() as usize
+        self.list.iter().flatten().count()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.list[0].is_none()
+    }
+    pub fn iter(&self) -> impl Iterator<Item = &Ride> {
+        self.list.iter().flatten()
+    }
+    pub fn get(&self, i: usize) -> Option<&Ride> {
+        self.list.get(i).and_then(|r| r.as_ref())
+    }
+    pub fn last(&self) -> Option<&Ride> {
+        self.iter().last()
+    }
+    /// These with `ride` after them; None when full.
+    pub fn then(&self, ride: Ride) -> Option<Rides> {
+        let n = self.len();
+        let mut r = *self;
+        *r.list.get_mut(n)? = Some(ride);
+        Some(r)
+    }
+}
+
+impl Layout {
+    /// Legs only.
+    pub const fn legs(initial_hold: bool, legs: usize) -> Layout {
+        Layout { initial_hold, legs, rides: Rides::NONE }
+    }
+    pub fn len(&self) -> usize {
+        self.initial_hold as usize + 2 * self.legs + self.rides.len()
     }
     pub fn is_empty(&self) -> bool {
         self.len() == 0
@@ -78,14 +123,14 @@ impl Layout {
     pub fn leg<S: Copy>(&self, z: &[S], leg: usize) -> (S, S) {
         (z[self.alteration_index(leg)], z[self.hold_index(leg)])
     }
-    /// The boundary arc's duration, last in `z`.
-    pub fn ride_index(&self) -> Option<usize> {
-        self.ride.map(|_| self.len() - 1)
+    /// Boundary arc `i`'s duration in `z` (the arcs' come last, in order).
+    pub fn ride_index(&self, i: usize) -> usize {
+        self.initial_hold as usize + 2 * self.legs + i
     }
-    /// Whether unknown `i` is a duration (a hold or the ride's).
+    /// Whether unknown `i` is a duration (a hold or a ride's).
     pub fn is_hold(&self, i: usize) -> bool {
         (self.initial_hold && i == 0)
-            || self.ride_index() == Some(i)
+            || i >= self.ride_index(0)
             || (i >= self.initial_hold as usize && (i - self.initial_hold as usize) % 2 == 1)
     }
 }
@@ -212,42 +257,54 @@ pub fn flight_in<S: Scalar>(
     z: &[S],
     piece_s: f64,
 ) -> (Vec<Arc<S>>, Vec<Point<S>>) {
-    let Some(ride) = layout.ride.filter(|r| r.legs_before <= layout.legs) else {
+    let Some(first) =
+        layout.rides.get(0).filter(|_| layout.rides.iter().all(|r| r.legs_before <= layout.legs))
+    else {
         let sched = arcs(problem, layout, z);
         let pts = fly(problem, speed, &sched);
         return (sched, pts);
     };
-    let mut sched = first_legs(problem, layout, z, ride.legs_before, None);
+    let mut sched = first_legs(problem, layout, z, first.legs_before, None);
     let mut pts = fly(problem, speed, &sched);
-    let Some(&Point { mut t, mut x }) = pts.last() else { return (sched, pts) };
-    let tau = z[layout.len() - 1] * HOLD_UNIT;
-    let pieces = ride_pieces(t, tau, piece_s);
-    // The arc's pieces, and the legs after it (three arcs each).
-    let after_legs = layout.legs - ride.legs_before;
-    pts.reserve(pieces.len() + after_legs * 3 * TURN_STEPS + TURN_STEPS);
-    sched.reserve(pieces.len() + after_legs * 3 + 2);
-    // The law's rudder is taken at each piece's start and held over it (a
-    // smooth function of z over `Dual`): in the search's pieces, and in the
-    // rows', as the rows hold it.
-    let limit = problem.ship.max_rudder;
-    for dt in pieces {
-        let sc = x.psi.sin_cos();
-        let rudder = ride_rudder(problem, &ride, &x, sc, t, speed);
-        x = crate::model::integrate::rk4_held(&problem.ship, &x, sc, speed, rudder, dt);
-        t = t + dt;
-        pts.push(Point { t, x });
-        let applied = rudder.value().clamp(-limit, limit);
-        sched.push(Arc { rudder: applied, duration: dt, straight: false, ends_at_rest: false, ride: true });
+    let n = layout.rides.len();
+    for (i, ride) in layout.rides.iter().enumerate() {
+        let Some(&Point { mut t, mut x }) = pts.last() else { break };
+        let tau = z[layout.ride_index(i)] * HOLD_UNIT;
+        let pieces = ride_pieces(t, tau, piece_s);
+        // The legs up to the next arc, or to the end (then the turn back).
+        let until = layout.rides.get(i + 1).map_or(layout.legs, |r| r.legs_before);
+        let legs = until.saturating_sub(ride.legs_before);
+        pts.reserve(pieces.len() + (3 * legs + 2) * TURN_STEPS);
+        sched.reserve(pieces.len() + 3 * legs + 2);
+        // The law's rudder is taken at each piece's start and held over it
+        // (a smooth function of z over `Dual`): in the search's pieces, and
+        // in the rows', as the rows hold it.
+        let limit = problem.ship.max_rudder;
+        for dt in pieces {
+            let sc = x.psi.sin_cos();
+            let rudder = ride_rudder(problem, ride, &x, sc, t, speed);
+            x = crate::model::integrate::rk4_held(&problem.ship, &x, sc, speed, rudder, dt);
+            t = t + dt;
+            pts.push(Point { t, x });
+            let applied = rudder.value().clamp(-limit, limit);
+            sched.push(Arc {
+                rudder: applied,
+                duration: dt,
+                straight: false,
+                ends_at_rest: false,
+                ride: true,
+            });
+        }
+        let from = sched.len();
+        let after: Vec<(S, S)> = (ride.legs_before..until).map(|k| layout.leg(z, k)).collect();
+        push_legs(problem, &mut sched, x.psi, x.r, &after, (i + 1 == n).then_some(true));
+        fly_on(problem, speed, &sched[from..], t, x, &mut pts);
     }
-    let first = sched.len();
-    let after: Vec<(S, S)> = (ride.legs_before..layout.legs).map(|k| layout.leg(z, k)).collect();
-    push_legs(problem, &mut sched, x.psi, x.r, &after, Some(true));
-    fly_on(problem, speed, &sched[first..], t, x, &mut pts);
     (sched, pts)
 }
 
 /// The pieces of a boundary arc of `tau` seconds from `t`: in the search,
-/// equal pieces of at most [`RIDE_PIECE_S`] (smooth in `tau`); for a plan's
+/// pieces of [`RIDE_PIECE_S`] and the rest; for a plan's
 /// rows (`piece_s` a row), cut on the rows' own times, so that every row
 /// but the first and last of the arc holds one piece's rudder and flies it
 /// as the plan was scored.
@@ -266,8 +323,13 @@ fn ride_pieces<S: Scalar>(t: S, tau: S, piece_s: f64) -> Vec<S> {
         out.push(tau + S::constant(start - last));
         return out;
     }
-    let n = (tau.value() / piece_s).ceil().clamp(1.0, 100_000.0) as usize;
-    vec![tau * (1.0 / n as f64); n]
+    // Whole pieces, then what is left: the flight is continuous in `tau`
+    // (equal pieces would jump where their count changes, the law's rudder
+    // held from other states).
+    let whole = (tau.value().max(0.0) / piece_s).floor().min(100_000.0) as usize;
+    let mut out = vec![S::constant(piece_s); whole];
+    out.push(tau + (-(whole as f64 * piece_s)));
+    out
 }
 
 /// The rudder that keeps own ship on target `ride.target`'s domain at
@@ -334,8 +396,8 @@ pub fn shifted(
     if elapsed.is_nan() || elapsed <= 0.0 {
         return None;
     }
-    if let Some(ride) = layout.ride {
-        return shifted_ride(layout, ride, z, sched, elapsed);
+    if !layout.rides.is_empty() {
+        return shifted_ride(layout, z, sched, elapsed);
     }
     if sched.len() < layout.initial_hold as usize + 3 * layout.legs {
         return None;
@@ -358,10 +420,7 @@ pub fn shifted(
             let rest = (t - elapsed) / HOLD_UNIT;
             // (On the course, the hold is a wait before the first turn.)
             if legs < super::MAX_LEGS && wrap_pi(hold_heading).abs() > OFF_COURSE {
-                return Some((
-                    Layout { initial_hold: false, legs: legs + 1, ride: None },
-                    from(0, vec![hold_heading, rest]),
-                ));
+                return Some((Layout::legs(false, legs + 1), from(0, vec![hold_heading, rest])));
             }
             return Some((*layout, from(0, vec![rest])));
         }
@@ -371,7 +430,7 @@ pub fn shifted(
     if let Some(left) = left {
         z[1] = left;
     }
-    Some((Layout { initial_hold: false, legs, ride: None }, z))
+    Some((Layout::legs(false, legs), z))
 }
 
 /// Where `elapsed` falls among legs `legs`, whose arcs (three a leg) start
@@ -401,36 +460,24 @@ fn leg_under_way(
     Err(t)
 }
 
-/// [`shifted`] for a layout with a boundary arc after its first
-/// `ride.legs_before` legs: before the arc, the leg under way and after
-/// (the legs passed dropped); on the arc, what is left of it first, then
-/// the legs after it; after it, the legs after it, as [`shifted`] picks up
-/// legs.
-fn shifted_ride(
-    layout: &Layout,
-    ride: Ride,
-    z: &[f64],
-    sched: &[Arc<f64>],
-    elapsed: f64,
-) -> Option<(Layout, Vec<f64>)> {
+/// [`shifted`] for a layout with boundary arcs: on a leg, the leg under
+/// way and the rest (the legs and arcs passed dropped); on an arc, what is
+/// left of it first, then the rest; past the last arc, the legs after it,
+/// as [`shifted`] picks up legs.
+fn shifted_ride(layout: &Layout, z: &[f64], sched: &[Arc<f64>], elapsed: f64) -> Option<(Layout, Vec<f64>)> {
     let ih = layout.initial_hold as usize;
-    let nb = ride.legs_before;
-    let before = ih + 3 * nb;
-    let pieces = sched.get(before..)?.iter().take_while(|a| a.ride).count();
-    if nb > layout.legs || sched.len() < before + pieces + 3 * (layout.legs - nb) {
+    if layout.rides.iter().any(|r| r.legs_before > layout.legs) {
         return None;
     }
-    let tau = z[layout.len() - 1];
-    let t = if layout.initial_hold { sched[0].duration } else { 0.0 };
+    let mut t = if layout.initial_hold { sched.first()?.duration } else { 0.0 };
     if elapsed < t {
         let mut z2 = z.to_vec();
         z2[0] = (t - elapsed) / HOLD_UNIT;
         return Some((*layout, z2));
     }
-    // Legs `from` on, the arc (with `tau` left) after `before` of them.
-    // Legs `from` on (the first with `left` of its hold, if given), the arc
-    // (with `tau` left) after `before` of them.
-    let rest = |from: usize, left: Option<f64>, before: Option<usize>, tau: f64| {
+    // Legs `from` on (the first with `left` of its hold, if given), and the
+    // arcs from `first_ride` on (the first with `tau_left`, if given).
+    let rest = |from: usize, left: Option<f64>, first_ride: usize, tau_left: Option<f64>| {
         let mut out: Vec<f64> = (from..layout.legs)
             .flat_map(|k| {
                 let (a, h) = layout.leg(z, k);
@@ -440,23 +487,69 @@ fn shifted_ride(
         if let Some(left) = left {
             out[1] = left;
         }
-        let legs = out.len() / 2;
-        let ride = before.map(|legs_before| Ride { legs_before, ..ride });
-        if ride.is_some() {
-            out.push(tau);
+        let mut rides = Rides::NONE;
+        for (i, r) in layout.rides.iter().enumerate().skip(first_ride) {
+            rides = rides.then(Ride { legs_before: r.legs_before - from, ..*r })?;
+            out.push(if i == first_ride {
+                tau_left.unwrap_or(z[layout.ride_index(i)])
+            } else {
+                z[layout.ride_index(i)]
+            });
         }
-        (Layout { initial_hold: false, legs, ride }, out)
+        Some((Layout { initial_hold: false, legs: out.len().saturating_sub(rides.len()) / 2, rides }, out))
     };
-    let t = match leg_under_way(sched, ih, t, 0..nb, elapsed) {
-        Ok((k, left)) => return Some(rest(k, left, Some(nb - k), tau)),
-        Err(t) => t,
-    };
-    let ride_end = t + sched[before..before + pieces].iter().map(|a| a.duration).sum::<f64>();
-    if elapsed < ride_end {
-        return Some(rest(nb, None, Some(0), (ride_end - elapsed) / HOLD_UNIT));
+    // Walk the segments: legs, an arc, legs, ...
+    let (mut at, mut leg) = (ih, 0);
+    for (i, ride) in layout.rides.iter().enumerate() {
+        let until = ride.legs_before;
+        if sched.len() < at + 3 * (until - leg) {
+            return None;
+        }
+        match leg_under_way(sched, at, t, leg..until, elapsed) {
+            Ok((k, left)) => return rest(k, left, i, None),
+            Err(end) => t = end,
+        }
+        at += 3 * (until - leg);
+        leg = until;
+        let pieces = sched.get(at..)?.iter().take_while(|a| a.ride).count();
+        let ride_end = t + sched[at..at + pieces].iter().map(|a| a.duration).sum::<f64>();
+        if elapsed < ride_end {
+            return rest(leg, None, i, Some((ride_end - elapsed) / HOLD_UNIT));
+        }
+        at += pieces;
+        t = ride_end;
     }
-    let (k, left) = leg_under_way(sched, before + pieces, ride_end, nb..layout.legs, elapsed).ok()?;
-    Some(rest(k, left, None, 0.0))
+    if sched.len() < at + 3 * (layout.legs - leg) {
+        return None;
+    }
+    let (k, left) = leg_under_way(sched, at, t, leg..layout.legs, elapsed).ok()?;
+    rest(k, left, layout.rides.len(), None)
+}
+
+/// When each leg of `layout` (flown as `sched`) starts its turn, starts
+/// its hold and ends it, seconds; and when its last boundary arc ends (0
+/// without one). None if `sched` is not `layout`'s.
+pub fn leg_times(layout: &Layout, sched: &[Arc<f64>]) -> Option<(Vec<[f64; 3]>, f64)> {
+    let mut t = if layout.initial_hold { sched.first()?.duration } else { 0.0 };
+    let mut at = layout.initial_hold as usize;
+    let mut legs = Vec::with_capacity(layout.legs);
+    let mut ride_end = 0.0;
+    let mut rides = layout.rides.iter().peekable();
+    for k in 0..=layout.legs {
+        while rides.next_if(|r| r.legs_before == k).is_some() {
+            let pieces = sched.get(at..)?.iter().take_while(|a| a.ride);
+            let (n, d) = pieces.fold((0, 0.0), |(n, d), a| (n + 1, d + a.duration));
+            (at, t, ride_end) = (at + n, t + d, t + d);
+        }
+        if k == layout.legs {
+            break;
+        }
+        let leg = sched.get(at..at + 3)?;
+        let hold_start = t + leg[0].duration + leg[1].duration;
+        legs.push([t, hold_start, hold_start + leg[2].duration]);
+        (at, t) = (at + 3, hold_start + leg[2].duration);
+    }
+    Some((legs, ride_end))
 }
 
 /// The schedule as rudder arcs for [`crate::plan::finish`].
@@ -981,7 +1074,7 @@ mod tests {
     #[test]
     fn long_turns_are_flown_true() {
         let p = problem(Vec::new());
-        let layout = Layout { initial_hold: false, legs: 2, ride: None };
+        let layout = Layout::legs(false, 2);
         // Out 100 deg to port, then 160 deg across to 60 deg starboard.
         let z = [-100f64.to_radians(), 3.0, 60f64.to_radians(), 3.0];
         let sched = arcs(&p, &layout, &z);
@@ -1012,8 +1105,11 @@ mod tests {
     #[test]
     fn a_manoeuvre_with_a_boundary_arc_picked_up_part_way_ends_where_it_ends() {
         let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 2.0, std::f64::consts::PI)]);
-        let layout =
-            Layout { initial_hold: false, legs: 2, ride: Some(Ride { legs_before: 1, target: 0, rho: 1.0 }) };
+        let layout = Layout {
+            initial_hold: false,
+            legs: 2,
+            rides: Rides::one(Ride { legs_before: 1, target: 0, rho: 1.0 }),
+        };
         let z = [0.05, 2.0, -0.3, 1.0, 1.2];
         let (sched, pts) = flight_in(&p, p.speed, &layout, &z, crate::plan::ROW_STEP_S);
         let Some(end) = pts.last() else { panic!("empty flight") };
@@ -1028,7 +1124,7 @@ mod tests {
                 panic!("{elapsed} s not picked up")
             };
             assert_eq!(z2.len(), l.len(), "{elapsed} s");
-            assert_eq!(l.ride.is_some(), elapsed < ride_to, "{elapsed} s: {l:?}");
+            assert_eq!(!l.rides.is_empty(), elapsed < ride_to, "{elapsed} s: {l:?}");
             // The situation then: own ship where it is, the target moved on.
             let targets = p.targets.iter().map(|tg| Target { pos: tg.at(at.t), ..*tg }).collect();
             let from = Problem { start: at.x.into(), targets, ..p.clone() };
@@ -1048,7 +1144,7 @@ mod tests {
     fn picked_up_part_way(off: f64) {
         let mut p = problem(Vec::new());
         p.start.psi = p.course + off;
-        let layout = Layout { initial_hold: true, legs: 2, ride: None };
+        let layout = Layout::legs(true, 2);
         let z = [0.3, 40f64.to_radians(), 2.0, -20f64.to_radians(), 1.5];
         let sched = arcs(&p, &layout, &z);
         let whole = crate::model::integrate::fly(&p.ship, p.start, p.speed, &rudder_arcs(&sched), 0.01);
@@ -1098,7 +1194,7 @@ mod tests {
         // The course passes 1000 m west of the target, tangent at t = 300 s.
         let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 0.0, 0.0)]);
         let ride = Ride { legs_before: 1, target: 0, rho: 1.0 };
-        let layout = Layout { initial_hold: false, legs: 1, ride: Some(ride) };
+        let layout = Layout { initial_hold: false, legs: 1, rides: Rides::one(ride) };
         // On the course for 300 s, round the target for 250 s, then back.
         let z = [0.0, 3.0, 2.5];
         let (sched, pts) = flight(&p, p.speed, &layout, &z);
@@ -1125,7 +1221,7 @@ mod tests {
             end.x.psi,
             end.x.r
         );
-        assert_eq!(sched.iter().filter(|a| a.ride).count(), (250.0 / RIDE_PIECE_S) as usize);
+        assert_eq!(sched.iter().filter(|a| a.ride).count(), (250.0 / RIDE_PIECE_S) as usize + 1);
         let fine = crate::model::integrate::fly(&p.ship, p.start, p.speed, &rudder_arcs(&sched), 0.05);
         let Some(f) = fine.last() else { panic!("empty flight") };
         let miss = (Vec2::new(end.x.east, end.x.north) - f.state.pos).norm();
@@ -1150,8 +1246,11 @@ mod tests {
         // ridden for two minutes; then a leg 17 deg to port, and back. (Not a
         // zero alteration: a turn of nothing has an infinite derivative.)
         let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 2.0, std::f64::consts::PI)]);
-        let layout =
-            Layout { initial_hold: true, legs: 2, ride: Some(Ride { legs_before: 1, target: 0, rho: 1.0 }) };
+        let layout = Layout {
+            initial_hold: true,
+            legs: 2,
+            rides: Rides::one(Ride { legs_before: 1, target: 0, rho: 1.0 }),
+        };
         let z = [0.5, 0.05, 2.0, -0.3, 1.0, 1.23];
         let zd: Vec<Dual<6>> = z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
         let (_, pts) = flight(&p, p.speed, &layout, &zd);
@@ -1162,6 +1261,117 @@ mod tests {
         for i in 0..z.len() {
             let h = 1e-6;
             let (mut up, mut down) = (z, z);
+            up[i] += h;
+            down[i] -= h;
+            let de = (east_of(&up) - east_of(&down)) / (2.0 * h);
+            let dl = (loss_of(&up) - loss_of(&down)) / (2.0 * h);
+            assert!(
+                (end.x.east.d[i] - de).abs() < 1e-3 * (1.0 + de.abs()),
+                "d east/dz{i}: {} vs {de}",
+                end.x.east.d[i]
+            );
+            assert!((loss.d[i] - dl).abs() < 1e-3 * (1.0 + dl.abs()), "d loss/dz{i}: {} vs {dl}", loss.d[i]);
+        }
+    }
+
+    /// Two boundary arcs: target 0 (coming down to starboard) ridden after
+    /// the first leg, then, after a leg to port, a stationary target 1
+    /// placed so that own ship meets its circle at a tangent, ridden too.
+    fn two_rides() -> (Problem, Layout, Vec<f64>) {
+        let first = Target::new(1, Vec2::new(1000.0, 3000.0), 2.0, std::f64::consts::PI);
+        let a = Ride { legs_before: 1, target: 0, rho: 1.0 };
+        let z = vec![0.05, 2.0, -0.3, 0.6, 0.2, 1.0, 1.23, 0.83];
+        // Where the leg after the first arc ends, flown with that arc alone.
+        let p = problem(vec![first]);
+        let one = Layout { initial_hold: false, legs: 3, rides: Rides::one(a) };
+        let mut z1 = z.clone();
+        z1.pop();
+        let (sched, pts) = flight(&p, p.speed, &one, &z1);
+        let Some((times, _)) = leg_times(&one, &sched) else { panic!("no leg times") };
+        let Some(at) = pts.iter().find(|q| (q.t - times[1][2]).abs() < 1e-6) else { panic!("no point then") };
+        let (s, c) = at.x.psi.sin_cos();
+        let radius = p.domain.nominal_radius();
+        let second = Target::new(2, Vec2::new(at.x.east + c * radius, at.x.north - s * radius), 0.0, 0.0);
+        let b = Ride { legs_before: 2, target: 1, rho: 1.0 };
+        let rides = Rides::one(a).then(b).unwrap_or(Rides::NONE);
+        (problem(vec![first, second]), Layout { initial_hold: false, legs: 3, rides }, z)
+    }
+
+    /// With two arcs: each ridden, the leg times add up to the schedule, and the manoeuvre picked up
+    /// before, on and between the arcs and after both ends where the whole
+    /// ends.
+    #[test]
+    fn a_manoeuvre_with_two_boundary_arcs_is_flown_and_picked_up_part_way() {
+        let (p, layout, z) = two_rides();
+        let (sched, pts) = flight_in(&p, p.speed, &layout, &z, crate::plan::ROW_STEP_S);
+        let Some(end) = pts.last() else { panic!("empty flight") };
+        let Some((times, ride_end)) = leg_times(&layout, &sched) else { panic!("no leg times") };
+        let total: f64 = sched.iter().map(|a| a.duration).sum();
+        // The second arc runs from the end of leg 1's hold for 80 s.
+        assert!((ride_end - times[1][2] - 83.0).abs() < 1e-9, "{ride_end} vs {times:?}");
+        assert!(times[2][2] <= total + 1e-9 && total - times[2][2] < 200.0, "{total} vs {times:?}");
+        let (first_arc, second_arc) = ((times[0][2], times[1][0]), (times[1][2], ride_end));
+        assert!((first_arc.1 - first_arc.0 - 123.0).abs() < 1e-9, "{first_arc:?}");
+        // Each arc pulls own ship onto its target's circle: the second,
+        // entered at a tangent, within 10 m; the first, entered 50 m or
+        // more off, closer at its end than at its start.
+        let radius = p.domain.nominal_radius();
+        let off = |j: usize, t: f64| {
+            let q = pts.iter().min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()));
+            q.map_or(f64::NAN, |q| {
+                ((Vec2::new(q.x.east, q.x.north) - p.targets[j].at(q.t)).norm() - radius).abs()
+            })
+        };
+        let worst_on_second = pts
+            .iter()
+            .filter(|q| q.t >= second_arc.0 && q.t <= second_arc.1)
+            .map(|q| off(1, q.t))
+            .fold(0.0, f64::max);
+        assert!(worst_on_second < 10.0, "second arc {worst_on_second} m off its circle");
+        let (at_start, at_end) = (off(0, first_arc.0), off(0, first_arc.1));
+        assert!(at_end < 0.8 * at_start, "first arc {at_start} m off at its start, {at_end} m at its end");
+        for elapsed in
+            [100.0, first_arc.0 + 60.0, first_arc.1 + 30.0, second_arc.0 + 40.0, second_arc.1 + 50.0]
+        {
+            let Some(at) = pts.iter().min_by(|a, b| (a.t - elapsed).abs().total_cmp(&(b.t - elapsed).abs()))
+            else {
+                panic!("no point")
+            };
+            let Some((l, z2)) = shifted(&layout, &z, &sched, at.t, 0.0) else {
+                panic!("{elapsed} s not picked up")
+            };
+            assert_eq!(z2.len(), l.len(), "{elapsed} s");
+            let left = [first_arc.1, second_arc.1].iter().filter(|&&to| elapsed < to).count();
+            assert_eq!(l.rides.len(), left, "{elapsed} s: {l:?}");
+            let targets = p.targets.iter().map(|tg| Target { pos: tg.at(at.t), ..*tg }).collect();
+            let from = Problem { start: at.x.into(), targets, ..p.clone() };
+            let (_, rest) = flight_in(&from, p.speed, &l, &z2, crate::plan::ROW_STEP_S);
+            let Some(b) = rest.last() else { panic!("empty flight") };
+            let miss = (Vec2::new(b.x.east, b.x.north) - Vec2::new(end.x.east, end.x.north)).norm();
+            assert!(miss < 5.0, "{elapsed} s in: ends {miss} m off");
+            assert!(
+                (b.t + at.t - end.t).abs() < 1.0,
+                "{elapsed} s in: ends at {} s, not {}",
+                b.t + at.t,
+                end.t
+            );
+        }
+    }
+
+    /// Every derivative through two arcs matches central differences.
+    #[test]
+    fn two_boundary_arcs_sensitivities_are_their_derivatives() {
+        use crate::model::sensitivity::Dual;
+        let (p, layout, z) = two_rides();
+        let zd: Vec<Dual<8>> = z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
+        let (_, pts) = flight(&p, p.speed, &layout, &zd);
+        let Some(end) = pts.last() else { panic!("empty flight") };
+        let loss = path_loss(&p, &pts);
+        let east_of = |z: &[f64]| flight(&p, p.speed, &layout, z).1.last().map_or(f64::NAN, |q| q.x.east);
+        let loss_of = |z: &[f64]| path_loss(&p, &flight(&p, p.speed, &layout, z).1);
+        for i in 0..z.len() {
+            let h = 1e-6;
+            let (mut up, mut down) = (z.clone(), z.clone());
             up[i] += h;
             down[i] -= h;
             let de = (east_of(&up) - east_of(&down)) / (2.0 * h);

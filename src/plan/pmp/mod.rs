@@ -11,8 +11,9 @@
 //! legs follow it closer (`Settings::max_legs`). Where the best plan's legs
 //! meet one domain again and again, a boundary arc rides it instead: the
 //! control that keeps the constraint's third derivative at zero, from the
-//! first touch to the last (`Settings::boundary_arcs`; on the paper's j = 34
-//! 10 % less path than four legs). For a given arc structure the switching and
+//! first touch to the last (`Settings::boundary_arcs`); where the legs after
+//! it meet another domain, a second arc rides that one (on the paper's
+//! j = 34, 13 % less path than four legs). For a given arc structure the switching and
 //! junction times are found by Newton steps on the junction and
 //! stationarity conditions with exact sensitivities ([`shooting`]); the
 //! costates, the Hamiltonian and the switching function of the result are
@@ -71,6 +72,8 @@ pub struct Settings {
     /// Whether a plan may ride a target's domain on a boundary arc where
     /// its legs meet that domain again and again.
     pub boundary_arcs: bool,
+    /// Most boundary arcs in a plan (at most [`manoeuvre::MAX_RIDES`]).
+    pub max_boundary_arcs: usize,
 }
 
 impl Default for Settings {
@@ -84,6 +87,7 @@ impl Default for Settings {
             starts_per_side: 1,
             samples: 100,
             boundary_arcs: true,
+            max_boundary_arcs: manoeuvre::MAX_RIDES,
         }
     }
 }
@@ -186,6 +190,8 @@ const RIDE_CLEARANCE: f64 = 1e-4;
 /// reach within 0.03 % of eight's path loss on j = 34 and j = 18 (0.24 %
 /// on the seeded family) in half the time.
 const RIDE_ITERATIONS: usize = 3;
+/// Shortest boundary arc guessed, seconds: one about a single touch.
+const RIDE_GUESS_S: f64 = 60.0;
 
 impl<'a> Search<'a> {
     /// Each target's unavoidable shortfall at `speed`, normalised: what the
@@ -209,7 +215,7 @@ impl<'a> Search<'a> {
             let single = p.only(j);
             // Most near targets are escaped by a hard turn either way.
             let steady = p.start.r.abs() <= STEADY_RATE;
-            let layout = Layout { initial_hold: steady, legs: 1, ride: None };
+            let layout = Layout::legs(steady, 1);
             let mut escape = Spec::new(&single, layout, speed);
             escape.required = vec![self.required[j]];
             let escaped = [1.0, -1.0].iter().any(|side| {
@@ -556,7 +562,7 @@ impl<'a> Search<'a> {
         self.best_worst = None;
         // Stage 0: no leg at all (back to the course now, or hold it).
         if !route || self.problem.cross_track(self.problem.start.pos).abs() < 1.0 {
-            let l0 = Layout { initial_hold: false, legs: 0, ride: None };
+            let l0 = Layout::legs(false, 0);
             let o = self.solve(&self.spec(l0, speed), &[]);
             if o.worst <= self.tol {
                 return o;
@@ -573,7 +579,7 @@ impl<'a> Search<'a> {
             if legs > max_legs && best.as_ref().is_none_or(|b| b.worst <= self.tol) {
                 break;
             }
-            let layout = Layout { initial_hold: steady, legs, ride: None };
+            let layout = Layout::legs(steady, legs);
             let guesses = if legs == first_legs {
                 self.first_guesses(layout, route)
             } else {
@@ -647,7 +653,7 @@ impl<'a> Search<'a> {
         }
         self.ride_along(speed, &mut best);
         best.unwrap_or_else(|| {
-            let l0 = Layout { initial_hold: false, legs: 0, ride: None };
+            let l0 = Layout::legs(false, 0);
             self.spec(l0, speed).solve(&[])
         })
     }
@@ -655,74 +661,94 @@ impl<'a> Search<'a> {
     /// Boundary arcs: where the best plan meets one target's domain at
     /// several points on the manoeuvre (legs as a polygon along a moving
     /// domain), the same plan with a boundary arc from the first touch to
-    /// the last, the legs between them dropped, is refined too.
+    /// the last, the legs between them dropped, is refined too; then, where
+    /// the legs after an arc meet another target's domain (once is enough:
+    /// the legs after an arc are few), a further arc there.
     fn ride_along(&mut self, speed: f64, best: &mut Option<Outcome>) {
-        let Some(b) = best.clone() else { return };
-        if !self.settings.boundary_arcs || b.layout.ride.is_some() || b.layout.legs == 0 {
+        if !self.settings.boundary_arcs {
             return;
         }
-        let p = self.problem;
-        let (sched, _) = manoeuvre::flight(p, speed, &b.layout, &b.z);
-        // Each leg's start (its turn), its hold's start and end, seconds.
-        let ih = b.layout.initial_hold as usize;
-        let mut starts = Vec::with_capacity(sched.len() + 1);
-        let mut t = 0.0;
-        for a in &sched {
-            starts.push(t);
-            t += a.duration;
+        for _ in 0..self.settings.max_boundary_arcs.min(manoeuvre::MAX_RIDES) {
+            let Some(b) = best.clone() else { return };
+            let mut improved = false;
+            for (layout, z) in self.ride_guesses(speed, &b) {
+                let mut spec = self.spec(layout, speed);
+                spec.max_iterations = spec.max_iterations.min(RIDE_ITERATIONS);
+                // Ranked as its rows fly it.
+                let solved = self.solve(&spec, &z);
+                let o = self.rescored(&solved);
+                if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
+                    *best = Some(o);
+                    improved = true;
+                }
+            }
+            if !improved {
+                return;
+            }
         }
-        starts.push(t);
-        let leg_of = |t: f64| (0..b.layout.legs).rev().find(|&k| starts[ih + 3 * k] <= t).unwrap_or(0);
-        let targets: std::collections::BTreeSet<usize> =
-            b.multipliers.iter().map(|(t, _)| t.target).collect();
+    }
+
+    /// [`Self::ride_along`]'s guesses from `b`: per target touched on the
+    /// manoeuvre after `b`'s last arc (twice, for a first arc), the legs up
+    /// to its first touch, an arc to its last, and the legs from there.
+    fn ride_guesses(&self, speed: f64, b: &Outcome) -> Vec<(Layout, Vec<f64>)> {
+        let l = b.layout;
+        if l.legs == 0 || l.rides.len() >= manoeuvre::MAX_RIDES {
+            return Vec::new();
+        }
+        let (sched, _) = manoeuvre::flight(self.problem, speed, &l, &b.z);
+        let Some((times, ride_end)) = manoeuvre::leg_times(&l, &sched) else { return Vec::new() };
+        let first_leg = l.rides.last().map_or(0, |r| r.legs_before);
+        let leg_of = |t: f64| (first_leg..l.legs).rev().find(|&k| times[k][0] <= t).unwrap_or(first_leg);
+        let min_touches = if l.rides.is_empty() { 2 } else { 1 };
+        let targets: std::collections::BTreeSet<usize> = b
+            .multipliers
+            .iter()
+            .map(|(t, _)| t.target)
+            .filter(|j| l.rides.iter().all(|r| r.target != *j))
+            .collect();
         let mut guesses = Vec::new();
         for j in targets {
-            let times: Vec<f64> = b
+            let touches: Vec<f64> = b
                 .multipliers
                 .iter()
-                .filter(|(t, _)| t.target == j && t.part == manoeuvre::Part::Manoeuvre)
+                .filter(|(t, _)| t.target == j && t.part == manoeuvre::Part::Manoeuvre && t.t > ride_end)
                 .map(|(t, _)| t.t)
                 .collect();
-            if times.len() < 2 {
+            if touches.len() < min_touches {
                 continue;
             }
-            let first = times.iter().copied().fold(f64::INFINITY, f64::min);
-            let last = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let mut first = touches.iter().copied().fold(f64::INFINITY, f64::min);
+            let mut last = touches.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            // A single touch: an arc about it.
+            let short = (RIDE_GUESS_S - (last - first)).max(0.0) / 2.0;
+            (first, last) = ((first - short).max(ride_end), last + short);
             let (kf, kl) = (leg_of(first), leg_of(last));
-            let legs = kf + 1 + (b.layout.legs - kl);
-            if legs > MAX_LEGS - 1 {
+            let legs = kf + 1 + (l.legs - kl);
+            if l.initial_hold as usize + 2 * legs + l.rides.len() + 1 > shooting::MAX_UNKNOWNS {
                 continue;
             }
-            let alteration = |k: usize| b.z[b.layout.alteration_index(k)];
-            let hold = |k: usize| b.z[b.layout.hold_index(k)];
-            let mut z: Vec<f64> = b.layout.initial_hold_index().map(|i| b.z[i]).into_iter().collect();
+            let mut z: Vec<f64> = l.initial_hold_index().map(|i| b.z[i]).into_iter().collect();
             for k in 0..kf {
-                z.extend([alteration(k), hold(k)]);
+                let (a, h) = l.leg(&b.z, k);
+                z.extend([a, h]);
             }
-            let hold_start = starts[ih + 3 * kf + 2];
-            z.extend([alteration(kf), ((first - hold_start) / manoeuvre::HOLD_UNIT).max(0.0)]);
-            let hold_end = starts[ih + 3 * kl + 3];
-            z.extend([alteration(kl), ((hold_end - last) / manoeuvre::HOLD_UNIT).max(0.0)]);
-            for k in kl + 1..b.layout.legs {
-                z.extend([alteration(k), hold(k)]);
+            let unit = manoeuvre::HOLD_UNIT;
+            z.extend([b.z[l.alteration_index(kf)], ((first - times[kf][1]) / unit).max(0.0)]);
+            z.extend([b.z[l.alteration_index(kl)], ((times[kl][2] - last) / unit).max(0.0)]);
+            for k in kl + 1..l.legs {
+                let (a, h) = l.leg(&b.z, k);
+                z.extend([a, h]);
             }
-            z.push((last - first) / manoeuvre::HOLD_UNIT);
-            let spec = self.spec(b.layout, speed);
-            let ride =
-                manoeuvre::Ride { legs_before: kf + 1, target: j, rho: spec.wanted(j) + RIDE_CLEARANCE };
-            let layout = Layout { initial_hold: b.layout.initial_hold, legs, ride: Some(ride) };
-            guesses.push((layout, z));
+            z.extend((0..l.rides.len()).map(|i| b.z[l.ride_index(i)]));
+            z.push((last - first) / unit);
+            let rho = self.spec(l, speed).wanted(j) + RIDE_CLEARANCE;
+            let Some(rides) = l.rides.then(manoeuvre::Ride { legs_before: kf + 1, target: j, rho }) else {
+                continue;
+            };
+            guesses.push((Layout { initial_hold: l.initial_hold, legs, rides }, z));
         }
-        for (layout, z) in guesses {
-            let mut spec = self.spec(layout, speed);
-            spec.max_iterations = spec.max_iterations.min(RIDE_ITERATIONS);
-            // Ranked as its rows fly it.
-            let solved = self.solve(&spec, &z);
-            let o = self.rescored(&solved);
-            if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
-                *best = Some(o);
-            }
-        }
+        guesses
     }
 
     /// Last cycle's solution as a guess for this cycle's start, picked up
@@ -813,7 +839,7 @@ impl<'a> Search<'a> {
         let layout = Layout {
             initial_hold: steady,
             legs: if self.problem.mode == crate::scenario::Mode::ReturnToRoute { 2 } else { 1 },
-            ride: None,
+            rides: manoeuvre::Rides::NONE,
         };
         let deg = std::f64::consts::PI / 180.0;
         let mut guesses = Vec::new();
@@ -965,8 +991,7 @@ impl Planner for Pmp {
             search.keep_warm_clearance(&w, &bounds);
             // Once the danger is past, no manoeuvre at all (or straight back
             // to the course) beats any warm start.
-            let back = search
-                .solve(&search.spec(Layout { initial_hold: false, legs: 0, ride: None }, problem.speed), &[]);
+            let back = search.solve(&search.spec(Layout::legs(false, 0), problem.speed), &[]);
             let o = if back.worst <= 0.0 { back } else { search.warm(&w) };
             // Where a target is beyond escape, last cycle's manoeuvre refined
             // may miss this cycle's best escape from it by a little (the two
@@ -1023,12 +1048,12 @@ impl Planner for Pmp {
             json!({
                 "initial_hold": best.layout.initial_hold,
                 "legs": best.layout.legs,
-                "boundary_arc": best.layout.ride.map(|r| json!({
+                "boundary_arcs": best.layout.rides.iter().enumerate().map(|(i, r)| json!({
                     "target": problem.targets[r.target].id,
                     "legs_before": r.legs_before,
                     "distance_m": r.rho * problem.domain.nominal_radius(),
-                    "duration_s": best.z[best.layout.len() - 1] * manoeuvre::HOLD_UNIT,
-                })),
+                    "duration_s": best.z[best.layout.ride_index(i)] * manoeuvre::HOLD_UNIT,
+                })).collect::<Vec<Value>>(),
             }),
         );
         diag.insert("solves".into(), json!(search.solves));

@@ -546,7 +546,7 @@ mod tests {
     fn the_margin_is_what_the_start_leaves() {
         let tg = |north| Target::new(1, Vec2::new(0.0, north), 0.0, 0.0);
         let p = Problem::north_at_10(vec![tg(5000.0), tg(1500.0), tg(1500.0), tg(1500.0)], 1852.0);
-        let mut spec = Spec::new(&p, Layout { initial_hold: false, legs: 1, ride: None }, 10.0);
+        let mut spec = Spec::new(&p, Layout::legs(false, 1), 10.0);
         spec.margin = 0.002;
         spec.start = (0..4).map(|j| p.start_clearance(j)).collect();
         let g = 1500.0 / 1852.0;
