@@ -34,6 +34,9 @@ fn paper(c: &mut Criterion) {
     let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
     let five = pontus::plan::pmp::Settings { max_legs: 5, boundary_arcs: false, ..Default::default() };
     g.bench_function("j34_five_legs", |b| b.iter(|| Pmp::new(five.clone()).plan(black_box(&p))));
+    // One boundary arc at most (the second, on target 4, costs its own refinement).
+    let one_arc = pontus::plan::pmp::Settings { max_boundary_arcs: 1, ..Default::default() };
+    g.bench_function("j34_one_boundary_arc", |b| b.iter(|| Pmp::new(one_arc.clone()).plan(black_box(&p))));
     // Legs only (no boundary arc), as the daemon plans by default.
     let legs = pontus::plan::pmp::Settings { boundary_arcs: false, ..Default::default() };
     g.bench_function("j34_legs_only", |b| b.iter(|| Pmp::new(legs.clone()).plan(black_box(&p))));

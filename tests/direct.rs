@@ -59,10 +59,11 @@ fn no_direct_optimum_beats_the_maximum_principle_by_1_percent_on_j2_and_j18() {
 /// j = 34, where the path rides target 13's domain for twenty minutes: with
 /// target 13 asked what the pmp plan keeps of it and the rest Dreq (3 m
 /// beyond), the direct method finds a little less path loss than pmp's
-/// plan, which rides 13's domain on a boundary arc (1358 m; with four legs
-/// and no arc 1512 m, 20 % above): dp's basin, which also rides target 4,
-/// is about 8 % better (BENCHMARKS.md). This keeps the gap within 10 % and
-/// checks that the direct plans keep what they were asked.
+/// plan, which rides 13's domain on a boundary arc and then target 4's on
+/// a second (1307 m; with 13's arc alone 1358 m, with four legs and no arc
+/// 1512 m, 20 % above): dp's basin, which also rides both, is 3 % better
+/// (1269 m, BENCHMARKS.md). This keeps the gap within 5 % and checks that
+/// the direct plans keep what they were asked.
 #[test]
 fn on_j34_the_direct_optimum_rides_target_13_closer() {
     let p = problem("lisowski2024-j34");
@@ -90,7 +91,7 @@ fn on_j34_the_direct_optimum_rides_target_13_closer() {
         best = best.min(c.path_loss);
     }
     assert!(best < mine.path_loss, "direct {best:.0} m, pmp {:.0} m", mine.path_loss);
-    assert!(mine.path_loss <= 1.10 * best, "pmp {:.0} m, direct {best:.0} m", mine.path_loss);
+    assert!(mine.path_loss <= 1.05 * best, "pmp {:.0} m, direct {best:.0} m", mine.path_loss);
 }
 
 /// Threads between targets. The seeded family's situation 2052 (five
