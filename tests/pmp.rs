@@ -75,6 +75,23 @@ fn boundary_arcs_ride_targets_13_and_4_on_j34() {
     }
 }
 
+/// Where no domain is met twice, the touch that shapes the plan most is
+/// ridden on an arc about it: the seeded family's situation 2075 (six
+/// targets) loses 3 % less path with it than with legs alone, every
+/// distance kept.
+#[test]
+fn a_single_touch_is_ridden_where_no_domain_is_met_twice() {
+    use pontus::plan::pmp::Settings;
+    let p = Problem::from_scenario(&common::random_scenario(2075, 6));
+    let plan = Pmp::default().plan(&p);
+    let c = verify(&p, &plan);
+    let arcs = plan.diagnostics["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
+    assert!(arcs >= 1, "{}", plan.diagnostics["layout"]);
+    let legs = verify(&p, &Pmp::new(Settings { boundary_arcs: false, ..Settings::default() }).plan(&p));
+    assert!(c.path_loss < 0.98 * legs.path_loss, "arc {} m, legs {} m", c.path_loss, legs.path_loss);
+    assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{} m short", c.worst_shortfall);
+}
+
 /// Where the path rides along a moving domain (j = 34: target 13 is
 /// touched again and again), more legs follow it closer: five legs lose
 /// less path than three, with the same checks passed (legs only: no

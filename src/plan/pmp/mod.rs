@@ -226,9 +226,15 @@ impl<'a> Search<'a> {
             if escaped {
                 continue;
             }
-            // Against one target the escape is one leg: turn away and run.
-            let settings =
-                Settings { max_legs: 1, max_legs_while_short: 1, samples: 0, ..self.settings.clone() };
+            // Against one target the escape is one leg: turn away and run
+            // (no boundary arc: an escape does not ride the domain it flees).
+            let settings = Settings {
+                max_legs: 1,
+                max_legs_while_short: 1,
+                samples: 0,
+                boundary_arcs: false,
+                ..self.settings.clone()
+            };
             let mut sub = Search {
                 problem: &single,
                 required: vec![self.required[j]],
@@ -661,9 +667,9 @@ impl<'a> Search<'a> {
     /// Boundary arcs: where the best plan meets one target's domain at
     /// several points on the manoeuvre (legs as a polygon along a moving
     /// domain), the same plan with a boundary arc from the first touch to
-    /// the last, the legs between them dropped, is refined too; then, where
-    /// the legs after an arc meet another target's domain (once is enough:
-    /// the legs after an arc are few), a further arc there.
+    /// the last, the legs between them dropped, is refined too; where no
+    /// domain is met more than once, an arc about the touch that shapes the
+    /// plan most. Then the same again after the arc taken, for a second.
     fn ride_along(&mut self, speed: f64, best: &mut Option<Outcome>) {
         if !self.settings.boundary_arcs {
             return;
@@ -677,7 +683,10 @@ impl<'a> Search<'a> {
                 // Ranked as its rows fly it.
                 let solved = self.solve(&spec, &z);
                 let o = self.rescored(&solved);
-                if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
+                // Not at the price of a distance the legs kept (the ranking
+                // tolerance would let a ride's rows dip below it).
+                let kept = o.worst <= 0.0 || o.worst <= b.worst;
+                if kept && best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
                     *best = Some(o);
                     improved = true;
                 }
@@ -689,8 +698,9 @@ impl<'a> Search<'a> {
     }
 
     /// [`Self::ride_along`]'s guesses from `b`: per target touched on the
-    /// manoeuvre after `b`'s last arc (twice, for a first arc), the legs up
-    /// to its first touch, an arc to its last, and the legs from there.
+    /// manoeuvre after `b`'s last arc (see there which), the legs up to its
+    /// first touch, an arc to its last (or about a single touch), and the
+    /// legs from there.
     fn ride_guesses(&self, speed: f64, b: &Outcome) -> Vec<(Layout, Vec<f64>)> {
         let l = b.layout;
         if l.legs == 0 || l.rides.len() >= manoeuvre::MAX_RIDES {
@@ -700,22 +710,30 @@ impl<'a> Search<'a> {
         let Some((times, ride_end)) = manoeuvre::leg_times(&l, &sched) else { return Vec::new() };
         let first_leg = l.rides.last().map_or(0, |r| r.legs_before);
         let leg_of = |t: f64| (first_leg..l.legs).rev().find(|&k| times[k][0] <= t).unwrap_or(first_leg);
-        let min_touches = if l.rides.is_empty() { 2 } else { 1 };
-        let targets: std::collections::BTreeSet<usize> = b
-            .multipliers
+        // Each target not ridden yet with its touches on the manoeuvre after
+        // the last arc, and their multipliers' sum: every one touched
+        // again and again, and of those touched once, the one that shapes
+        // the plan most.
+        let mut touched: std::collections::BTreeMap<usize, (Vec<f64>, f64)> = Default::default();
+        for (t, mu) in &b.multipliers {
+            if t.part == manoeuvre::Part::Manoeuvre
+                && t.t > ride_end
+                && l.rides.iter().all(|r| r.target != t.target)
+            {
+                let e = touched.entry(t.target).or_default();
+                e.0.push(t.t);
+                e.1 += mu;
+            }
+        }
+        let polygon = touched.values().any(|(ts, _)| ts.len() > 1);
+        let once = touched
             .iter()
-            .map(|(t, _)| t.target)
-            .filter(|j| l.rides.iter().all(|r| r.target != *j))
-            .collect();
+            .filter(|(_, (ts, _))| ts.len() == 1 && !polygon)
+            .max_by(|a, b| a.1.1.total_cmp(&b.1.1))
+            .map(|(&j, _)| j);
         let mut guesses = Vec::new();
-        for j in targets {
-            let touches: Vec<f64> = b
-                .multipliers
-                .iter()
-                .filter(|(t, _)| t.target == j && t.part == manoeuvre::Part::Manoeuvre && t.t > ride_end)
-                .map(|(t, _)| t.t)
-                .collect();
-            if touches.len() < min_touches {
+        for (j, (touches, _)) in touched {
+            if touches.len() < 2 && once != Some(j) {
                 continue;
             }
             let mut first = touches.iter().copied().fold(f64::INFINITY, f64::min);
