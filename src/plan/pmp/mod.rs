@@ -190,6 +190,10 @@ const RIDE_CLEARANCE: f64 = 1e-4;
 /// reach within 0.03 % of eight's path loss on j = 34 and j = 18 (0.24 %
 /// on the seeded family) in half the time.
 const RIDE_ITERATIONS: usize = 3;
+/// An arc about a single touch is tried among this many targets or more:
+/// against one or two the legs come within 0.1 % of the direct optimum
+/// (tests/direct.rs), and the refinement would cost j = 2 half its time.
+const SINGLE_TOUCH_ARC_TARGETS: usize = 3;
 /// Shortest boundary arc guessed, seconds: one about a single touch.
 const RIDE_GUESS_S: f64 = 60.0;
 
@@ -726,9 +730,10 @@ impl<'a> Search<'a> {
             }
         }
         let polygon = touched.values().any(|(ts, _)| ts.len() > 1);
+        let few = self.problem.targets.len() < SINGLE_TOUCH_ARC_TARGETS;
         let once = touched
             .iter()
-            .filter(|(_, (ts, _))| ts.len() == 1 && !polygon)
+            .filter(|(_, (ts, _))| ts.len() == 1 && !polygon && !few)
             .max_by(|a, b| a.1.1.total_cmp(&b.1.1))
             .map(|(&j, _)| j);
         let mut guesses = Vec::new();
