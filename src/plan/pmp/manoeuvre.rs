@@ -90,8 +90,12 @@ impl Rides {
     pub fn last(&self) -> Option<&Ride> {
         self.iter().last()
     }
-    /// These with `ride` after them; None when full.
+    /// These with `ride` after them; None when full, or without a leg
+    /// between the last and `ride` (the pick-up part way needs one).
     pub fn then(&self, ride: Ride) -> Option<Rides> {
+        if self.last().is_some_and(|l| ride.legs_before <= l.legs_before) {
+            return None;
+        }
         let n = self.len();
         let mut r = *self;
         *r.list.get_mut(n)? = Some(ride);
@@ -1303,6 +1307,8 @@ mod tests {
     #[test]
     fn a_manoeuvre_with_two_boundary_arcs_is_flown_and_picked_up_part_way() {
         let (p, layout, z) = two_rides();
+        let first = layout.rides.get(0).copied();
+        assert!(first.is_some_and(|r| Rides::one(r).then(r).is_none()), "two arcs with no leg between");
         let (sched, pts) = flight_in(&p, p.speed, &layout, &z, crate::plan::ROW_STEP_S);
         let Some(end) = pts.last() else { panic!("empty flight") };
         let Some((times, ride_end)) = leg_times(&layout, &sched) else { panic!("no leg times") };
