@@ -1115,34 +1115,38 @@ mod tests {
             rides: Rides::one(Ride { legs_before: 1, target: 0, rho: 1.0 }),
         };
         let z = [0.05, 2.0, -0.3, 1.0, 1.2];
-        let (sched, pts) = flight_in(&p, p.speed, &layout, &z, crate::plan::ROW_STEP_S);
-        let Some(end) = pts.last() else { panic!("empty flight") };
+        let (sched, _) = flight_in(&p, p.speed, &layout, &z, crate::plan::ROW_STEP_S);
         let ride_from: f64 = sched.iter().take_while(|a| !a.ride).map(|a| a.duration).sum();
         let ride_to = ride_from + 120.0;
         for elapsed in [100.0, ride_from + 60.0, ride_to + 50.0] {
-            let Some(at) = pts.iter().min_by(|a, b| (a.t - elapsed).abs().total_cmp(&(b.t - elapsed).abs()))
-            else {
-                panic!("no point")
-            };
-            let Some((l, z2)) = shifted(&layout, &z, &sched, at.t, 0.0) else {
-                panic!("{elapsed} s not picked up")
-            };
-            assert_eq!(z2.len(), l.len(), "{elapsed} s");
+            let l = resumed_ends_where_it_ends(&p, &layout, &z, elapsed);
             assert_eq!(!l.rides.is_empty(), elapsed < ride_to, "{elapsed} s: {l:?}");
-            // The situation then: own ship where it is, the target moved on.
-            let targets = p.targets.iter().map(|tg| Target { pos: tg.at(at.t), ..*tg }).collect();
-            let from = Problem { start: at.x.into(), targets, ..p.clone() };
-            let (_, rest) = flight_in(&from, p.speed, &l, &z2, crate::plan::ROW_STEP_S);
-            let Some(b) = rest.last() else { panic!("empty flight") };
-            let miss = (Vec2::new(b.x.east, b.x.north) - Vec2::new(end.x.east, end.x.north)).norm();
-            assert!(miss < 5.0, "{elapsed} s in: ends {miss} m off");
-            assert!(
-                (b.t + at.t - end.t).abs() < 1.0,
-                "{elapsed} s in: ends at {} s, not {}",
-                b.t + at.t,
-                end.t
-            );
         }
+    }
+
+    /// `layout` and `z` picked up `elapsed` seconds in (at the nearest
+    /// row) and flown on from there, the targets moved on: ends where the
+    /// whole ends (5 m, 1 s). Returns the layout picked up.
+    fn resumed_ends_where_it_ends(p: &Problem, layout: &Layout, z: &[f64], elapsed: f64) -> Layout {
+        let (sched, pts) = flight_in(p, p.speed, layout, z, crate::plan::ROW_STEP_S);
+        let Some(end) = pts.last() else { panic!("empty flight") };
+        let Some(at) = pts.iter().min_by(|a, b| (a.t - elapsed).abs().total_cmp(&(b.t - elapsed).abs()))
+        else {
+            panic!("no point")
+        };
+        let Some((l, z2)) = shifted(layout, z, &sched, at.t, 0.0) else {
+            panic!("{elapsed} s not picked up")
+        };
+        assert_eq!(z2.len(), l.len(), "{elapsed} s");
+        // The situation then: own ship where it is, the targets moved on.
+        let targets = p.targets.iter().map(|tg| Target { pos: tg.at(at.t), ..*tg }).collect();
+        let from = Problem { start: at.x.into(), targets, ..p.clone() };
+        let (_, rest) = flight_in(&from, p.speed, &l, &z2, crate::plan::ROW_STEP_S);
+        let Some(b) = rest.last() else { panic!("empty flight") };
+        let miss = (Vec2::new(b.x.east, b.x.north) - Vec2::new(end.x.east, end.x.north)).norm();
+        assert!(miss < 5.0, "{elapsed} s in: ends {miss} m off");
+        assert!((b.t + at.t - end.t).abs() < 1.0, "{elapsed} s in: ends at {} s, not {}", b.t + at.t, end.t);
+        l
     }
 
     fn picked_up_part_way(off: f64) {
@@ -1245,7 +1249,6 @@ mod tests {
     /// scheduled from where it ends) agrees with central differences.
     #[test]
     fn a_boundary_arc_s_sensitivities_are_its_derivatives() {
-        use crate::model::sensitivity::Dual;
         // A target coming down to starboard, met near a tangent at 250 s and
         // ridden for two minutes; then a leg 17 deg to port, and back. (Not a
         // zero alteration: a turn of nothing has an infinite derivative.)
@@ -1256,15 +1259,22 @@ mod tests {
             rides: Rides::one(Ride { legs_before: 1, target: 0, rho: 1.0 }),
         };
         let z = [0.5, 0.05, 2.0, -0.3, 1.0, 1.23];
-        let zd: Vec<Dual<6>> = z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
-        let (_, pts) = flight(&p, p.speed, &layout, &zd);
+        derivatives_are_differences(&p, &layout, &z);
+    }
+
+    /// Own ship's final east and the path loss flown from `z` over `Dual`:
+    /// each derivative matches central differences (1e-3 relative).
+    fn derivatives_are_differences(p: &Problem, layout: &Layout, z: &[f64]) {
+        use crate::model::sensitivity::Dual;
+        let zd: Vec<Dual<8>> = z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
+        let (_, pts) = flight(p, p.speed, layout, &zd);
         let Some(end) = pts.last() else { panic!("empty flight") };
-        let loss = path_loss(&p, &pts);
-        let east_of = |z: &[f64]| flight(&p, p.speed, &layout, z).1.last().map_or(f64::NAN, |q| q.x.east);
-        let loss_of = |z: &[f64]| path_loss(&p, &flight(&p, p.speed, &layout, z).1);
+        let loss = path_loss(p, &pts);
+        let east_of = |z: &[f64]| flight(p, p.speed, layout, z).1.last().map_or(f64::NAN, |q| q.x.east);
+        let loss_of = |z: &[f64]| path_loss(p, &flight(p, p.speed, layout, z).1);
         for i in 0..z.len() {
             let h = 1e-6;
-            let (mut up, mut down) = (z, z);
+            let (mut up, mut down) = (z.to_vec(), z.to_vec());
             up[i] += h;
             down[i] -= h;
             let de = (east_of(&up) - east_of(&down)) / (2.0 * h);
@@ -1310,7 +1320,6 @@ mod tests {
         let first = layout.rides.get(0).copied();
         assert!(first.is_some_and(|r| Rides::one(r).then(r).is_none()), "two arcs with no leg between");
         let (sched, pts) = flight_in(&p, p.speed, &layout, &z, crate::plan::ROW_STEP_S);
-        let Some(end) = pts.last() else { panic!("empty flight") };
         let Some((times, ride_end)) = leg_times(&layout, &sched) else { panic!("no leg times") };
         let total: f64 = sched.iter().map(|a| a.duration).sum();
         // The second arc runs from the end of leg 1's hold for 80 s.
@@ -1339,55 +1348,16 @@ mod tests {
         for elapsed in
             [100.0, first_arc.0 + 60.0, first_arc.1 + 30.0, second_arc.0 + 40.0, second_arc.1 + 50.0]
         {
-            let Some(at) = pts.iter().min_by(|a, b| (a.t - elapsed).abs().total_cmp(&(b.t - elapsed).abs()))
-            else {
-                panic!("no point")
-            };
-            let Some((l, z2)) = shifted(&layout, &z, &sched, at.t, 0.0) else {
-                panic!("{elapsed} s not picked up")
-            };
-            assert_eq!(z2.len(), l.len(), "{elapsed} s");
+            let l = resumed_ends_where_it_ends(&p, &layout, &z, elapsed);
             let left = [first_arc.1, second_arc.1].iter().filter(|&&to| elapsed < to).count();
             assert_eq!(l.rides.len(), left, "{elapsed} s: {l:?}");
-            let targets = p.targets.iter().map(|tg| Target { pos: tg.at(at.t), ..*tg }).collect();
-            let from = Problem { start: at.x.into(), targets, ..p.clone() };
-            let (_, rest) = flight_in(&from, p.speed, &l, &z2, crate::plan::ROW_STEP_S);
-            let Some(b) = rest.last() else { panic!("empty flight") };
-            let miss = (Vec2::new(b.x.east, b.x.north) - Vec2::new(end.x.east, end.x.north)).norm();
-            assert!(miss < 5.0, "{elapsed} s in: ends {miss} m off");
-            assert!(
-                (b.t + at.t - end.t).abs() < 1.0,
-                "{elapsed} s in: ends at {} s, not {}",
-                b.t + at.t,
-                end.t
-            );
         }
     }
 
     /// Every derivative through two arcs matches central differences.
     #[test]
     fn two_boundary_arcs_sensitivities_are_their_derivatives() {
-        use crate::model::sensitivity::Dual;
         let (p, layout, z) = two_rides();
-        let zd: Vec<Dual<8>> = z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
-        let (_, pts) = flight(&p, p.speed, &layout, &zd);
-        let Some(end) = pts.last() else { panic!("empty flight") };
-        let loss = path_loss(&p, &pts);
-        let east_of = |z: &[f64]| flight(&p, p.speed, &layout, z).1.last().map_or(f64::NAN, |q| q.x.east);
-        let loss_of = |z: &[f64]| path_loss(&p, &flight(&p, p.speed, &layout, z).1);
-        for i in 0..z.len() {
-            let h = 1e-6;
-            let (mut up, mut down) = (z.clone(), z.clone());
-            up[i] += h;
-            down[i] -= h;
-            let de = (east_of(&up) - east_of(&down)) / (2.0 * h);
-            let dl = (loss_of(&up) - loss_of(&down)) / (2.0 * h);
-            assert!(
-                (end.x.east.d[i] - de).abs() < 1e-3 * (1.0 + de.abs()),
-                "d east/dz{i}: {} vs {de}",
-                end.x.east.d[i]
-            );
-            assert!((loss.d[i] - dl).abs() < 1e-3 * (1.0 + dl.abs()), "d loss/dz{i}: {} vs {dl}", loss.d[i]);
-        }
+        derivatives_are_differences(&p, &layout, &z);
     }
 }
