@@ -67,22 +67,43 @@ impl From<StateOf<f64>> for ShipState {
     }
 }
 
-/// Below this turn (rad) a stage's heading takes its sine and cosine from
-/// the step's by [`turned`]: the series' first omitted terms are below
-/// 3e-15 there.
-const SMALL_TURN: f64 = 0.1;
+/// Below this turn (rad) a heading takes its sine and cosine from a
+/// nearby one's by [`turned`]: the series' first omitted terms are below
+/// 6e-16 there.
+const SMALL_TURN: f64 = 0.2;
 
 /// `(sin, cos)` of a heading `turn` radians on from the one whose sine and
 /// cosine are `(s, c)`: the angle sum, with the small turn's sine to the
-/// seventh power and cosine to the eighth.
+/// ninth power and cosine to the tenth.
 fn turned((s, c): (f64, f64), turn: f64) -> (f64, f64) {
     let d2 = turn * turn;
-    let sin = turn * ((((d2 * (-1.0 / 42.0) + 1.0) * d2 * (-1.0 / 20.0)) + 1.0) * d2 * (-1.0 / 6.0) + 1.0);
-    let cos = (((((d2 * (-1.0 / 56.0) + 1.0) * d2 * (-1.0 / 30.0)) + 1.0) * d2 * (-1.0 / 12.0)) + 1.0)
+    let sin = turn
+        * ((((d2 * (-1.0 / 72.0) + 1.0) * d2 * (-1.0 / 42.0) + 1.0) * d2 * (-1.0 / 20.0) + 1.0)
+            * d2
+            * (-1.0 / 6.0)
+            + 1.0);
+    let cos = ((((d2 * (-1.0 / 90.0) + 1.0) * d2 * (-1.0 / 56.0) + 1.0) * d2 * (-1.0 / 30.0) + 1.0)
+        * d2
+        * (-1.0 / 12.0)
+        + 1.0)
         * d2
         * (-0.5)
         + 1.0;
     (s * cos + c * sin, c * cos - s * sin)
+}
+
+/// The sine and cosine of heading `to` from those of heading `from`
+/// (`sc`): by [`turned`] over a small turn, else afresh. A flight carries
+/// them from step to step this way instead of one sincos a step (the
+/// angle sums drift by about an ulp a step).
+pub fn sin_cos_on<S: Scalar>(sc: (S, S), from: S, to: S) -> (S, S) {
+    let turn = to.value() - from.value();
+    if turn.abs() <= SMALL_TURN {
+        let (s, c) = turned((sc.0.value(), sc.1.value()), turn);
+        to.sin_cos_valued(s, c)
+    } else {
+        to.sin_cos()
+    }
 }
 
 /// One RK4 step of `dt` seconds at constant speed and rudder, over any
@@ -221,6 +242,42 @@ mod tests {
             }
         }
         assert!(worst < 1e-11, "{worst}");
+    }
+
+    /// Carried step to step by [`sin_cos_on`] over a long, turning flight,
+    /// the sine and cosine stay those of the heading, to 1e-13.
+    #[test]
+    fn carried_sine_and_cosine_stay_the_heading_s() {
+        let p = ShipParams::DEFAULT;
+        let mut x = StateOf { east: 0.0, north: 0.0, psi: 2.0, r: 0.0 };
+        let mut sc = x.psi.sin_cos();
+        let mut worst: f64 = 0.0;
+        let mut fresh = 0;
+        for i in 0..5000 {
+            // Full rudder one way and the other, held for 60 s each.
+            let rudder = if (i / 12) % 2 == 0 { p.max_rudder } else { -p.max_rudder };
+            let next = rk4_held(&p, &x, sc, 7.0, rudder, 5.0);
+            if (next.psi - x.psi).abs() > SMALL_TURN {
+                fresh += 1;
+            }
+            sc = sin_cos_on(sc, x.psi, next.psi);
+            x = next;
+            worst = worst.max((sc.0 - x.psi.sin()).abs()).max((sc.1 - x.psi.cos()).abs());
+        }
+        assert!(worst < 1e-13, "{worst}");
+        // Both branches were taken: the series and a fresh sincos.
+        assert!(fresh > 0 && fresh < 5000, "{fresh}");
+    }
+
+    /// The series of a small turn is the angle sum to an ulp or two.
+    #[test]
+    fn small_turns_are_the_angle_sum() {
+        for i in 0..=400 {
+            let turn = SMALL_TURN * (i as f64 / 200.0 - 1.0);
+            let (s, c) = turned(1.1f64.sin_cos(), turn);
+            assert!((s - (1.1 + turn).sin()).abs() < 1e-15, "{turn}");
+            assert!((c - (1.1 + turn).cos()).abs() < 1e-15, "{turn}");
+        }
     }
 
     #[test]

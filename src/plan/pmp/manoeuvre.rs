@@ -17,7 +17,7 @@
 use super::turn::turn;
 use crate::geo::Vec2;
 use crate::model::closest_on_ray;
-use crate::model::integrate::{StateOf, rk4};
+use crate::model::integrate::{StateOf, rk4_held, sin_cos_on};
 use crate::model::sensitivity::Scalar;
 use crate::model::{RudderArc, closest_on_segment};
 use crate::plan::Problem;
@@ -269,7 +269,13 @@ pub fn flight_in<S: Scalar>(
         return (sched, pts);
     };
     let mut sched = first_legs(problem, layout, z, first.legs_before, None);
-    let mut pts = fly(problem, speed, &sched);
+    // Room for every point at once: a ride's points are large in `Dual`,
+    // and growing the vector would copy them.
+    let pieces: usize = (0..layout.rides.len())
+        .map(|i| (z[layout.ride_index(i)].value() * HOLD_UNIT / piece_s).clamp(0.0, 1e5) as usize + 2)
+        .sum();
+    let mut pts = Vec::with_capacity(pieces + (3 * layout.legs + 4) * TURN_STEPS);
+    fly_into(problem, speed, &sched, &mut pts);
     let n = layout.rides.len();
     for (i, ride) in layout.rides.iter().enumerate() {
         let Some(&Point { mut t, mut x }) = pts.last() else { break };
@@ -284,10 +290,12 @@ pub fn flight_in<S: Scalar>(
         // (a smooth function of z over `Dual`): in the search's pieces, and
         // in the rows', as the rows hold it.
         let limit = problem.ship.max_rudder;
+        let mut sc = x.psi.sin_cos();
         for dt in pieces {
-            let sc = x.psi.sin_cos();
             let rudder = ride_rudder(problem, ride, &x, sc, t, speed);
-            x = crate::model::integrate::rk4_held(&problem.ship, &x, sc, speed, rudder, dt);
+            let next = rk4_held(&problem.ship, &x, sc, speed, rudder, dt);
+            sc = sin_cos_on(sc, x.psi, next.psi);
+            x = next;
             t = t + dt;
             pts.push(Point { t, x });
             let applied = rudder.value().clamp(-limit, limit);
@@ -585,6 +593,13 @@ pub fn arc_steps<S: Scalar>(a: &Arc<S>, r: f64) -> usize {
 
 /// Flies the schedule at `speed`: every RK4 step point, starting at t = 0.
 pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Point<S>> {
+    let mut out = Vec::with_capacity(arcs.len() * TURN_STEPS + 1);
+    fly_into(problem, speed, arcs, &mut out);
+    out
+}
+
+/// [`fly`] into `out`.
+fn fly_into<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>], out: &mut Vec<Point<S>>) {
     let s = problem.start;
     let x = StateOf {
         east: S::constant(s.pos.east),
@@ -593,10 +608,8 @@ pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Poi
         r: S::constant(s.r),
     };
     let t = S::constant(0.0);
-    let mut out = Vec::with_capacity(arcs.len() * TURN_STEPS + 1);
     out.push(Point { t, x });
-    fly_on(problem, speed, arcs, t, x, &mut out);
-    out
+    fly_on(problem, speed, arcs, t, x, out);
 }
 
 /// Flies `arcs` on from state `x` at time `t`, pushing every step point.
@@ -608,11 +621,15 @@ fn fly_on<S: Scalar>(
     mut x: StateOf<S>,
     out: &mut Vec<Point<S>>,
 ) {
+    let mut sc = x.psi.sin_cos();
     for a in arcs {
         let n = arc_steps(a, x.r.value());
         let dt = a.duration * (1.0 / n as f64);
+        let rudder = S::constant(a.rudder);
         for _ in 0..n {
-            x = rk4(&problem.ship, &x, speed, a.rudder, dt);
+            let next = rk4_held(&problem.ship, &x, sc, speed, rudder, dt);
+            sc = sin_cos_on(sc, x.psi, next.psi);
+            x = next;
             t = t + dt;
             out.push(Point { t, x });
         }
