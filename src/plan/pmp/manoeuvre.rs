@@ -701,7 +701,7 @@ pub const CONTINUATION: usize = usize::MAX;
 /// for them to be two touch points rather than one: a path that curves
 /// around a domain has a local minimum on every chord of the flight, and
 /// those are the discretisation's, not the path's.
-const PROMINENCE: f64 = 0.005;
+pub const PROMINENCE: f64 = 0.005;
 
 /// Every touch point closer than `limit(j)`: each local minimum of target
 /// j's distance along the manoeuvre and its continuation that stands out

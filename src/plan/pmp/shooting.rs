@@ -16,7 +16,8 @@
 //! of the flown schedule ([`crate::model::sensitivity`]).
 
 use super::manoeuvre::{
-    Layout, Point, Touch, final_deviation, flight, flight_in, path_loss, touch_points, touch_rho, touches,
+    Layout, PROMINENCE, Point, Touch, final_deviation, flight, flight_in, path_loss, touch_points, touch_rho,
+    touches,
 };
 use crate::model::sensitivity::{Dual, MAX_PARAMS};
 use crate::plan::Problem;
@@ -257,7 +258,11 @@ impl<'a> Spec<'a> {
         let mut f = path_loss(self.problem, &pts) / ds;
         let s = if self.shortfall_first { z[nl] } else { 0.0 };
         f += SHORTFALL_WEIGHT * s;
-        let mut violation: f64 = touch_points(self.problem, &pts, |j| self.wanted(j) - s + WATCH)
+        // Only violated touches count, so the scan may stop short of the
+        // watch: twice the prominence beyond the requirement, every skipped
+        // stretch of the flight still parts two violated touches as the
+        // full scan would, and the sum is the same.
+        let mut violation: f64 = touch_points(self.problem, &pts, |j| self.wanted(j) - s + 2.0 * PROMINENCE)
             .iter()
             .map(|(_, t)| (self.wanted(t.target) - s - t.rho).max(0.0))
             .sum();
