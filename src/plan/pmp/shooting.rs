@@ -175,8 +175,11 @@ impl<'a> Spec<'a> {
             2 => self.eval_n::<2>(z),
             3 => self.eval_n::<3>(z),
             4..=5 => self.eval_n::<5>(z),
-            6..=MAX_PARAMS => self.eval_n::<MAX_PARAMS>(z),
-            9..=11 => self.eval_n::<11>(z),
+            6..=7 => self.eval_n::<7>(z),
+            8 => self.eval_n::<MAX_PARAMS>(z),
+            9 => self.eval_n::<9>(z),
+            10 => self.eval_n::<10>(z),
+            11 => self.eval_n::<11>(z),
             _ => self.eval_n::<MAX_UNKNOWNS>(z),
         }
     }
