@@ -172,8 +172,8 @@ pub fn turn<S: Scalar>(p: &ShipParams, rate: S, change: S) -> Turn<S> {
     };
     let sign = if starboard { 1.0 } else { -1.0 };
     let (rs, want) = (rate * sign, change * sign);
-    if let Some(r1) = (rv == 0.0).then(|| rest_peak(p, want.value())).flatten() {
-        return from_rest(p, sign, want, r1);
+    if let Some((r1, at_rest)) = (rv == 0.0).then(|| rest_peak(p, want.value())).flatten() {
+        return from_rest(p, sign, want, r1, at_rest);
     }
     let m = p.max_rudder;
     let (r1, h, dh) = newton_peak(p, rs.value(), want.value());
@@ -198,6 +198,18 @@ struct RestTurns {
     step: f64,
     /// Peak rates at `u = i * step`.
     peaks: Vec<f64>,
+    /// The antiderivatives of 1/Q and r/Q at r = 0 of the full-rudder arc
+    /// and of the counter-rudder arc (every turn from rest starts and ends
+    /// at r = 0).
+    at_rest: [(f64, f64); 2],
+}
+
+/// The quadratics of a starboard turn's two arcs while the rate is >= 0:
+/// full rudder, then counter rudder (as [`arc`] builds them).
+fn starboard_arcs(p: &ShipParams) -> [Quadratic; 2] {
+    let c = p.gain * p.max_rudder;
+    let q = |gamma| Quadratic { alpha: -p.nonlinearity, beta: -1.0, gamma };
+    [q(c), q(-c)]
 }
 
 /// Heading changes beyond this (rad) are iterated, not looked up: close to
@@ -215,7 +227,8 @@ impl RestTurns {
                 if i == 0 { 0.0 } else { newton_peak(p, 0.0, u * u).0 }
             })
             .collect();
-        RestTurns { ship: *p, step, peaks }
+        let [up, down] = starboard_arcs(p);
+        RestTurns { ship: *p, step, peaks, at_rest: [up.f01(0.0), down.f01(0.0)] }
     }
 }
 
@@ -226,8 +239,9 @@ thread_local! {
 }
 
 /// The peak rate of a starboard turn from rest changing the heading by
-/// `change` (> 0), to within about 1e-7 rad/s; `None` beyond the table.
-fn rest_peak(p: &ShipParams, change: f64) -> Option<f64> {
+/// `change` (> 0), to within about 1e-7 rad/s, with the table's
+/// antiderivatives at rest; `None` beyond the table.
+fn rest_peak(p: &ShipParams, change: f64) -> Option<(f64, [(f64, f64); 2])> {
     if !(change > 0.0 && change < REST_TABLE_MAX_CHANGE) {
         return None;
     }
@@ -240,7 +254,7 @@ fn rest_peak(p: &ShipParams, change: f64) -> Option<f64> {
         let x = change.sqrt() / t.step;
         let i = (x as usize).min(t.peaks.len() - 2);
         let f = x - i as f64;
-        Some(t.peaks[i] * (1.0 - f) + t.peaks[i + 1] * f)
+        Some((t.peaks[i] * (1.0 - f) + t.peaks[i + 1] * f, t.at_rest))
     })
 }
 
@@ -248,12 +262,22 @@ fn rest_peak(p: &ShipParams, change: f64) -> Option<f64> {
 /// the looked-up peak `r1`: one Newton step on the closed form, applied to
 /// the durations to first order (the step is ~1e-7, so its square is far
 /// below any tolerance), carries both the correction and the derivatives.
-fn from_rest<S: Scalar>(p: &ShipParams, sign: f64, want: S, mut r1: f64) -> Turn<S> {
+fn from_rest<S: Scalar>(
+    p: &ShipParams,
+    sign: f64,
+    want: S,
+    mut r1: f64,
+    at_rest: [(f64, f64); 2],
+) -> Turn<S> {
     let m = p.max_rudder;
     let t = p.time_constant;
+    let [up, down] = starboard_arcs(p);
+    let [(t0_up, h0_up), (t0_down, h0_down)] = at_rest;
     let at = |r1: f64| {
-        let (t1, h1) = arc(p, m, 0.0, r1);
-        let (t2, h2) = arc(p, -m, r1, 0.0);
+        // `arc` from rest to r1 and back, its values at rest looked up.
+        let ((tu, hu), (td, hd)) = (up.f01(r1), down.f01(r1));
+        let (t1, h1) = ((tu - t0_up) * t, (hu - h0_up) * t);
+        let (t2, h2) = ((t0_down - td) * t, (h0_down - hd) * t);
         let q1 = p.gain * m - r1 - p.nonlinearity * r1 * r1.abs();
         let q2 = -p.gain * m - r1 - p.nonlinearity * r1 * r1.abs();
         (t1, t2, h1 + h2, q1, q2, t * r1 * (1.0 / q1 - 1.0 / q2))
