@@ -871,7 +871,6 @@ impl<'a> Scan<'a> {
                 Vec2::new(hi.east.max(p.x.east), hi.north.max(p.x.north)),
             )
         };
-        let (lo, hi) = points.iter().fold(empty, grow);
         let mut chunks = Vec::with_capacity(points.len() / CHUNK_SEGMENTS + 1);
         let mut first = 0;
         while first + 1 < points.len() {
@@ -880,6 +879,17 @@ impl<'a> Scan<'a> {
             chunks.push((first, end, clo, chi));
             first = end;
         }
+        // The whole flight's box is its chunks' (one point has no chunk).
+        let (lo, hi) = if chunks.is_empty() {
+            points.iter().fold(empty, grow)
+        } else {
+            chunks.iter().fold(empty, |(lo, hi), &(_, _, clo, chi)| {
+                (
+                    Vec2::new(lo.east.min(clo.east), lo.north.min(clo.north)),
+                    Vec2::new(hi.east.max(chi.east), hi.north.max(chi.north)),
+                )
+            })
+        };
         let (reach, shift) = match problem.domain {
             crate::model::Domain::Circle { radius } => (radius, 0.0),
             crate::model::Domain::Ellipse { along, across, ahead } => (along.max(across), ahead.abs()),
