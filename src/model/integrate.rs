@@ -115,6 +115,9 @@ pub fn rk4<S: Scalar>(p: &ShipParams, x: &StateOf<S>, speed: f64, rudder: f64, d
 /// [`rk4`] with the rudder itself a scalar (a control law's, carrying its
 /// sensitivities), clamped here to the limit: at the limit it is a
 /// constant. `sc` is the sine and cosine of `x.psi` (the law's own).
+// Inlined into each flight: returned by value, a step's `Dual` state was
+// copied with memcpy (6 % of a plan's instructions).
+#[inline(always)]
 pub fn rk4_held<S: Scalar>(
     p: &ShipParams,
     x: &StateOf<S>,
