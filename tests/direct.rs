@@ -123,6 +123,30 @@ fn threads_between_targets_are_found() {
     }
 }
 
+/// Where no domain is met twice, the two touches that shape the plan most
+/// each get an arc guess. Situation 1002 (three targets) is shaped by the
+/// second: with the largest alone pmp lost 635.0 m, 4.5 % above the direct
+/// optimum (607.4 m from pmp's plan); with both 608.2 m, within 1 %.
+#[test]
+fn the_second_single_touch_gets_its_arc_too() {
+    let p = Problem::from_scenario(&common::random_scenario(1002, 3));
+    let pmp = Pmp::default().plan(&p);
+    let mine = verify(&p, &pmp);
+    assert!(pmp.feasible);
+    let arcs = pmp.diagnostics["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
+    assert!(arcs >= 1, "{}", pmp.diagnostics["layout"]);
+    let asked = direct::asked_beyond_dreq(&p, 3.0);
+    let mut best = f64::INFINITY;
+    for start in [pmp.clone(), Dp::default().plan(&p)] {
+        let (plan, c) = direct_from(&p, &start, asked.clone());
+        if plan.feasible {
+            best = best.min(c.path_loss);
+        }
+    }
+    assert!(best.is_finite(), "no feasible direct optimum");
+    assert!(mine.path_loss <= 1.01 * best + 1.0, "pmp {:.1} m, direct optimum {best:.1} m", mine.path_loss);
+}
+
 /// The direct method's gradient (the discrete adjoint) is the objective's:
 /// against forward differences on j = 2 from the pmp plan, penalties on.
 #[test]

@@ -196,6 +196,15 @@ const RIDE_ITERATIONS: usize = 3;
 const SINGLE_TOUCH_ARC_TARGETS: usize = 3;
 /// Shortest boundary arc guessed, seconds: one about a single touch.
 const RIDE_GUESS_S: f64 = 60.0;
+/// Single touches given an arc guess where no domain is met twice: those
+/// of the largest multipliers. The largest alone missed situation 1002's
+/// (three targets): 4.5 % above the direct optimum, 0.13 % with two.
+const SINGLE_TOUCH_ARC_GUESSES: usize = 2;
+/// Plans each round of arcs goes on from: the best and the next. From the
+/// best alone (greedy), the first arc taken can lead the second round
+/// away from a better pair (with two single-touch guesses, situation 2079
+/// lost 3.3 % more path that way).
+const RIDE_BEAM: usize = 2;
 
 impl<'a> Search<'a> {
     /// Each target's unavoidable shortfall at `speed`, normalised: what the
@@ -672,32 +681,42 @@ impl<'a> Search<'a> {
     /// several points on the manoeuvre (legs as a polygon along a moving
     /// domain), the same plan with a boundary arc from the first touch to
     /// the last, the legs between them dropped, is refined too; where no
-    /// domain is met more than once, an arc about the touch that shapes the
-    /// plan most. Then the same again after the arc taken, for a second.
+    /// domain is met more than once, arcs about the touches that shape the
+    /// plan most. Then the same again after each of the two best plans
+    /// with an arc, for a second.
     fn ride_along(&mut self, speed: f64, best: &mut Option<Outcome>) {
         if !self.settings.boundary_arcs {
             return;
         }
+        let Some(b) = best.clone() else { return };
+        let mut beam = vec![b];
         for _ in 0..self.settings.max_boundary_arcs.min(manoeuvre::MAX_RIDES) {
-            let Some(b) = best.clone() else { return };
-            let mut improved = false;
-            for (layout, z) in self.ride_guesses(speed, &b) {
-                let mut spec = self.spec(layout, speed);
-                spec.max_iterations = spec.max_iterations.min(RIDE_ITERATIONS);
-                // Ranked as its rows fly it.
-                let solved = self.solve(&spec, &z);
-                let o = self.rescored(&solved);
-                // Not at the price of a distance the legs kept (the ranking
-                // tolerance would let a ride's rows dip below it).
-                let kept = o.worst <= 0.0 || o.worst <= b.worst;
-                if kept && best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
-                    *best = Some(o);
-                    improved = true;
+            let mut next = Vec::new();
+            for b in &beam {
+                for (layout, z) in self.ride_guesses(speed, b) {
+                    let mut spec = self.spec(layout, speed);
+                    spec.max_iterations = spec.max_iterations.min(RIDE_ITERATIONS);
+                    // Ranked as its rows fly it.
+                    let solved = self.solve(&spec, &z);
+                    let o = self.rescored(&solved);
+                    // Not at the price of a distance the legs kept (the ranking
+                    // tolerance would let a ride's rows dip below it).
+                    let kept = o.worst <= 0.0 || o.worst <= b.worst;
+                    if !kept || !better(&o, b, self.tol) {
+                        continue;
+                    }
+                    if best.as_ref().is_none_or(|best| better(&o, best, self.tol)) {
+                        *best = Some(o.clone());
+                    }
+                    next.push(o);
                 }
             }
-            if !improved {
+            if next.is_empty() {
                 return;
             }
+            self.rank(&mut next);
+            next.truncate(RIDE_BEAM);
+            beam = next;
         }
     }
 
@@ -716,8 +735,8 @@ impl<'a> Search<'a> {
         let leg_of = |t: f64| (first_leg..l.legs).rev().find(|&k| times[k][0] <= t).unwrap_or(first_leg);
         // Each target not ridden yet with its touches on the manoeuvre after
         // the last arc, and their multipliers' sum: every one touched
-        // again and again, and of those touched once, the one that shapes
-        // the plan most.
+        // again and again, and of those touched once (where none is touched
+        // twice), the two that shape the plan most.
         let mut touched: std::collections::BTreeMap<usize, (Vec<f64>, f64)> = Default::default();
         for (t, mu) in &b.multipliers {
             if t.part == manoeuvre::Part::Manoeuvre
@@ -731,14 +750,16 @@ impl<'a> Search<'a> {
         }
         let polygon = touched.values().any(|(ts, _)| ts.len() > 1);
         let few = self.problem.targets.len() < SINGLE_TOUCH_ARC_TARGETS;
-        let once = touched
+        let mut singles: Vec<(usize, f64)> = touched
             .iter()
             .filter(|(_, (ts, _))| ts.len() == 1 && !polygon && !few)
-            .max_by(|a, b| a.1.1.total_cmp(&b.1.1))
-            .map(|(&j, _)| j);
+            .map(|(&j, (_, mu))| (j, *mu))
+            .collect();
+        singles.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let once: Vec<usize> = singles.iter().take(SINGLE_TOUCH_ARC_GUESSES).map(|s| s.0).collect();
         let mut guesses = Vec::new();
         for (j, (touches, _)) in touched {
-            if touches.len() < 2 && once != Some(j) {
+            if touches.len() < 2 && !once.contains(&j) {
                 continue;
             }
             let mut first = touches.iter().copied().fold(f64::INFINITY, f64::min);
