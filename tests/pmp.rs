@@ -75,19 +75,28 @@ fn boundary_arcs_ride_targets_13_and_4_on_j34() {
     }
 }
 
-/// Where no domain is met twice, the touch that shapes the plan most is
-/// ridden on an arc about it: the seeded family's situation 2075 (six
-/// targets) loses 3 % less path with it than with legs alone, every
-/// distance kept.
+/// Where no domain is met twice, the touches that shape the plan most are
+/// ridden on arcs about them: the seeded family's situation 2032 (25
+/// targets), whose legs meet three domains once each, loses 3.8 % less path
+/// with them than with legs alone (564 m), every distance kept.
 #[test]
 fn a_single_touch_is_ridden_where_no_domain_is_met_twice() {
     use pontus::plan::pmp::Settings;
-    let p = Problem::from_scenario(&common::random_scenario(2075, 6));
+    let p = Problem::from_scenario(&common::random_scenario(2032, 25));
+    let legs_plan = Pmp::new(Settings { boundary_arcs: false, ..Settings::default() }).plan(&p);
+    // The premise: the legs meet no domain twice on the manoeuvre.
+    let mut touches = std::collections::BTreeMap::new();
+    for c in legs_plan.diagnostics["constraining_targets"].as_array().into_iter().flatten() {
+        if c["part"] == "manoeuvre" {
+            *touches.entry(c["target"].as_u64()).or_insert(0) += 1;
+        }
+    }
+    assert!(!touches.is_empty() && touches.values().all(|&k| k == 1), "touches {touches:?}");
+    let legs = verify(&p, &legs_plan);
     let plan = Pmp::default().plan(&p);
     let c = verify(&p, &plan);
     let arcs = plan.diagnostics["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
     assert!(arcs >= 1, "{}", plan.diagnostics["layout"]);
-    let legs = verify(&p, &Pmp::new(Settings { boundary_arcs: false, ..Settings::default() }).plan(&p));
     assert!(c.path_loss < 0.98 * legs.path_loss, "arc {} m, legs {} m", c.path_loss, legs.path_loss);
     assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{} m short", c.worst_shortfall);
 }
