@@ -76,13 +76,13 @@ fn boundary_arcs_ride_targets_13_and_4_on_j34() {
 }
 
 /// Where no domain is met twice, the touches that shape the plan most are
-/// ridden on arcs about them: the seeded family's situation 2032 (25
-/// targets), whose legs meet three domains once each, loses 3.8 % less path
-/// with them than with legs alone (564 m), every distance kept.
+/// ridden on arcs about them: the seeded family's situation 2079 (34
+/// targets), whose legs meet three domains once each, loses 5.4 % less path
+/// with them than with legs alone (2888 m), every distance kept.
 #[test]
 fn a_single_touch_is_ridden_where_no_domain_is_met_twice() {
     use pontus::plan::pmp::Settings;
-    let p = Problem::from_scenario(&common::random_scenario(2032, 25));
+    let p = Problem::from_scenario(&common::random_scenario(2079, 34));
     let legs_plan = Pmp::new(Settings { boundary_arcs: false, ..Settings::default() }).plan(&p);
     // The premise: the legs meet no domain twice on the manoeuvre.
     let mut touches = std::collections::BTreeMap::new();
