@@ -411,9 +411,6 @@ pub fn shifted(
     if !layout.rides.is_empty() {
         return shifted_ride(layout, z, sched, elapsed);
     }
-    if sched.len() < layout.initial_hold as usize + 3 * layout.legs {
-        return None;
-    }
     let legs = layout.legs;
     let from = |first: usize, head: Vec<f64>| {
         let size = head.len() + 2 * legs;
@@ -425,19 +422,16 @@ pub fn shifted(
         out.resize(size, 0.0);
         out
     };
-    let mut t = 0.0;
-    if layout.initial_hold {
-        t = sched[0].duration;
-        if elapsed < t {
-            let rest = (t - elapsed) / HOLD_UNIT;
-            // (On the course, the hold is a wait before the first turn.)
-            if legs < super::MAX_LEGS && wrap_pi(hold_heading).abs() > OFF_COURSE {
-                return Some((Layout::legs(false, legs + 1), from(0, vec![hold_heading, rest])));
-            }
-            return Some((*layout, from(0, vec![rest])));
+    let times = timeline(layout, sched)?;
+    if layout.initial_hold && elapsed < times.hold_end {
+        let rest = (times.hold_end - elapsed) / HOLD_UNIT;
+        // (On the course, the hold is a wait before the first turn.)
+        if legs < super::MAX_LEGS && wrap_pi(hold_heading).abs() > OFF_COURSE {
+            return Some((Layout::legs(false, legs + 1), from(0, vec![hold_heading, rest])));
         }
+        return Some((*layout, from(0, vec![rest])));
     }
-    let (k, left) = leg_under_way(sched, layout.initial_hold as usize, t, 0..legs, elapsed).ok()?;
+    let (k, left) = times.leg_under_way(0..legs, elapsed)?;
     let mut z = from(k, Vec::new());
     if let Some(left) = left {
         z[1] = left;
@@ -445,46 +439,18 @@ pub fn shifted(
     Some((Layout::legs(false, legs), z))
 }
 
-/// Where `elapsed` falls among legs `legs`, whose arcs (three a leg) start
-/// at `sched[first]` and at time `t`: `Ok((k, None))` still turning onto
-/// leg k (its turn is flown on from the rate now), `Ok((k, Some(left)))` on
-/// leg k's hold with `left` of it (hold units); `Err(end)` past them all,
-/// `end` the time they end.
-fn leg_under_way(
-    sched: &[Arc<f64>],
-    first: usize,
-    mut t: f64,
-    legs: std::ops::Range<usize>,
-    elapsed: f64,
-) -> Result<(usize, Option<f64>), f64> {
-    let start = legs.start;
-    for k in legs {
-        let base = first + 3 * (k - start);
-        let turned = t + sched[base].duration + sched[base + 1].duration;
-        t = turned + sched[base + 2].duration;
-        if elapsed < turned {
-            return Ok((k, None));
-        }
-        if elapsed < t {
-            return Ok((k, Some((t - elapsed) / HOLD_UNIT)));
-        }
-    }
-    Err(t)
-}
-
 /// [`shifted`] for a layout with boundary arcs: on a leg, the leg under
 /// way and the rest (the legs and arcs passed dropped); on an arc, what is
 /// left of it first, then the rest; past the last arc, the legs after it,
 /// as [`shifted`] picks up legs.
 fn shifted_ride(layout: &Layout, z: &[f64], sched: &[Arc<f64>], elapsed: f64) -> Option<(Layout, Vec<f64>)> {
-    let ih = layout.initial_hold as usize;
     if layout.rides.iter().any(|r| r.legs_before > layout.legs) {
         return None;
     }
-    let mut t = if layout.initial_hold { sched.first()?.duration } else { 0.0 };
-    if elapsed < t {
+    let times = timeline(layout, sched)?;
+    if elapsed < times.hold_end {
         let mut z2 = z.to_vec();
-        z2[0] = (t - elapsed) / HOLD_UNIT;
+        z2[0] = (times.hold_end - elapsed) / HOLD_UNIT;
         return Some((*layout, z2));
     }
     // Legs `from` on (the first with `left` of its hold, if given), and the
@@ -510,48 +476,69 @@ fn shifted_ride(layout: &Layout, z: &[f64], sched: &[Arc<f64>], elapsed: f64) ->
         }
         Some((Layout { initial_hold: false, legs: out.len().saturating_sub(rides.len()) / 2, rides }, out))
     };
-    // Walk the segments: legs, an arc, legs, ...
-    let (mut at, mut leg) = (ih, 0);
-    for (i, ride) in layout.rides.iter().enumerate() {
-        let until = ride.legs_before;
-        if sched.len() < at + 3 * (until - leg) {
-            return None;
+    // Legs, an arc, legs, ...: the first part not over yet.
+    let mut leg = 0;
+    for (i, (ride, &end)) in layout.rides.iter().zip(&times.ride_ends).enumerate() {
+        if let Some((k, left)) = times.leg_under_way(leg..ride.legs_before, elapsed) {
+            return rest(k, left, i, None);
         }
-        match leg_under_way(sched, at, t, leg..until, elapsed) {
-            Ok((k, left)) => return rest(k, left, i, None),
-            Err(end) => t = end,
+        leg = ride.legs_before;
+        if elapsed < end {
+            return rest(leg, None, i, Some((end - elapsed) / HOLD_UNIT));
         }
-        at += 3 * (until - leg);
-        leg = until;
-        let pieces = sched.get(at..)?.iter().take_while(|a| a.ride).count();
-        let ride_end = t + sched[at..at + pieces].iter().map(|a| a.duration).sum::<f64>();
-        if elapsed < ride_end {
-            return rest(leg, None, i, Some((ride_end - elapsed) / HOLD_UNIT));
-        }
-        at += pieces;
-        t = ride_end;
     }
-    if sched.len() < at + 3 * (layout.legs - leg) {
-        return None;
-    }
-    let (k, left) = leg_under_way(sched, at, t, leg..layout.legs, elapsed).ok()?;
+    let (k, left) = times.leg_under_way(leg..layout.legs, elapsed)?;
     rest(k, left, layout.rides.len(), None)
 }
 
-/// When each leg of `layout` (flown as `sched`) starts its turn, starts
-/// its hold and ends it, seconds; and when its last boundary arc ends (0
-/// without one). None if `sched` is not `layout`'s.
-pub fn leg_times(layout: &Layout, sched: &[Arc<f64>]) -> Option<(Vec<[f64; 3]>, f64)> {
-    let mut t = if layout.initial_hold { sched.first()?.duration } else { 0.0 };
-    let mut at = layout.initial_hold as usize;
+/// When each part of a manoeuvre ends, seconds: the walk over a schedule's
+/// segments that picking a plan up part way and placing arc guesses share.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timeline {
+    /// The end of the initial hold (0 without one).
+    pub hold_end: f64,
+    /// Each leg's turn start, hold start and hold end.
+    pub legs: Vec<[f64; 3]>,
+    /// Each boundary arc's end.
+    pub ride_ends: Vec<f64>,
+}
+
+impl Timeline {
+    /// When the last boundary arc ends (0 without one).
+    pub fn ride_end(&self) -> f64 {
+        self.ride_ends.last().copied().unwrap_or(0.0)
+    }
+
+    /// The first of `legs` not over at `elapsed`, with what is left of its
+    /// hold in hold units if the turn onto it is done; None if all are.
+    fn leg_under_way(&self, legs: std::ops::Range<usize>, elapsed: f64) -> Option<(usize, Option<f64>)> {
+        legs.into_iter().find_map(|k| {
+            let [_, hold_start, hold_end] = *self.legs.get(k)?;
+            if elapsed < hold_start {
+                Some((k, None))
+            } else if elapsed < hold_end {
+                Some((k, Some((hold_end - elapsed) / HOLD_UNIT)))
+            } else {
+                None
+            }
+        })
+    }
+}
+
+/// The [`Timeline`] of `layout` flown as `sched`; None if `sched` is not
+/// `layout`'s.
+pub fn timeline(layout: &Layout, sched: &[Arc<f64>]) -> Option<Timeline> {
+    let hold_end = if layout.initial_hold { sched.first()?.duration } else { 0.0 };
+    let (mut t, mut at) = (hold_end, layout.initial_hold as usize);
     let mut legs = Vec::with_capacity(layout.legs);
-    let mut ride_end = 0.0;
+    let mut ride_ends = Vec::with_capacity(layout.rides.len());
     let mut rides = layout.rides.iter().peekable();
     for k in 0..=layout.legs {
         while rides.next_if(|r| r.legs_before == k).is_some() {
             let pieces = sched.get(at..)?.iter().take_while(|a| a.ride);
             let (n, d) = pieces.fold((0, 0.0), |(n, d), a| (n + 1, d + a.duration));
-            (at, t, ride_end) = (at + n, t + d, t + d);
+            (at, t) = (at + n, t + d);
+            ride_ends.push(t);
         }
         if k == layout.legs {
             break;
@@ -561,7 +548,8 @@ pub fn leg_times(layout: &Layout, sched: &[Arc<f64>]) -> Option<(Vec<[f64; 3]>, 
         legs.push([t, hold_start, hold_start + leg[2].duration]);
         (at, t) = (at + 3, hold_start + leg[2].duration);
     }
-    Some((legs, ride_end))
+    // Every arc placed: none rides after more legs than the layout has.
+    (ride_ends.len() == layout.rides.len()).then_some(Timeline { hold_end, legs, ride_ends })
 }
 
 /// The schedule as rudder arcs for [`crate::plan::finish`].
@@ -1328,7 +1316,7 @@ mod tests {
         let mut z1 = z.clone();
         z1.pop();
         let (sched, pts) = flight(&p, p.speed, &one, &z1);
-        let Some((times, _)) = leg_times(&one, &sched) else { panic!("no leg times") };
+        let Some(times) = timeline(&one, &sched).map(|t| t.legs) else { panic!("no leg times") };
         let Some(at) = pts.iter().find(|q| (q.t - times[1][2]).abs() < 1e-6) else { panic!("no point then") };
         let (s, c) = at.x.psi.sin_cos();
         let radius = p.domain.nominal_radius();
@@ -1347,7 +1335,8 @@ mod tests {
         let first = layout.rides.get(0).copied();
         assert!(first.is_some_and(|r| Rides::one(r).then(r).is_none()), "two arcs with no leg between");
         let (sched, pts) = flight_in(&p, p.speed, &layout, &z, crate::plan::ROW_STEP_S);
-        let Some((times, ride_end)) = leg_times(&layout, &sched) else { panic!("no leg times") };
+        let Some(tl) = timeline(&layout, &sched) else { panic!("no leg times") };
+        let (times, ride_end) = (tl.legs.clone(), tl.ride_end());
         let total: f64 = sched.iter().map(|a| a.duration).sum();
         // The second arc runs from the end of leg 1's hold for 80 s.
         assert!((ride_end - times[1][2] - 83.0).abs() < 1e-9, "{ride_end} vs {times:?}");

@@ -741,7 +741,8 @@ impl<'a> Search<'a> {
             return Vec::new();
         }
         let (sched, _) = manoeuvre::flight(self.problem, speed, &l, &b.z);
-        let Some((times, ride_end)) = manoeuvre::leg_times(&l, &sched) else { return Vec::new() };
+        let Some(tl) = manoeuvre::timeline(&l, &sched) else { return Vec::new() };
+        let (times, ride_end) = (&tl.legs, tl.ride_end());
         let first_leg = l.rides.last().map_or(0, |r| r.legs_before);
         let leg_of = |t: f64| (first_leg..l.legs).rev().find(|&k| times[k][0] <= t).unwrap_or(first_leg);
         // Each target not ridden yet with its touches on the manoeuvre after
