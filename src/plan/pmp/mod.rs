@@ -203,7 +203,7 @@ const SINGLE_TOUCH_ARC_TARGETS: usize = 3;
 const RIDE_GUESS_S: f64 = 60.0;
 /// Single touches given an arc guess where no domain is met twice: those
 /// of the largest multipliers. The largest alone missed situation 1002's
-/// (three targets): 4.5 % above the direct optimum, 0.13 % with two.
+/// (three targets): 4.5 % above the direct optimum, 0.14 % with two.
 const SINGLE_TOUCH_ARC_GUESSES: usize = 2;
 /// Plans each round of arcs goes on from: the best and the next. From the
 /// best alone (greedy), the first arc taken can lead the second round
