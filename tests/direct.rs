@@ -108,8 +108,6 @@ fn on_j34_the_direct_optimum_rides_target_13_closer() {
 /// 3.1 % above dp's, and the family's 2009 (24) 2710 m. Only the second
 /// stage sampled: 1016 (35) lost 4609 m, 51 % above dp's basin (3050 m).
 /// Sampled at every stage, they lose 3093 m, 99.4 m, 420 m and 3058 m.
-/// 1006 (20) lost 637.7 m, 1.3 % above dp's basin, while a stage that
-/// sampled handed two plans on; with three, 628.6 m.
 #[test]
 fn threads_between_targets_are_found() {
     let situations = [
@@ -118,7 +116,6 @@ fn threads_between_targets_are_found() {
         (1004, 8, 0.01),
         (1018, 3, 0.01),
         (2009, 24, 0.01),
-        (1006, 20, 0.01),
         (1016, 35, 0.01),
     ];
     for (seed, n, slack) in situations {

@@ -173,12 +173,6 @@ const SAMPLED_STARTS: usize = 2;
 /// two, threads between targets are few, and j = 2's plan would cost ten
 /// times as long).
 const THREADING_TARGETS: usize = 3;
-/// Plans a stage that sampled its space hands on to the next: the best
-/// three of branching, samples and threads together. With two, the next
-/// stage missed basins that cost situation 2062 58 % more path and left
-/// 2039 198 m short where 62 m is within reach (the seeded family; 7 %
-/// more planning time).
-const SAMPLED_BEAM: usize = 3;
 /// How far a warm replan may fall short of this cycle's best escape from
 /// a target beyond escape, as a fraction of Ds.
 const ESCAPE_SLACK: f64 = 1e-3;
@@ -601,8 +595,7 @@ impl<'a> Search<'a> {
         }
         let first_legs = if route { 2 } else { 1 };
         // The best solution of the previous stage on each side: the next
-        // stage branches from both (a beam of two; of three where the stage
-        // sampled its space).
+        // stage branches from both (a beam of two).
         let mut stage: Vec<Outcome> = Vec::new();
         let max_legs = self.settings.max_legs.min(MAX_LEGS);
         let max_legs_while_short = self.settings.max_legs_while_short.clamp(max_legs, MAX_LEGS);
@@ -675,7 +668,7 @@ impl<'a> Search<'a> {
                     stage.extend(self.refine(layout, speed, threads, SAMPLED_STARTS, &mut best));
                 }
                 self.rank(&mut stage);
-                stage.truncate(SAMPLED_BEAM);
+                stage.truncate(2);
             }
             let Some(b) = best.as_ref() else { continue };
             // Another stage only while it helps: a target still violated, or
