@@ -168,10 +168,9 @@ const ESCAPE_HORIZON_S: f64 = 300.0;
 /// Sampled guesses refined per side (more than one: the sampled landscape
 /// has several basins near the best).
 const SAMPLED_STARTS: usize = 2;
-/// Every stage after the first samples its whole space where the plan
-/// keeps every distance among this many targets or more (against one or
-/// two, threads between targets are few, and j = 2's plan would cost ten
-/// times as long).
+/// The second stage samples its whole space where the plan keeps every
+/// distance among this many targets or more (against one or two, threads
+/// between targets are few, and j = 2's plan would cost ten times as long).
 const THREADING_TARGETS: usize = 3;
 /// How far a warm replan may fall short of this cycle's best escape from
 /// a target beyond escape, as a fraction of Ds.
@@ -644,16 +643,15 @@ impl<'a> Search<'a> {
             }
             // Branching did not reach a plan that keeps every distance: look
             // over the whole space of this structure too. And where the plan
-            // keeps every distance among three targets or more: threading
-            // between them may lie in a basin that branching from the last
-            // stage's legs does not reach. That holds where a single target
-            // shapes the plan as well as where several do (a wide leg away
-            // from one target can pass the rest by far: on the seeded family,
-            // 2009 loses 84 % less path by a thread), and at every stage, not
-            // only the second (1016 finds dp's basin at the third, 2051 loses
-            // 52 % less by the fourth).
+            // keeps every distance among three targets or more, at the second
+            // stage: threading between them may lie in a basin that branching
+            // from a wide first leg does not reach. That holds where a single
+            // target shapes the plan as well as where several do (a wide leg
+            // away from one target can pass the rest by far: on the seeded
+            // family, 2009 loses 84 % less path by a thread). (At every stage
+            // it finds more, 1016 dp's basin, but j = 34 then takes 12 ms.)
             let short = best.as_ref().is_some_and(|b| b.worst > self.tol);
-            let threading = legs > first_legs
+            let threading = legs == first_legs + 1
                 && self.problem.targets.len() >= THREADING_TARGETS
                 && best.as_ref().is_some_and(|b| shaped_by(b) >= 1);
             if legs > first_legs && !route && (short || threading) {
