@@ -284,7 +284,6 @@ pub fn flight_in<S: Scalar>(
         // The legs up to the next arc, or to the end (then the turn back).
         let until = layout.rides.get(i + 1).map_or(layout.legs, |r| r.legs_before);
         let legs = until.saturating_sub(ride.legs_before);
-        pts.reserve(pieces.len() + (3 * legs + 2) * TURN_STEPS);
         sched.reserve(pieces.len() + 3 * legs + 2);
         // The law's rudder is taken at each piece's start and held over it
         // (a smooth function of z over `Dual`): in the search's pieces, and
@@ -444,9 +443,7 @@ pub fn shifted(
 /// left of it first, then the rest; past the last arc, the legs after it,
 /// as [`shifted`] picks up legs.
 fn shifted_ride(layout: &Layout, z: &[f64], sched: &[Arc<f64>], elapsed: f64) -> Option<(Layout, Vec<f64>)> {
-    if layout.rides.iter().any(|r| r.legs_before > layout.legs) {
-        return None;
-    }
+    // (None for an arc after more legs than the layout has.)
     let times = timeline(layout, sched)?;
     if elapsed < times.hold_end {
         let mut z2 = z.to_vec();

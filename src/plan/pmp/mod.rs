@@ -760,11 +760,11 @@ impl<'a> Search<'a> {
         }
         let polygon = touched.values().any(|(ts, _)| ts.len() > 1);
         let few = self.problem.targets.len() < SINGLE_TOUCH_ARC_TARGETS;
-        let mut singles: Vec<(usize, f64)> = touched
-            .iter()
-            .filter(|(_, (ts, _))| ts.len() == 1 && !polygon && !few)
-            .map(|(&j, (_, mu))| (j, *mu))
-            .collect();
+        let mut singles: Vec<(usize, f64)> = if polygon || few {
+            Vec::new()
+        } else {
+            touched.iter().filter(|(_, (ts, _))| ts.len() == 1).map(|(&j, (_, mu))| (j, *mu)).collect()
+        };
         singles.sort_by(|a, b| b.1.total_cmp(&a.1));
         let once: Vec<usize> = singles.iter().take(SINGLE_TOUCH_ARC_GUESSES).map(|s| s.0).collect();
         let mut guesses = Vec::new();
