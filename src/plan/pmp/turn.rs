@@ -83,11 +83,7 @@ impl Quadratic {
 /// Time and heading change of an arc at constant rudder `delta` while the
 /// rate goes from `ra` to `rb` without changing sign (both >= 0 or <= 0).
 fn arc<S: Scalar>(p: &ShipParams, delta: f64, ra: S, rb: S) -> (S, S) {
-    let a = p.nonlinearity;
-    let c = p.gain * delta;
-    // T dr/dt = c - r - a r|r| = Q(r) on one side of r = 0.
-    let nonneg = ra.value() + rb.value() >= 0.0;
-    let q = Quadratic { alpha: if nonneg { -a } else { a }, beta: -1.0, gamma: c };
+    let q = rudder_quadratic(p, delta, ra.value() + rb.value() >= 0.0);
     let t = p.time_constant;
     let ((t0, h0), (t1, h1)) = (q.f01(ra), q.f01(rb));
     ((t1 - t0) * t, (h1 - h0) * t)
@@ -204,12 +200,17 @@ struct RestTurns {
     at_rest: [(f64, f64); 2],
 }
 
+/// `T dr/dt = k delta - r - a r|r|` as the quadratic Q(r) on the side of
+/// r = 0 given (`nonneg`: r >= 0).
+fn rudder_quadratic(p: &ShipParams, delta: f64, nonneg: bool) -> Quadratic {
+    let a = p.nonlinearity;
+    Quadratic { alpha: if nonneg { -a } else { a }, beta: -1.0, gamma: p.gain * delta }
+}
+
 /// The quadratics of a starboard turn's two arcs while the rate is >= 0:
-/// full rudder, then counter rudder (as [`arc`] builds them).
+/// full rudder, then counter rudder.
 fn starboard_arcs(p: &ShipParams) -> [Quadratic; 2] {
-    let c = p.gain * p.max_rudder;
-    let q = |gamma| Quadratic { alpha: -p.nonlinearity, beta: -1.0, gamma };
-    [q(c), q(-c)]
+    [rudder_quadratic(p, p.max_rudder, true), rudder_quadratic(p, -p.max_rudder, true)]
 }
 
 /// Heading changes beyond this (rad) are iterated, not looked up: close to
