@@ -106,10 +106,21 @@ fn on_j34_the_direct_optimum_rides_target_13_closer() {
 /// wide leg away from it stood: situation 1004 (eight targets) lost 3400 m,
 /// 4.2 % above the direct optimum from that plan, 1018 (three) 102.8 m,
 /// 3.1 % above dp's, and the family's 2009 (24) 2710 m. The second stage
-/// samples now: they lose 3262 m, 99.4 m and 420 m.
+/// samples now: they lose 3262 m, 99.4 m and 420 m (3118 m 1004, since
+/// the third samples too). Where only the second stage sampled, 1016 (35)
+/// lost 4228 m, 39 % above dp's basin (3050 m); the third stage's samples
+/// reach its neighbourhood: 3128 m, 1.6 % above the direct optimum from
+/// pmp's plan (3077 m) and 2.6 % above dp's basin.
 #[test]
 fn threads_between_targets_are_found() {
-    let situations = [(2052, 5, 0.01), (1007, 30, 0.02), (1004, 8, 0.01), (1018, 3, 0.01), (2009, 24, 0.01)];
+    let situations = [
+        (2052, 5, 0.01),
+        (1007, 30, 0.02),
+        (1004, 8, 0.01),
+        (1018, 3, 0.01),
+        (2009, 24, 0.01),
+        (1016, 35, 0.03),
+    ];
     for (seed, n, slack) in situations {
         let p = Problem::from_scenario(&common::random_scenario(seed, n));
         let pmp = Pmp::default().plan(&p);

@@ -168,10 +168,14 @@ const ESCAPE_HORIZON_S: f64 = 300.0;
 /// Sampled guesses refined per side (more than one: the sampled landscape
 /// has several basins near the best).
 const SAMPLED_STARTS: usize = 2;
-/// The second stage samples its whole space where the plan keeps every
-/// distance among this many targets or more (against one or two, threads
-/// between targets are few, and j = 2's plan would cost ten times as long).
+/// The second and third stages sample their whole space where the plan
+/// keeps every distance among this many targets or more (against one or
+/// two, threads between targets are few, and j = 2's plan would cost ten
+/// times as long).
 const THREADING_TARGETS: usize = 3;
+/// Sampled guesses refined per side at the third stage: one (two, and the
+/// fourth stage sampled too, find more, but j = 34 then takes 12 ms).
+const THIRD_STAGE_SAMPLED_STARTS: usize = 1;
 /// How far a warm replan may fall short of this cycle's best escape from
 /// a target beyond escape, as a fraction of Ds.
 const ESCAPE_SLACK: f64 = 1e-3;
@@ -644,24 +648,26 @@ impl<'a> Search<'a> {
             // Branching did not reach a plan that keeps every distance: look
             // over the whole space of this structure too. And where the plan
             // keeps every distance among three targets or more, at the second
-            // stage: threading between them may lie in a basin that branching
-            // from a wide first leg does not reach. That holds where a single
-            // target shapes the plan as well as where several do (a wide leg
-            // away from one target can pass the rest by far: on the seeded
-            // family, 2009 loses 84 % less path by a thread). (At every stage
-            // it finds more, 1016 dp's basin, but j = 34 then takes 12 ms.)
+            // and third stages: threading between them may lie in a basin
+            // that branching from the legs before does not reach. That holds
+            // where a single target shapes the plan as well as where several
+            // do (a wide leg away from one target can pass the rest by far:
+            // on the seeded family, 2009 loses 84 % less path by a thread at
+            // the second stage; 1016 finds dp's basin at the third).
             let short = best.as_ref().is_some_and(|b| b.worst > self.tol);
-            let threading = legs == first_legs + 1
+            let second = legs == first_legs + 1;
+            let threading = (second || legs == first_legs + 2)
                 && self.problem.targets.len() >= THREADING_TARGETS
                 && best.as_ref().is_some_and(|b| shaped_by(b) >= 1);
             if legs > first_legs && !route && (short || threading) {
                 let hold_limit = self.hold_limit(speed);
                 let sampled = Self::sampled_guesses(layout, self.settings.samples, hold_limit, !short);
-                stage.extend(self.refine(layout, speed, sampled, SAMPLED_STARTS, &mut best));
+                let starts = if short || second { SAMPLED_STARTS } else { THIRD_STAGE_SAMPLED_STARTS };
+                stage.extend(self.refine(layout, speed, sampled, starts, &mut best));
                 // (Screened apart: in one screening with the samples, a
                 // thread that looks best may lead the refinement away from
                 // the samples' better basin.)
-                if threading && !short {
+                if threading && !short && second {
                     let threads = Self::thread_guesses(layout);
                     stage.extend(self.refine(layout, speed, threads, SAMPLED_STARTS, &mut best));
                 }
