@@ -58,14 +58,15 @@ fn no_direct_optimum_beats_the_maximum_principle_by_1_percent_on_j2_and_j18() {
 
 /// j = 34, where the path rides target 13's domain for twenty minutes: with
 /// target 13 asked what the pmp plan keeps of it and the rest Dreq (3 m
-/// beyond), the direct method finds a little less path loss than pmp's
-/// plan, which rides 13's domain on a boundary arc and then target 4's on
-/// a second (1307 m; with 13's arc alone 1358 m, with four legs and no arc
-/// 1512 m, 20 % above): dp's basin, which also rides both, is 3 % better
-/// (1269 m, BENCHMARKS.md). This keeps the gap within 5 % and checks that
-/// the direct plans keep what they were asked.
+/// beyond), the direct method finds no plan with 1 % less path loss than
+/// pmp's, which rides 13's domain on a boundary arc, then target 4's on a
+/// second, and holds a few degrees off the course on a tail leg while
+/// target 22 passes (1260 m; direct 1256 m from it, 1263 m from dp's plan).
+/// Without the tail pmp lost 1307 m, 3 % above dp's basin; with 13's arc
+/// alone 1358 m, with four legs and no arc 1512 m. The direct plans keep
+/// what they were asked.
 #[test]
-fn on_j34_the_direct_optimum_rides_target_13_closer() {
+fn on_j34_no_direct_optimum_beats_the_maximum_principle_by_1_percent() {
     let p = problem("lisowski2024-j34");
     let pmp = Pmp::default().plan(&p);
     let mine = verify(&p, &pmp);
@@ -90,8 +91,7 @@ fn on_j34_the_direct_optimum_rides_target_13_closer() {
         }
         best = best.min(c.path_loss);
     }
-    assert!(best < mine.path_loss, "direct {best:.0} m, pmp {:.0} m", mine.path_loss);
-    assert!(mine.path_loss <= 1.05 * best, "pmp {:.0} m, direct {best:.0} m", mine.path_loss);
+    assert!(mine.path_loss <= 1.01 * best, "pmp {:.1} m, direct {best:.1} m", mine.path_loss);
 }
 
 /// Threads between targets. The seeded family's situation 2052 (five
@@ -109,8 +109,8 @@ fn on_j34_the_direct_optimum_rides_target_13_closer() {
 /// samples now: they lose 3262 m, 99.4 m and 420 m (3118 m 1004, since
 /// the third samples too). Where only the second stage sampled, 1016 (35)
 /// lost 4228 m, 39 % above dp's basin (3050 m); the third stage's samples
-/// reach its neighbourhood: 3128 m, 1.6 % above the direct optimum from
-/// pmp's plan (3077 m) and 2.6 % above dp's basin.
+/// reach its neighbourhood: 3128 m, 3096 m with the tail leg, 1.6 % above
+/// the direct optimum from pmp's plan (3047 m) and dp's basin (3050 m).
 #[test]
 fn threads_between_targets_are_found() {
     let situations = [

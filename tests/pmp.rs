@@ -539,3 +539,39 @@ fn replanning_every_second_along_a_domain_loses_no_clearance() {
     assert!(flown >= bar - 1.0, "flown to {flown:.1} m of target 13, the first plan {bar:.1} m");
     assert!(warm >= 100, "only {warm} of 120 replans warm");
 }
+
+/// The tail leg: j = 34's last leg, searched again from the start of its
+/// hold, holds a few degrees off the course while target 22 passes instead
+/// of clearing it from the course on a wider leg. Re-flown and re-measured,
+/// the plan loses 3.6 % less path (1260 m against 1307 m), takes one leg
+/// more, and keeps every target at least as far off as the plan without
+/// the tail does, or at its Dreq.
+#[test]
+fn the_tail_leg_loses_less_path_at_no_distance_s_price() {
+    use pontus::plan::pmp::Settings;
+    let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
+    let without_plan = Pmp::new(Settings { tail_leg: false, ..Settings::default() }).plan(&p);
+    let without = verify(&p, &without_plan);
+    let plan = Pmp::default().plan(&p);
+    let with = verify(&p, &plan);
+    assert!(
+        with.path_loss < 0.98 * without.path_loss,
+        "tail {} m, without {} m",
+        with.path_loss,
+        without.path_loss
+    );
+    let legs = |plan: &pontus::plan::Plan| plan.diagnostics["layout"]["legs"].as_u64();
+    assert_eq!(legs(&plan), legs(&without_plan).map(|l| l + 1));
+    let tol = 0.005 * p.safe_distance;
+    for (j, t) in p.targets.iter().enumerate() {
+        let dreq = p.safe_distance.min(t.pos.norm());
+        let asked = without.min_distance[j].min(dreq);
+        assert!(
+            with.min_distance[j] >= asked - tol,
+            "target {}: {:.1} m with the tail, {:.1} m without",
+            t.id,
+            with.min_distance[j],
+            without.min_distance[j]
+        );
+    }
+}

@@ -60,6 +60,11 @@ pub fn planner_for(cfg: &crate::config::Config) -> Result<(BoxPlanner, bool), Da
         max_legs: cfg.pmp_max_legs,
         margin_m: cfg.pmp_margin_m,
         boundary_arcs: cfg.pmp_boundary_arcs,
+        // No tail leg in the loop (yet): with it, the boxed-in lock-step
+        // loop of 50 targets took another first plan, and 110 s on its
+        // warm replans fell 15.7 m short of a target for three cycles
+        // (tests/closed_loop_lockstep.rs; BENCHMARKS.md, session 10).
+        tail_leg: false,
         ..Settings::default()
     };
     Ok((crate::plan::planner(method, pmp), steers))

@@ -91,6 +91,20 @@ impl Problem {
         }
     }
 
+    /// The same situation `t` seconds on: own ship in `own` (in this
+    /// problem's frame, not moved to the origin), every target moved on,
+    /// each asked the normalised distance in `required` (what it is asked
+    /// now, not what is left of it then).
+    pub fn later(&self, t: f64, own: ShipState, required: &[f64]) -> Problem {
+        Problem {
+            start: own,
+            targets: self.targets.iter().map(|tg| Target { pos: tg.at(t), ..*tg }).collect(),
+            remembered: required.iter().map(|r| Some(*r)).collect(),
+            time: self.time + t,
+            ..self.clone()
+        }
+    }
+
     /// The unit vector of the original course.
     pub fn course_dir(&self) -> Vec2 {
         Vec2::from_heading(self.course)
@@ -125,5 +139,26 @@ impl Problem {
             remembered: Vec::new(),
             time: 0.0,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn later_moves_the_targets_on_and_keeps_what_is_asked() {
+        let targets = vec![Target::new(1, Vec2::new(1000.0, 5000.0), 5.0, std::f64::consts::PI)];
+        let p = Problem::north_at_10(targets, 1852.0);
+        let own = ShipState { pos: Vec2::new(20.0, 600.0), psi: 0.3, r: 0.0 };
+        let q = p.later(60.0, own, &[0.9]);
+        assert_eq!(q.start, own);
+        assert!((q.targets[0].pos - p.targets[0].at(60.0)).norm() < 1e-9);
+        assert!((q.targets[0].at(0.0) - Vec2::new(1000.0, 4700.0)).norm() < 1e-6);
+        assert_eq!(q.required(0), 0.9);
+        assert_eq!(q.time, p.time + 60.0);
+        // Path loss and the cross track keep their frame: own ship is not
+        // moved to the origin.
+        assert_eq!(q.course, p.course);
     }
 }

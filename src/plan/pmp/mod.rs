@@ -74,6 +74,9 @@ pub struct Settings {
     pub boundary_arcs: bool,
     /// Most boundary arcs in a plan (at most [`manoeuvre::MAX_RIDES`]).
     pub max_boundary_arcs: usize,
+    /// Whether the plan's last leg is searched again as a tail of its own
+    /// (see `Search::tail`): one leg more than `max_legs` at most.
+    pub tail_leg: bool,
 }
 
 impl Default for Settings {
@@ -88,6 +91,7 @@ impl Default for Settings {
             samples: 100,
             boundary_arcs: true,
             max_boundary_arcs: manoeuvre::MAX_RIDES,
+            tail_leg: true,
         }
     }
 }
@@ -208,6 +212,9 @@ const RIDE_GUESS_S: f64 = 60.0;
 /// of the largest multipliers. The largest alone missed situation 1002's
 /// (three targets): 4.5 % above the direct optimum, 0.14 % with two.
 const SINGLE_TOUCH_ARC_GUESSES: usize = 2;
+/// Newton iterations of the tail's solve (three unknowns): from its
+/// guesses, twelve reach within 0.01 % of forty's path loss on j = 34.
+const TAIL_ITERATIONS: usize = 12;
 /// Plans each round of arcs goes on from: the best and the next. From the
 /// best alone (greedy), the first arc taken can lead the second round
 /// away from a better pair (with two single-touch guesses, situation 2079
@@ -686,6 +693,7 @@ impl<'a> Search<'a> {
             // boundary closer — 2 % less path loss when overtaking.)
         }
         self.ride_along(speed, &mut best);
+        self.tail(speed, &mut best);
         best.unwrap_or_else(|| {
             let l0 = Layout::legs(false, 0);
             self.spec(l0, speed).solve(&[])
@@ -732,6 +740,120 @@ impl<'a> Search<'a> {
             self.rank(&mut next);
             next.truncate(RIDE_BEAM);
             beam = next;
+        }
+    }
+
+    /// The tail: the best plan's last leg, from the start of its hold,
+    /// searched again as a problem of its own — hold, a smaller alteration
+    /// held, then back to the course. Where a target passes close after
+    /// the return (a touch on the continuation, as on j = 34), holding a
+    /// few degrees off the course until it has passed loses less path than
+    /// the wide last leg that clears it from the course: j = 34 1307 m →
+    /// 1260 m. The legs and arcs before it are kept as they are: the
+    /// stages stop at `max_legs` (or where a leg no longer pays 1 %), and a
+    /// full re-solve with one more leg after the arcs costs eighty times
+    /// as much for the same plan. (Against one or two targets, the legs are
+    /// within 1 % of the direct optimum already, and j = 2 would pay half
+    /// its time.)
+    fn tail(&mut self, speed: f64, best: &mut Option<Outcome>) {
+        let p = self.problem;
+        // Only a plan that keeps every distance asked: a best effort's
+        // shortfalls are the search's to trade (`best_effort`), not the
+        // tail's.
+        let Some(b) = best.clone().filter(|b| b.worst <= 0.0) else { return };
+        let l = b.layout;
+        let route = p.mode == crate::scenario::Mode::ReturnToRoute;
+        // (Escapes, planned with one leg, have no tail; an arc after the
+        // last leg leaves none to search.)
+        let ends_on_arc = l.rides.last().is_some_and(|r| r.legs_before >= l.legs);
+        if !self.settings.tail_leg
+            || l.legs == 0
+            || route
+            || ends_on_arc
+            || self.settings.max_legs < 2
+            || p.targets.len() < THREADING_TARGETS
+            || l.len() + 2 > shooting::MAX_UNKNOWNS
+        {
+            return;
+        }
+        let (sched, pts) = manoeuvre::flight(p, speed, &l, &b.z);
+        let Some(tl) = manoeuvre::timeline(&l, &sched) else { return };
+        let last = l.legs - 1;
+        let hold_start = tl.legs[last][1];
+        // The turn onto the last leg ends at rest on a step point.
+        let Some(at) = pts.iter().find(|q| (q.t - hold_start).abs() < 1e-6) else { return };
+        if at.x.r.abs() > STEADY_RATE {
+            return;
+        }
+        let own = crate::model::ShipState { pos: Vec2::new(at.x.east, at.x.north), psi: at.x.psi, r: at.x.r };
+        let sub = p.later(hold_start, own, &self.required);
+        let settings = Settings { max_iterations: TAIL_ITERATIONS, ..self.settings.clone() };
+        let mut search = Search {
+            problem: &sub,
+            required: self.required.clone(),
+            start: (0..sub.targets.len()).map(|j| sub.start_clearance(j)).collect(),
+            settings: &settings,
+            tol: self.tol,
+            margin: self.margin,
+            solves: 0,
+            iterations: 0,
+            seeds: Vec::new(),
+            best_worst: None,
+        };
+        // Hold a part of the last hold, alter to a fraction of the last
+        // leg's alteration, hold about as long as it did or longer.
+        let (a, h) = l.leg(&b.z, last);
+        let mut guesses = Vec::new();
+        for h0 in [0.0, 0.4] {
+            for f in [0.25, 0.5] {
+                for h1 in [1.0, 3.0] {
+                    guesses.push(vec![h0 * h, f * a, (h1 * h).max(0.3)]);
+                }
+            }
+        }
+        let mut found = None;
+        search.refine(Layout::legs(true, 1), speed, guesses, 1, &mut found);
+        self.solves += search.solves;
+        self.iterations += search.iterations;
+        let Some(o) = found else { return };
+        // The plan with its last hold cut where the tail's starts, the
+        // tail's leg after it (the arcs' durations stay last).
+        let hi = l.hold_index(last);
+        let mut z = b.z.clone();
+        z[hi] = o.z[0];
+        z.splice(hi + 1..hi + 1, o.z[1..].iter().copied());
+        let layout = Layout { legs: l.legs + 1, ..l };
+        let spec = self.spec(layout, speed);
+        let (worst, path_loss) = spec.score_rows(&z);
+        // Less path at no distance's price: no target comes inside what it
+        // is asked unless it already did, and then no deeper (the largest
+        // shortfall alone would let another target take up to it).
+        // (Measured against what the search asks, the planning margin
+        // with it: the margin is what keeps the rows' distances.)
+        let before = self.spec(l, speed).shortfalls(&b.z);
+        let kept = spec.shortfalls(&z).iter().zip(&before).enumerate().all(|(j, (c, s))| {
+            let extra = spec.wanted(j) - self.required[j];
+            c + extra <= (s + extra).max(0.0)
+        });
+        if kept && path_loss < b.path_loss - 1e-6 {
+            // The touches before the tail are the plan's, the tail's its own
+            // (on this plan's clock); each part's residual is its solve's.
+            let mut multipliers: Vec<(manoeuvre::Touch, f64)> =
+                b.multipliers.iter().filter(|(t, _)| t.t < hold_start).copied().collect();
+            multipliers.extend(
+                o.multipliers.iter().map(|(t, mu)| (manoeuvre::Touch { t: t.t + hold_start, ..*t }, *mu)),
+            );
+            *best = Some(Outcome {
+                layout,
+                z,
+                speed: b.speed,
+                path_loss,
+                worst,
+                multipliers,
+                iterations: b.iterations + o.iterations,
+                stationarity: b.stationarity.max(o.stationarity),
+                converged: b.converged && o.converged,
+            });
         }
     }
 
