@@ -215,6 +215,10 @@ const SINGLE_TOUCH_ARC_GUESSES: usize = 2;
 /// Newton iterations of the tail's solve (three unknowns): from its
 /// guesses, twelve reach within 0.01 % of forty's path loss on j = 34.
 const TAIL_ITERATIONS: usize = 12;
+/// How far (normalised) the tail may come inside what a target is asked
+/// with the margin, beyond what the plan did: its solve's convergence on
+/// an active touch (2 cm of Ds).
+const TAIL_SLACK: f64 = 1e-5;
 /// Plans each round of arcs goes on from: the best and the next. From the
 /// best alone (greedy), the first arc taken can lead the second round
 /// away from a better pair (with two single-touch guesses, situation 2079
@@ -299,6 +303,11 @@ impl<'a> Search<'a> {
                 self.required[j] = self.problem.required(j);
             }
         }
+    }
+
+    /// Whether some target is asked less than its Dreq (beyond escape).
+    fn escaping(&self) -> bool {
+        self.required.iter().enumerate().any(|(j, r)| *r < self.problem.required(j) - 1e-12)
     }
 
     /// The largest shortfall of `o` against the true Dreq of every target.
@@ -660,10 +669,15 @@ impl<'a> Search<'a> {
             // where a single target shapes the plan as well as where several
             // do (a wide leg away from one target can pass the rest by far:
             // on the seeded family, 2009 loses 84 % less path by a thread at
-            // the second stage; 1016 finds dp's basin at the third).
+            // the second stage; 1016 finds dp's basin at the third). Not at
+            // the third where a target is beyond escape: the plan is the
+            // escape from it and what the rest leave, and threads found
+            // nothing better there (j = 34, the family) for a tenth of
+            // j = 34's time.
             let short = best.as_ref().is_some_and(|b| b.worst > self.tol);
             let second = legs == first_legs + 1;
-            let threading = (second || legs == first_legs + 2)
+            let third = legs == first_legs + 2 && !self.escaping();
+            let threading = (second || third)
                 && self.problem.targets.len() >= THREADING_TARGETS
                 && best.as_ref().is_some_and(|b| shaped_by(b) >= 1);
             if legs > first_legs && !route && (short || threading) {
@@ -824,18 +838,23 @@ impl<'a> Search<'a> {
         z.splice(hi + 1..hi + 1, o.z[1..].iter().copied());
         let layout = Layout { legs: l.legs + 1, ..l };
         let spec = self.spec(layout, speed);
-        let (worst, path_loss) = spec.score_rows(&z);
         // Less path at no distance's price: no target comes inside what it
         // is asked unless it already did, and then no deeper (the largest
         // shortfall alone would let another target take up to it).
         // (Measured against what the search asks, the planning margin
-        // with it: the margin is what keeps the rows' distances.)
-        let before = self.spec(l, speed).shortfalls(&b.z);
-        let kept = spec.shortfalls(&z).iter().zip(&before).enumerate().all(|(j, (c, s))| {
+        // with it: the margin is what keeps the rows' distances; and both
+        // as the search flies them, as it found them.)
+        let before = self.spec(l, speed).searched_shortfalls(&b.z);
+        let kept = spec.searched_shortfalls(&z).iter().zip(&before).enumerate().all(|(j, (c, s))| {
             let extra = spec.wanted(j) - self.required[j];
-            c + extra <= (s + extra).max(0.0)
+            c + extra <= (s + extra).max(0.0) + TAIL_SLACK
         });
-        if kept && path_loss < b.path_loss - 1e-6 {
+        if !kept {
+            return;
+        }
+        // Ranked as its rows fly it, as every candidate is.
+        let (worst, path_loss) = spec.score_rows(&z);
+        if path_loss < b.path_loss - 1e-6 && worst <= b.worst.max(0.0) {
             // The touches before the tail are the plan's, the tail's its own
             // (on this plan's clock); each part's residual is its solve's.
             let mut multipliers: Vec<(manoeuvre::Touch, f64)> =

@@ -435,9 +435,19 @@ impl<'a> Spec<'a> {
 
     /// Each target's largest shortfall at `z`, as the rows fly it.
     pub fn shortfalls(&self, z: &[f64]) -> Vec<f64> {
-        let pts = self.flown(z);
+        self.shortfalls_of(&self.flown(z))
+    }
+
+    /// [`Spec::shortfalls`] as the search flies `z` (a boundary arc's law
+    /// held over the search's longer pieces): a tenth of the rows' work
+    /// where a plan rides a domain, for comparing plans the search found.
+    pub fn searched_shortfalls(&self, z: &[f64]) -> Vec<f64> {
+        self.shortfalls_of(&flight(self.problem, self.speed, &self.layout, z).1)
+    }
+
+    fn shortfalls_of(&self, pts: &[Point<f64>]) -> Vec<f64> {
         let mut out = vec![f64::NEG_INFINITY; self.problem.targets.len()];
-        for t in touches(self.problem, &pts) {
+        for t in touches(self.problem, pts) {
             out[t.target] = out[t.target].max(self.required[t.target] - t.rho);
         }
         out
