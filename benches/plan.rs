@@ -41,11 +41,12 @@ fn paper(c: &mut Criterion) {
     let legs = pontus::plan::pmp::Settings { boundary_arcs: false, ..Default::default() };
     g.bench_function("j34_legs_only", |b| b.iter(|| Pmp::new(legs.clone()).plan(black_box(&p))));
     // The daemon's replan: warm-started from the previous cycle's solution,
-    // with the daemon's planning margin (and its default, no boundary arcs;
-    // `_boundary_arc`: with them).
+    // with the daemon's planning margin (and its default, no boundary arcs
+    // and no tail leg; `_boundary_arc`: with arcs).
     let daemon = pontus::plan::pmp::Settings {
         margin_m: pontus::config::DAEMON_PMP_MARGIN_M,
         boundary_arcs: false,
+        tail_leg: false,
         ..pontus::plan::pmp::Settings::default()
     };
     let with_arcs = pontus::plan::pmp::Settings { boundary_arcs: true, ..daemon.clone() };
