@@ -28,7 +28,7 @@ enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
         /// The maximum-principle planner's most legs (more follow a moving
-        /// domain closer, at more planning time).
+        /// domain closer, at more planning time; the tail leg may add one).
         #[arg(long, default_value_t = default_legs(), value_parser = legs_parser())]
         max_legs: u8,
     },
@@ -40,7 +40,8 @@ enum Command {
         methods: String,
         #[arg(long)]
         svg: Option<PathBuf>,
-        /// The maximum-principle planner's most legs.
+        /// The maximum-principle planner's most legs (the tail leg may add
+        /// one).
         #[arg(long, default_value_t = default_legs(), value_parser = legs_parser())]
         max_legs: u8,
     },
