@@ -94,7 +94,10 @@ impl Problem {
     /// The same situation `t` seconds on: own ship in `own` (in this
     /// problem's frame, not moved to the origin), every target moved on,
     /// each asked the normalised distance in `required` (what it is asked
-    /// now, not what is left of it then).
+    /// now, not what is left of it then). Path loss and cross track are
+    /// then measured from `own`: the path loss of a plan from there adds to
+    /// that of the plan up to `t`; the cross track does not (the original
+    /// track runs through this problem's start).
     pub fn later(&self, t: f64, own: ShipState, required: &[f64]) -> Problem {
         Problem {
             start: own,
@@ -157,8 +160,7 @@ mod tests {
         assert!((q.targets[0].at(0.0) - Vec2::new(1000.0, 4700.0)).norm() < 1e-6);
         assert_eq!(q.required(0), 0.9);
         assert_eq!(q.time, p.time + 60.0);
-        // Path loss and the cross track keep their frame: own ship is not
-        // moved to the origin.
+        // The course to return to is the same; positions stay in its frame.
         assert_eq!(q.course, p.course);
     }
 }

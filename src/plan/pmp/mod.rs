@@ -226,6 +226,30 @@ const TAIL_SLACK: f64 = 1e-5;
 const RIDE_BEAM: usize = 2;
 
 impl<'a> Search<'a> {
+    /// A search of `problem`, each target asked `required` (normalised),
+    /// nothing solved yet.
+    fn new(
+        problem: &'a Problem,
+        required: Vec<f64>,
+        start: Vec<f64>,
+        settings: &'a Settings,
+        tol: f64,
+        margin: f64,
+    ) -> Search<'a> {
+        Search {
+            problem,
+            required,
+            start,
+            settings,
+            tol,
+            margin,
+            solves: 0,
+            iterations: 0,
+            seeds: Vec::new(),
+            best_worst: None,
+        }
+    }
+
     /// Each target's unavoidable shortfall at `speed`, normalised: what the
     /// best manoeuvre against that target alone still lacks (zero for
     /// nearly every target). Asking exactly that of those targets, and Dreq
@@ -267,18 +291,14 @@ impl<'a> Search<'a> {
                 boundary_arcs: false,
                 ..self.settings.clone()
             };
-            let mut sub = Search {
-                problem: &single,
-                required: vec![self.required[j]],
-                start: vec![self.start[j]],
-                settings: &settings,
-                tol: 0.0,
-                margin: self.margin,
-                solves: 0,
-                iterations: 0,
-                seeds: Vec::new(),
-                best_worst: None,
-            };
+            let mut sub = Search::new(
+                &single,
+                vec![self.required[j]],
+                vec![self.start[j]],
+                &settings,
+                0.0,
+                self.margin,
+            );
             let o = sub.at_speed(speed);
             self.solves += sub.solves;
             self.iterations += sub.iterations;
@@ -802,18 +822,8 @@ impl<'a> Search<'a> {
         let own = crate::model::ShipState { pos: Vec2::new(at.x.east, at.x.north), psi: at.x.psi, r: at.x.r };
         let sub = p.later(hold_start, own, &self.required);
         let settings = Settings { max_iterations: TAIL_ITERATIONS, ..self.settings.clone() };
-        let mut search = Search {
-            problem: &sub,
-            required: self.required.clone(),
-            start: (0..sub.targets.len()).map(|j| sub.start_clearance(j)).collect(),
-            settings: &settings,
-            tol: self.tol,
-            margin: self.margin,
-            solves: 0,
-            iterations: 0,
-            seeds: Vec::new(),
-            best_worst: None,
-        };
+        let start = (0..sub.targets.len()).map(|j| sub.start_clearance(j)).collect();
+        let mut search = Search::new(&sub, self.required.clone(), start, &settings, self.tol, self.margin);
         // Hold a part of the last hold, alter to a fraction of the last
         // leg's alteration, hold about as long as it did or longer.
         let (a, h) = l.leg(&b.z, last);
@@ -844,7 +854,7 @@ impl<'a> Search<'a> {
         // (Measured against what the search asks, the planning margin
         // with it: the margin is what keeps the rows' distances; and both
         // as the search flies them, as it found them.)
-        let before = self.spec(l, speed).searched_shortfalls(&b.z);
+        let before = self.spec(l, speed).shortfalls_of(&pts);
         let kept = spec.searched_shortfalls(&z).iter().zip(&before).enumerate().all(|(j, (c, s))| {
             let extra = spec.wanted(j) - self.required[j];
             c + extra <= (s + extra).max(0.0) + TAIL_SLACK
@@ -854,9 +864,10 @@ impl<'a> Search<'a> {
         }
         // Ranked as its rows fly it, as every candidate is.
         let (worst, path_loss) = spec.score_rows(&z);
-        if path_loss < b.path_loss - 1e-6 && worst <= b.worst.max(0.0) {
+        if path_loss < b.path_loss - 1e-6 && worst <= 0.0 {
             // The touches before the tail are the plan's, the tail's its own
-            // (on this plan's clock); each part's residual is its solve's.
+            // (on this plan's clock: only their times are read after, not
+            // their segments); each part's residual is its solve's.
             let mut multipliers: Vec<(manoeuvre::Touch, f64)> =
                 b.multipliers.iter().filter(|(t, _)| t.t < hold_start).copied().collect();
             multipliers.extend(
@@ -1163,18 +1174,14 @@ impl Planner for Pmp {
 
     fn plan(&mut self, problem: &Problem) -> Plan {
         let ds = problem.safe_distance;
-        let mut search = Search {
+        let mut search = Search::new(
             problem,
-            required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
-            start: (0..problem.targets.len()).map(|j| problem.start_clearance(j)).collect(),
-            settings: &self.settings,
-            tol: RANKING_TOLERANCE,
-            margin: self.settings.margin_m / problem.domain.nominal_radius(),
-            solves: 0,
-            iterations: 0,
-            seeds: Vec::new(),
-            best_worst: None,
-        };
+            (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
+            (0..problem.targets.len()).map(|j| problem.start_clearance(j)).collect(),
+            &self.settings,
+            RANKING_TOLERANCE,
+            self.settings.margin_m / problem.domain.nominal_radius(),
+        );
         // A replan starts from last cycle's solution: when it still keeps
         // every distance it kept (the situation moved on by one cycle, not
         // its structure), it is the plan; otherwise the full search runs.

@@ -445,7 +445,8 @@ impl<'a> Spec<'a> {
         self.shortfalls_of(&flight(self.problem, self.speed, &self.layout, z).1)
     }
 
-    fn shortfalls_of(&self, pts: &[Point<f64>]) -> Vec<f64> {
+    /// [`Spec::shortfalls`] of the flight `pts` (of `z`, however flown).
+    pub fn shortfalls_of(&self, pts: &[Point<f64>]) -> Vec<f64> {
         let mut out = vec![f64::NEG_INFINITY; self.problem.targets.len()];
         for t in touches(self.problem, pts) {
             out[t.target] = out[t.target].max(self.required[t.target] - t.rho);
