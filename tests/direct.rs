@@ -111,23 +111,32 @@ fn on_j34_no_direct_optimum_beats_the_maximum_principle_by_1_percent() {
 /// lost 4228 m, 39 % above dp's basin (3050 m); the third stage's samples
 /// reach its neighbourhood: 3128 m, 3096 m with the tail leg, 1.6 % above
 /// the direct optimum from pmp's plan (3047 m) and dp's basin (3050 m).
+/// Since the second stage tries crossings of the course, 2052's plan
+/// crosses (100 deg, then -44 deg): 2691 m, within 0.3 % of the direct
+/// optimum from dp's plan (2684 m) as before, but from that crossing the
+/// direct optimum weaves down to 2602 m, 3.4 % below pmp (the slack from
+/// pmp's start is 4 % there).
 #[test]
 fn threads_between_targets_are_found() {
+    // (seed, targets, slack against the direct optimum from pmp's plan,
+    // from dp's)
     let situations = [
-        (2052, 5, 0.01),
-        (1007, 30, 0.02),
-        (1004, 8, 0.01),
-        (1018, 3, 0.01),
-        (2009, 24, 0.01),
-        (1016, 35, 0.03),
+        (2052, 5, 0.04, 0.01),
+        (1007, 30, 0.02, 0.02),
+        (1004, 8, 0.01, 0.01),
+        (1018, 3, 0.01, 0.01),
+        (2009, 24, 0.01, 0.01),
+        (1016, 35, 0.03, 0.03),
     ];
-    for (seed, n, slack) in situations {
+    for (seed, n, slack_pmp, slack_dp) in situations {
         let p = Problem::from_scenario(&common::random_scenario(seed, n));
         let pmp = Pmp::default().plan(&p);
         let mine = verify(&p, &pmp);
         assert!(pmp.feasible, "seed {seed}");
         let asked = direct::asked_beyond_dreq(&p, 3.0);
-        for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
+        for (from, start, slack) in
+            [("pmp", pmp.clone(), slack_pmp), ("dp", Dp::default().plan(&p), slack_dp)]
+        {
             let (plan, c) = direct_from(&p, &start, asked.clone());
             assert!(plan.feasible, "seed {seed} from {from}: {} m short", c.worst_shortfall);
             assert!(

@@ -256,6 +256,38 @@ fn seeded_random_family() {
     assert!(feasible >= cases.len() / 2, "only {feasible} of {} random situations feasible", cases.len());
 }
 
+/// Where the path that passes best crosses the course (out ahead of one
+/// target, then across astern of the next on the other side), the second
+/// stage finds it: on the family's 2041 (8 targets) and 2019 (14), dp's
+/// global search loses no less path than pmp (1 % slack), and pmp keeps
+/// every distance as re-flown here. (Before the crossing guesses pmp lost
+/// 22 % more path than dp on both.)
+#[test]
+fn a_crossing_of_the_course_is_found_where_it_passes_best() {
+    use pontus::plan::dp::Dp;
+    for (seed, n) in [(2041u64, 8usize), (2019, 14)] {
+        let p = Problem::from_scenario(&random_scenario(seed, n));
+        let ours = verify(&p, &plan(&p));
+        let dp = verify(&p, &Dp::default().plan(&p));
+        assert!(
+            ours.worst_shortfall <= 0.005 * p.safe_distance,
+            "seed {seed}: {} m short",
+            ours.worst_shortfall
+        );
+        assert!(
+            dp.worst_shortfall <= 0.005 * p.safe_distance,
+            "seed {seed}: dp {} m short",
+            dp.worst_shortfall
+        );
+        assert!(
+            ours.path_loss <= 1.01 * dp.path_loss,
+            "seed {seed}: pmp {:.1} m, dp {:.1} m",
+            ours.path_loss,
+            dp.path_loss
+        );
+    }
+}
+
 /// A brute-force search over turn-hold-return manoeuvres (wait, turn by an
 /// alteration, hold, return) for one- and two-target situations must not
 /// find a feasible plan with less path loss than the planner (1 % slack).

@@ -180,6 +180,9 @@ const THREADING_TARGETS: usize = 3;
 /// Sampled guesses refined per side at the third stage: one (two, and the
 /// fourth stage sampled too, find more, but j = 34 then takes 12 ms).
 const THIRD_STAGE_SAMPLED_STARTS: usize = 1;
+/// Crossing guesses refined per side at the second stage (two find no
+/// more on the family, at twice the price).
+const CROSSING_STARTS: usize = 1;
 /// How far a warm replan may fall short of this cycle's best escape from
 /// a target beyond escape, as a fraction of Ds.
 const ESCAPE_SLACK: f64 = 1e-3;
@@ -557,6 +560,33 @@ impl<'a> Search<'a> {
         guesses
     }
 
+    /// Two-leg crossings on either side: out by an alteration, held a
+    /// little, then across the course by as much the other way, held
+    /// longer. Passing ahead of one target and then astern of the next on
+    /// the other side is a basin of its own, apart from the threads' (both
+    /// legs one side) and from the branching's (a leg added to the one-leg
+    /// plan, which passes the first target wide): on the seeded family,
+    /// 2041 (8 targets) loses 23 % less path, 2019 19 % and 2002 42 %.
+    fn crossing_guesses(layout: Layout) -> Vec<Vec<f64>> {
+        let deg = std::f64::consts::PI / 180.0;
+        let mut guesses = Vec::new();
+        if layout.legs != 2 {
+            return guesses;
+        }
+        for side in [1.0, -1.0] {
+            for a in [25.0, 45.0, 60.0] {
+                for h1 in [1.5, 3.0, 6.0] {
+                    for h2 in [7.0, 15.0] {
+                        let mut z = if layout.initial_hold { vec![0.0] } else { Vec::new() };
+                        z.extend([side * a * deg, h1, -side * a * deg, h2]);
+                        guesses.push(z);
+                    }
+                }
+            }
+        }
+        guesses
+    }
+
     /// How long (in hold units) own ship may hold its present heading
     /// before some target comes within its required distance (of its
     /// largest extent): no initial hold is worth sampling past that.
@@ -711,6 +741,17 @@ impl<'a> Search<'a> {
                 if threading && !short && second {
                     let threads = Self::thread_guesses(layout);
                     stage.extend(self.refine(layout, speed, threads, SAMPLED_STARTS, &mut best));
+                    // Crossings, screened apart from the threads as well:
+                    // their guesses fall short by a third of Ds before they
+                    // are refined, so beside a thread they never screen
+                    // first. Not where a target is beyond escape, as at the
+                    // third stage: the plan is the escape and what the rest
+                    // leave (on the family's 2066 a crossing there led the
+                    // later stages to 2 % more path).
+                    if !self.escaping() {
+                        let crossings = Self::crossing_guesses(layout);
+                        stage.extend(self.refine(layout, speed, crossings, CROSSING_STARTS, &mut best));
+                    }
                 }
                 self.rank(&mut stage);
                 stage.truncate(2);
