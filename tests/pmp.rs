@@ -288,6 +288,23 @@ fn a_crossing_of_the_course_is_found_where_it_passes_best() {
     }
 }
 
+/// Boxed in, the stages take every leg there is while a target falls
+/// short, and a seventh leg that gains a few decimetres leaves no room for
+/// a boundary arc among the unknowns; the arcs are then tried from the best
+/// plan that had room. On the family's 2008 (17 targets) seven legs fell
+/// 225 m short; an arc from the five-leg plan keeps every distance within
+/// PROBLEM.md's tolerance (0.5 % of Ds), re-flown here.
+#[test]
+fn boxed_in_the_arcs_start_from_a_plan_with_room_for_them() {
+    let p = Problem::from_scenario(&random_scenario(2008, 17));
+    let plan = plan(&p);
+    let c = verify(&p, &plan);
+    assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{:.1} m short", c.worst_shortfall);
+    assert!(plan.feasible);
+    let arcs = plan.diagnostics["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
+    assert!(arcs >= 1, "no boundary arc: {}", plan.diagnostics["layout"]);
+}
+
 /// A brute-force search over turn-hold-return manoeuvres (wait, turn by an
 /// alteration, hold, return) for one- and two-target situations must not
 /// find a feasible plan with less path loss than the planner (1 % slack).

@@ -222,6 +222,9 @@ const TAIL_ITERATIONS: usize = 12;
 /// with the margin, beyond what the plan did: its solve's convergence on
 /// an active touch (2 cm of Ds).
 const TAIL_SLACK: f64 = 1e-5;
+/// Most legs a plan may have for a boundary arc to fit among the unknowns
+/// wherever its touches lie (an arc within one leg splits it in two).
+const ROOMY_LEGS: usize = (shooting::MAX_UNKNOWNS - 4) / 2;
 /// Plans each round of arcs goes on from: the best and the next. From the
 /// best alone (greedy), the first arc taken can lead the second round
 /// away from a better pair (with two single-touch guesses, situation 2079
@@ -652,6 +655,9 @@ impl<'a> Search<'a> {
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
         let route = self.problem.mode == crate::scenario::Mode::ReturnToRoute;
         let mut best: Option<Outcome> = None;
+        // The best plan so far with room for a boundary arc among its
+        // unknowns, where the best has more legs.
+        let mut roomy: Option<Outcome> = None;
         self.best_worst = None;
         // Stage 0: no leg at all (back to the course now, or hold it).
         if !route || self.problem.cross_track(self.problem.start.pos).abs() < 1.0 {
@@ -757,6 +763,9 @@ impl<'a> Search<'a> {
                 stage.truncate(2);
             }
             let Some(b) = best.as_ref() else { continue };
+            if b.layout.legs <= ROOMY_LEGS {
+                roomy = Some(b.clone());
+            }
             // Another stage only while it helps: a target still violated, or
             // the new leg paid off by more than 1 %.
             let improved = before.is_none_or(|(w, l)| b.worst < w - 1e-6 || b.path_loss < 0.99 * l);
@@ -767,7 +776,7 @@ impl<'a> Search<'a> {
             // return and on the continuation, a further leg follows its
             // boundary closer — 2 % less path loss when overtaking.)
         }
-        self.ride_along(speed, &mut best);
+        self.ride_along(speed, &mut best, roomy);
         self.tail(speed, &mut best);
         best.unwrap_or_else(|| {
             let l0 = Layout::legs(false, 0);
@@ -782,12 +791,18 @@ impl<'a> Search<'a> {
     /// domain is met more than once, arcs about the touches that shape the
     /// plan most. Then the same again after each of the two best plans
     /// with an arc, for a second.
-    fn ride_along(&mut self, speed: f64, best: &mut Option<Outcome>) {
+    fn ride_along(&mut self, speed: f64, best: &mut Option<Outcome>, roomy: Option<Outcome>) {
         if !self.settings.boundary_arcs {
             return;
         }
         let Some(b) = best.clone() else { return };
         let mut beam = vec![b];
+        // Where the stages' best took every leg there is, no arc fits among
+        // its unknowns: the best plan that had room starts a beam too (the
+        // seventh leg can gain a few decimetres and shut the arcs out: on
+        // the family's boxed-in 2008, 225 m short with seven legs, 5.8 m
+        // with an arc from the five-leg plan).
+        beam.extend(roomy.filter(|r| r.layout != beam[0].layout));
         for _ in 0..self.settings.max_boundary_arcs.min(manoeuvre::MAX_RIDES) {
             let mut next = Vec::new();
             for b in &beam {
