@@ -56,11 +56,13 @@ fn boundary_arcs_ride_targets_13_and_4_on_j34() {
     let legs_only = Settings { max_legs: MAX_LEGS, boundary_arcs: false, ..Settings::default() };
     let seven = verify(&p, &Pmp::new(legs_only).plan(&p));
     assert!(c.path_loss < 0.97 * seven.path_loss, "ride {} m, seven legs {} m", c.path_loss, seven.path_loss);
-    // The second arc pays: the plan with the first alone loses more.
+    // The second arc pays: the plan with the first alone loses more (1258 m
+    // against 1248 m; with the tail after either, which takes most of what
+    // the second arc took before it: 1358 m against 1307 m, session 8).
     let one_arc = Settings { max_boundary_arcs: 1, ..Settings::default() };
     let first_only = verify(&p, &Pmp::new(one_arc).plan(&p));
     assert!(
-        c.path_loss < 0.98 * first_only.path_loss,
+        c.path_loss < 0.995 * first_only.path_loss,
         "two arcs {} m, one {} m",
         c.path_loss,
         first_only.path_loss
@@ -592,9 +594,10 @@ fn replanning_every_second_along_a_domain_loses_no_clearance() {
 /// The tail leg: j = 34's last leg, searched again from the start of its
 /// hold, holds a few degrees off the course while target 22 passes instead
 /// of clearing it from the course on a wider leg. Re-flown and re-measured,
-/// the plan loses 3.6 % less path (1260 m against 1307 m), takes one leg
-/// more, and keeps every target at least as far off as the plan without
-/// the tail does, or at its Dreq.
+/// the plan loses 1.9 % less path (1248 m against 1273 m; 3.6 % when touch
+/// points 9 m apart were one, session 10), takes one leg more, and keeps
+/// every target at least as far off as the plan without the tail does, or
+/// at its Dreq.
 #[test]
 fn the_tail_leg_loses_less_path_at_no_distance_s_price() {
     use pontus::plan::pmp::Settings;
@@ -604,7 +607,7 @@ fn the_tail_leg_loses_less_path_at_no_distance_s_price() {
     let plan = Pmp::default().plan(&p);
     let with = verify(&p, &plan);
     assert!(
-        with.path_loss < 0.98 * without.path_loss,
+        with.path_loss < 0.985 * without.path_loss,
         "tail {} m, without {} m",
         with.path_loss,
         without.path_loss

@@ -685,8 +685,16 @@ pub const CONTINUATION: usize = usize::MAX;
 /// How far (normalised) the distance must rise between two local minima
 /// for them to be two touch points rather than one: a path that curves
 /// around a domain has a local minimum on every chord of the flight, and
-/// those are the discretisation's, not the path's.
-pub const PROMINENCE: f64 = 0.005;
+/// those are the discretisation's, not the path's. A full-rudder turn's
+/// chords (3 s at most, 3 deg/s) lie within 0.6 m of the path at 20 kn
+/// (3.3e-4 of a nautical mile). Where two real minima were merged (the
+/// distance rose 5.6 m between them, under session 10's 0.005), the one
+/// left out of the linearisation was violated by every step along the
+/// other's, and the line search failed; with the minima apart, the seeded
+/// family loses 4 % less path in all. Where a false pair does stand (a straight leg's decaying rate,
+/// in 5 s steps, up to 1.7 m off), it is the same constraint twice, which
+/// the step solves (dependent touches are regularised).
+pub const PROMINENCE: f64 = 0.0005;
 
 /// Every touch point closer than `limit(j)`: each local minimum of target
 /// j's distance along the manoeuvre and its continuation that stands out
@@ -1067,12 +1075,14 @@ mod tests {
         assert_eq!((touches[0].0, touches[1].0), (0, 1));
         assert!((touches[0].1.rho - 0.9).abs() < 1e-9 && (touches[0].1.t - 500.0).abs() < 1e-6);
         assert!((touches[1].1.rho - 1.1).abs() < 1e-9 && (touches[1].1.t - 1600.0).abs() < 1e-6);
-        // Half way round the target at 1000 m in 10 deg chords: every chord
-        // has its own minimum, 1000 cos 5 deg, but the path never draws away.
-        let around: Vec<Point<f64>> = (0..=18)
+        // Half way round the target at 1000 m in 3 deg chords (3.4e-4 of the
+        // radius inside the circle at their middles, as far as a full-rudder
+        // turn's chords at 20 kn lie inside the path): every chord has its
+        // own minimum, 1000 cos 1.5 deg, but the path never draws away.
+        let around: Vec<Point<f64>> = (0..=60)
             .map(|k| {
-                let a = (k as f64 * 10.0).to_radians();
-                point(k as f64 * 17.5, -1000.0 * a.cos(), 5000.0 + 1000.0 * a.sin())
+                let a = (k as f64 * 3.0).to_radians();
+                point(k as f64 * 5.25, -1000.0 * a.cos(), 5000.0 + 1000.0 * a.sin())
             })
             .collect();
         let touches: Vec<(usize, Touch)> = touch_points(&p, &around, |_| 1.2)
@@ -1080,7 +1090,7 @@ mod tests {
             .filter(|(_, t)| t.part == Part::Manoeuvre)
             .collect();
         assert_eq!(touches.len(), 1, "{touches:?}");
-        assert!((touches[0].1.rho - 5f64.to_radians().cos()).abs() < 1e-9);
+        assert!((touches[0].1.rho - 1.5f64.to_radians().cos()).abs() < 1e-9);
         // Beyond the limit there is no touch at all.
         assert!(touch_points(&p, &out_and_back, |_| 0.85).is_empty());
     }
