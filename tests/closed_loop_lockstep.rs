@@ -64,12 +64,15 @@ fn j2_with_the_default_steering_gear_steadies_on_its_course() {
 /// sentences 0 to 0.5 s late, and its cycle at ten phases against the
 /// sensors' ticks. Fifty runs; in every one each target is passed at Ds
 /// (to 0.1 %), own ship comes back to its course, and the path loss is
-/// within 10 % of the plan's (half of them within 5 %). This is what the
-/// daemon's planning margin (`pmp_margin_m`, 5 m) buys: with the offline
-/// plans' 2 m, one run in ten lost 20 to 30 % more path and passed target 1
-/// at 0.991 nm (as a CI machine once saw on the live loop), because the
-/// replans near the closest approach each asked a little more of a ship
-/// that had not yet done the last.
+/// within 10 % of the plan's (half of them within 5 %). With the offline
+/// plans' 2 m margin instead of the daemon's 5 m (`pmp_margin_m`), one run
+/// in ten used to lose 20 to 30 % more path and pass target 1 at 0.991 nm
+/// (as a CI machine once saw on the live loop): the replans near the
+/// closest approach each asked a little more of a ship that had not yet
+/// done the last. Since the touch points near the closest approach are
+/// apart (session 11, `manoeuvre::PROMINENCE`), the 2 m sweep holds too,
+/// and is asserted alike; the 5 m stay as room for the steering gear to lag
+/// the plan.
 #[test]
 fn j2_over_the_loop_s_latencies_and_phases() {
     let s = closed::scenario("lisowski2024-j2");
@@ -105,13 +108,16 @@ fn j2_over_the_loop_s_latencies_and_phases() {
     assert!(median.0 <= 1.05 * plan.path_loss, "median {median:?}, plan {:.0} m", plan.path_loss);
     assert!(worst.0 <= 1.10 * plan.path_loss, "worst {worst:?}, plan {:.0} m", plan.path_loss);
     assert!(runs[0].0 >= 0.97 * plan.path_loss, "best {:?}: less than the plan?", runs[0]);
-    // The offline margin in the daemon: the tail this margin removes.
+    // The offline margin in the daemon: no tail of runs that lose more.
     let tight = sweep(Some(2.0));
     let worst_tight = tight[tight.len() - 1];
-    eprintln!("with a 2 m margin: worst {worst_tight:?}");
+    let nearest_tight = tight.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+    eprintln!("with a 2 m margin: worst {worst_tight:?}, nearest {nearest_tight:?}");
+    assert!(nearest_tight.1 >= 0.999 * s.safe_distance, "2 m margin: nearest {nearest_tight:?}");
     assert!(
-        worst_tight.0 > 1.2 * plan.path_loss,
-        "{worst_tight:?}: the 2 m margin's tail is gone, revisit the margin"
+        worst_tight.0 <= 1.10 * plan.path_loss,
+        "2 m margin: worst {worst_tight:?}, plan {:.0} m",
+        plan.path_loss
     );
 }
 

@@ -205,10 +205,11 @@ const RIDE_CLEARANCE: f64 = 1e-4;
 /// reach within 0.03 % of eight's path loss on j = 34 and j = 18 (0.24 %
 /// on the seeded family) in half the time.
 const RIDE_ITERATIONS: usize = 3;
-/// An arc about a single touch is tried among this many targets or more:
-/// against one or two the legs come within 0.1 % of the direct optimum
-/// (tests/direct.rs), and the refinement would cost j = 2 half its time.
-const SINGLE_TOUCH_ARC_TARGETS: usize = 3;
+/// Boundary arcs are tried among this many targets or more: against one or
+/// two the legs come within 0.1 % of the direct optimum (tests/direct.rs),
+/// and the refinement would cost j = 2 as much as its plan again (an arc
+/// about its two touches of target 1, 0.09 % less path).
+const ARC_TARGETS: usize = 3;
 /// Shortest boundary arc guessed, seconds: one about a single touch.
 const RIDE_GUESS_S: f64 = 60.0;
 /// Single touches given an arc guess where no domain is met twice: those
@@ -949,7 +950,7 @@ impl<'a> Search<'a> {
     /// legs from there.
     fn ride_guesses(&self, speed: f64, b: &Outcome) -> Vec<(Layout, Vec<f64>)> {
         let l = b.layout;
-        if l.legs == 0 || l.rides.len() >= manoeuvre::MAX_RIDES {
+        if l.legs == 0 || l.rides.len() >= manoeuvre::MAX_RIDES || self.problem.targets.len() < ARC_TARGETS {
             return Vec::new();
         }
         let (sched, _) = manoeuvre::flight(self.problem, speed, &l, &b.z);
@@ -973,8 +974,7 @@ impl<'a> Search<'a> {
             }
         }
         let polygon = touched.values().any(|(ts, _)| ts.len() > 1);
-        let few = self.problem.targets.len() < SINGLE_TOUCH_ARC_TARGETS;
-        let mut singles: Vec<(usize, f64)> = if polygon || few {
+        let mut singles: Vec<(usize, f64)> = if polygon {
             Vec::new()
         } else {
             touched.iter().filter(|(_, (ts, _))| ts.len() == 1).map(|(&j, (_, mu))| (j, *mu)).collect()

@@ -80,13 +80,45 @@ impl Quadratic {
     }
 }
 
+impl Quadratic {
+    /// The integrals of 1/Q and of r/Q from `ra` to `rb`: [`Quadratic::f01`]
+    /// at both ends, less one, with each difference of logarithms taken as
+    /// the logarithm of a ratio (the closed-form turn is the search's most
+    /// frequent transcendental work).
+    fn span<S: Scalar>(&self, ra: S, rb: S) -> (S, S) {
+        let Quadratic { alpha, beta, gamma } = *self;
+        if alpha == 0.0 {
+            if beta == 0.0 {
+                return ((rb - ra) * (1.0 / gamma), (rb * rb - ra * ra) * (0.5 / gamma));
+            }
+            let d0 = ((rb * beta + gamma) / (ra * beta + gamma)).abs().ln() * (1.0 / beta);
+            return (d0, (rb - ra) * (1.0 / beta) - d0 * (gamma / beta));
+        }
+        let disc = beta * beta - 4.0 * alpha * gamma;
+        let d0 = if disc > 0.0 {
+            let q = disc.sqrt();
+            let (ua, ub) = (ra * (2.0 * alpha) + beta, rb * (2.0 * alpha) + beta);
+            (((ub + (-q)) * (ua + q)) / ((ub + q) * (ua + (-q)))).abs().ln() * (1.0 / q)
+        } else if disc < 0.0 {
+            // atan b - atan a = atan((b - a) / (1 + a b)) while 1 + a b > 0.
+            let q = (-disc).sqrt();
+            let (xa, xb) = ((ra * (2.0 * alpha) + beta) * (1.0 / q), (rb * (2.0 * alpha) + beta) * (1.0 / q));
+            let den = xa * xb + 1.0;
+            if den.value() > 0.0 { ((xb - xa) / den).atan() * (2.0 / q) } else { self.f0(rb) - self.f0(ra) }
+        } else {
+            self.f0(rb) - self.f0(ra)
+        };
+        (d0, (self.at(rb) / self.at(ra)).abs().ln() * (0.5 / alpha) - d0 * (beta / (2.0 * alpha)))
+    }
+}
+
 /// Time and heading change of an arc at constant rudder `delta` while the
 /// rate goes from `ra` to `rb` without changing sign (both >= 0 or <= 0).
 fn arc<S: Scalar>(p: &ShipParams, delta: f64, ra: S, rb: S) -> (S, S) {
     let q = rudder_quadratic(p, delta, ra.value() + rb.value() >= 0.0);
     let t = p.time_constant;
-    let ((t0, h0), (t1, h1)) = (q.f01(ra), q.f01(rb));
-    ((t1 - t0) * t, (h1 - h0) * t)
+    let (dt, dh) = q.span(ra, rb);
+    (dt * t, dh * t)
 }
 
 /// The same, splitting at r = 0 when the rate changes sign on the way.
