@@ -217,8 +217,10 @@ const RIDE_GUESS_S: f64 = 60.0;
 /// (three targets): 4.5 % above the direct optimum, 0.14 % with two.
 const SINGLE_TOUCH_ARC_GUESSES: usize = 2;
 /// Newton iterations of the tail's solve (three unknowns): from its
-/// guesses, twelve reach within 0.01 % of forty's path loss on j = 34.
-const TAIL_ITERATIONS: usize = 12;
+/// guesses, eight reach within 0.1 % of forty's path loss on j = 34
+/// (1248.6 m against 1247.3 m; twelve, 1248.4 m, cost j = 34 1 % more,
+/// which its 10 ms did not have to spare once the touch points were apart).
+const TAIL_ITERATIONS: usize = 8;
 /// How far (normalised) the tail may come inside what a target is asked
 /// with the margin, beyond what the plan did: its solve's convergence on
 /// an active touch (2 cm of Ds).
