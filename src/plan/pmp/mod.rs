@@ -572,7 +572,7 @@ impl<'a> Search<'a> {
     /// the other side is a basin of its own, apart from the threads' (both
     /// legs one side) and from the branching's (a leg added to the one-leg
     /// plan, which passes the first target wide): on the seeded family,
-    /// 2041 (8 targets) loses 23 % less path, 2019 19 % and 2002 42 %.
+    /// 2041 (8 targets) loses 22 % less path, 2019 19 % and 2002 42 %.
     fn crossing_guesses(layout: Layout) -> Vec<Vec<f64>> {
         let deg = std::f64::consts::PI / 180.0;
         let mut guesses = Vec::new();
