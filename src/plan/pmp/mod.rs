@@ -545,25 +545,13 @@ impl<'a> Search<'a> {
     /// The path that threads between targets is often of this shape, and
     /// its basin is too narrow for the sampled guesses to hit.
     fn thread_guesses(layout: Layout) -> Vec<Vec<f64>> {
-        let deg = std::f64::consts::PI / 180.0;
-        let mut guesses = Vec::new();
-        if layout.legs != 2 {
-            return guesses;
-        }
-        for side in [1.0, -1.0] {
-            for a in [12.0, 25.0, 40.0, 60.0] {
-                for f in [1.0 / 3.0, 2.0 / 3.0] {
-                    for h1 in [1.2, 3.0, 7.0] {
-                        for h2 in [3.0, 7.0, 15.0] {
-                            let mut z = if layout.initial_hold { vec![0.0] } else { Vec::new() };
-                            z.extend([side * a * deg, h1, side * f * a * deg, h2]);
-                            guesses.push(z);
-                        }
-                    }
-                }
-            }
-        }
-        guesses
+        Self::two_leg_guesses(
+            layout,
+            &[12.0, 25.0, 40.0, 60.0],
+            &[1.0 / 3.0, 2.0 / 3.0],
+            &[1.2, 3.0, 7.0],
+            &[3.0, 7.0, 15.0],
+        )
     }
 
     /// Two-leg crossings on either side: out by an alteration, held a
@@ -574,18 +562,32 @@ impl<'a> Search<'a> {
     /// plan, which passes the first target wide): on the seeded family,
     /// 2041 (8 targets) loses 22 % less path, 2019 19 % and 2002 42 %.
     fn crossing_guesses(layout: Layout) -> Vec<Vec<f64>> {
+        Self::two_leg_guesses(layout, &[25.0, 45.0, 60.0], &[-1.0], &[1.5, 3.0, 6.0], &[7.0, 15.0])
+    }
+
+    /// Two legs on either side, for a two-leg `layout`: out by each
+    /// alteration (deg) held `h1`, then `ratio` times it held `h2`.
+    fn two_leg_guesses(
+        layout: Layout,
+        alterations: &[f64],
+        ratios: &[f64],
+        h1s: &[f64],
+        h2s: &[f64],
+    ) -> Vec<Vec<f64>> {
         let deg = std::f64::consts::PI / 180.0;
         let mut guesses = Vec::new();
         if layout.legs != 2 {
             return guesses;
         }
         for side in [1.0, -1.0] {
-            for a in [25.0, 45.0, 60.0] {
-                for h1 in [1.5, 3.0, 6.0] {
-                    for h2 in [7.0, 15.0] {
-                        let mut z = if layout.initial_hold { vec![0.0] } else { Vec::new() };
-                        z.extend([side * a * deg, h1, -side * a * deg, h2]);
-                        guesses.push(z);
+            for &a in alterations {
+                for &f in ratios {
+                    for &h1 in h1s {
+                        for &h2 in h2s {
+                            let mut z = if layout.initial_hold { vec![0.0] } else { Vec::new() };
+                            z.extend([side * a * deg, h1, side * f * a * deg, h2]);
+                            guesses.push(z);
+                        }
                     }
                 }
             }
