@@ -290,6 +290,33 @@ fn a_crossing_of_the_course_is_found_where_it_passes_best() {
     }
 }
 
+/// Where one leg falls short, the threads are tried at the second stage
+/// too (unless a target is beyond escape): on the family's 2067 (30
+/// targets) the first stage's best turn falls 550 m short, and the thread
+/// that passes best (52 deg for 14 minutes, then 16 deg for 54) was missed
+/// for a plan of 4350 m; pmp now loses no more path than dp (1 % slack). On
+/// 2014 (19 targets) pmp fell 473 m short; it now keeps every distance.
+/// Every distance as re-flown here.
+#[test]
+fn a_thread_is_found_where_one_leg_falls_short() {
+    use pontus::plan::dp::Dp;
+    let p = Problem::from_scenario(&random_scenario(2067, 30));
+    let ours = verify(&p, &plan(&p));
+    let dp = verify(&p, &Dp::default().plan(&p));
+    let tol = 0.005 * p.safe_distance;
+    assert!(ours.worst_shortfall <= tol, "2067: {} m short", ours.worst_shortfall);
+    assert!(dp.worst_shortfall <= tol, "2067: dp {} m short", dp.worst_shortfall);
+    assert!(
+        ours.path_loss <= 1.01 * dp.path_loss,
+        "2067: pmp {:.1} m, dp {:.1} m",
+        ours.path_loss,
+        dp.path_loss
+    );
+    let p = Problem::from_scenario(&random_scenario(2014, 19));
+    let ours = verify(&p, &plan(&p));
+    assert!(ours.worst_shortfall <= tol, "2014: {} m short", ours.worst_shortfall);
+}
+
 /// Boxed in, the stages take every leg there is while a target falls
 /// short, and a seventh leg that gains a few decimetres leaves no room for
 /// a boundary arc among the unknowns; the arcs are then tried from the best

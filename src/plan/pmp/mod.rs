@@ -749,7 +749,18 @@ impl<'a> Search<'a> {
                 // (Screened apart: in one screening with the samples, a
                 // thread that looks best may lead the refinement away from
                 // the samples' better basin.)
-                if threading && !short && second {
+                // Threads and crossings at the second stage: where the plan
+                // keeps every distance among three targets or more, and where
+                // it is still short unless a target is beyond escape (the
+                // plan is then the escape). A plan still short is the
+                // elastic solve's, with no touch to say what shapes it. On
+                // the seeded family, 2067 (30 targets) loses 62 % less path
+                // by a thread (52 deg for 14 minutes, then 16 deg for 54:
+                // dp's basin), and 2014 (19) keeps every distance, with less
+                // than half dp's path, where it fell 473 m short.
+                let crowd = self.problem.targets.len() >= THREADING_TARGETS;
+                let threads_too = crowd && if short { !self.escaping() } else { threading };
+                if second && threads_too {
                     let threads = Self::thread_guesses(layout);
                     stage.extend(self.refine(layout, speed, threads, SAMPLED_STARTS, &mut best));
                     // Crossings, screened apart from the threads as well:
