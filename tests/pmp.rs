@@ -293,7 +293,7 @@ fn a_crossing_of_the_course_is_found_where_it_passes_best() {
 /// Where one leg falls short, the threads are tried at the second stage
 /// too (unless a target is beyond escape): on the family's 2067 (30
 /// targets) the first stage's best turn falls 550 m short, and the thread
-/// that passes best (52 deg for 14 minutes, then 16 deg for 54) was missed
+/// that passes best (52 deg for 7 minutes, then 16 deg for 27) was missed
 /// for a plan of 4350 m; pmp now loses no more path than dp (1 % slack). On
 /// 2014 (19 targets) pmp fell 473 m short; it now keeps every distance.
 /// Every distance as re-flown here.

@@ -755,7 +755,7 @@ impl<'a> Search<'a> {
                 // plan is then the escape). A plan still short is the
                 // elastic solve's, with no touch to say what shapes it. On
                 // the seeded family, 2067 (30 targets) loses 62 % less path
-                // by a thread (52 deg for 14 minutes, then 16 deg for 54:
+                // by a thread (52 deg for 7 minutes, then 16 deg for 27:
                 // dp's basin), and 2014 (19) keeps every distance, with less
                 // than half dp's path, where it fell 473 m short.
                 let crowd = self.problem.targets.len() >= THREADING_TARGETS;
