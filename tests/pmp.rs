@@ -317,6 +317,30 @@ fn a_thread_is_found_where_one_leg_falls_short() {
     assert!(ours.worst_shortfall <= tol, "2014: {} m short", ours.worst_shortfall);
 }
 
+/// A new last leg is also guessed held long (25 minutes): on the family's
+/// 2056 (33 targets) pmp loses no more path than dp (1 % slack; it lost
+/// 1496 m against dp's 1479 m), and on 2051 (38) it comes within 10 % of dp
+/// (4068 m against 3792 m; it lost 5927 m, its last leg's hold a fraction of
+/// the one before). Every distance as re-flown here.
+#[test]
+fn a_last_leg_held_long_passes_the_rest() {
+    use pontus::plan::dp::Dp;
+    for (seed, n, slack) in [(2056u64, 33usize, 0.01), (2051, 38, 0.10)] {
+        let p = Problem::from_scenario(&random_scenario(seed, n));
+        let ours = verify(&p, &plan(&p));
+        let dp = verify(&p, &Dp::default().plan(&p));
+        let tol = 0.005 * p.safe_distance;
+        assert!(ours.worst_shortfall <= tol, "{seed}: {} m short", ours.worst_shortfall);
+        assert!(dp.worst_shortfall <= tol, "{seed}: dp {} m short", dp.worst_shortfall);
+        assert!(
+            ours.path_loss <= (1.0 + slack) * dp.path_loss,
+            "{seed}: pmp {:.1} m, dp {:.1} m",
+            ours.path_loss,
+            dp.path_loss
+        );
+    }
+}
+
 /// Boxed in, the stages take every leg there is while a target falls
 /// short, and a seventh leg that gains a few decimetres leaves no room for
 /// a boundary arc among the unknowns; the arcs are then tried from the best
