@@ -266,28 +266,28 @@ fn seeded_random_family() {
 /// 22 % more path than dp on both.)
 #[test]
 fn a_crossing_of_the_course_is_found_where_it_passes_best() {
-    use pontus::plan::dp::Dp;
     for (seed, n) in [(2041u64, 8usize), (2019, 14)] {
-        let p = Problem::from_scenario(&random_scenario(seed, n));
-        let ours = verify(&p, &plan(&p));
-        let dp = verify(&p, &Dp::default().plan(&p));
-        assert!(
-            ours.worst_shortfall <= 0.005 * p.safe_distance,
-            "seed {seed}: {} m short",
-            ours.worst_shortfall
-        );
-        assert!(
-            dp.worst_shortfall <= 0.005 * p.safe_distance,
-            "seed {seed}: dp {} m short",
-            dp.worst_shortfall
-        );
-        assert!(
-            ours.path_loss <= 1.01 * dp.path_loss,
-            "seed {seed}: pmp {:.1} m, dp {:.1} m",
-            ours.path_loss,
-            dp.path_loss
-        );
+        assert_no_worse_than_dp(seed, n, 0.01);
     }
+}
+
+/// On the family's situation `seed` with `n` targets: pmp and dp both keep
+/// every distance (PROBLEM.md's 0.5 % of Ds) as re-flown here, and pmp
+/// loses no more than `1 + slack` times dp's path.
+fn assert_no_worse_than_dp(seed: u64, n: usize, slack: f64) {
+    use pontus::plan::dp::Dp;
+    let p = Problem::from_scenario(&random_scenario(seed, n));
+    let ours = verify(&p, &plan(&p));
+    let dp = verify(&p, &Dp::default().plan(&p));
+    let tol = 0.005 * p.safe_distance;
+    assert!(ours.worst_shortfall <= tol, "seed {seed}: {} m short", ours.worst_shortfall);
+    assert!(dp.worst_shortfall <= tol, "seed {seed}: dp {} m short", dp.worst_shortfall);
+    assert!(
+        ours.path_loss <= (1.0 + slack) * dp.path_loss,
+        "seed {seed}: pmp {:.1} m, dp {:.1} m",
+        ours.path_loss,
+        dp.path_loss
+    );
 }
 
 /// Where one leg falls short, the threads are tried at the second stage
@@ -299,22 +299,10 @@ fn a_crossing_of_the_course_is_found_where_it_passes_best() {
 /// Every distance as re-flown here.
 #[test]
 fn a_thread_is_found_where_one_leg_falls_short() {
-    use pontus::plan::dp::Dp;
-    let p = Problem::from_scenario(&random_scenario(2067, 30));
-    let ours = verify(&p, &plan(&p));
-    let dp = verify(&p, &Dp::default().plan(&p));
-    let tol = 0.005 * p.safe_distance;
-    assert!(ours.worst_shortfall <= tol, "2067: {} m short", ours.worst_shortfall);
-    assert!(dp.worst_shortfall <= tol, "2067: dp {} m short", dp.worst_shortfall);
-    assert!(
-        ours.path_loss <= 1.01 * dp.path_loss,
-        "2067: pmp {:.1} m, dp {:.1} m",
-        ours.path_loss,
-        dp.path_loss
-    );
+    assert_no_worse_than_dp(2067, 30, 0.01);
     let p = Problem::from_scenario(&random_scenario(2014, 19));
     let ours = verify(&p, &plan(&p));
-    assert!(ours.worst_shortfall <= tol, "2014: {} m short", ours.worst_shortfall);
+    assert!(ours.worst_shortfall <= 0.005 * p.safe_distance, "2014: {} m short", ours.worst_shortfall);
 }
 
 /// A new last leg is also guessed held long (25 minutes): on the family's
@@ -324,20 +312,8 @@ fn a_thread_is_found_where_one_leg_falls_short() {
 /// the one before). Every distance as re-flown here.
 #[test]
 fn a_last_leg_held_long_passes_the_rest() {
-    use pontus::plan::dp::Dp;
     for (seed, n, slack) in [(2056u64, 33usize, 0.01), (2051, 38, 0.10)] {
-        let p = Problem::from_scenario(&random_scenario(seed, n));
-        let ours = verify(&p, &plan(&p));
-        let dp = verify(&p, &Dp::default().plan(&p));
-        let tol = 0.005 * p.safe_distance;
-        assert!(ours.worst_shortfall <= tol, "{seed}: {} m short", ours.worst_shortfall);
-        assert!(dp.worst_shortfall <= tol, "{seed}: dp {} m short", dp.worst_shortfall);
-        assert!(
-            ours.path_loss <= (1.0 + slack) * dp.path_loss,
-            "{seed}: pmp {:.1} m, dp {:.1} m",
-            ours.path_loss,
-            dp.path_loss
-        );
+        assert_no_worse_than_dp(seed, n, slack);
     }
 }
 
