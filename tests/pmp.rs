@@ -34,6 +34,25 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
     let diag = &plan.diagnostics;
     assert_eq!(diag["jump_multipliers_nonnegative"], serde_json::json!(true));
     assert!(diag["iterations"].as_u64().unwrap_or(0) > 0);
+    // One target, no arc: the plan is a KKT point of its structure.
+    assert_eq!(diag["converged"], serde_json::json!(true), "{}", diag["stop"]);
+    assert!(
+        diag["stationarity_residual"].as_f64().unwrap_or(1.0) < 1e-5,
+        "{}",
+        diag["stationarity_residual"]
+    );
+}
+
+/// A plan says it converged only where it is stationary: a line search that
+/// stalls far from a KKT point is reported as what it is.
+fn assert_converged_only_where_stationary(seed: u64, plan: &pontus::plan::Plan) {
+    let d = &plan.diagnostics;
+    let stops = ["converged", "line_search_stalled", "iteration_limit", "gave_up", "fixed", "continued"];
+    assert!(stops.iter().any(|s| d["stop"] == *s), "seed {seed}: stop {}", d["stop"]);
+    if d["converged"] == serde_json::json!(true) && d["stop"] != "fixed" {
+        let r = d["stationarity_residual"].as_f64().unwrap_or(f64::INFINITY);
+        assert!(r <= pontus::plan::pmp::shooting::STATIONARY, "seed {seed}: converged at residual {r}");
+    }
 }
 
 /// A boundary arc follows the moving domain itself: on j = 34 the plan
@@ -241,6 +260,7 @@ fn seeded_random_family() {
         let p = Problem::from_scenario(&s);
         let plan = plan(&p);
         let c = verify(&p, &plan);
+        assert_converged_only_where_stationary(1000 + i as u64, &plan);
         let h = verify(&p, &HoldCourse.plan(&p));
         if plan.feasible {
             feasible += 1;

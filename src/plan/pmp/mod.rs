@@ -973,6 +973,7 @@ impl<'a> Search<'a> {
                 iterations: b.iterations + o.iterations,
                 stationarity: b.stationarity.max(o.stationarity),
                 converged: b.converged && o.converged,
+                stop: o.stop,
             });
         }
     }
@@ -1116,6 +1117,7 @@ impl<'a> Search<'a> {
             iterations: 0,
             stationarity: f64::INFINITY,
             converged: false,
+            stop: shooting::Stop::Continued,
         };
         let refined = self.rescored(&refined);
         if better(&continued, &refined, self.tol) { continued } else { refined }
@@ -1357,6 +1359,7 @@ impl Planner for Pmp {
         diag.insert("warm_start".into(), json!(warm_used));
         diag.insert("iterations".into(), json!(search.iterations));
         diag.insert("converged".into(), json!(best.converged));
+        diag.insert("stop".into(), json!(best.stop.name()));
         diag.insert("stationarity_residual".into(), json!(best.stationarity));
         diag.insert("planned_worst_shortfall_m".into(), json!(search.true_worst(&best).max(0.0) * ds));
         let constraining: Vec<Value> = best

@@ -96,8 +96,48 @@ pub struct Outcome {
     pub iterations: usize,
     /// Norm of the KKT stationarity residual at the end.
     pub stationarity: f64,
+    /// Stopped at a KKT point: the step vanished where every constraint
+    /// holds, or the line search stalled there with the stationarity
+    /// residual under [`STATIONARY`].
     pub converged: bool,
+    pub stop: Stop,
 }
+
+/// Why a solve stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    /// The step vanished.
+    Converged,
+    /// The line search found no decrease along the step.
+    Stalled,
+    /// `max_iterations` steps were taken.
+    IterationLimit,
+    /// Far behind the best candidate after a few steps (`give_up`).
+    GaveUp,
+    /// No unknowns: the structure alone fixes the path.
+    Fixed,
+    /// Not solved: the previous cycle's plan, continued as it was.
+    Continued,
+}
+
+impl Stop {
+    /// The name in a plan's diagnostics.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stop::Converged => "converged",
+            Stop::Stalled => "line_search_stalled",
+            Stop::IterationLimit => "iteration_limit",
+            Stop::GaveUp => "gave_up",
+            Stop::Fixed => "fixed",
+            Stop::Continued => "continued",
+        }
+    }
+}
+
+/// Stationarity residual under which a stalled line search is taken as
+/// convergence: less than 1e-3 Ds of path loss per radian of alteration or
+/// per hold unit, to first order.
+pub const STATIONARY: f64 = 1e-3;
 
 struct Eval {
     f: f64,
@@ -292,11 +332,13 @@ impl<'a> Spec<'a> {
         let mut ev = self.eval(&z);
         let mut working: Vec<Key> = Vec::new();
         let mut lambdas: Vec<(Key, f64)> = Vec::new();
-        let mut converged = false;
+        // (Nothing to choose is stationary where it keeps every distance.)
+        let mut converged = n == 0 && ev.violation < 1e-6;
         let mut iterations = 0;
         let mut stationarity = f64::INFINITY;
         // Nothing to choose: the structure alone fixes the path.
         let max_iterations = if n == 0 { 0 } else { self.max_iterations };
+        let mut stop = if n == 0 { Stop::Fixed } else { Stop::IterationLimit };
         for it in 0..max_iterations {
             iterations = it + 1;
             // The working set: what binds now, what bound before, and what is violated.
@@ -353,9 +395,11 @@ impl<'a> Spec<'a> {
             let step = p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             if step < 1e-7 && ev.violation < 1e-7 {
                 converged = true;
+                stop = Stop::Converged;
                 break;
             }
             if self.give_up.is_some_and(|(after, level)| it >= after && ev.worst > level) {
+                stop = Stop::GaveUp;
                 break;
             }
             mu = mu.max(2.0 * lam.iter().fold(0.0f64, |m, l| m.max(l.abs())));
@@ -380,8 +424,10 @@ impl<'a> Spec<'a> {
                 alpha *= 0.5;
             }
             let Some((zn, en)) = accepted else {
-                // No decrease along the step: a stationary point of the merit.
-                converged = ev.violation < 1e-6;
+                // No decrease along the step: a stationary point of the
+                // merit, and of the problem only where the residual says so.
+                converged = ev.violation < 1e-6 && stationarity <= STATIONARY;
+                stop = Stop::Stalled;
                 break;
             };
             // Damped BFGS on the Lagrangian's gradient, multipliers held.
@@ -423,6 +469,7 @@ impl<'a> Spec<'a> {
             iterations,
             stationarity,
             converged,
+            stop,
         }
     }
 
