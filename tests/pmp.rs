@@ -36,6 +36,26 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
     assert!(diag["iterations"].as_u64().unwrap_or(0) > 0);
     // One target, no arc: the plan is a KKT point of its structure.
     assert_eq!(diag["converged"], serde_json::json!(true), "{}", diag["stop"]);
+    // And there the Hamiltonian, from the costates the touches' jumps give,
+    // is the same at both ends of every stretch between touches.
+    let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    let touches: Vec<f64> =
+        diag["constraining_targets"].as_array().into_iter().flatten().map(|c| f(&c["t_s"])).collect();
+    let mut ends = Vec::new();
+    for leg in diag["legs"].as_array().into_iter().flatten() {
+        ends.push((f(&leg["from_s"]), f(&leg["hamiltonian_start"])));
+        ends.push((f(&leg["to_s"]), f(&leg["hamiltonian_end"])));
+    }
+    let mut compared = 0;
+    for w in ends.windows(2) {
+        let ((ta, ha), (tb, hb)) = (w[0], w[1]);
+        if touches.iter().any(|&t| t > ta && t <= tb) {
+            continue;
+        }
+        compared += 1;
+        assert!((ha - hb).abs() < 1e-4, "H {ha} at {ta:.1} s, {hb} at {tb:.1} s; touches at {touches:?}");
+    }
+    assert!(compared > 0, "no stretch without a touch: {}", diag["legs"]);
     assert!(
         diag["stationarity_residual"].as_f64().unwrap_or(1.0) < 1e-5,
         "{}",
