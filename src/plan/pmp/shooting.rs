@@ -106,7 +106,7 @@ pub struct Outcome {
 /// Why a solve stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stop {
-    /// The step vanished.
+    /// The step vanished where every constraint holds.
     Converged,
     /// The line search found no decrease along the step.
     Stalled,
