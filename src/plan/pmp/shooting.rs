@@ -335,7 +335,8 @@ impl<'a> Spec<'a> {
         // (Nothing to choose is stationary where it keeps every distance.)
         let mut converged = n == 0 && ev.violation < 1e-6;
         let mut iterations = 0;
-        let mut stationarity = f64::INFINITY;
+        // (An empty gradient where nothing is to choose.)
+        let mut stationarity = if n == 0 { 0.0 } else { f64::INFINITY };
         // Nothing to choose: the structure alone fixes the path.
         let max_iterations = if n == 0 { 0 } else { self.max_iterations };
         let mut stop = if n == 0 { Stop::Fixed } else { Stop::IterationLimit };
@@ -448,6 +449,19 @@ impl<'a> Spec<'a> {
             bfgs_update(&mut b, &s, &y);
             z = zn;
             ev = en;
+        }
+        if stop == Stop::IterationLimit && iterations > 0 {
+            // The last step moved z: the residual where it stopped, with
+            // the multipliers it stepped by.
+            let mut lag = ev.grad.clone();
+            for (key, l) in &lambdas {
+                if let Some(c) = ev.cons.iter().find(|c| c.key == *key) {
+                    for (g, a) in lag.iter_mut().zip(&c.grad) {
+                        *g -= l * a;
+                    }
+                }
+            }
+            stationarity = lag.iter().map(|x| x * x).sum::<f64>().sqrt();
         }
         let (_, pts) = flight(self.problem, self.speed, &self.layout, &z[..self.layout.len()]);
         let multipliers = lambdas
