@@ -385,14 +385,8 @@ impl<'a> Spec<'a> {
             };
             working = w.iter().map(|&i| ev.cons[i].key).collect();
             lambdas = w.iter().zip(&lam).map(|(&i, &l)| (ev.cons[i].key, l)).collect();
-            // Stationarity of the Lagrangian: grad f - sum lambda grad c.
-            let mut lag = ev.grad.clone();
-            for (&i, &l) in w.iter().zip(&lam) {
-                for (g, a) in lag.iter_mut().zip(&ev.cons[i].grad) {
-                    *g -= l * a;
-                }
-            }
-            stationarity = lag.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let g = lagrangian_gradient(&ev, &lambdas);
+            stationarity = dot(&g, &g).sqrt();
             let step = p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             if step < 1e-7 && ev.violation < 1e-7 {
                 converged = true;
@@ -433,18 +427,7 @@ impl<'a> Spec<'a> {
             };
             // Damped BFGS on the Lagrangian's gradient, multipliers held.
             let s: Vec<f64> = zn.iter().zip(&z).map(|(a, b)| a - b).collect();
-            let grad_lag = |e: &Eval| {
-                let mut g = e.grad.clone();
-                for (key, l) in &lambdas {
-                    if let Some(c) = e.cons.iter().find(|c| c.key == *key) {
-                        for (gi, ai) in g.iter_mut().zip(&c.grad) {
-                            *gi -= l * ai;
-                        }
-                    }
-                }
-                g
-            };
-            let (g0, g1) = (grad_lag(&ev), grad_lag(&en));
+            let (g0, g1) = (lagrangian_gradient(&ev, &lambdas), lagrangian_gradient(&en, &lambdas));
             let y: Vec<f64> = g1.iter().zip(&g0).map(|(a, b)| a - b).collect();
             bfgs_update(&mut b, &s, &y);
             z = zn;
@@ -453,15 +436,8 @@ impl<'a> Spec<'a> {
         if stop == Stop::IterationLimit && iterations > 0 {
             // The last step moved z: the residual where it stopped, with
             // the multipliers it stepped by.
-            let mut lag = ev.grad.clone();
-            for (key, l) in &lambdas {
-                if let Some(c) = ev.cons.iter().find(|c| c.key == *key) {
-                    for (g, a) in lag.iter_mut().zip(&c.grad) {
-                        *g -= l * a;
-                    }
-                }
-            }
-            stationarity = lag.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let g = lagrangian_gradient(&ev, &lambdas);
+            stationarity = dot(&g, &g).sqrt();
         }
         let (_, pts) = flight(self.problem, self.speed, &self.layout, &z[..self.layout.len()]);
         let multipliers = lambdas
@@ -583,6 +559,20 @@ fn kkt_step(b: &DMatrix<f64>, g: &[f64], cons: &[Constraint], w: &[usize]) -> (V
         }
         _ => (g.iter().map(|x| -x * 0.1).collect(), vec![0.0; m]),
     }
+}
+
+/// The Lagrangian's gradient at `e`, `grad f - sum lambda grad c`, over the
+/// constraints of `lambdas` that `e` has.
+fn lagrangian_gradient(e: &Eval, lambdas: &[(Key, f64)]) -> Vec<f64> {
+    let mut g = e.grad.clone();
+    for (key, l) in lambdas {
+        if let Some(c) = e.cons.iter().find(|c| c.key == *key) {
+            for (gi, ai) in g.iter_mut().zip(&c.grad) {
+                *gi -= l * ai;
+            }
+        }
+    }
+    g
 }
 
 /// Powell-damped BFGS update, keeping `b` positive definite.
