@@ -32,35 +32,83 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
     // The manoeuvre costs far less than a wide detour (about 1.1 km here).
     assert!(c.path_loss > 100.0 && c.path_loss < 1500.0, "path loss {}", c.path_loss);
     let diag = &plan.diagnostics;
-    assert_eq!(diag["jump_multipliers_nonnegative"], serde_json::json!(true));
     assert!(diag["iterations"].as_u64().unwrap_or(0) > 0);
     // One target, no arc: the plan is a KKT point of its structure.
     assert_eq!(diag["converged"], serde_json::json!(true), "{}", diag["stop"]);
     // And there the Hamiltonian, from the costates the touches' jumps give,
     // is the same at both ends of every stretch between touches.
-    let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
-    let touches: Vec<f64> =
-        diag["constraining_targets"].as_array().into_iter().flatten().map(|c| f(&c["t_s"])).collect();
-    let mut ends = Vec::new();
-    for leg in diag["legs"].as_array().into_iter().flatten() {
-        ends.push((f(&leg["from_s"]), f(&leg["hamiltonian_start"])));
-        ends.push((f(&leg["to_s"]), f(&leg["hamiltonian_end"])));
-    }
-    let mut compared = 0;
-    for w in ends.windows(2) {
-        let ((ta, ha), (tb, hb)) = (w[0], w[1]);
-        if touches.iter().any(|&t| t > ta && t <= tb) {
-            continue;
-        }
-        compared += 1;
-        assert!((ha - hb).abs() < 1e-4, "H {ha} at {ta:.1} s, {hb} at {tb:.1} s; touches at {touches:?}");
-    }
+    let (compared, worst) = hamiltonian_between_touches(&plan);
     assert!(compared > 0, "no stretch without a touch: {}", diag["legs"]);
+    assert!(worst < 1e-4, "H moves by {worst} between touches: {}", diag["legs"]);
     assert!(
         diag["stationarity_residual"].as_f64().unwrap_or(1.0) < 1e-5,
         "{}",
         diag["stationarity_residual"]
     );
+}
+
+/// Of `plan`'s stretches between touches (the straight legs' ends, outside
+/// its boundary arcs, with no touch between them): how many there are, and
+/// the most the Hamiltonian, computed from the reported costate jumps,
+/// differs between the two ends of one. With free final time and no touch
+/// between, the maximum principle has it constant.
+fn hamiltonian_between_touches(plan: &pontus::plan::Plan) -> (usize, f64) {
+    let d = &plan.diagnostics;
+    let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    let touches: Vec<f64> =
+        d["constraining_targets"].as_array().into_iter().flatten().map(|c| f(&c["t_s"])).collect();
+    let arcs: Vec<(f64, f64)> = d["boundary_arcs"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|a| (f(&a["from_s"]), f(&a["to_s"])))
+        .collect();
+    let mut ends = Vec::new();
+    for leg in d["legs"].as_array().into_iter().flatten() {
+        ends.push((f(&leg["from_s"]), f(&leg["hamiltonian_start"])));
+        ends.push((f(&leg["to_s"]), f(&leg["hamiltonian_end"])));
+    }
+    let (mut compared, mut worst) = (0, 0.0f64);
+    for w in ends.windows(2) {
+        let ((ta, ha), (tb, hb)) = (w[0], w[1]);
+        let touched = touches.iter().any(|&t| t > ta && t <= tb);
+        let ridden = arcs.iter().any(|&(a, b)| a < tb && b > ta);
+        if touched || ridden {
+            continue;
+        }
+        compared += 1;
+        // (A missing figure fails.)
+        let dh = (ha - hb).abs();
+        worst = if dh.is_nan() { f64::INFINITY } else { worst.max(dh) };
+    }
+    (compared, worst)
+}
+
+/// Where a plan says it converged, the reported costate jumps are the
+/// maximum principle's: on the seeds 1000–1019 and the family 2000–2079,
+/// every converged plan (that had anything to choose) has its Hamiltonian
+/// constant between touches, within what its stationarity residual allows.
+/// (The multipliers were the last Newton step's; on 2007 they were −55
+/// and −110 on a plan said to have converged, and H moved by 395 between
+/// touches.)
+#[test]
+fn converged_plans_keep_the_hamiltonian_between_touches() {
+    let cases = [1usize, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
+    let seeds = cases.iter().enumerate().map(|(i, &n)| (1000 + i as u64, n));
+    let family = (0..80u64).map(|i| (2000 + i, 1 + (7 * i as usize) % 40));
+    let mut checked = 0;
+    for (seed, n) in seeds.chain(family) {
+        let plan = plan(&Problem::from_scenario(&random_scenario(seed, n)));
+        let d = &plan.diagnostics;
+        if d["converged"] != serde_json::json!(true) || d["stop"] == "fixed" {
+            continue;
+        }
+        let residual = d["stationarity_residual"].as_f64().unwrap_or(f64::INFINITY);
+        let (compared, worst) = hamiltonian_between_touches(&plan);
+        assert!(worst <= 1e-4 + 50.0 * residual, "seed {seed}: H moves by {worst} at residual {residual}");
+        checked += (compared > 0) as usize;
+    }
+    assert!(checked >= 12, "only {checked} converged plans had a stretch between touches");
 }
 
 /// A plan says it converged only where it is stationary: a line search that

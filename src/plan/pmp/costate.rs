@@ -202,10 +202,6 @@ pub fn report(problem: &Problem, o: &Outcome, diag: &mut Map<String, Value>) {
     diag.insert("initial_position_costate".into(), json!({"east": lam0.east, "north": lam0.north}));
     diag.insert("hamiltonian_range".into(), if hmin.is_finite() { json!([hmin, hmax]) } else { Value::Null });
     diag.insert(
-        "jump_multipliers_nonnegative".into(),
-        json!(o.multipliers.iter().all(|(_, mu)| *mu >= -1e-9)),
-    );
-    diag.insert(
         "continuation_touches".into(),
         json!(o.multipliers.iter().filter(|(t, _)| t.part == Part::Continuation).count()),
     );

@@ -955,14 +955,11 @@ impl<'a> Search<'a> {
         // Ranked as its rows fly it, as every candidate is.
         let (worst, path_loss) = spec.score_rows(&z);
         if path_loss < b.path_loss - 1e-6 && worst <= 0.0 {
-            // The touches before the tail are the plan's, the tail's its own
-            // (on this plan's clock: only their times are read after, not
-            // their segments); each part's residual is its solve's.
-            let mut multipliers: Vec<(manoeuvre::Touch, f64)> =
-                b.multipliers.iter().filter(|(t, _)| t.t < hold_start).copied().collect();
-            multipliers.extend(
-                o.multipliers.iter().map(|(t, mu)| (manoeuvre::Touch { t: t.t + hold_start, ..*t }, *mu)),
-            );
+            // Each part solved on its own: whether the joined plan is a KKT
+            // point of its structure, and its costate jumps, are checked on
+            // it (the plan's first part was optimal with the jumps of
+            // touches that the tail may no longer meet).
+            let (multipliers, stationarity, converged) = spec.kkt_at(&z);
             *best = Some(Outcome {
                 layout,
                 z,
@@ -971,9 +968,10 @@ impl<'a> Search<'a> {
                 worst,
                 multipliers,
                 iterations: b.iterations + o.iterations,
-                stationarity: b.stationarity.max(o.stationarity),
-                converged: b.converged && o.converged,
-                stop: o.stop,
+                stationarity,
+                converged,
+                // Why the part that did not converge stopped, if one did not.
+                stop: if b.converged { o.stop } else { b.stop },
             });
         }
     }

@@ -91,14 +91,14 @@ pub struct Outcome {
     /// Largest shortfall below any required clearance, normalised (<= 0
     /// when every target is kept).
     pub worst: f64,
-    /// Active touches and their multipliers (the costate jumps).
+    /// Active touches and their multipliers (the costate jumps): the best
+    /// nonnegative ones at the end ([`kkt_check`]).
     pub multipliers: Vec<(Touch, f64)>,
     pub iterations: usize,
-    /// Norm of the KKT stationarity residual at the end.
+    /// Norm of the Lagrangian's gradient those multipliers leave at the end.
     pub stationarity: f64,
-    /// Stopped at a KKT point: the step vanished where every constraint
-    /// holds, or the line search stalled there with the stationarity
-    /// residual under [`STATIONARY`].
+    /// Stopped at a KKT point, whatever stopped it: every constraint holds
+    /// and the stationarity residual is under [`STATIONARY`].
     pub converged: bool,
     pub stop: Stop,
 }
@@ -134,9 +134,9 @@ impl Stop {
     }
 }
 
-/// Stationarity residual under which a stalled line search is taken as
-/// convergence: less than 1e-3 Ds of path loss per radian of alteration or
-/// per hold unit, to first order.
+/// Stationarity residual under which a solve's end is a KKT point: less
+/// than 1e-3 Ds of path loss per radian of alteration or per hold unit, to
+/// first order, left unexplained by nonnegative costate jumps.
 pub const STATIONARY: f64 = 1e-3;
 
 struct Eval {
@@ -331,12 +331,7 @@ impl<'a> Spec<'a> {
         let mut mu: f64 = 10.0;
         let mut ev = self.eval(&z);
         let mut working: Vec<Key> = Vec::new();
-        let mut lambdas: Vec<(Key, f64)> = Vec::new();
-        // (Nothing to choose is stationary where it keeps every distance.)
-        let mut converged = n == 0 && ev.violation < 1e-6;
         let mut iterations = 0;
-        // (An empty gradient where nothing is to choose.)
-        let mut stationarity = if n == 0 { 0.0 } else { f64::INFINITY };
         // Nothing to choose: the structure alone fixes the path.
         let max_iterations = if n == 0 { 0 } else { self.max_iterations };
         let mut stop = if n == 0 { Stop::Fixed } else { Stop::IterationLimit };
@@ -384,12 +379,9 @@ impl<'a> Spec<'a> {
                 }
             };
             working = w.iter().map(|&i| ev.cons[i].key).collect();
-            lambdas = w.iter().zip(&lam).map(|(&i, &l)| (ev.cons[i].key, l)).collect();
-            let g = lagrangian_gradient(&ev, &lambdas);
-            stationarity = dot(&g, &g).sqrt();
+            let lambdas: Vec<(Key, f64)> = w.iter().zip(&lam).map(|(&i, &l)| (ev.cons[i].key, l)).collect();
             let step = p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             if step < 1e-7 && ev.violation < 1e-7 {
-                converged = true;
                 stop = Stop::Converged;
                 break;
             }
@@ -420,8 +412,7 @@ impl<'a> Spec<'a> {
             }
             let Some((zn, en)) = accepted else {
                 // No decrease along the step: a stationary point of the
-                // merit, and of the problem only where the residual says so.
-                converged = ev.violation < 1e-6 && stationarity <= STATIONARY;
+                // merit, and of the problem only where the KKT check says so.
                 stop = Stop::Stalled;
                 break;
             };
@@ -433,22 +424,15 @@ impl<'a> Spec<'a> {
             z = zn;
             ev = en;
         }
-        if stop == Stop::IterationLimit && iterations > 0 {
-            // The last step moved z: the residual where it stopped, with
-            // the multipliers it stepped by.
-            let g = lagrangian_gradient(&ev, &lambdas);
-            stationarity = dot(&g, &g).sqrt();
-        }
+        // Where it stopped, the KKT conditions checked on their own: the
+        // best jumps of the constraints active there, and what they leave
+        // of the gradient (the step's multipliers fit the quasi-Newton
+        // model, not the problem: far from a solution, or along nearly
+        // dependent touches, they can be anything).
+        let (kkt, stationarity) = kkt_check(&ev, &working);
+        let converged = ev.violation < 1e-6 && stationarity <= STATIONARY;
         let (_, pts) = flight(self.problem, self.speed, &self.layout, &z[..self.layout.len()]);
-        let multipliers = lambdas
-            .iter()
-            .filter_map(|(k, l)| match k {
-                Key::Touch(j, key) => {
-                    ev.touches.iter().find(|(k, t)| t.target == *j && k == key).map(|(_, t)| (*t, *l))
-                }
-                _ => None,
-            })
-            .collect();
+        let multipliers = touch_multipliers(&ev, &kkt);
         Outcome {
             layout: self.layout,
             z: z[..self.layout.len()].to_vec(),
@@ -461,6 +445,16 @@ impl<'a> Spec<'a> {
             converged,
             stop,
         }
+    }
+
+    /// The KKT check ([`kkt_check`]) of `z`, a plan not solved as a whole
+    /// (joined from two solves): the multipliers of the touches that bind
+    /// there, the stationarity residual, and whether `z` is a KKT point.
+    pub fn kkt_at(&self, z: &[f64]) -> (Vec<(Touch, f64)>, f64, bool) {
+        let hard = Spec { shortfall_first: false, ..self.clone() };
+        let ev = hard.eval(z);
+        let (kkt, residual) = kkt_check(&ev, &[]);
+        (touch_multipliers(&ev, &kkt), residual, ev.violation < 1e-6 && residual <= STATIONARY)
     }
 
     /// The flight of `z` as the plan's rows fly it: a boundary arc's law in
@@ -575,6 +569,91 @@ fn lagrangian_gradient(e: &Eval, lambdas: &[(Key, f64)]) -> Vec<f64> {
     g
 }
 
+/// The KKT conditions at `e`, checked on their own: the multipliers of the
+/// constraints active there (binding, or held in the last step's working
+/// set `working`) that best explain the objective's gradient,
+/// `grad f = sum lambda_i grad c_i` with `lambda_i >= 0` for inequalities
+/// (free for the route's equality), by nonnegative least squares; and the
+/// norm of the Lagrangian's gradient they leave, the stationarity residual.
+fn kkt_check(e: &Eval, working: &[Key]) -> (Vec<(Key, f64)>, f64) {
+    // (Nothing to choose: nothing to explain.)
+    if e.grad.is_empty() {
+        return (Vec::new(), 0.0);
+    }
+    let active: Vec<&Constraint> =
+        e.cons.iter().filter(|c| c.equality || c.c < ACTIVE || working.contains(&c.key)).collect();
+    let n = e.grad.len();
+    let a = DMatrix::from_fn(n, active.len(), |i, k| active[k].grad[i]);
+    let g = DVector::from_column_slice(&e.grad);
+    let free: Vec<bool> = active.iter().map(|c| c.equality).collect();
+    let lambda = nnls(&a, &g, &free);
+    let residual = (&g - &a * &lambda).norm();
+    (active.iter().zip(lambda.iter()).map(|(c, &l)| (c.key, l)).collect(), residual)
+}
+
+/// The touches among `kkt`'s constraints, with their multipliers.
+fn touch_multipliers(e: &Eval, kkt: &[(Key, f64)]) -> Vec<(Touch, f64)> {
+    kkt.iter()
+        .filter_map(|(k, l)| match k {
+            Key::Touch(j, key) => {
+                e.touches.iter().find(|(k, t)| t.target == *j && k == key).map(|(_, t)| (*t, *l))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// `min |A x - g|` with `x_i >= 0` where not `free[i]` (Lawson and Hanson's
+/// active-set method; dependent columns get the least-norm split).
+fn nnls(a: &DMatrix<f64>, g: &DVector<f64>, free: &[bool]) -> DVector<f64> {
+    let m = a.ncols();
+    let solve_on = |passive: &[bool]| -> DVector<f64> {
+        let idx: Vec<usize> = (0..m).filter(|&i| passive[i]).collect();
+        let mut out = DVector::zeros(m);
+        if idx.is_empty() {
+            return out;
+        }
+        let svd = a.select_columns(&idx).svd(true, true);
+        let eps = 1e-10 * svd.singular_values.max();
+        if let Ok(x) = svd.solve(g, eps) {
+            for (k, &i) in idx.iter().enumerate() {
+                out[i] = x[k];
+            }
+        }
+        out
+    };
+    let mut passive = free.to_vec();
+    let mut x = solve_on(&passive);
+    let tol = 1e-12 * (1.0 + g.norm());
+    // Each column enters at most a few times; bounded against cycling.
+    for _ in 0..3 * m + 3 {
+        let w = a.transpose() * (g - a * &x);
+        let Some(j) = (0..m).filter(|&j| !passive[j] && w[j] > tol).max_by(|&i, &j| w[i].total_cmp(&w[j]))
+        else {
+            break;
+        };
+        passive[j] = true;
+        for _ in 0..=m {
+            let z = solve_on(&passive);
+            let bad: Vec<usize> = (0..m).filter(|&i| passive[i] && !free[i] && z[i] <= 0.0).collect();
+            if bad.is_empty() {
+                x = z;
+                break;
+            }
+            // Back along the segment to where the first of them reaches 0.
+            let alpha = bad.iter().map(|&i| x[i] / (x[i] - z[i])).fold(1.0, f64::min);
+            x += (z - &x) * alpha;
+            for i in 0..m {
+                if passive[i] && !free[i] && x[i] <= 1e-14 {
+                    passive[i] = false;
+                    x[i] = 0.0;
+                }
+            }
+        }
+    }
+    x
+}
+
 /// Powell-damped BFGS update, keeping `b` positive definite.
 fn bfgs_update(b: &mut DMatrix<f64>, s: &[f64], y: &[f64]) {
     let n = s.len();
@@ -606,6 +685,54 @@ mod tests {
     use super::*;
     use crate::geo::Vec2;
     use crate::model::Target;
+
+    /// The KKT check's multipliers: exact where the active gradients are
+    /// independent; nonnegative and bounded where two touches' gradients
+    /// nearly coincide (a solve of the KKT system splits such a pair into
+    /// huge jumps of either sign); zero, leaving the gradient as the
+    /// residual, where only a pull inward would explain it; of either sign
+    /// for an equality.
+    #[test]
+    fn the_kkt_check_takes_the_best_nonnegative_jumps() {
+        let a = DMatrix::from_column_slice(3, 2, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        let x = nnls(&a, &DVector::from_column_slice(&[2.0, 3.0, 0.0]), &[false, false]);
+        assert!((x[0] - 2.0).abs() < 1e-12 && (x[1] - 3.0).abs() < 1e-12, "{x}");
+        // Nearly dependent: g is the first column; the second is it turned
+        // by 1e-9.
+        let a = DMatrix::from_column_slice(2, 2, &[1.0, 0.0, 1.0, 1e-9]);
+        let x = nnls(&a, &DVector::from_column_slice(&[1.0, 0.0]), &[false, false]);
+        assert!(x.iter().all(|&l| (0.0..=1.0 + 1e-9).contains(&l)), "{x}");
+        assert!((x[0] + x[1] - 1.0).abs() < 1e-6, "{x}");
+        // Only a negative jump fits: none, and the whole gradient is left.
+        let a = DMatrix::from_column_slice(2, 1, &[1.0, 0.0]);
+        let g = DVector::from_column_slice(&[-1.0, 0.5]);
+        let x = nnls(&a, &g, &[false]);
+        assert_eq!(x[0], 0.0);
+        let x = nnls(&a, &g, &[true]);
+        assert!((x[0] + 1.0).abs() < 1e-12, "{x}");
+        // And the check itself, on an evaluation: one touch binding, one
+        // far, a bound held in the working set.
+        let con = |key, c, grad: Vec<f64>| Constraint { key, c, grad, equality: false };
+        let e = Eval {
+            f: 0.0,
+            grad: vec![0.5, -0.25],
+            cons: vec![
+                con(Key::Touch(0, 0), 0.0, vec![1.0, 0.0]),
+                con(Key::Touch(1, 0), 0.2, vec![0.0, 1.0]),
+                con(Key::Lower(1), 0.1, vec![0.0, -1.0]),
+            ],
+            violation: 0.0,
+            worst: 0.0,
+            touches: Vec::new(),
+        };
+        let (l, r) = kkt_check(&e, &[Key::Lower(1)]);
+        assert_eq!(l.len(), 2, "{l:?}");
+        assert!((l[0].1 - 0.5).abs() < 1e-12 && (l[1].1 - 0.25).abs() < 1e-12, "{l:?}");
+        assert!(r < 1e-12, "{r}");
+        let (l, r) = kkt_check(&e, &[]);
+        assert_eq!(l.len(), 1);
+        assert!((r - 0.25).abs() < 1e-12, "{r}");
+    }
 
     /// The margin asked of each target: all of it at Ds; none for a target
     /// inside its domain whose start is its limit; as much as the start
