@@ -607,6 +607,9 @@ fn touch_multipliers(e: &Eval, kkt: &[(Key, f64)]) -> Vec<(Touch, f64)> {
 /// active-set method; dependent columns get the least-norm split).
 fn nnls(a: &DMatrix<f64>, g: &DVector<f64>, free: &[bool]) -> DVector<f64> {
     let m = a.ncols();
+    if m == 0 {
+        return DVector::zeros(0);
+    }
     let solve_on = |passive: &[bool]| -> DVector<f64> {
         let idx: Vec<usize> = (0..m).filter(|&i| passive[i]).collect();
         let mut out = DVector::zeros(m);
@@ -622,6 +625,20 @@ fn nnls(a: &DMatrix<f64>, g: &DVector<f64>, free: &[bool]) -> DVector<f64> {
         }
         out
     };
+    // Where the unconstrained fit has no negative jump it is the answer
+    // (so at most KKT points): by the normal equations where the columns
+    // are far from dependent, the cheap common case.
+    let conditioned = |c: &nalgebra::Cholesky<f64, nalgebra::Dyn>| {
+        let d = c.l_dirty().diagonal();
+        d.min() > 1e-4 * d.max()
+    };
+    let all = match (a.transpose() * a).cholesky().filter(conditioned) {
+        Some(c) => c.solve(&(a.transpose() * g)),
+        None => solve_on(&vec![true; m]),
+    };
+    if (0..m).all(|i| free[i] || all[i] >= 0.0) {
+        return all;
+    }
     let mut passive = free.to_vec();
     let mut x = solve_on(&passive);
     let tol = 1e-12 * (1.0 + g.norm());
