@@ -580,6 +580,9 @@ fn kkt_check(e: &Eval, working: &[Key]) -> (Vec<(Key, f64)>, f64) {
     if e.grad.is_empty() {
         return (Vec::new(), 0.0);
     }
+    if !e.grad.iter().chain(e.cons.iter().flat_map(|c| &c.grad)).all(|x| x.is_finite()) {
+        return (Vec::new(), f64::INFINITY);
+    }
     let active: Vec<&Constraint> =
         e.cons.iter().filter(|c| c.equality || c.c < ACTIVE || working.contains(&c.key)).collect();
     let n = e.grad.len();
@@ -616,7 +619,9 @@ fn nnls(a: &DMatrix<f64>, g: &DVector<f64>, free: &[bool]) -> DVector<f64> {
         if idx.is_empty() {
             return out;
         }
-        let svd = a.select_columns(&idx).svd(true, true);
+        // (Bounded: an SVD without a limit need not end on a non-finite
+        // entry.)
+        let Some(svd) = a.select_columns(&idx).try_svd(true, true, f64::EPSILON, 500) else { return out };
         let eps = 1e-10 * svd.singular_values.max();
         if let Ok(x) = svd.solve(g, eps) {
             for (k, &i) in idx.iter().enumerate() {
@@ -749,6 +754,10 @@ mod tests {
         let (l, r) = kkt_check(&e, &[]);
         assert_eq!(l.len(), 1);
         assert!((r - 0.25).abs() < 1e-12, "{r}");
+        // A non-finite gradient is no KKT point, and ends the check.
+        let bad = Eval { grad: vec![f64::NAN, 0.0], ..e };
+        let (l, r) = kkt_check(&bad, &[]);
+        assert!(l.is_empty() && r == f64::INFINITY, "{l:?} {r}");
     }
 
     /// The margin asked of each target: all of it at Ds; none for a target
