@@ -620,8 +620,11 @@ fn nnls(a: &DMatrix<f64>, g: &DVector<f64>, free: &[bool]) -> DVector<f64> {
             return out;
         }
         // (Bounded: an SVD without a limit need not end on a non-finite
-        // entry.)
-        let Some(svd) = a.select_columns(&idx).try_svd(true, true, f64::EPSILON, 500) else { return out };
+        // entry. At nalgebra's own tolerance: at f64::EPSILON its
+        // factors can be off by 2 % on a rank-deficient matrix.)
+        let Some(svd) = a.select_columns(&idx).try_svd(true, true, 5.0 * f64::EPSILON, 500) else {
+            return out;
+        };
         let eps = 1e-10 * svd.singular_values.max();
         if let Ok(x) = svd.solve(g, eps) {
             for (k, &i) in idx.iter().enumerate() {
@@ -758,6 +761,42 @@ mod tests {
         let bad = Eval { grad: vec![f64::NAN, 0.0], ..e };
         let (l, r) = kkt_check(&bad, &[]);
         assert!(l.is_empty() && r == f64::INFINITY, "{l:?} {r}");
+    }
+
+    /// The nonnegative least squares meet their own optimality conditions
+    /// on a few thousand random systems, some with duplicated or nearly
+    /// duplicated columns and free ones: every jump that must be is
+    /// nonnegative, and the gradient of the misfit, `w = A'(g - A x)`,
+    /// vanishes on the free and the positive ones and points inward
+    /// (`w <= 0`) on the rest.
+    #[test]
+    fn the_nonnegative_least_squares_are_optimal() {
+        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for case in 0..3000 {
+            let n = 1 + case % 7;
+            let m = (case / 7) % 9;
+            let mut a = DMatrix::from_fn(n, m, |_, _| next());
+            if m >= 2 && case % 3 == 0 {
+                let scale = [1.0, 1.0 + 1e-9, 2.0][case % 5 % 3];
+                let col = a.column(0) * scale;
+                a.set_column(1, &col);
+            }
+            let g = DVector::from_fn(n, |_, _| next());
+            let free: Vec<bool> = (0..m).map(|_| next() > 0.8).collect();
+            let x = nnls(&a, &g, &free);
+            let w = a.transpose() * (&g - &a * &x);
+            let tol = 1e-7 * (1.0 + a.norm() * g.norm());
+            for i in 0..m {
+                let ok = if free[i] || x[i] > 0.0 { w[i].abs() <= tol } else { x[i] == 0.0 && w[i] <= tol };
+                assert!(ok, "case {case}: x {x} w {w} free {free:?}");
+            }
+        }
     }
 
     /// The margin asked of each target: all of it at Ds; none for a target
