@@ -1,4 +1,4 @@
-//! The daemon: one loop over a closed [`Event`] enum, in the style of
+//! The daemon: one loop over a closed `Event` enum, in the style of
 //! rust-analyzer's main loop and mini-redis's server. The only place that
 //! spawns tasks, reads the clock, handles signals (through the `shutdown`
 //! future it is given) and talks to systemd.

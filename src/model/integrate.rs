@@ -93,7 +93,7 @@ fn turned((s, c): (f64, f64), turn: f64) -> (f64, f64) {
 }
 
 /// The sine and cosine of heading `to` from those of heading `from`
-/// (`sc`): by [`turned`] over a small turn, else afresh. A flight carries
+/// (`sc`): by `turned` over a small turn, else afresh. A flight carries
 /// them from step to step this way instead of one sincos a step (the
 /// angle sums drift by about an ulp a step).
 pub fn sin_cos_on<S: Scalar>(sc: (S, S), from: S, to: S) -> (S, S) {

@@ -92,7 +92,7 @@ pub struct Outcome {
     /// when every target is kept).
     pub worst: f64,
     /// Active touches and their multipliers (the costate jumps): the best
-    /// nonnegative ones at the end ([`kkt_check`]).
+    /// nonnegative ones at the end (`kkt_check`).
     pub multipliers: Vec<(Touch, f64)>,
     pub iterations: usize,
     /// Norm of the Lagrangian's gradient those multipliers leave at the end.
@@ -447,7 +447,7 @@ impl<'a> Spec<'a> {
         }
     }
 
-    /// The KKT check ([`kkt_check`]) of `z`, a plan not solved as a whole
+    /// The KKT check (`kkt_check`) of `z`, a plan not solved as a whole
     /// (joined from two solves): the multipliers of the touches that bind
     /// there, the stationarity residual, and whether `z` is a KKT point.
     pub fn kkt_at(&self, z: &[f64]) -> (Vec<(Touch, f64)>, f64, bool) {
