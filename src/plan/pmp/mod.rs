@@ -339,12 +339,6 @@ impl<'a> Search<'a> {
         self.required.iter().enumerate().any(|(j, r)| *r < self.problem.required(j) - 1e-12)
     }
 
-    /// The largest shortfall of `o` against the true Dreq of every target.
-    fn true_worst(&self, o: &Outcome) -> f64 {
-        // `Spec::new` asks the unrelaxed Dreq of every target.
-        Spec::new(self.problem, o.layout, o.speed).score_rows(&o.z).0
-    }
-
     /// Sorts outcomes best first (by [`better`]).
     fn rank(&self, outcomes: &mut [Outcome]) {
         outcomes.sort_by(|a, b| {
@@ -380,6 +374,12 @@ impl<'a> Search<'a> {
     /// the heavy shortfall weight does not spoil the convergence).
     fn solve(&mut self, spec: &Spec, z: &[f64]) -> Outcome {
         let (worst, _) = spec.score(z);
+        self.solve_scored(spec, z, worst)
+    }
+
+    /// [`Self::solve`] of a guess whose largest shortfall under `spec`,
+    /// `worst`, is known (screened).
+    fn solve_scored(&mut self, spec: &Spec, z: &[f64], worst: f64) -> Outcome {
         let mut start = z.to_vec();
         let mut elastic_result = None;
         if worst > -self.margin {
@@ -418,8 +418,9 @@ impl<'a> Search<'a> {
     ) -> Vec<Outcome> {
         let spec = self.spec(layout, speed);
         let k = k.max(1);
-        // The best k guesses on each side, by (largest shortfall, path loss).
-        let mut kept: [Vec<(f64, f64, Vec<f64>)>; 2] = [Vec::new(), Vec::new()];
+        // The best k guesses on each side, by (largest shortfall, path loss),
+        // with the largest shortfall as screened.
+        let mut kept: [Vec<(f64, f64, f64, Vec<f64>)>; 2] = [Vec::new(), Vec::new()];
         // Targets visited most dangerous first, so that a hopeless guess is
         // dropped after a target or two.
         let mut order: Vec<usize> = Vec::new();
@@ -434,13 +435,14 @@ impl<'a> Search<'a> {
             let Some((worst, loss)) = spec.screen(&z, &order, cutoff) else { continue };
             let key = (worst.max(self.tol), loss);
             let at = list.partition_point(|s| s.0 < key.0 || (s.0 == key.0 && s.1 <= key.1));
-            list.insert(at, (key.0, key.1, z));
+            list.insert(at, (key.0, key.1, worst, z));
             list.truncate(k);
         }
         let mut refined = Vec::new();
         for list in &kept {
-            for (_, _, z) in list {
-                let o = self.solve(&spec, z);
+            for (_, _, worst, z) in list {
+                // (The screen flew `z` as `Spec::score` would.)
+                let o = self.solve_scored(&spec, z, *worst);
                 if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
                     *best = Some(o.clone());
                 }
@@ -1324,9 +1326,14 @@ impl Planner for Pmp {
         if best.worst > 0.0 && !warm_used {
             best = search.best_effort(best);
         }
-        let (sched, _) = manoeuvre::flight_in(problem, best.speed, &best.layout, &best.z, super::ROW_STEP_S);
+        // The plan as its rows fly it, once: each target's shortfall there
+        // against its unrelaxed Dreq (`Spec::new` asks it) is what the next
+        // cycle is asked to keep, and the largest is the plan's as planned.
+        let (sched, pts) =
+            manoeuvre::flight_in(problem, best.speed, &best.layout, &best.z, super::ROW_STEP_S);
+        let short = Spec::new(problem, best.layout, best.speed).shortfalls_of(&pts);
+        let planned_worst = short.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         self.warm = (best.layout.legs > 0).then(|| {
-            let short = Spec::new(problem, best.layout, best.speed).shortfalls(&best.z);
             let kept = problem.targets.iter().zip(short).enumerate();
             Warm {
                 layout: best.layout,
@@ -1359,7 +1366,7 @@ impl Planner for Pmp {
         diag.insert("converged".into(), json!(best.converged));
         diag.insert("stop".into(), json!(best.stop.name()));
         diag.insert("stationarity_residual".into(), json!(best.stationarity));
-        diag.insert("planned_worst_shortfall_m".into(), json!(search.true_worst(&best).max(0.0) * ds));
+        diag.insert("planned_worst_shortfall_m".into(), json!(planned_worst.max(0.0) * ds));
         let constraining: Vec<Value> = best
             .multipliers
             .iter()
