@@ -234,6 +234,15 @@ const ROOMY_LEGS: usize = (shooting::MAX_UNKNOWNS - 4) / 2;
 /// lost 3.3 % more path that way).
 const RIDE_BEAM: usize = 2;
 
+/// A guess kept by [`Search::refine`]'s screening: its rank (largest
+/// shortfall, at least the ranking tolerance, then path loss) and its
+/// largest shortfall as screened.
+struct Screened {
+    rank: (f64, f64),
+    worst: f64,
+    z: Vec<f64>,
+}
+
 impl<'a> Search<'a> {
     /// A search of `problem`, each target asked `required` (normalised),
     /// nothing solved yet.
@@ -418,9 +427,8 @@ impl<'a> Search<'a> {
     ) -> Vec<Outcome> {
         let spec = self.spec(layout, speed);
         let k = k.max(1);
-        // The best k guesses on each side, by (largest shortfall, path loss),
-        // with the largest shortfall as screened.
-        let mut kept: [Vec<(f64, f64, f64, Vec<f64>)>; 2] = [Vec::new(), Vec::new()];
+        // The best k guesses on each side, by (largest shortfall, path loss).
+        let mut kept: [Vec<Screened>; 2] = [Vec::new(), Vec::new()];
         // Targets visited most dangerous first, so that a hopeless guess is
         // dropped after a target or two.
         let mut order: Vec<usize> = Vec::new();
@@ -431,18 +439,20 @@ impl<'a> Search<'a> {
                 order.sort_by(|&a, &b| short[b].total_cmp(&short[a]));
             }
             let list = &mut kept[(z[layout.alteration_index(0)].signum() < 0.0) as usize];
-            let cutoff = if list.len() >= k { list[k - 1].0.max(self.tol) + 1e-9 } else { f64::INFINITY };
+            let cutoff =
+                if list.len() >= k { list[k - 1].rank.0.max(self.tol) + 1e-9 } else { f64::INFINITY };
             let Some((worst, loss)) = spec.screen(&z, &order, cutoff) else { continue };
-            let key = (worst.max(self.tol), loss);
-            let at = list.partition_point(|s| s.0 < key.0 || (s.0 == key.0 && s.1 <= key.1));
-            list.insert(at, (key.0, key.1, worst, z));
+            let rank = (worst.max(self.tol), loss);
+            let at =
+                list.partition_point(|s| s.rank.0 < rank.0 || (s.rank.0 == rank.0 && s.rank.1 <= rank.1));
+            list.insert(at, Screened { rank, worst, z });
             list.truncate(k);
         }
         let mut refined = Vec::new();
         for list in &kept {
-            for (_, _, worst, z) in list {
+            for g in list {
                 // (The screen flew `z` as `Spec::score` would.)
-                let o = self.solve_scored(&spec, z, *worst);
+                let o = self.solve_scored(&spec, &g.z, g.worst);
                 if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
                     *best = Some(o.clone());
                 }
