@@ -26,6 +26,7 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
     let plan = plan(&p);
     let c = verify(&p, &plan);
     assert!(plan.feasible, "j2 has a feasible plan");
+    assert_eq!(plan.diagnostics["planned_worst_shortfall_m"], serde_json::json!(0.0));
     assert!(plan.is_manoeuvre());
     // Target 1 crosses from port on a collision course: it sets the path.
     assert!(c.min_distance[0] >= 1852.0 * 0.995);
@@ -292,6 +293,14 @@ fn paper_j34_is_best_effort_and_says_so() {
             assert!(kept(&p, j, c.min_distance[j]), "target {} at {} m", t.id, c.min_distance[j]);
         }
     }
+    // And the plan says how short it falls: its own figure is the one
+    // re-flown here, to the planner's scan of its rows (a few decimetres).
+    let planned = plan.diagnostics["planned_worst_shortfall_m"].as_f64().unwrap_or(f64::NAN);
+    assert!(
+        (planned - c.worst_shortfall).abs() < 1.0,
+        "planned {planned} m short, re-flown {}",
+        c.worst_shortfall
+    );
 }
 
 #[test]
