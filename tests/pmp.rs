@@ -16,6 +16,10 @@ fn scenario(name: &str) -> Scenario {
         .expect("scenario loads")
 }
 
+/// The seeded random family's sizes: situation `1000 + i` has
+/// `SEEDED_TARGETS[i]` targets.
+const SEEDED_TARGETS: [usize; 20] = [1, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
+
 fn plan(problem: &Problem) -> pontus::plan::Plan {
     Pmp::default().plan(problem)
 }
@@ -94,7 +98,7 @@ fn hamiltonian_between_touches(plan: &pontus::plan::Plan) -> (usize, f64) {
 /// touches.)
 #[test]
 fn converged_plans_keep_the_hamiltonian_between_touches() {
-    let cases = [1usize, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
+    let cases = SEEDED_TARGETS;
     let seeds = cases.iter().enumerate().map(|(i, &n)| (1000 + i as u64, n));
     let family = (0..80u64).map(|i| (2000 + i, 1 + (7 * i as usize) % 40));
     let mut checked = 0;
@@ -331,7 +335,7 @@ fn return_to_route_comes_back_to_the_track() {
 #[test]
 fn seeded_random_family() {
     let mut feasible = 0;
-    let cases = [1usize, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
+    let cases = SEEDED_TARGETS;
     for (i, &n) in cases.iter().enumerate() {
         let s = random_scenario(1000 + i as u64, n);
         let p = Problem::from_scenario(&s);
@@ -630,7 +634,7 @@ fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
 fn five_legs_on_the_random_family() {
     use pontus::plan::pmp::Settings;
     let five = Settings { max_legs: 5, ..Settings::default() };
-    let cases = [1usize, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
+    let cases = SEEDED_TARGETS;
     for (i, &n) in cases.iter().enumerate() {
         let p = Problem::from_scenario(&random_scenario(1000 + i as u64, n));
         let four_plan = plan(&p);

@@ -429,10 +429,8 @@ impl<'a> Spec<'a> {
         // of the gradient (the step's multipliers fit the quasi-Newton
         // model, not the problem: far from a solution, or along nearly
         // dependent touches, they can be anything).
-        let (kkt, stationarity) = kkt_check(&ev, &working);
-        let converged = ev.violation < 1e-6 && stationarity <= STATIONARY;
+        let (multipliers, stationarity, converged) = checked(&ev, &working);
         let (_, pts) = flight(self.problem, self.speed, &self.layout, &z[..self.layout.len()]);
-        let multipliers = touch_multipliers(&ev, &kkt);
         Outcome {
             layout: self.layout,
             z: z[..self.layout.len()].to_vec(),
@@ -452,9 +450,7 @@ impl<'a> Spec<'a> {
     /// there, the stationarity residual, and whether `z` is a KKT point.
     pub fn kkt_at(&self, z: &[f64]) -> (Vec<(Touch, f64)>, f64, bool) {
         let hard = Spec { shortfall_first: false, ..self.clone() };
-        let ev = hard.eval(z);
-        let (kkt, residual) = kkt_check(&ev, &[]);
-        (touch_multipliers(&ev, &kkt), residual, ev.violation < 1e-6 && residual <= STATIONARY)
+        checked(&hard.eval(z), &[])
     }
 
     /// The flight of `z` as the plan's rows fly it: a boundary arc's law in
@@ -594,16 +590,21 @@ fn kkt_check(e: &Eval, working: &[Key]) -> (Vec<(Key, f64)>, f64) {
     (active.iter().zip(lambda.iter()).map(|(c, &l)| (c.key, l)).collect(), residual)
 }
 
-/// The touches among `kkt`'s constraints, with their multipliers.
-fn touch_multipliers(e: &Eval, kkt: &[(Key, f64)]) -> Vec<(Touch, f64)> {
-    kkt.iter()
+/// [`kkt_check`] at `e` as an [`Outcome`] reports it: the touches with
+/// their multipliers, the stationarity residual, and whether `e` is a KKT
+/// point (every constraint holds, the residual under [`STATIONARY`]).
+fn checked(e: &Eval, working: &[Key]) -> (Vec<(Touch, f64)>, f64, bool) {
+    let (kkt, residual) = kkt_check(e, working);
+    let touches = kkt
+        .iter()
         .filter_map(|(k, l)| match k {
             Key::Touch(j, key) => {
                 e.touches.iter().find(|(k, t)| t.target == *j && k == key).map(|(_, t)| (*t, *l))
             }
             _ => None,
         })
-        .collect()
+        .collect();
+    (touches, residual, e.violation < 1e-6 && residual <= STATIONARY)
 }
 
 /// `min |A x - g|` with `x_i >= 0` where not `free[i]` (Lawson and Hanson's
