@@ -141,6 +141,8 @@ pub const STATIONARY: f64 = 1e-3;
 
 struct Eval {
     f: f64,
+    /// The path loss, metres (`f`'s part without the shortfall).
+    path_loss: f64,
     grad: Vec<f64>,
     cons: Vec<Constraint>,
     /// Sum of constraint violations (inequalities below 0, equalities off 0).
@@ -289,7 +291,7 @@ impl<'a> Spec<'a> {
                 });
             }
         }
-        Eval { f, grad, cons, violation, worst, touches: local }
+        Eval { f, path_loss: j.v, grad, cons, violation, worst, touches: local }
     }
 
     /// The merit's parts at `z` without sensitivities: objective and the
@@ -430,12 +432,11 @@ impl<'a> Spec<'a> {
         // model, not the problem: far from a solution, or along nearly
         // dependent touches, they can be anything).
         let (multipliers, stationarity, converged) = checked(&ev, &working);
-        let (_, pts) = flight(self.problem, self.speed, &self.layout, &z[..self.layout.len()]);
         Outcome {
             layout: self.layout,
             z: z[..self.layout.len()].to_vec(),
             speed: self.speed,
-            path_loss: path_loss(self.problem, &pts),
+            path_loss: ev.path_loss,
             worst: ev.worst,
             multipliers,
             iterations,
