@@ -31,6 +31,7 @@
 
 pub mod costate;
 pub mod manoeuvre;
+mod narrow;
 pub mod shooting;
 pub mod turn;
 
