@@ -86,27 +86,6 @@ impl<const N: usize> Dual<N> {
         }
         Dual { v, d }
     }
-    /// How many leading derivatives may be nonzero: every one past them is
-    /// zero.
-    pub fn width(&self) -> usize {
-        self.d.iter().rposition(|&x| x != 0.0).map_or(0, |i| i + 1)
-    }
-    /// The first `M` derivatives (the rest must be zero: see [`Self::width`]).
-    /// Every operation is elementwise in the derivatives, so arithmetic on
-    /// the narrow number gives the same first `M` as on this one.
-    pub fn narrow<const M: usize>(&self) -> Dual<M> {
-        debug_assert!(M <= N && self.width() <= M);
-        let mut d = [0.0; M];
-        d.copy_from_slice(&self.d[..M]);
-        Dual { v: self.v, d }
-    }
-    /// `x` with zero derivatives past its `M`.
-    pub fn widen<const M: usize>(x: &Dual<M>) -> Self {
-        debug_assert!(M <= N);
-        let mut d = [0.0; N];
-        d[..M].copy_from_slice(&x.d);
-        Dual { v: x.v, d }
-    }
     /// A value whose derivatives are `f'(v)` times this one's (chain rule).
     fn chain(self, v: f64, dv: f64) -> Self {
         let mut d = self.d;

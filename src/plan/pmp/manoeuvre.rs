@@ -14,11 +14,10 @@
 //! [`Scalar`]: in `f64` to measure every target, in `Dual` to get the exact
 //! sensitivities of the few constraints that matter.
 
-use super::narrow::{Cursor, Flown};
 use super::turn::turn;
 use crate::geo::Vec2;
 use crate::model::closest_on_ray;
-use crate::model::integrate::StateOf;
+use crate::model::integrate::{StateOf, rk4_held, sin_cos_on};
 use crate::model::sensitivity::Scalar;
 use crate::model::{RudderArc, closest_on_segment};
 use crate::plan::Problem;
@@ -132,34 +131,6 @@ impl Layout {
     pub fn ride_index(&self, i: usize) -> usize {
         self.initial_hold as usize + 2 * self.legs + i
     }
-    /// Where the flight meets each unknown, in order: the initial hold,
-    /// the legs before the first boundary arc, its duration, the legs up to
-    /// the next, and so on (`z` keeps the arcs' durations last).
-    pub fn flight_order(&self) -> Vec<usize> {
-        let mut slot = vec![0; self.len()];
-        let mut next = 0;
-        let mut take = |i: usize, slot: &mut Vec<usize>| {
-            slot[i] = next;
-            next += 1;
-        };
-        if self.initial_hold {
-            take(0, &mut slot);
-        }
-        let mut legs_done = 0;
-        for (i, ride) in self.rides.iter().enumerate() {
-            for k in legs_done..ride.legs_before.min(self.legs) {
-                take(self.alteration_index(k), &mut slot);
-                take(self.hold_index(k), &mut slot);
-            }
-            legs_done = legs_done.max(ride.legs_before.min(self.legs));
-            take(self.ride_index(i), &mut slot);
-        }
-        for k in legs_done..self.legs {
-            take(self.alteration_index(k), &mut slot);
-            take(self.hold_index(k), &mut slot);
-        }
-        slot
-    }
     /// Whether unknown `i` is a duration (a hold or a ride's).
     pub fn is_hold(&self, i: usize) -> bool {
         (self.initial_hold && i == 0)
@@ -271,7 +242,7 @@ const RIDE_BANDWIDTH: f64 = 0.05;
 /// held over it, so over `Dual` the legs after it carry how the ride moves
 /// them) and recorded as those pieces; the legs after it are scheduled
 /// from the state where it ends.
-pub fn flight<S: Flown>(
+pub fn flight<S: Scalar>(
     problem: &Problem,
     speed: f64,
     layout: &Layout,
@@ -283,7 +254,7 @@ pub fn flight<S: Flown>(
 /// [`flight`] with a boundary arc flown in pieces of at most `piece_s`: a
 /// plan's rows take the law's rudder every row ([`crate::plan::ROW_STEP_S`]),
 /// so that the rudder held over each follows the law as the search flew it.
-pub fn flight_in<S: Flown>(
+pub fn flight_in<S: Scalar>(
     problem: &Problem,
     speed: f64,
     layout: &Layout,
@@ -317,16 +288,24 @@ pub fn flight_in<S: Flown>(
         // The law's rudder is taken at each piece's start and held over it
         // (a smooth function of z over `Dual`): in the search's pieces, and
         // in the rows', as the rows hold it.
-        let at = S::ride(
-            problem,
-            ride,
-            speed,
-            &pieces,
-            Cursor { t, x, sc: x.psi.sin_cos() },
-            &mut pts,
-            &mut sched,
-        );
-        (t, x) = (at.t, at.x);
+        let limit = problem.ship.max_rudder;
+        let mut sc = x.psi.sin_cos();
+        for dt in pieces {
+            let rudder = ride_rudder(problem, ride, &x, sc, t, speed);
+            let next = rk4_held(&problem.ship, &x, sc, speed, rudder, dt);
+            sc = sin_cos_on(sc, x.psi, next.psi);
+            x = next;
+            t = t + dt;
+            pts.push(Point { t, x });
+            let applied = rudder.value().clamp(-limit, limit);
+            sched.push(Arc {
+                rudder: applied,
+                duration: dt,
+                straight: false,
+                ends_at_rest: false,
+                ride: true,
+            });
+        }
         let from = sched.len();
         let after: Vec<(S, S)> = (ride.legs_before..until).map(|k| layout.leg(z, k)).collect();
         push_legs(problem, &mut sched, x.psi, x.r, &after, (i + 1 == n).then_some(true));
@@ -576,7 +555,7 @@ pub fn rudder_arcs(arcs: &[Arc<f64>]) -> Vec<RudderArc> {
 }
 
 /// A point of the flown schedule.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct Point<S> {
     pub t: S,
     pub x: StateOf<S>,
@@ -598,14 +577,14 @@ pub fn arc_steps<S: Scalar>(a: &Arc<S>, r: f64) -> usize {
 }
 
 /// Flies the schedule at `speed`: every RK4 step point, starting at t = 0.
-pub fn fly<S: Flown>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Point<S>> {
+pub fn fly<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>]) -> Vec<Point<S>> {
     let mut out = Vec::with_capacity(arcs.len() * TURN_STEPS + 1);
     fly_into(problem, speed, arcs, &mut out);
     out
 }
 
 /// [`fly`] into `out`.
-fn fly_into<S: Flown>(problem: &Problem, speed: f64, arcs: &[Arc<S>], out: &mut Vec<Point<S>>) {
+fn fly_into<S: Scalar>(problem: &Problem, speed: f64, arcs: &[Arc<S>], out: &mut Vec<Point<S>>) {
     let s = problem.start;
     let x = StateOf {
         east: S::constant(s.pos.east),
@@ -619,23 +598,30 @@ fn fly_into<S: Flown>(problem: &Problem, speed: f64, arcs: &[Arc<S>], out: &mut 
 }
 
 /// Flies `arcs` on from state `x` at time `t`, pushing every step point.
-fn fly_on<S: Flown>(
+fn fly_on<S: Scalar>(
     problem: &Problem,
     speed: f64,
     arcs: &[Arc<S>],
-    t: S,
-    x: StateOf<S>,
+    mut t: S,
+    mut x: StateOf<S>,
     out: &mut Vec<Point<S>>,
 ) {
-    let mut at = Cursor { t, x, sc: x.psi.sin_cos() };
+    let mut sc = x.psi.sin_cos();
     for a in arcs {
-        let n = arc_steps(a, at.x.r.value());
+        let n = arc_steps(a, x.r.value());
         let dt = a.duration * (1.0 / n as f64);
-        at = S::steps(&problem.ship, speed, S::constant(a.rudder), dt, n, at, out);
+        let rudder = S::constant(a.rudder);
+        for _ in 0..n {
+            let next = rk4_held(&problem.ship, &x, sc, speed, rudder, dt);
+            sc = sin_cos_on(sc, x.psi, next.psi);
+            x = next;
+            t = t + dt;
+            out.push(Point { t, x });
+        }
         if a.ends_at_rest {
-            at.x.r = S::constant(0.0);
+            x.r = S::constant(0.0);
             if let Some(last) = out.last_mut() {
-                last.x.r = at.x.r;
+                last.x.r = x.r;
             }
         }
     }

@@ -31,7 +31,6 @@
 
 pub mod costate;
 pub mod manoeuvre;
-mod narrow;
 pub mod shooting;
 pub mod turn;
 

@@ -229,15 +229,12 @@ impl<'a> Spec<'a> {
     fn eval_n<const N: usize>(&self, z: &[f64]) -> Eval {
         let n = self.n();
         let nl = self.layout.len();
-        // Each unknown's derivative sits where the flight meets it, so the
-        // flight carries only the derivatives met so far (`narrow`).
-        let slot = self.layout.flight_order();
-        let zd: Vec<Dual<N>> = z[..nl].iter().zip(&slot).map(|(&v, &k)| Dual::param(v, k)).collect();
+        let zd: Vec<Dual<N>> = z[..nl].iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
         let (_, pts): (_, Vec<Point<Dual<N>>>) = flight(self.problem, self.speed, &self.layout, &zd);
         let pts_f: Vec<Point<f64>> = pts.iter().map(value_point).collect();
         let ds = self.problem.safe_distance;
         let j = path_loss(self.problem, &pts);
-        let mut grad: Vec<f64> = (0..n).map(|i| if i < nl { j.d[slot[i]] / ds } else { 0.0 }).collect();
+        let mut grad: Vec<f64> = (0..n).map(|i| if i < nl { j.d[i] / ds } else { 0.0 }).collect();
         let mut f = j.v / ds;
         let s = if self.shortfall_first { z[nl] } else { 0.0 };
         if self.shortfall_first {
@@ -258,7 +255,7 @@ impl<'a> Spec<'a> {
             }
             if c < WATCH {
                 let rho = touch_rho(self.problem, &pts, t);
-                let mut g: Vec<f64> = (0..n).map(|i| if i < nl { rho.d[slot[i]] } else { 0.0 }).collect();
+                let mut g: Vec<f64> = (0..n).map(|i| if i < nl { rho.d[i] } else { 0.0 }).collect();
                 // A touch that no decision moves (own ship's start, or a
                 // stretch of the initial hold before its end) is data, not a
                 // constraint to steer by; but it does bound the shortfall.
@@ -275,7 +272,7 @@ impl<'a> Spec<'a> {
             let e = final_deviation(self.problem, &pts);
             let c = e.v / ds;
             violation += c.abs();
-            let g = (0..n).map(|i| if i < nl { e.d[slot[i]] / ds } else { 0.0 }).collect();
+            let g = (0..n).map(|i| if i < nl { e.d[i] / ds } else { 0.0 }).collect();
             cons.push(Constraint { key: Key::Route, c, grad: g, equality: true });
         }
         for i in 0..n {
@@ -745,7 +742,6 @@ mod tests {
         let con = |key, c, grad: Vec<f64>| Constraint { key, c, grad, equality: false };
         let e = Eval {
             f: 0.0,
-            path_loss: 0.0,
             grad: vec![0.5, -0.25],
             cons: vec![
                 con(Key::Touch(0, 0), 0.0, vec![1.0, 0.0]),
