@@ -742,6 +742,7 @@ mod tests {
         let con = |key, c, grad: Vec<f64>| Constraint { key, c, grad, equality: false };
         let e = Eval {
             f: 0.0,
+            path_loss: 0.0,
             grad: vec![0.5, -0.25],
             cons: vec![
                 con(Key::Touch(0, 0), 0.0, vec![1.0, 0.0]),
