@@ -163,6 +163,9 @@ struct Search<'a> {
     seeds: Vec<Outcome>,
     /// The largest shortfall of the best candidate so far.
     best_worst: Option<f64>,
+    /// A replan from last cycle's plan (the daemon's): the graded start is
+    /// not tried (`Self::graded`).
+    replanning: bool,
 }
 
 /// Targets within this many seconds of closing (at both speeds) of their
@@ -233,6 +236,11 @@ const ROOMY_LEGS: usize = (shooting::MAX_UNKNOWNS - 4) / 2;
 /// away from a better pair (with two single-touch guesses, situation 2079
 /// lost 3.3 % more path that way).
 const RIDE_BEAM: usize = 2;
+/// The shortest wait on the course (hundreds of seconds) before the first
+/// turn for which a graded start is tried.
+const GRADED_HOLD: f64 = 1.0;
+/// Iterations of a graded start's solve.
+const GRADED_ITERATIONS: usize = 160;
 
 /// A guess kept by [`Search::refine`]'s screening: its rank (largest
 /// shortfall, at least the ranking tolerance, then path loss) and its
@@ -265,6 +273,7 @@ impl<'a> Search<'a> {
             iterations: 0,
             seeds: Vec::new(),
             best_worst: None,
+            replanning: false,
         }
     }
 
@@ -822,12 +831,49 @@ impl<'a> Search<'a> {
             // return and on the continuation, a further leg follows its
             // boundary closer — 2 % less path loss when overtaking.)
         }
+        self.graded(speed, &mut best);
         self.ride_along(speed, &mut best, roomy);
         self.tail(speed, &mut best);
         best.unwrap_or_else(|| {
             let l0 = Layout::legs(false, 0);
             self.spec(l0, speed).solve(&[])
         })
+    }
+
+    /// Graded: where the best plan of the stages waits on the course
+    /// before its first turn, the same plan turning at once by a third of
+    /// its first alteration (held for as long as it waited), then on as
+    /// before; kept only if it is better. An offset gained early at a small
+    /// angle costs less path than the same offset late at a large one. That
+    /// basin lies far from the plan's, and the solve crawls towards it (the
+    /// line search takes a sixteenth of a step where the touches curve), so
+    /// this one solve is given many iterations. On the seeded family's 2032
+    /// (25 targets, the same sides of the same four targets) pmp lost
+    /// 555.5 m, holding the course 3 minutes, then 21 deg, 7 deg, 5 deg; it
+    /// now turns 7 deg at once, then 21 deg, 6 deg: 484 m, where dp loses
+    /// 486 m. (The two thirds of the alteration too found nothing better.)
+    fn graded(&mut self, speed: f64, best: &mut Option<Outcome>) {
+        let Some(b) = best.clone() else { return };
+        let l = b.layout;
+        // Not where a target is beyond escape, as the threads: the plan is
+        // the escape from it. Not in a replan: its many iterations are a
+        // cold plan's, and a replan's full search runs where last cycle's
+        // plan no longer stands, within the cycle (with it, the daemon's
+        // replans through j = 34 lost less path but fell back to the full
+        // search more often, and kept the boundary arc warm less often).
+        let roomless = l.legs == 0 || l.legs >= MAX_LEGS || !l.rides.is_empty();
+        if !l.initial_hold || roomless || b.z[0] < GRADED_HOLD || self.escaping() || self.replanning {
+            return;
+        }
+        let mut spec = self.spec(Layout::legs(true, l.legs + 1), speed);
+        spec.max_iterations = GRADED_ITERATIONS;
+        let (h0, a0) = (b.z[0], b.z[l.alteration_index(0)]);
+        let mut z = vec![0.0, a0 / 3.0, h0];
+        z.extend_from_slice(&b.z[1..]);
+        let o = self.solve(&spec, &z);
+        if better(&o, &b, self.tol) {
+            *best = Some(o);
+        }
     }
 
     /// Boundary arcs: where the best plan meets one target's domain at
@@ -1293,6 +1339,7 @@ impl Planner for Pmp {
         // cycle's manoeuvre continued, and must not replace it.
         let mut warm_candidate = None;
         if let Some(w) = self.warm.clone() {
+            search.replanning = true;
             // The same unavoidable shortfalls as the full search would ask.
             let bounds = search.escape_bounds(problem.speed * w.speed_factor);
             let escaping = bounds.iter().any(|b| *b > 0.0);
