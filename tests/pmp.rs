@@ -409,10 +409,10 @@ fn a_thread_is_found_where_one_leg_falls_short() {
 /// Where the stages' best plan waits on the course before its first turn,
 /// the same plan turning at once by a third of its first alteration is
 /// solved too, with many iterations. On the family's 2032 (25 targets) pmp
-/// lost 555.5 m (the course held 3 minutes, then 21 deg), against dp's
-/// 485.8 m on the same sides of the same four targets (12 deg at once, then
-/// 21 deg); it now loses no more path than dp (1 % slack; 484.5 m). Every
-/// distance as re-flown here.
+/// lost 555.5 m (the course held some 6 minutes, then 21 deg), against
+/// dp's 485.8 m on the same sides of the same four targets (12 deg at once,
+/// then 21 deg); it now turns 12 deg at once too and loses no more path
+/// than dp (1 % slack; 484.5 m). Every distance as re-flown here.
 #[test]
 fn a_graded_start_turns_early_by_a_small_angle() {
     assert_no_worse_than_dp(2032, 25, 0.01);

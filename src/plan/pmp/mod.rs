@@ -849,9 +849,10 @@ impl<'a> Search<'a> {
     /// line search takes a sixteenth of a step where the touches curve), so
     /// this one solve is given many iterations. On the seeded family's 2032
     /// (25 targets, the same sides of the same four targets) pmp lost
-    /// 555.5 m, holding the course 3 minutes, then 21 deg, 7 deg, 5 deg; it
-    /// now turns 7 deg at once, then 21 deg, 6 deg: 484 m, where dp loses
-    /// 486 m. (The two thirds of the alteration too found nothing better.)
+    /// 555.5 m, holding the course some 6 minutes, then 21 deg, 7 deg,
+    /// 5 deg; from the guess of 7 deg at once it now turns 12 deg at once,
+    /// then 20 deg, 6 deg: 484.5 m, where dp loses 485.8 m. (Two thirds of
+    /// the alteration as the guess found nothing better.)
     fn graded(&mut self, speed: f64, best: &mut Option<Outcome>) {
         let Some(b) = best.clone() else { return };
         let l = b.layout;
