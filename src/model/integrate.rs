@@ -37,6 +37,9 @@ pub struct StateOf<S> {
 impl<S: Scalar> StateOf<S> {
     /// The state's rate of change, `sin` and `cos` being those of its
     /// heading, `kd` the rudder's term (gain times the rudder held).
+    /// (Always inlined, as `axpy`: RK4 calls them four times a step, and
+    /// where codegen units fall apart from the flight they were not.)
+    #[inline(always)]
     fn derivative(&self, p: &ShipParams, speed: f64, kd: S, (sin, cos): (S, S)) -> StateOf<S> {
         StateOf {
             east: sin * speed,
@@ -45,6 +48,7 @@ impl<S: Scalar> StateOf<S> {
             r: (-self.r - self.r * self.r.abs() * p.nonlinearity + kd) * (1.0 / p.time_constant),
         }
     }
+    #[inline(always)]
     fn axpy(&self, k: S, d: &StateOf<S>) -> StateOf<S> {
         StateOf {
             east: self.east + k * d.east,
@@ -138,23 +142,12 @@ pub fn rk4_held<S: Scalar>(
     // (The values only: a series over sensitivities would cost more than
     // the sincos it saves.)
     let sc0 = (sc.0.value(), sc.1.value());
-    let stage = |k: &StateOf<S>, h: S| {
-        let y = x.axpy(h, k);
-        let turn = (h * k.psi).value();
-        let at = if turn.abs() <= SMALL_TURN {
-            let (s, c) = turned(sc0, turn);
-            y.psi.sin_cos_valued(s, c)
-        } else {
-            y.psi.sin_cos()
-        };
-        (y, at)
-    };
     let k1 = x.derivative(p, speed, kd, sc);
-    let (y, at) = stage(&k1, half);
+    let (y, at) = stage(x, sc0, &k1, half);
     let k2 = y.derivative(p, speed, kd, at);
-    let (y, at) = stage(&k2, half);
+    let (y, at) = stage(x, sc0, &k2, half);
     let k3 = y.derivative(p, speed, kd, at);
-    let (y, at) = stage(&k3, dt);
+    let (y, at) = stage(x, sc0, &k3, dt);
     let k4 = y.derivative(p, speed, kd, at);
     let w = dt * (1.0 / 6.0);
     StateOf {
@@ -163,6 +156,22 @@ pub fn rk4_held<S: Scalar>(
         psi: x.psi + w * (k1.psi + k2.psi * 2.0 + k3.psi * 2.0 + k4.psi),
         r: x.r + w * (k1.r + k2.r * 2.0 + k3.r * 2.0 + k4.r),
     }
+}
+
+/// An RK4 stage's state, `x` moved `h` along `k`, and its heading's sine
+/// and cosine (`sc0` those of `x`'s). (A function, not a closure, so that
+/// it can be inlined always: as a closure it was not, in some builds.)
+#[inline(always)]
+fn stage<S: Scalar>(x: &StateOf<S>, sc0: (f64, f64), k: &StateOf<S>, h: S) -> (StateOf<S>, (S, S)) {
+    let y = x.axpy(h, k);
+    let turn = (h * k.psi).value();
+    let at = if turn.abs() <= SMALL_TURN {
+        let (s, c) = turned(sc0, turn);
+        y.psi.sin_cos_valued(s, c)
+    } else {
+        y.psi.sin_cos()
+    };
+    (y, at)
 }
 
 /// One RK4 step of `dt` seconds at constant speed and rudder.
