@@ -435,16 +435,78 @@ fn a_last_leg_held_long_passes_the_rest() {
 /// a boundary arc among the unknowns; the arcs are then tried from the best
 /// plan that had room. On the family's 2008 (17 targets) seven legs fell
 /// 225 m short; an arc from the five-leg plan keeps every distance within
-/// PROBLEM.md's tolerance (0.5 % of Ds), re-flown here.
+/// PROBLEM.md's tolerance (0.5 % of Ds), re-flown here. (With the lattice
+/// seed off: with it, dp's path read as seven legs keeps them too, at 4 %
+/// less path, and is the plan.)
 #[test]
 fn boxed_in_the_arcs_start_from_a_plan_with_room_for_them() {
     let p = Problem::from_scenario(&random_scenario(2008, 17));
-    let plan = plan(&p);
-    let c = verify(&p, &plan);
+    let settings = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
+    let arced = Pmp::new(settings).plan(&p);
+    let c = verify(&p, &arced);
     assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{:.1} m short", c.worst_shortfall);
-    assert!(plan.feasible);
-    let arcs = plan.diagnostics["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
-    assert!(arcs >= 1, "no boundary arc: {}", plan.diagnostics["layout"]);
+    assert!(arced.feasible);
+    let arcs = arced.diagnostics["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
+    assert!(arcs >= 1, "no boundary arc: {}", arced.diagnostics["layout"]);
+    let seeded = verify(&p, &plan(&p));
+    assert!(
+        seeded.worst_shortfall <= 0.005 * p.safe_distance,
+        "seeded: {:.1} m short",
+        seeded.worst_shortfall
+    );
+    assert!(seeded.path_loss <= c.path_loss, "seeded {:.1} m, arcs {:.1} m", seeded.path_loss, c.path_loss);
+}
+
+/// Where the search's plan falls short of a distance and dp's lattice
+/// path keeps it, the shooting from that path keeps it too: on held-out
+/// seeded situations, 3073 (32 targets) fell 327 m short at full speed
+/// (dp keeps every distance at half speed, 14.1 km of path) and 4077 (20)
+/// 20 m short (dp at 3/4 speed, 7.2 km). Each now keeps every distance
+/// within PROBLEM.md's tolerance, re-flown here, with no more path than
+/// dp's (1 % slack); and with the seed off each still falls short, so the
+/// seed is what keeps them.
+#[test]
+fn a_lattice_path_seeds_the_plan_where_the_search_falls_short() {
+    use pontus::plan::dp::Dp;
+    for (seed, n) in [(3073u64, 32usize), (4077, 20)] {
+        let p = Problem::from_scenario(&random_scenario(seed, n));
+        let tol = 0.005 * p.safe_distance;
+        let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
+        let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
+        assert!(
+            alone.worst_shortfall > tol,
+            "{seed}: the search alone is {:.1} m short",
+            alone.worst_shortfall
+        );
+        let plan = plan(&p);
+        let ours = verify(&p, &plan);
+        let dp = verify(&p, &Dp::default().plan(&p));
+        assert!(ours.worst_shortfall <= tol, "{seed}: {:.1} m short", ours.worst_shortfall);
+        assert!(plan.feasible, "{seed}: not called feasible");
+        assert!(dp.worst_shortfall <= tol, "{seed}: dp {:.1} m short", dp.worst_shortfall);
+        assert!(
+            ours.path_loss <= 1.01 * dp.path_loss,
+            "{seed}: pmp {:.1} m, dp {:.1} m",
+            ours.path_loss,
+            dp.path_loss
+        );
+        assert!(plan.speed < p.speed, "{seed}: kept at full speed");
+    }
+}
+
+/// Where slowing a little makes a target's escape worse (the encounter
+/// changes: it then crosses ahead instead of astern), slower speeds are
+/// still looked at: on the family's 2050 (31 targets) the escape from one
+/// target fell 14 m short at full speed and 48 m at 3/4, and the plan
+/// stayed at full speed 14 m short; at half speed it is escaped, and the
+/// plan keeps every distance (re-flown here) with no more path than dp's
+/// (1 % slack).
+#[test]
+fn slower_speeds_are_looked_at_where_slowing_a_little_loses() {
+    let p = Problem::from_scenario(&random_scenario(2050, 31));
+    let plan = plan(&p);
+    assert!((plan.speed - 0.5 * p.speed).abs() < 1e-9, "speed {} of {}", plan.speed, p.speed);
+    assert_no_worse_than_dp(2050, 31, 0.01);
 }
 
 /// A brute-force search over turn-hold-return manoeuvres (wait, turn by an

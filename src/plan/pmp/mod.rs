@@ -30,10 +30,12 @@
 //! the next (warm start).
 
 pub mod costate;
+pub mod lattice;
 pub mod manoeuvre;
 pub mod shooting;
 pub mod turn;
 
+use super::dp::Dp;
 use super::{Method, Plan, Planner, Problem, finish};
 use crate::geo::Vec2;
 use crate::units::wrap_pi;
@@ -77,6 +79,9 @@ pub struct Settings {
     /// Whether the plan's last leg is searched again as a tail of its own
     /// (see `Search::tail`): one leg more than `max_legs` at most.
     pub tail_leg: bool,
+    /// Whether a cold plan still short of a distance asked is solved again
+    /// from dp's lattice path (see `Search::lattice`).
+    pub lattice_seed: bool,
 }
 
 impl Default for Settings {
@@ -92,6 +97,7 @@ impl Default for Settings {
             boundary_arcs: true,
             max_boundary_arcs: manoeuvre::MAX_RIDES,
             tail_leg: true,
+            lattice_seed: true,
         }
     }
 }
@@ -102,6 +108,9 @@ impl Default for Settings {
 pub struct Pmp {
     pub settings: Settings,
     warm: Option<Warm>,
+    /// The lattice search whose paths seed a plan still short (it keeps
+    /// its turn table between plans).
+    lattice: Dp,
 }
 
 /// The previous cycle's solution.
@@ -125,7 +134,7 @@ struct Warm {
 
 impl Pmp {
     pub fn new(settings: Settings) -> Self {
-        Pmp { settings, warm: None }
+        Pmp { settings, warm: None, lattice: Dp::default() }
     }
 }
 
@@ -239,8 +248,11 @@ const RIDE_BEAM: usize = 2;
 /// The shortest wait on the course (hundreds of seconds) before the first
 /// turn for which a graded start is tried.
 const GRADED_HOLD: f64 = 1.0;
-/// Iterations of a graded start's solve.
+/// Iterations of a graded start's solve, and of a lattice path's.
 const GRADED_ITERATIONS: usize = 160;
+/// Most legs a lattice path is read as, besides [`MAX_LEGS`]: fewer legs,
+/// each joining more of the lattice's, start a solve in another basin.
+const LATTICE_FEW_LEGS: usize = 4;
 
 /// A guess kept by [`Search::refine`]'s screening: its rank (largest
 /// shortfall, at least the ranking tolerance, then path loss) and its
@@ -285,51 +297,11 @@ impl<'a> Search<'a> {
     /// first, path loss second) whenever the targets' shortfalls do not
     /// interact; when they do, the search still starts from the smaller gap.
     fn escape_bounds(&mut self, speed: f64) -> Vec<f64> {
-        let p = self.problem;
-        let radius = p.domain.nominal_radius();
-        let mut bounds = vec![0.0; p.targets.len()];
+        let mut bounds = vec![0.0; self.problem.targets.len()];
         let mut seeds = Vec::new();
-        for (j, tg) in p.targets.iter().enumerate() {
-            let range = (p.start.pos - tg.pos).norm();
-            let reach = self.required[j] * radius + (speed + tg.vel.norm()) * ESCAPE_HORIZON_S;
-            if range > reach {
-                continue;
-            }
-            let single = p.only(j);
-            // Most near targets are escaped by a hard turn either way.
-            let steady = p.start.r.abs() <= STEADY_RATE;
-            let layout = Layout::legs(steady, 1);
-            let mut escape = Spec::new(&single, layout, speed);
-            escape.required = vec![self.required[j]];
-            let escaped = [1.0, -1.0].iter().any(|side| {
-                let mut z = if steady { vec![0.0] } else { Vec::new() };
-                z.extend([side * std::f64::consts::FRAC_PI_2, 10.0]);
-                escape.score(&z).0 <= 0.0
-            });
-            if escaped {
-                continue;
-            }
-            // Against one target the escape is one leg: turn away and run
-            // (no boundary arc: an escape does not ride the domain it flees).
-            let settings = Settings {
-                max_legs: 1,
-                max_legs_while_short: 1,
-                samples: 0,
-                boundary_arcs: false,
-                ..self.settings.clone()
-            };
-            let mut sub = Search::new(
-                &single,
-                vec![self.required[j]],
-                vec![self.start[j]],
-                &settings,
-                0.0,
-                self.margin,
-            );
-            let o = sub.at_speed(speed);
-            self.solves += sub.solves;
-            self.iterations += sub.iterations;
-            bounds[j] = o.worst.max(0.0);
+        for (j, bound) in bounds.iter_mut().enumerate() {
+            let Some(o) = self.escape(j, speed) else { continue };
+            *bound = o.worst.max(0.0);
             if o.worst > 0.0 && o.layout.legs > 0 {
                 seeds.push(o);
             }
@@ -338,6 +310,52 @@ impl<'a> Search<'a> {
         self.seeds.retain(|o| o.speed != speed);
         self.seeds.extend(seeds);
         bounds
+    }
+
+    /// The best escape from target `j` alone at `speed`; None where it is
+    /// out of reach within the escape horizon or a hard turn escapes it.
+    fn escape(&mut self, j: usize, speed: f64) -> Option<Outcome> {
+        let p = self.problem;
+        let tg = &p.targets[j];
+        let range = (p.start.pos - tg.pos).norm();
+        let reach = self.required[j] * p.domain.nominal_radius() + (speed + tg.vel.norm()) * ESCAPE_HORIZON_S;
+        if range > reach {
+            return None;
+        }
+        // Most near targets are escaped by a hard turn either way.
+        if self.turned_away(j, speed) {
+            return None;
+        }
+        let single = p.only(j);
+        // Against one target the escape is one leg: turn away and run
+        // (no boundary arc: an escape does not ride the domain it flees).
+        let settings = Settings {
+            max_legs: 1,
+            max_legs_while_short: 1,
+            samples: 0,
+            boundary_arcs: false,
+            ..self.settings.clone()
+        };
+        let mut sub =
+            Search::new(&single, vec![self.required[j]], vec![self.start[j]], &settings, 0.0, self.margin);
+        let o = sub.at_speed(speed);
+        self.solves += sub.solves;
+        self.iterations += sub.iterations;
+        Some(o)
+    }
+
+    /// Whether a hard turn either way (90 deg at once, held 1000 s) keeps
+    /// target `j` alone at what is asked of it, at `speed`.
+    fn turned_away(&self, j: usize, speed: f64) -> bool {
+        let single = self.problem.only(j);
+        let steady = self.problem.start.r.abs() <= STEADY_RATE;
+        let mut escape = Spec::new(&single, Layout::legs(steady, 1), speed);
+        escape.required = vec![self.required[j]];
+        [1.0, -1.0].iter().any(|side| {
+            let mut z = if steady { vec![0.0] } else { Vec::new() };
+            z.extend([side * std::f64::consts::FRAC_PI_2, 10.0]);
+            escape.score(&z).0 <= 0.0
+        })
     }
 
     /// Asks `bounds[j]` less of each target (and the planning margin less
@@ -1233,14 +1251,26 @@ impl<'a> Search<'a> {
             let mut speed = v0;
             let mut chosen = bounds.clone();
             for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
-                let b = self.escape_bounds(v0 * f);
-                // Slower only while it gains more than the feasibility
-                // tolerance (0.5 % of Ds): a few metres are not worth a
-                // long detour at half speed.
-                if lead(&b) >= lead(&chosen) - FEASIBILITY_TOLERANCE {
+                // Slower only where it gains more than the feasibility
+                // tolerance (0.5 % of Ds): a few metres are not worth a long
+                // detour at half speed. Or where it clears every target
+                // while this speed falls short by more than the tolerance
+                // forgives. Slowing that gains too little ends the look (the
+                // encounter is the same, a little slower: j = 34's target 13
+                // is 15.4 m short at full speed, 13.6 m at 3/4); slowing that
+                // loses does not (the encounter changed: on the seeded
+                // family's 2050 the escape at full speed fell 14 m short, at
+                // 3/4 speed 48 m, at half speed none).
+                let lead_now = lead(&chosen);
+                if lead_now <= FEASIBILITY_TOLERANCE {
                     break;
                 }
-                (chosen, speed) = (b, v0 * f);
+                let b = self.escape_bounds(v0 * f);
+                if lead(&b) < lead_now - FEASIBILITY_TOLERANCE || lead(&b) <= FEASIBILITY_TOLERANCE {
+                    (chosen, speed) = (b, v0 * f);
+                } else if lead(&b) <= lead_now {
+                    break;
+                }
             }
             self.relax(&chosen);
             let o = self.at_speed(speed);
@@ -1280,6 +1310,43 @@ impl<'a> Search<'a> {
             }
         }
         chosen
+    }
+
+    /// The search's best still falls short of a distance asked: dp's global
+    /// search over a lattice (Bellman's method) is run, its path read as
+    /// legs ([`lattice::legs_of`]) at its speed, and solved with many
+    /// iterations; kept only if it ranks better. Branching from one or two
+    /// legs misses threads through a crowd that the lattice finds: on
+    /// held-out seeded situations, 3073 (32 targets) fell 327 m short at
+    /// full speed where dp's path at half speed keeps every distance; the
+    /// shooting from it keeps them too, at 14.0 km of path (dp 14.1 km).
+    /// Only where the plan is short: there dp costs 20 to 90 ms (it tries
+    /// its slower speeds too), more than the search, and where the search
+    /// keeps every distance it is within 1 % of dp's path on most
+    /// situations. (A target beyond escape is asked only what its best
+    /// escape reaches: a plan that keeps that does not call for the
+    /// lattice, and j = 34 plans as before.)
+    fn lattice(&mut self, dp: &mut Dp, best: Outcome) -> Outcome {
+        if best.worst <= self.tol || !self.settings.lattice_seed {
+            return best;
+        }
+        let path = dp.plan(self.problem);
+        let mut best = best;
+        let mut tried = Vec::new();
+        for most in [MAX_LEGS, LATTICE_FEW_LEGS] {
+            let Some((layout, z)) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
+            if tried.contains(&layout) {
+                continue;
+            }
+            tried.push(layout);
+            let mut spec = self.spec(layout, path.speed);
+            spec.max_iterations = GRADED_ITERATIONS;
+            let o = self.solve(&spec, &z);
+            if better(&o, &best, self.tol) {
+                best = o;
+            }
+        }
+        best
     }
 
     /// No plan keeps every distance: the largest shortfall first, then the
@@ -1368,6 +1435,7 @@ impl Planner for Pmp {
         }
         if chosen.is_none() {
             let full = search.full();
+            let full = search.lattice(&mut self.lattice, full);
             chosen = Some(match warm_candidate {
                 Some(o) if better(&search.rescored(&o), &search.rescored(&full), search.tol) => {
                     warm_used = true;

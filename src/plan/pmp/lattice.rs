@@ -1,0 +1,174 @@
+//! A lattice path read as legs: the guess that dp's global search gives
+//! the shooting where the multi-stage search falls short.
+//!
+//! Bellman's dynamic programming (`crate::plan::dp`) searches a lattice of
+//! headings over the whole plane, so it finds threads through a crowd that
+//! branching from one or two legs does not reach: on held-out seeded
+//! situations it kept every distance where pmp's search fell 14 to 327 m
+//! short. Its path is a chain of straight legs joined by turns, which is
+//! the maximum principle's form too; read as a [`Layout`] and its `z`, it
+//! is one more initial guess, and the shooting then finds the extremal of
+//! that structure (the lattice's legs pulled to their touches).
+
+use super::manoeuvre::{HOLD_UNIT, Layout, STEADY_RATE};
+use crate::model::Sample;
+use crate::plan::Problem;
+use crate::units::wrap_pi;
+
+/// Headings within this many radians are one leg (the lattice's headings
+/// are discrete, and its refinement leaves near-equal neighbours).
+const SAME_LEG: f64 = 3.0 * std::f64::consts::PI / 180.0;
+/// A steady stretch within this of the heading before it goes on with it
+/// (the lattice pulled straight wanders by less).
+const SAME_HEADING: f64 = 0.5 * std::f64::consts::PI / 180.0;
+/// On the course within this, a stretch is the return.
+const ON_COURSE: f64 = 1.0 * std::f64::consts::PI / 180.0;
+/// Seconds of a stretch taken as the turn onto it rather than its hold.
+const TURN_S: f64 = 30.0;
+
+/// One leg of the path: its heading off the course (rad) and how long the
+/// ship is on it, the turn onto the next included (s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Stretch {
+    heading: f64,
+    duration: f64,
+}
+
+impl Stretch {
+    /// The two as one leg, at their time-weighted heading.
+    fn joined(self, next: Stretch) -> Stretch {
+        let duration = self.duration + next.duration;
+        let heading = (self.heading * self.duration + next.heading * next.duration) / duration;
+        Stretch { heading, duration }
+    }
+}
+
+/// The legs of a path flown in `rows` (from t = 0), at most `most_legs` of
+/// them, as a layout and its decision vector: the wait on the present
+/// heading first (when own ship is steady), then each steady stretch as a
+/// leg, the return to the course left to the layout's closed-form turn.
+/// Where there are more stretches than legs, the neighbours nearest in
+/// heading (weighted by the shorter's time) are joined first. None when
+/// the path holds the course throughout.
+pub fn legs_of(problem: &Problem, rows: &[Sample], most_legs: usize) -> Option<(Layout, Vec<f64>)> {
+    let step = match rows {
+        [a, b, ..] => b.t - a.t,
+        _ => return None,
+    };
+    if step.is_nan() || step <= 0.0 || most_legs == 0 {
+        return None;
+    }
+    let mut stretches: Vec<Stretch> = Vec::new();
+    for row in rows {
+        let heading = wrap_pi(row.state.psi - problem.course);
+        let steady = row.rudder == 0.0 && row.state.r.abs() < STEADY_RATE;
+        match stretches.last_mut() {
+            // A turn belongs to the stretch it leaves.
+            Some(s) if !steady || (heading - s.heading).abs() < SAME_HEADING => s.duration += step,
+            _ => stretches.push(Stretch { heading, duration: step }),
+        }
+    }
+    // The wait on the present heading, where own ship is steady there.
+    let steady = problem.start.r.abs() <= STEADY_RATE;
+    let present = wrap_pi(problem.start.psi - problem.course);
+    let mut wait = 0.0;
+    if steady && stretches.first().is_some_and(|s| (s.heading - present).abs() < SAME_HEADING) {
+        wait = stretches.remove(0).duration;
+    }
+    while stretches.last().is_some_and(|s| s.heading.abs() < ON_COURSE) {
+        stretches.pop();
+    }
+    let mut i = 0;
+    while i + 1 < stretches.len() {
+        if (stretches[i].heading - stretches[i + 1].heading).abs() < SAME_LEG {
+            stretches[i] = stretches[i].joined(stretches.remove(i + 1));
+        } else {
+            i += 1;
+        }
+    }
+    while stretches.len() > most_legs {
+        let cost = |k: usize| {
+            let (a, b) = (stretches[k], stretches[k + 1]);
+            (a.heading - b.heading).abs() * a.duration.min(b.duration)
+        };
+        let k = (0..stretches.len() - 1).min_by(|&a, &b| cost(a).total_cmp(&cost(b)))?;
+        stretches[k] = stretches[k].joined(stretches.remove(k + 1));
+    }
+    if stretches.is_empty() {
+        return None;
+    }
+    let layout = Layout::legs(steady, stretches.len());
+    let mut z = Vec::with_capacity(layout.len());
+    if steady {
+        z.push(wait / HOLD_UNIT);
+    }
+    for s in &stretches {
+        z.extend([s.heading, (s.duration - TURN_S).max(0.0) / HOLD_UNIT]);
+    }
+    Some((layout, z))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geo::Vec2;
+    use crate::model::ShipState;
+
+    fn problem() -> Problem {
+        Problem::north_at_10(Vec::new(), 1000.0)
+    }
+
+    /// Rows holding `legs` (heading in degrees off the course 0, seconds)
+    /// one after another, each entered by 10 s of rudder.
+    fn rows(legs: &[(f64, f64)]) -> Vec<Sample> {
+        let mut out = Vec::new();
+        let mut t = 0.0;
+        for &(deg, secs) in legs {
+            let psi = deg.to_radians();
+            let mut k = 0.0;
+            while k < secs {
+                let turning = k < 10.0 && t > 0.0;
+                let state = ShipState { pos: Vec2::new(0.0, 0.0), psi, r: if turning { 0.01 } else { 0.0 } };
+                out.push(Sample { t, state, rudder: if turning { 0.3 } else { 0.0 } });
+                t += 0.5;
+                k += 0.5;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn each_steady_stretch_is_a_leg_and_the_return_is_dropped() {
+        let p = problem();
+        let (layout, z) =
+            legs_of(&p, &rows(&[(0.0, 60.0), (30.0, 200.0), (-20.0, 330.0), (0.0, 100.0)]), 7).expect("legs");
+        assert_eq!(layout, Layout::legs(true, 2));
+        // The wait takes the 10 s turn off it; each leg the turn onto the next.
+        let want = [0.7, 30f64.to_radians(), 1.7, -20f64.to_radians(), 3.0];
+        for (got, want) in z.iter().zip(want) {
+            assert!((got - want).abs() < 1e-9, "{z:?}");
+        }
+    }
+
+    #[test]
+    fn near_headings_join_and_too_many_legs_join_the_nearest() {
+        let p = problem();
+        // 30 and 31 deg are one leg; then 10 and 14 deg the nearest pair.
+        let path =
+            rows(&[(0.0, 10.0), (30.0, 100.0), (31.0, 100.0), (10.0, 100.0), (14.0, 100.0), (-40.0, 100.0)]);
+        let (layout, z) = legs_of(&p, &path, 3).expect("legs");
+        assert_eq!(layout, Layout::legs(true, 3));
+        assert!((z[1].to_degrees() - 30.5).abs() < 1e-6, "{z:?}");
+        assert!((z[3].to_degrees() - 12.0).abs() < 1e-6, "{z:?}");
+        assert!((z[5].to_degrees() + 40.0).abs() < 1e-6, "{z:?}");
+        let (layout, _) = legs_of(&p, &path, 1).expect("legs");
+        assert_eq!(layout.legs, 1);
+    }
+
+    #[test]
+    fn a_path_on_the_course_has_no_legs() {
+        let p = problem();
+        assert!(legs_of(&p, &rows(&[(0.0, 600.0)]), 7).is_none());
+        assert!(legs_of(&p, &[], 7).is_none());
+    }
+}
