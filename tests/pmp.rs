@@ -494,6 +494,32 @@ fn a_lattice_path_seeds_the_plan_where_the_search_falls_short() {
     }
 }
 
+/// Among three targets or more, a cold plan also starts from dp's lattice
+/// path where every distance is kept: branching from one or two legs
+/// misses the threads dp's global search finds. On the family's 2060 (21
+/// targets) pmp lost 1341 m against dp's 916 m, and on 2017 (40 targets,
+/// one beyond escape by 1.2 m, within PROBLEM.md's tolerance) 13.9 km
+/// against dp's 6.2 km, where dp weaves in some twenty legs. Now each
+/// loses no more path than dp (1 % slack), every distance as re-flown
+/// here; with the seed off each still loses more than 1 % more than dp.
+#[test]
+fn a_lattice_path_seeds_the_plan_where_dp_passes_better() {
+    use pontus::plan::dp::Dp;
+    for (seed, n) in [(2060u64, 21usize), (2017, 40)] {
+        assert_no_worse_than_dp(seed, n, 0.01);
+        let p = Problem::from_scenario(&random_scenario(seed, n));
+        let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
+        let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
+        let dp = verify(&p, &Dp::default().plan(&p));
+        assert!(
+            alone.path_loss > 1.01 * dp.path_loss,
+            "{seed}: the search alone {:.1} m, dp {:.1} m",
+            alone.path_loss,
+            dp.path_loss
+        );
+    }
+}
+
 /// Where slowing a little makes a target's escape worse (the encounter
 /// changes: it then crosses ahead instead of astern), slower speeds are
 /// still looked at: on the family's 2050 (31 targets) the escape from one
@@ -610,6 +636,7 @@ fn mirror_gives_the_mirrored_plan() {
 /// many replans used the warm start.
 fn replan_every_cycle(
     s: &Scenario,
+    settings: &pontus::plan::pmp::Settings,
     cycles: usize,
     kept: impl Fn(&pontus::model::Target) -> bool,
     mut check: impl FnMut(&Problem, &pontus::plan::Plan, f64),
@@ -617,7 +644,7 @@ fn replan_every_cycle(
     use pontus::geo::Vec2;
     use pontus::model::{ShipState, Target};
     let mut p = Problem::from_scenario(s);
-    let mut pmp = Pmp::default();
+    let mut pmp = Pmp::new(settings.clone());
     let cycle = 10.0;
     let mut own = Vec2::ZERO;
     let mut t = 0.0;
@@ -652,6 +679,7 @@ fn replanning_every_cycle_stays_safe() {
     let s = scenario("lisowski2024-j2.toml");
     let (p, warm_used) = replan_every_cycle(
         &s,
+        &Default::default(),
         60,
         |_| true,
         |p, plan, t| {
@@ -669,36 +697,46 @@ fn replanning_every_cycle_stays_safe() {
 /// a cold plan of the same moment, and the ship flown along the
 /// successive plans keeps every other target at Dreq. The plans ride
 /// target 13's domain on a boundary arc, and warm replans pick the arc up
-/// where the ship is.
+/// where the ship is. (The arc is counted with the lattice seed off: once
+/// target 13's escape falls within PROBLEM.md's tolerance, a replan's full
+/// search takes dp's path, 2.5 m less short at t = 30 s than the plans
+/// with the arc, and the replans after it go on from that plan.)
 #[test]
 fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
     let s = scenario("lisowski2024-j34.toml");
-    let mut riding_warm = 0;
-    let (_, warm_used) = replan_every_cycle(
-        &s,
-        30,
-        |tg| tg.id != 13,
-        |p, plan, t| {
-            let d = &plan.diagnostics;
-            if d["warm_start"] == serde_json::json!(true)
-                && d["layout"]["boundary_arcs"].as_array().is_some_and(|a| !a.is_empty())
-            {
-                riding_warm += 1;
-            }
-            let c = verify(p, plan);
-            let cold = verify(p, &Pmp::default().plan(p));
-            assert!(
-                c.worst_shortfall.max(0.0) <= cold.worst_shortfall.max(0.0) + 2.0,
-                "t = {t} s: replan {} m short, cold plan {} m",
-                c.worst_shortfall,
-                cold.worst_shortfall
-            );
-        },
-    );
-    assert!(warm_used > 10, "warm start used only {warm_used} times");
-    // (8 of the 30 plans: the other replans are cold, where the warm plan
-    // lost to the search, or warm without the arc, once it is dropped.)
-    assert!(riding_warm >= 5, "a warm replan rode the arc only {riding_warm} times");
+    let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
+    for settings in [Default::default(), unseeded] {
+        let mut riding_warm = 0;
+        let (_, warm_used) = replan_every_cycle(
+            &s,
+            &settings,
+            30,
+            |tg| tg.id != 13,
+            |p, plan, t| {
+                let d = &plan.diagnostics;
+                if d["warm_start"] == serde_json::json!(true)
+                    && d["layout"]["boundary_arcs"].as_array().is_some_and(|a| !a.is_empty())
+                {
+                    riding_warm += 1;
+                }
+                let c = verify(p, plan);
+                let cold = verify(p, &Pmp::new(settings.clone()).plan(p));
+                assert!(
+                    c.worst_shortfall.max(0.0) <= cold.worst_shortfall.max(0.0) + 2.0,
+                    "t = {t} s: replan {} m short, cold plan {} m (seed {})",
+                    c.worst_shortfall,
+                    cold.worst_shortfall,
+                    settings.lattice_seed
+                );
+            },
+        );
+        assert!(warm_used > 10, "warm start used only {warm_used} times (seed {})", settings.lattice_seed);
+        // (8 of the 30 plans: the other replans are cold, where the warm plan
+        // lost to the search, or warm without the arc, once it is dropped.)
+        if !settings.lattice_seed {
+            assert!(riding_warm >= 5, "a warm replan rode the arc only {riding_warm} times");
+        }
+    }
 }
 
 /// More legs on the seeded random family: every plan still verifies, and

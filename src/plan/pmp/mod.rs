@@ -375,6 +375,15 @@ impl<'a> Search<'a> {
         self.required.iter().enumerate().any(|(j, r)| *r < self.problem.required(j) - 1e-12)
     }
 
+    /// The most that some target is asked less than its Dreq (beyond
+    /// escape), normalised, the planning margin aside; 0 when none is.
+    fn escape_shortfall(&self) -> f64 {
+        let less = |j: usize, r: f64| self.problem.required(j) - r - self.margin;
+        let relaxed =
+            self.required.iter().enumerate().filter(|(j, r)| **r < self.problem.required(*j) - 1e-12);
+        relaxed.map(|(j, r)| less(j, *r)).fold(0.0, f64::max)
+    }
+
     /// Sorts outcomes best first (by [`better`]).
     fn rank(&self, outcomes: &mut [Outcome]) {
         outcomes.sort_by(|a, b| {
@@ -1312,22 +1321,35 @@ impl<'a> Search<'a> {
         chosen
     }
 
-    /// The search's best still falls short of a distance asked: dp's global
-    /// search over a lattice (Bellman's method) is run, its path read as
-    /// legs ([`lattice::legs_of`]) at its speed, and solved with many
-    /// iterations; kept only if it ranks better. Branching from one or two
-    /// legs misses threads through a crowd that the lattice finds: on
-    /// held-out seeded situations, 3073 (32 targets) fell 327 m short at
-    /// full speed where dp's path at half speed keeps every distance; the
-    /// shooting from it keeps them too, at 14.0 km of path (dp 14.1 km).
-    /// Only where the plan is short: there dp costs 20 to 90 ms (it tries
-    /// its slower speeds too), more than the search, and where the search
-    /// keeps every distance it is within 1 % of dp's path on most
-    /// situations. (A target beyond escape is asked only what its best
-    /// escape reaches: a plan that keeps that does not call for the
-    /// lattice, and j = 34 plans as before.)
+    /// dp's global search over a lattice (Bellman's method) is run, its
+    /// path read as legs ([`lattice::legs_of`]) at its speed, and solved
+    /// with many iterations; kept only if it ranks better. Branching from
+    /// one or two legs misses threads through a crowd that the lattice
+    /// finds. Where the search's best still falls short of a distance
+    /// asked: on held-out seeded situations, 3073 (32 targets) fell 327 m
+    /// short at full speed where dp's path at half speed keeps every
+    /// distance; the shooting from it keeps them too, at 14.0 km of path
+    /// (dp 14.1 km). And in a cold plan among three targets or more: on the
+    /// three seeded families, dp lost more than 1 % less path than pmp on
+    /// 40 of 240 situations where both keep every distance, and on 2 with
+    /// the seed (2060: 1341 -> 913 m, dp 916 m). Against one or two targets
+    /// the legs are within 1 % of the direct optimum already
+    /// (`tests/direct.rs`), and dp would cost j = 2 five times its plan.
+    /// Not where a target is beyond escape by more than PROBLEM.md's
+    /// tolerance (the plan is the escape from it, asked less than dp asks
+    /// it: on j = 34 the seed finds the same plan at three times the
+    /// time), nor in a
+    /// replan whose warm start stands (its full search runs as a cold
+    /// plan's, seed and all). dp costs 5 to 90 ms where it runs, more than
+    /// the search; with it the search alone is no longer what a cold plan
+    /// among many targets costs (j = 18 12 ms -> 20 ms).
     fn lattice(&mut self, dp: &mut Dp, best: Outcome) -> Outcome {
-        if best.worst <= self.tol || !self.settings.lattice_seed {
+        let short = best.worst > self.tol;
+        let crowd = self.problem.targets.len() >= THREADING_TARGETS;
+        // A target beyond escape by more than PROBLEM.md's tolerance is
+        // asked less than dp asks it: the plan is the escape from it.
+        let escape = self.escape_shortfall() > FEASIBILITY_TOLERANCE;
+        if !self.settings.lattice_seed || !(short || (crowd && !escape)) {
             return best;
         }
         let path = dp.plan(self.problem);
