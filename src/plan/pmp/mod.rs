@@ -1352,22 +1352,40 @@ impl<'a> Search<'a> {
         if !self.settings.lattice_seed || !(short || (crowd && !escape)) {
             return best;
         }
-        let path = dp.plan(self.problem);
+        // dp's lattice at full speed first; where its path there falls
+        // short (or the search's plan does), at its slower speeds too: each
+        // path seeds a solve. (At full speed only, the families lost 2 to
+        // 6 % less path in all, but 4038 kept 1.6 km more path, 0.6 m
+        // short, where dp's slower path seeds a plan that keeps every
+        // distance.)
+        let speeds = std::mem::take(&mut dp.config.speed_fractions);
+        let fast = dp.plan(self.problem);
+        dp.config.speed_fractions.clone_from(&speeds);
+        let mut paths = vec![fast];
+        if short || !paths[0].feasible {
+            let path = dp.plan(self.problem);
+            if path.speed != paths[0].speed {
+                paths.push(path);
+            }
+        }
+        dp.config.speed_fractions = speeds;
         let mut best = best;
         let mut seeded = false;
-        let mut tried = Vec::new();
-        for most in [MAX_LEGS, LATTICE_FEW_LEGS] {
-            let Some((layout, z)) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
-            if tried.contains(&layout) {
-                continue;
-            }
-            tried.push(layout);
-            let mut spec = self.spec(layout, path.speed);
-            spec.max_iterations = GRADED_ITERATIONS;
-            let o = self.solve(&spec, &z);
-            if better(&o, &best, self.tol) {
-                best = o;
-                seeded = true;
+        for path in &paths {
+            let mut tried = Vec::new();
+            for most in [MAX_LEGS, LATTICE_FEW_LEGS] {
+                let Some((layout, z)) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
+                if tried.contains(&layout) {
+                    continue;
+                }
+                tried.push(layout);
+                let mut spec = self.spec(layout, path.speed);
+                spec.max_iterations = GRADED_ITERATIONS;
+                let o = self.solve(&spec, &z);
+                if better(&o, &best, self.tol) {
+                    best = o;
+                    seeded = true;
+                }
             }
         }
         // The seed's plan refined as the stages' is: boundary arcs, then
