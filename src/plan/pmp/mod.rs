@@ -1321,28 +1321,31 @@ impl<'a> Search<'a> {
         chosen
     }
 
-    /// dp's global search over a lattice (Bellman's method) is run, its
-    /// path read as legs ([`lattice::legs_of`]) at its speed, and solved
-    /// with many iterations; kept only if it ranks better. Branching from
-    /// one or two legs misses threads through a crowd that the lattice
-    /// finds. Where the search's best still falls short of a distance
-    /// asked: on held-out seeded situations, 3073 (32 targets) fell 327 m
-    /// short at full speed where dp's path at half speed keeps every
-    /// distance; the shooting from it keeps them too, at 14.0 km of path
-    /// (dp 14.1 km). And in a cold plan among three targets or more: on the
-    /// three seeded families, dp lost more than 1 % less path than pmp on
-    /// 40 of 240 situations where both keep every distance, and on 2 with
-    /// the seed (2060: 1341 -> 913 m, dp 916 m). Against one or two targets
-    /// the legs are within 1 % of the direct optimum already
-    /// (`tests/direct.rs`), and dp would cost j = 2 five times its plan.
-    /// Not where a target is beyond escape by more than PROBLEM.md's
-    /// tolerance (the plan is the escape from it, asked less than dp asks
-    /// it: on j = 34 the seed finds the same plan at three times the
-    /// time), nor in a
-    /// replan whose warm start stands (its full search runs as a cold
-    /// plan's, seed and all). dp costs 5 to 90 ms where it runs, more than
-    /// the search; with it the search alone is no longer what a cold plan
-    /// among many targets costs (j = 18 12 ms -> 20 ms).
+    /// The lattice seed: dp's global search over a lattice (Bellman's
+    /// method) is run, its path read as legs ([`lattice::legs_of`]) at its
+    /// speed, solved with many iterations, and kept only if it ranks
+    /// better (then refined by boundary arcs and the tail, as the stages'
+    /// best is). Branching from one or two legs misses threads through a
+    /// crowd that the lattice finds.
+    /// - Where the search's best still falls short of a distance asked: on
+    ///   held-out seeded situations, 3073 (32 targets) fell 327 m short at
+    ///   full speed where dp's path at half speed keeps every distance; the
+    ///   shooting from it keeps them too, at 14.0 km of path (dp 14.1 km).
+    /// - In a cold plan among three targets or more: on the three seeded
+    ///   families, dp lost more than 1 % less path than pmp on 40 of 240
+    ///   situations where both keep every distance, and on 2 with the seed
+    ///   (2060: 1341 -> 906 m, dp 916 m).
+    /// - Not against one or two targets: the legs are within 1 % of the
+    ///   direct optimum already (`tests/direct.rs`), and dp would cost j = 2
+    ///   five times its plan.
+    /// - Not where a target is beyond escape by more than PROBLEM.md's
+    ///   tolerance: the plan is the escape from it, asked less than dp asks
+    ///   it (on j = 34 the seed finds the same plan at three times the time).
+    /// - Not in a replan whose warm start stands (its full search runs as a
+    ///   cold plan's, seed and all).
+    ///
+    /// Where it runs it costs more than the search: j = 18 12 -> 19 ms, the
+    /// seeded family's 80 plans 1.4 -> 4.8 s, at most 162 ms for one.
     fn lattice(&mut self, dp: &mut Dp, best: Outcome) -> Outcome {
         let short = best.worst > self.tol;
         let crowd = self.problem.targets.len() >= THREADING_TARGETS;
