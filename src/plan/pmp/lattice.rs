@@ -32,6 +32,8 @@ const TURN_S: f64 = 30.0;
 struct Stretch {
     heading: f64,
     duration: f64,
+    /// Whether the ship is steady on it at all (not only turning).
+    held: bool,
 }
 
 impl Stretch {
@@ -39,7 +41,7 @@ impl Stretch {
     fn joined(self, next: Stretch) -> Stretch {
         let duration = self.duration + next.duration;
         let heading = (self.heading * self.duration + next.heading * next.duration) / duration;
-        Stretch { heading, duration }
+        Stretch { heading, duration, held: self.held || next.held }
     }
 }
 
@@ -64,9 +66,18 @@ pub fn legs_of(problem: &Problem, rows: &[Sample], most_legs: usize) -> Option<(
         let steady = row.rudder == 0.0 && row.state.r.abs() < STEADY_RATE;
         match stretches.last_mut() {
             // A turn belongs to the stretch it leaves.
-            Some(s) if !steady || (heading - s.heading).abs() < SAME_HEADING => s.duration += step,
-            _ => stretches.push(Stretch { heading, duration: step }),
+            Some(s) if !steady || (heading - s.heading).abs() < SAME_HEADING => {
+                s.duration += step;
+                s.held |= steady;
+            }
+            _ => stretches.push(Stretch { heading, duration: step, held: steady }),
         }
+    }
+    // A turn from the start (own ship not steady) belongs to the leg it
+    // turns onto.
+    if stretches.len() > 1 && !stretches[0].held {
+        let turn = stretches.remove(0);
+        stretches[0].duration += turn.duration;
     }
     // The wait on the present heading, where own ship is steady there.
     let steady = problem.start.r.abs() <= STEADY_RATE;
@@ -163,6 +174,22 @@ mod tests {
         assert!((z[5].to_degrees() + 40.0).abs() < 1e-6, "{z:?}");
         let (layout, _) = legs_of(&p, &path, 1).expect("legs");
         assert_eq!(layout.legs, 1);
+    }
+
+    #[test]
+    fn a_turn_from_the_start_belongs_to_the_leg_it_turns_onto() {
+        let mut p = problem();
+        p.start.r = 0.01;
+        // 20 s turning at 5 deg, then 25 deg held 200 s.
+        let mut path = rows(&[(5.0, 20.0), (25.0, 200.0)]);
+        for row in path.iter_mut().take(40) {
+            row.state.r = 0.01;
+            row.rudder = 0.3;
+        }
+        let (layout, z) = legs_of(&p, &path, 7).expect("legs");
+        assert_eq!(layout, Layout::legs(false, 1));
+        assert!((z[0].to_degrees() - 25.0).abs() < 1e-9, "{z:?}");
+        assert!((z[1] - 1.9).abs() < 1e-9, "{z:?}");
     }
 
     #[test]
