@@ -15,9 +15,6 @@ use crate::model::Sample;
 use crate::plan::Problem;
 use crate::units::wrap_pi;
 
-/// Headings within this many radians are one leg (the lattice's headings
-/// are discrete, and its refinement leaves near-equal neighbours).
-const SAME_LEG: f64 = 3.0 * std::f64::consts::PI / 180.0;
 /// A steady stretch within this of the heading before it goes on with it
 /// (the lattice pulled straight wanders by less).
 const SAME_HEADING: f64 = 0.5 * std::f64::consts::PI / 180.0;
@@ -50,8 +47,12 @@ impl Stretch {
 /// heading first (when own ship is steady), then each steady stretch as a
 /// leg, the return to the course left to the layout's closed-form turn.
 /// Where there are more stretches than legs, the neighbours nearest in
-/// heading (weighted by the shorter's time) are joined first. None when
-/// the path holds the course throughout.
+/// heading (weighted by the shorter's time: what joining them moves the
+/// path) are joined first. (Joining every pair within 3 deg first, as the
+/// lattice's near-equal neighbours look, lost the seeded families 0.4 % more
+/// path, and on 4078 (27 targets) 1850 m against 510 m: a few degrees held
+/// for 20 minutes move the path by hundreds of metres.) None when the path
+/// holds the course throughout.
 pub fn legs_of(problem: &Problem, rows: &[Sample], most_legs: usize) -> Option<(Layout, Vec<f64>)> {
     let step = match rows {
         [a, b, ..] => b.t - a.t,
@@ -73,14 +74,16 @@ pub fn legs_of(problem: &Problem, rows: &[Sample], most_legs: usize) -> Option<(
             _ => stretches.push(Stretch { heading, duration: step, held: steady }),
         }
     }
-    // A turn from the start (own ship not steady) belongs to the leg it
-    // turns onto.
-    if stretches.len() > 1 && !stretches[0].held {
+    // A turn from the start where own ship is not steady (a replan's)
+    // belongs to the leg it turns onto. (From a steady start, the turn
+    // stays the wait's: the seeded families lost 1 % more path with the
+    // wait at zero and the turn the first leg's.)
+    let steady = problem.start.r.abs() <= STEADY_RATE;
+    if !steady && stretches.len() > 1 && !stretches[0].held {
         let turn = stretches.remove(0);
         stretches[0].duration += turn.duration;
     }
     // The wait on the present heading, where own ship is steady there.
-    let steady = problem.start.r.abs() <= STEADY_RATE;
     let present = wrap_pi(problem.start.psi - problem.course);
     let mut wait = 0.0;
     if steady && stretches.first().is_some_and(|s| (s.heading - present).abs() < SAME_HEADING) {
@@ -88,14 +91,6 @@ pub fn legs_of(problem: &Problem, rows: &[Sample], most_legs: usize) -> Option<(
     }
     while stretches.last().is_some_and(|s| s.heading.abs() < ON_COURSE) {
         stretches.pop();
-    }
-    let mut i = 0;
-    while i + 1 < stretches.len() {
-        if (stretches[i].heading - stretches[i + 1].heading).abs() < SAME_LEG {
-            stretches[i] = stretches[i].joined(stretches.remove(i + 1));
-        } else {
-            i += 1;
-        }
     }
     while stretches.len() > most_legs {
         let cost = |k: usize| {
@@ -162,11 +157,14 @@ mod tests {
     }
 
     #[test]
-    fn near_headings_join_and_too_many_legs_join_the_nearest() {
+    fn too_many_legs_join_the_nearest_in_heading_and_time() {
         let p = problem();
-        // 30 and 31 deg are one leg; then 10 and 14 deg the nearest pair.
+        // With room, each stretch is a leg, however near in heading.
         let path =
             rows(&[(0.0, 10.0), (30.0, 100.0), (31.0, 100.0), (10.0, 100.0), (14.0, 100.0), (-40.0, 100.0)]);
+        let (layout, _) = legs_of(&p, &path, 7).expect("legs");
+        assert_eq!(layout, Layout::legs(true, 5));
+        // Three legs: 30 and 31 deg join first, then 10 and 14 deg.
         let (layout, z) = legs_of(&p, &path, 3).expect("legs");
         assert_eq!(layout, Layout::legs(true, 3));
         assert!((z[1].to_degrees() - 30.5).abs() < 1e-6, "{z:?}");
