@@ -1333,8 +1333,8 @@ impl<'a> Search<'a> {
     ///   shooting from it keeps them too, at 14.0 km of path (dp 14.1 km).
     /// - In a cold plan among three targets or more: on the three seeded
     ///   families, dp lost more than 1 % less path than pmp on 40 of 240
-    ///   situations where both keep every distance, and on 2 with the seed
-    ///   (2060: 1341 -> 906 m, dp 916 m).
+    ///   situations where both keep every distance, and on 1 with the seed
+    ///   (2060: 1341 -> 906 m, dp 916 m; 4078: 1850 -> 510 m, dp 511 m).
     /// - Not against one or two targets: the legs are within 1 % of the
     ///   direct optimum already (`tests/direct.rs`), and dp would cost j = 2
     ///   five times its plan.
