@@ -1334,7 +1334,8 @@ impl<'a> Search<'a> {
     /// - In a cold plan among three targets or more: on the three seeded
     ///   families, dp lost more than 1 % less path than pmp on 40 of 240
     ///   situations where both keep every distance, and on 1 with the seed
-    ///   (2060: 1341 -> 906 m, dp 916 m; 4078: 1850 -> 510 m, dp 511 m).
+    ///   (among them 2060: 1341 -> 906 m, dp 916 m; 4078: 1850 -> 510 m,
+    ///   dp 511 m).
     /// - Not against one or two targets: the legs are within 1 % of the
     ///   direct optimum already (`tests/direct.rs`), and dp would cost j = 2
     ///   five times its plan.
@@ -1357,10 +1358,11 @@ impl<'a> Search<'a> {
         }
         // dp's lattice at full speed first; where its path there falls
         // short (or the search's plan does), at its slower speeds too: each
-        // path seeds a solve. (At full speed only, the families lost 2 to
-        // 6 % less path in all, but 4038 kept 1.6 km more path, 0.6 m
-        // short, where dp's slower path seeds a plan that keeps every
-        // distance.)
+        // path seeds a solve. (With dp choosing its speed alone, a full-
+        // speed path a few metres short gave way to a long slow one, and
+        // 4005 lost 7.5 km where the full-speed seed loses 1.7 km; at full
+        // speed only, 4038 lost 10.9 km, 0.6 m short, where dp's slower path
+        // seeds 6.9 km that keep every distance.)
         let speeds = std::mem::take(&mut dp.config.speed_fractions);
         let fast = dp.plan(self.problem);
         dp.config.speed_fractions.clone_from(&speeds);
