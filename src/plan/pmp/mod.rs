@@ -1360,7 +1360,7 @@ impl<'a> Search<'a> {
         // short (or the search's plan does), at its slower speeds too: each
         // path seeds a solve. (With dp choosing its speed alone, a full-
         // speed path a few metres short gave way to a long slow one, and
-        // 4005 lost 7.5 km where the full-speed seed loses 1.7 km; at full
+        // 4005 lost 7.5 km where the full-speed seed loses 1.8 km; at full
         // speed only, 4038 lost 10.9 km, 0.6 m short, where dp's slower path
         // seeds 6.9 km that keep every distance.)
         let speeds = std::mem::take(&mut dp.config.speed_fractions);
