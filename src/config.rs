@@ -196,6 +196,9 @@ pub struct Config {
     /// Whether the daemon's maximum-principle planner may ride a target's
     /// domain on a boundary arc (off by default: see config/pontus.toml).
     pub pmp_boundary_arcs: bool,
+    /// Whether the daemon's maximum-principle planner seeds a cold plan
+    /// from dp's lattice path (on by default: see config/pontus.toml).
+    pub pmp_lattice_seed: bool,
     /// Seconds the last valid plan stays in force without a new one.
     pub plan_valid_s: f64,
     /// The talker of every sentence sent (two characters).
@@ -270,6 +273,7 @@ struct RawConfig {
     pmp_max_legs: Option<S<i64>>,
     pmp_margin_m: Option<S<Num>>,
     pmp_boundary_arcs: Option<bool>,
+    pmp_lattice_seed: Option<bool>,
     plan_valid_s: Option<S<Num>>,
     talker: Option<S<String>>,
     #[serde(default)]
@@ -509,6 +513,8 @@ impl Config {
         )? as usize;
         let pmp_margin_m = c.num("pmp_margin_m", &raw.pmp_margin_m, DAEMON_PMP_MARGIN_M, 0.0, 185.2)?;
         let pmp_boundary_arcs = raw.pmp_boundary_arcs.unwrap_or(false);
+        let pmp_lattice_seed =
+            raw.pmp_lattice_seed.unwrap_or(crate::plan::pmp::Settings::default().lattice_seed);
         let plan_valid_s = c.num("plan_valid_s", &raw.plan_valid_s, 10.0, 0.0, 3600.0)?;
         let talker = match &raw.talker {
             None => "II".to_string(),
@@ -637,6 +643,7 @@ impl Config {
             pmp_max_legs,
             pmp_margin_m,
             pmp_boundary_arcs,
+            pmp_lattice_seed,
             plan_valid_s,
             talker,
             safe_distance,
@@ -901,6 +908,16 @@ mod tests {
         assert_eq!(Config::default_config().map(|c| c.pmp_boundary_arcs).ok(), Some(false));
     }
 
+    /// The lattice seed is on in the daemon unless the config turns it off
+    /// (the shipped file says true).
+    #[test]
+    fn the_lattice_seed_is_on_unless_turned_off() {
+        let ok = |text: &str| Config::from_toml(text).map(|c| c.pmp_lattice_seed).map_err(|e| e.to_string());
+        assert_eq!(ok(""), Ok(true));
+        assert_eq!(ok("pmp_lattice_seed = false\n"), Ok(false));
+        assert_eq!(Config::default_config().map(|c| c.pmp_lattice_seed).ok(), Some(true));
+    }
+
     #[test]
     fn unknown_keys_are_named() {
         for (text, key, line) in [
@@ -925,6 +942,7 @@ mod tests {
             ("pmp_margin_m = -1.0\n", "pmp_margin_m"),
             ("pmp_margin_m = 500.0\n", "pmp_margin_m"),
             ("pmp_boundary_arcs = \"yes\"\n", "pmp_boundary_arcs"),
+            ("pmp_lattice_seed = 1\n", "pmp_lattice_seed"),
             ("steer = \"wheel\"\n", "steer"),
             ("talker = \"ii\"\n", "talker"),
             ("[safety]\ncourse_deg = 360.0\n", "safety.course_deg"),

@@ -60,6 +60,7 @@ pub fn planner_for(cfg: &crate::config::Config) -> Result<(BoxPlanner, bool), Da
         max_legs: cfg.pmp_max_legs,
         margin_m: cfg.pmp_margin_m,
         boundary_arcs: cfg.pmp_boundary_arcs,
+        lattice_seed: cfg.pmp_lattice_seed,
         // No tail leg in the loop (yet): with it, the boxed-in lock-step
         // loop of 50 targets took another first plan, and 110 s on its
         // warm replans fell 15.7 m short of a target for three cycles
