@@ -1,11 +1,13 @@
 //! A lattice path read as legs: the guess that dp's global search gives
-//! the shooting where the multi-stage search falls short.
+//! the shooting (where the multi-stage search falls short, and in a cold
+//! plan among three targets or more).
 //!
 //! Bellman's dynamic programming (`crate::plan::dp`) searches a lattice of
 //! headings over the whole plane, so it finds threads through a crowd that
 //! branching from one or two legs does not reach: on held-out seeded
 //! situations it kept every distance where pmp's search fell 14 to 327 m
-//! short. Its path is a chain of straight legs joined by turns, which is
+//! short, and it passes crowds with a third of the path where the search
+//! missed the thread. Its path is a chain of straight legs joined by turns, which is
 //! the maximum principle's form too; read as a [`Layout`] and its `z`, it
 //! is one more initial guess, and the shooting then finds the extremal of
 //! that structure (the lattice's legs pulled to their touches).

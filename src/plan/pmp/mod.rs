@@ -79,8 +79,9 @@ pub struct Settings {
     /// Whether the plan's last leg is searched again as a tail of its own
     /// (see `Search::tail`): one leg more than `max_legs` at most.
     pub tail_leg: bool,
-    /// Whether a cold plan still short of a distance asked is solved again
-    /// from dp's lattice path (see `Search::lattice`).
+    /// Whether a cold plan among three targets or more, or one still short
+    /// of a distance asked, is solved again from dp's lattice path (see
+    /// `Search::lattice`).
     pub lattice_seed: bool,
 }
 
@@ -108,8 +109,8 @@ impl Default for Settings {
 pub struct Pmp {
     pub settings: Settings,
     warm: Option<Warm>,
-    /// The lattice search whose paths seed a plan still short (it keeps
-    /// its turn table between plans).
+    /// The lattice search whose paths seed a cold plan (it keeps its turn
+    /// table between plans).
     lattice: Dp,
 }
 
@@ -322,11 +323,11 @@ impl<'a> Search<'a> {
         if range > reach {
             return None;
         }
+        let single = p.only(j);
         // Most near targets are escaped by a hard turn either way.
-        if self.turned_away(j, speed) {
+        if self.turned_away(&single, j, speed) {
             return None;
         }
-        let single = p.only(j);
         // Against one target the escape is one leg: turn away and run
         // (no boundary arc: an escape does not ride the domain it flees).
         let settings = Settings {
@@ -345,11 +346,11 @@ impl<'a> Search<'a> {
     }
 
     /// Whether a hard turn either way (90 deg at once, held 1000 s) keeps
-    /// target `j` alone at what is asked of it, at `speed`.
-    fn turned_away(&self, j: usize, speed: f64) -> bool {
-        let single = self.problem.only(j);
+    /// target `j` alone (`single`, the problem of it alone) at what is
+    /// asked of it, at `speed`.
+    fn turned_away(&self, single: &Problem, j: usize, speed: f64) -> bool {
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
-        let mut escape = Spec::new(&single, Layout::legs(steady, 1), speed);
+        let mut escape = Spec::new(single, Layout::legs(steady, 1), speed);
         escape.required = vec![self.required[j]];
         [1.0, -1.0].iter().any(|side| {
             let mut z = if steady { vec![0.0] } else { Vec::new() };
@@ -372,16 +373,22 @@ impl<'a> Search<'a> {
 
     /// Whether some target is asked less than its Dreq (beyond escape).
     fn escaping(&self) -> bool {
-        self.required.iter().enumerate().any(|(j, r)| *r < self.problem.required(j) - 1e-12)
+        self.relaxed().next().is_some()
+    }
+
+    /// Each target asked less than its Dreq, with what it is asked.
+    fn relaxed(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.required
+            .iter()
+            .enumerate()
+            .filter(|(j, r)| **r < self.problem.required(*j) - 1e-12)
+            .map(|(j, r)| (j, *r))
     }
 
     /// The most that some target is asked less than its Dreq (beyond
     /// escape), normalised, the planning margin aside; 0 when none is.
     fn escape_shortfall(&self) -> f64 {
-        let less = |j: usize, r: f64| self.problem.required(j) - r - self.margin;
-        let relaxed =
-            self.required.iter().enumerate().filter(|(j, r)| **r < self.problem.required(*j) - 1e-12);
-        relaxed.map(|(j, r)| less(j, *r)).fold(0.0, f64::max)
+        self.relaxed().map(|(j, r)| self.problem.required(j) - r - self.margin).fold(0.0, f64::max)
     }
 
     /// Sorts outcomes best first (by [`better`]).
