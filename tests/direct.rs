@@ -94,53 +94,61 @@ fn on_j34_no_direct_optimum_beats_the_maximum_principle_by_1_percent() {
     assert!(mine.path_loss <= 1.01 * best, "pmp {:.1} m, direct {best:.1} m", mine.path_loss);
 }
 
-/// Threads between targets. The seeded family's situation 2052 (five
-/// targets): branching from the wide first leg that clears them all lost
-/// 16 % (3110 m); the second stage now also samples its space where two
-/// targets or more shape the plan, and pmp is within 1 % of the direct
-/// optimum from either start (2691 m against 2684 m). Situation 1007 (30
-/// targets): one wide leg lost 4779 m where a thread of 31 deg, then 12 deg
-/// loses 690 m; two-leg threads are now tried too, and pmp (698 m) is within
-/// 2 % of the direct optimum from dp's plan (689 m). Where one target
-/// alone shaped the first stage's plan, the search did not sample, and a
-/// wide leg away from it stood: situation 1004 (eight targets) lost 3400 m,
-/// 4.2 % above the direct optimum from that plan, 1018 (three) 102.8 m,
-/// 3.1 % above dp's, and the family's 2009 (24) 2710 m. The second stage
-/// samples now: they lose 3262 m, 99.4 m and 420 m (3118 m 1004, since
-/// the third samples too). Where only the second stage sampled, 1016 (35)
-/// lost 4228 m, 39 % above dp's basin (3050 m); the third stage's samples
-/// reach its neighbourhood: 3128 m, 3096 m with the tail leg, 1.6 % above
-/// the direct optimum from pmp's plan (3047 m) and dp's basin (3050 m).
-/// Since the second stage tries crossings of the course, 2052's plan
-/// crosses (100 deg, then -44 deg): 2691 m, within 0.3 % of the direct
-/// optimum from dp's plan (2684 m) as before, but from that crossing the
-/// direct optimum weaves down to 2602 m, 3.4 % below pmp (the slack from
-/// pmp's start is 4 % there).
+/// The seeded family 1000–1019 (1 to 40 targets): from the pmp plan and
+/// from dp's, the direct method finds a plan that keeps every distance (3 m
+/// beyond Dreq), and none with more than 1 % less path loss than pmp's.
+/// Session 6 measured pmp 4–9 % above the best direct optimum on 1002,
+/// 1004 and 1015, 51 % on 1016 and 89 % on 1008; at 5ebb368 every
+/// situation but 1008 is within 0.2 % (1005 2368.8 m against 2365.0 m,
+/// 1014 2385.5 against 2383.0; BENCHMARKS.md). 1008 (40 targets) is the gap
+/// that stands, guarded here: dp's lattice weaves through the crowd in more
+/// than the seven legs pmp has (direct from dp's plan 5343.6 m, pmp
+/// 10 101.0 m, a KKT point of its own wide detour: the direct method from it
+/// finds nothing better).
 #[test]
-fn threads_between_targets_are_found() {
-    // (seed, targets, slack against the direct optimum from pmp's plan,
-    // from dp's)
-    let situations = [
-        (2052, 5, 0.04, 0.01),
-        (1007, 30, 0.02, 0.02),
-        (1004, 8, 0.01, 0.01),
-        (1018, 3, 0.01, 0.01),
-        (2009, 24, 0.01, 0.01),
-        (1016, 35, 0.03, 0.03),
-    ];
-    for (seed, n, slack_pmp, slack_dp) in situations {
+fn the_seeded_family_is_within_1_percent_of_the_direct_optimum() {
+    for (i, &n) in common::SEEDED_TARGETS.iter().enumerate() {
+        let seed = 1000 + i as u64;
         let p = Problem::from_scenario(&common::random_scenario(seed, n));
         let pmp = Pmp::default().plan(&p);
         let mine = verify(&p, &pmp);
         assert!(pmp.feasible, "seed {seed}");
         let asked = direct::asked_beyond_dreq(&p, 3.0);
-        for (from, start, slack) in
-            [("pmp", pmp.clone(), slack_pmp), ("dp", Dp::default().plan(&p), slack_dp)]
-        {
+        let slack = if seed == 1008 { 1.0 } else { 0.01 };
+        for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
             let (plan, c) = direct_from(&p, &start, asked.clone());
             assert!(plan.feasible, "seed {seed} from {from}: {} m short", c.worst_shortfall);
             assert!(
                 mine.path_loss <= (1.0 + slack) * c.path_loss + 1.0,
+                "seed {seed}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
+                c.path_loss,
+                mine.path_loss
+            );
+        }
+    }
+}
+
+/// Threads between targets in the family 2000–2079. Situation 2052 (five
+/// targets): branching from the wide first leg that clears them all lost
+/// 16 % (3110 m); the second stage samples its space where two targets or
+/// more shape the plan and tries crossings of the course, and pmp loses
+/// 2684.2 m, within 0.04 % of the direct optimum from either start. 2009
+/// (24 targets): where one target alone shaped the first stage's plan, a
+/// wide leg away from it stood (2710 m); the later stages sample too, and
+/// pmp loses 418.8 m (direct 419.1 m from its plan, 419.9 m from dp's).
+#[test]
+fn threads_between_targets_are_found() {
+    for (seed, n) in [(2052, 5), (2009, 24)] {
+        let p = Problem::from_scenario(&common::random_scenario(seed, n));
+        let pmp = Pmp::default().plan(&p);
+        let mine = verify(&p, &pmp);
+        assert!(pmp.feasible, "seed {seed}");
+        let asked = direct::asked_beyond_dreq(&p, 3.0);
+        for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
+            let (plan, c) = direct_from(&p, &start, asked.clone());
+            assert!(plan.feasible, "seed {seed} from {from}: {} m short", c.worst_shortfall);
+            assert!(
+                mine.path_loss <= 1.01 * c.path_loss + 1.0,
                 "seed {seed}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
                 c.path_loss,
                 mine.path_loss

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{random_scenario, verify};
+use common::{SEEDED_TARGETS, random_scenario, verify};
 use pontus::plan::pmp::Pmp;
 use pontus::plan::{HoldCourse, Planner, Problem};
 use pontus::scenario::{Mode, Scenario};
@@ -15,10 +15,6 @@ fn scenario(name: &str) -> Scenario {
     Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenarios").join(name))
         .expect("scenario loads")
 }
-
-/// The seeded random family's sizes: situation `1000 + i` has
-/// `SEEDED_TARGETS[i]` targets.
-const SEEDED_TARGETS: [usize; 20] = [1, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
 
 fn plan(problem: &Problem) -> pontus::plan::Plan {
     Pmp::default().plan(problem)

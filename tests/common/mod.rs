@@ -184,6 +184,10 @@ impl Rng {
     }
 }
 
+/// The seeded random family's sizes: situation `1000 + i` has
+/// `SEEDED_TARGETS[i]` targets.
+pub const SEEDED_TARGETS: [usize; 20] = [1, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
+
 /// A random situation: `n` targets within 12 nm, own speed 8-20 kn, about
 /// half of them aimed to meet own ship's track (collision courses).
 pub fn random_scenario(seed: u64, n: usize) -> pontus::scenario::Scenario {
