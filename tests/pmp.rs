@@ -516,6 +516,17 @@ fn a_lattice_path_seeds_the_plan_where_dp_passes_better() {
     }
 }
 
+/// A long solve (the lattice seed's here) starts its quasi-Newton curvature
+/// afresh where its line search stalls short of a KKT point: on the
+/// family's 2066 (23 targets) the seven-leg seed stalled after 15
+/// iterations at 1130.1 m, and the plan lost 1130.4 m, 1.2 % more than
+/// dp's 1116.8 m; with the restarts it goes on to 1127.2 m, within 1 % of
+/// dp, every distance as re-flown here.
+#[test]
+fn a_stalled_long_solve_starts_its_curvature_afresh() {
+    assert_no_worse_than_dp(2066, 23, 0.01);
+}
+
 /// Where slowing a little makes a target's escape worse (the encounter
 /// changes: it then crosses ahead instead of astern), slower speeds are
 /// still looked at: on the family's 2050 (31 targets) the escape from one

@@ -251,6 +251,14 @@ const RIDE_BEAM: usize = 2;
 const GRADED_HOLD: f64 = 1.0;
 /// Iterations of a graded start's solve, and of a lattice path's.
 const GRADED_ITERATIONS: usize = 160;
+/// Fresh starts of the curvature a long solve (the graded start's, the
+/// lattice seed's) may take where its line search stalls short of a KKT
+/// point. On the three seeded families, up to three: 3051 −103 m, 4049
+/// −88 m, 2066 1130.4 → 1127.2 m (within 1 % of dp's 1116.8 m); 3073 +12 m
+/// (0.09 %) the most lost; more gain nothing. In every solve they moved the
+/// family's plans both ways (2000–2079 +1.9 %): the search is tuned to
+/// its solves as they are.
+const LONG_SOLVE_RESTARTS: usize = 3;
 /// Most legs a lattice path is read as, besides [`MAX_LEGS`]: fewer legs,
 /// each joining more of the lattice's, start a solve in another basin.
 const LATTICE_FEW_LEGS: usize = 4;
@@ -410,6 +418,7 @@ impl<'a> Search<'a> {
             max_iterations: self.settings.max_iterations,
             required: self.required.clone(),
             give_up: None,
+            restarts: 0,
         }
     }
 
@@ -440,6 +449,7 @@ impl<'a> Search<'a> {
             // The elastic phase only has to reach the feasible region (or the
             // least shortfall) roughly: the hard solve after it converges.
             elastic.max_iterations = elastic.max_iterations.min(25);
+            elastic.restarts = 0;
             // Far behind the best candidate after a few steps: not this one.
             elastic.give_up = self.best_worst.map(|w| (GIVE_UP_AFTER, w.max(0.0) + GIVE_UP_BEHIND));
             let o = self.solve_one(&elastic, z);
@@ -902,6 +912,7 @@ impl<'a> Search<'a> {
         }
         let mut spec = self.spec(Layout::legs(true, l.legs + 1), speed);
         spec.max_iterations = GRADED_ITERATIONS;
+        spec.restarts = LONG_SOLVE_RESTARTS;
         let (h0, a0) = (b.z[0], b.z[l.alteration_index(0)]);
         let mut z = vec![0.0, a0 / 3.0, h0];
         z.extend_from_slice(&b.z[1..]);
@@ -1393,6 +1404,7 @@ impl<'a> Search<'a> {
                 tried.push(layout);
                 let mut spec = self.spec(layout, path.speed);
                 spec.max_iterations = GRADED_ITERATIONS;
+                spec.restarts = LONG_SOLVE_RESTARTS;
                 let o = self.solve(&spec, &z);
                 if better(&o, &best, self.tol) {
                     best = o;

@@ -60,6 +60,10 @@ pub struct Spec<'a> {
     /// still above the given level (a search that has a far better
     /// candidate need not refine a hopeless one to the end).
     pub give_up: Option<(usize, f64)>,
+    /// How often the solve may start its curvature afresh where the line
+    /// search stalls short of a KKT point (a quasi-Newton model gone bad
+    /// along the holds stalls it more often than the problem does).
+    pub restarts: usize,
 }
 
 /// A constraint `c >= 0` (or `c = 0`) at the current point.
@@ -172,6 +176,7 @@ impl<'a> Spec<'a> {
             start: Vec::new(),
             max_iterations: 40,
             give_up: None,
+            restarts: 0,
             required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
         }
     }
@@ -337,6 +342,7 @@ impl<'a> Spec<'a> {
         // Nothing to choose: the structure alone fixes the path.
         let max_iterations = if n == 0 { 0 } else { self.max_iterations };
         let mut stop = if n == 0 { Stop::Fixed } else { Stop::IterationLimit };
+        let mut restarts = self.restarts;
         for it in 0..max_iterations {
             iterations = it + 1;
             // The working set: what binds now, what bound before, and what is violated.
@@ -411,6 +417,12 @@ impl<'a> Spec<'a> {
                     break;
                 }
                 alpha *= 0.5;
+            }
+            if accepted.is_none() && restarts > 0 && kkt_check(&ev, &working).1 > STATIONARY {
+                // (The iteration is spent on it: the cap counts steps tried.)
+                restarts -= 1;
+                b = DMatrix::<f64>::identity(n, n);
+                continue;
             }
             let Some((zn, en)) = accepted else {
                 // No decrease along the step: a stationary point of the
