@@ -527,6 +527,20 @@ fn a_stalled_long_solve_starts_its_curvature_afresh() {
     assert_no_worse_than_dp(2066, 23, 0.01);
 }
 
+/// The best effort's solves restart their curvature too: on the family's
+/// 2072 (25 targets) no plan of the search keeps every distance, and the
+/// best effort's shortfall-first solve stalled 43.7 m short; with the
+/// restarts it goes on to 8.3 m, within PROBLEM.md's 0.5 % of Ds, and the
+/// plan is feasible (dp's plan falls 675 m short there). Re-flown here.
+#[test]
+fn the_best_effort_goes_on_past_a_stall() {
+    let p = Problem::from_scenario(&random_scenario(2072, 25));
+    let plan = plan(&p);
+    let c = verify(&p, &plan);
+    assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{:.1} m short", c.worst_shortfall);
+    assert!(plan.feasible);
+}
+
 /// Where slowing a little makes a target's escape worse (the encounter
 /// changes: it then crosses ahead instead of astern), slower speeds are
 /// still looked at: on the family's 2050 (31 targets) the escape from one

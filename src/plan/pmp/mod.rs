@@ -251,14 +251,17 @@ const RIDE_BEAM: usize = 2;
 const GRADED_HOLD: f64 = 1.0;
 /// Iterations of a graded start's solve, and of a lattice path's.
 const GRADED_ITERATIONS: usize = 160;
-/// Fresh starts of the curvature a long solve (the graded start's, the
-/// lattice seed's) may take where its line search stalls short of a KKT
-/// point. On the three seeded families, up to three: 3051 −103 m, 4049
-/// −88 m, 2066 1130.4 → 1127.2 m (within 1 % of dp's 1116.8 m); 3073 +12 m
-/// (0.09 %) the most lost; more gain nothing. In every solve they moved the
-/// family's plans both ways (2000–2079 +1.9 %): the search is tuned to
-/// its solves as they are.
-const LONG_SOLVE_RESTARTS: usize = 3;
+/// Fresh starts of the curvature that the solves refining a chosen plan
+/// (the graded start's and the lattice seed's, 160 iterations each, and the
+/// best effort's two phases) may take where the line search stalls short
+/// of a KKT point. On the three seeded families, up to three: 3051 −103 m,
+/// 4049 −88 m, 2066 1130.4 → 1127.2 m (within 1 % of dp's 1116.8 m), 3073
+/// +12 m (0.09 %) the most lost; in the best effort, 2072 falls 8.3 m short
+/// instead of 43.7 m (within PROBLEM.md's tolerance), 4016 with 133 m less
+/// path. More gain nothing. In every solve they moved the family's plans
+/// both ways (2000–2079 +1.9 %): the search is tuned to its solves as they
+/// are.
+const RESTARTS: usize = 3;
 /// Most legs a lattice path is read as, besides [`MAX_LEGS`]: fewer legs,
 /// each joining more of the lattice's, start a solve in another basin.
 const LATTICE_FEW_LEGS: usize = 4;
@@ -912,7 +915,7 @@ impl<'a> Search<'a> {
         }
         let mut spec = self.spec(Layout::legs(true, l.legs + 1), speed);
         spec.max_iterations = GRADED_ITERATIONS;
-        spec.restarts = LONG_SOLVE_RESTARTS;
+        spec.restarts = RESTARTS;
         let (h0, a0) = (b.z[0], b.z[l.alteration_index(0)]);
         let mut z = vec![0.0, a0 / 3.0, h0];
         z.extend_from_slice(&b.z[1..]);
@@ -1404,7 +1407,7 @@ impl<'a> Search<'a> {
                 tried.push(layout);
                 let mut spec = self.spec(layout, path.speed);
                 spec.max_iterations = GRADED_ITERATIONS;
-                spec.restarts = LONG_SOLVE_RESTARTS;
+                spec.restarts = RESTARTS;
                 let o = self.solve(&spec, &z);
                 if better(&o, &best, self.tol) {
                     best = o;
@@ -1435,6 +1438,7 @@ impl<'a> Search<'a> {
         } else {
             let mut spec = self.spec(o.layout, o.speed);
             spec.shortfall_first = true;
+            spec.restarts = RESTARTS;
             let phase1 = self.solve_one(&spec, &o.z);
             if better(&phase1, &o, self.tol) { phase1 } else { o }
         };
@@ -1443,6 +1447,7 @@ impl<'a> Search<'a> {
         let (_, pts) = manoeuvre::flight(p, base.speed, &base.layout, &base.z);
         let t = manoeuvre::touches(p, &pts);
         let mut spec2 = self.spec(base.layout, base.speed);
+        spec2.restarts = RESTARTS;
         spec2.allowance = (0..p.targets.len())
             .map(|j| {
                 let short = t
