@@ -541,6 +541,26 @@ fn the_best_effort_goes_on_past_a_stall() {
     assert!(plan.feasible);
 }
 
+/// Where the plan falls short of what the escapes leave too, the best
+/// effort ranks the largest shortfall against Dreq itself: on the family's
+/// 2022 (35 targets; 10 and 21 start inside Ds) five targets fell 15.3 m
+/// short of what their escapes leave, and target 21 so 24.4 m short of its
+/// Dreq, where dp's plan falls 18.6 m short. Now pmp's largest shortfall,
+/// as re-flown here, is within 1 m of dp's (19.0 m).
+#[test]
+fn the_best_effort_ranks_the_largest_shortfall_against_dreq() {
+    use pontus::plan::dp::Dp;
+    let p = Problem::from_scenario(&random_scenario(2022, 35));
+    let ours = verify(&p, &plan(&p));
+    let dp = verify(&p, &Dp::default().plan(&p));
+    assert!(
+        ours.worst_shortfall <= dp.worst_shortfall + 1.0,
+        "pmp {:.1} m short, dp {:.1} m",
+        ours.worst_shortfall,
+        dp.worst_shortfall
+    );
+}
+
 /// Where slowing a little makes a target's escape worse (the encounter
 /// changes: it then crosses ahead instead of astern), slower speeds are
 /// still looked at: on the family's 2050 (31 targets) the escape from one

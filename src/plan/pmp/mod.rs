@@ -1433,7 +1433,7 @@ impl<'a> Search<'a> {
     fn best_effort(&mut self, o: Outcome) -> Outcome {
         // Within the ranking tolerance of the distances asked already, the
         // largest shortfall has nothing left worth gaining.
-        let base = if o.worst <= self.tol {
+        let mut base = if o.worst <= self.tol {
             o
         } else {
             let mut spec = self.spec(o.layout, o.speed);
@@ -1442,6 +1442,28 @@ impl<'a> Search<'a> {
             let phase1 = self.solve_one(&spec, &o.z);
             if better(&phase1, &o, self.tol) { phase1 } else { o }
         };
+        // Short of what the escapes leave too, the shortfalls interact, and
+        // a target's unavoidable part is no longer apart from the rest: the
+        // largest shortfall against Dreq itself is what PROBLEM.md ranks
+        // first. (2022: targets 10 and 21 start inside Ds; asked what their
+        // escapes leave, five targets fell 15.3 m short of that and 21 so
+        // 24.4 m short of its Dreq; against Dreq the largest is 19.0 m, and
+        // dp's plan falls 18.6 m short.)
+        let relaxed = self.required.clone();
+        if base.worst > self.tol && self.escaping() {
+            self.relax(&vec![0.0; self.problem.targets.len()]);
+            let mut spec = self.spec(base.layout, base.speed);
+            let (worst, path_loss) = spec.score(&base.z);
+            let absolute = Outcome { worst, path_loss, ..base.clone() };
+            spec.shortfall_first = true;
+            spec.restarts = RESTARTS;
+            let a = self.solve_one(&spec, &base.z);
+            if better(&a, &absolute, self.tol) {
+                base = a;
+            } else {
+                self.required.clone_from(&relaxed);
+            }
+        }
         let shortfall = base.worst.max(0.0) + 1e-4;
         let p = self.problem;
         let (_, pts) = manoeuvre::flight(p, base.speed, &base.layout, &base.z);
@@ -1459,7 +1481,19 @@ impl<'a> Search<'a> {
             })
             .collect();
         let phase2 = self.solve_one(&spec2, &base.z);
-        if phase2.worst <= base.worst + 1e-4 && phase2.path_loss < base.path_loss { phase2 } else { base }
+        let best = if phase2.worst <= base.worst + 1e-4 && phase2.path_loss < base.path_loss {
+            phase2
+        } else {
+            base
+        };
+        // Reported as the search asks: what the escapes leave is what a
+        // replan holds its shortfall to.
+        if self.required != relaxed {
+            self.required = relaxed;
+            let (worst, _) = self.spec(best.layout, best.speed).score(&best.z);
+            return Outcome { worst, ..best };
+        }
+        best
     }
 }
 
