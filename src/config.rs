@@ -898,24 +898,29 @@ mod tests {
         Config::from_toml(text).unwrap_err().to_string()
     }
 
+    /// A boolean key as `text` sets it (or the error), and as the shipped
+    /// file does.
+    fn flag(text: &str, key: fn(&Config) -> bool) -> (Result<bool, String>, Option<bool>) {
+        let set = Config::from_toml(text).map(|c| key(&c)).map_err(|e| e.to_string());
+        (set, Config::default_config().map(|c| key(&c)).ok())
+    }
+
     /// Boundary arcs are off in the daemon unless the config turns them on
     /// (the shipped file says false), and the planner gets what it says.
     #[test]
     fn boundary_arcs_are_off_unless_asked() {
-        let ok = |text: &str| Config::from_toml(text).map(|c| c.pmp_boundary_arcs).map_err(|e| e.to_string());
-        assert_eq!(ok(""), Ok(false));
-        assert_eq!(ok("pmp_boundary_arcs = true\n"), Ok(true));
-        assert_eq!(Config::default_config().map(|c| c.pmp_boundary_arcs).ok(), Some(false));
+        let key = |c: &Config| c.pmp_boundary_arcs;
+        assert_eq!(flag("", key), (Ok(false), Some(false)));
+        assert_eq!(flag("pmp_boundary_arcs = true\n", key).0, Ok(true));
     }
 
     /// The lattice seed is on in the daemon unless the config turns it off
     /// (the shipped file says true).
     #[test]
     fn the_lattice_seed_is_on_unless_turned_off() {
-        let ok = |text: &str| Config::from_toml(text).map(|c| c.pmp_lattice_seed).map_err(|e| e.to_string());
-        assert_eq!(ok(""), Ok(true));
-        assert_eq!(ok("pmp_lattice_seed = false\n"), Ok(false));
-        assert_eq!(Config::default_config().map(|c| c.pmp_lattice_seed).ok(), Some(true));
+        let key = |c: &Config| c.pmp_lattice_seed;
+        assert_eq!(flag("", key), (Ok(true), Some(true)));
+        assert_eq!(flag("pmp_lattice_seed = false\n", key).0, Ok(false));
     }
 
     #[test]

@@ -109,22 +109,29 @@ fn on_j34_no_direct_optimum_beats_the_maximum_principle_by_1_percent() {
 fn the_seeded_family_is_within_1_percent_of_the_direct_optimum() {
     for (i, &n) in common::SEEDED_TARGETS.iter().enumerate() {
         let seed = 1000 + i as u64;
-        let p = Problem::from_scenario(&common::random_scenario(seed, n));
-        let pmp = Pmp::default().plan(&p);
-        let mine = verify(&p, &pmp);
-        assert!(pmp.feasible, "seed {seed}");
-        let asked = direct::asked_beyond_dreq(&p, 3.0);
-        let slack = if seed == 1008 { 1.0 } else { 0.01 };
-        for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
-            let (plan, c) = direct_from(&p, &start, asked.clone());
-            assert!(plan.feasible, "seed {seed} from {from}: {} m short", c.worst_shortfall);
-            assert!(
-                mine.path_loss <= (1.0 + slack) * c.path_loss + 1.0,
-                "seed {seed}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
-                c.path_loss,
-                mine.path_loss
-            );
-        }
+        assert_within_direct(seed, n, if seed == 1008 { 1.0 } else { 0.01 });
+    }
+}
+
+/// Seeded situation `seed` of `n` targets: pmp keeps every distance, and
+/// from its plan and from dp's the direct method finds a plan that keeps
+/// every distance (3 m beyond Dreq) and none with more than `slack` less
+/// path loss than pmp's.
+fn assert_within_direct(seed: u64, n: usize, slack: f64) {
+    let p = Problem::from_scenario(&common::random_scenario(seed, n));
+    let pmp = Pmp::default().plan(&p);
+    let mine = verify(&p, &pmp);
+    assert!(pmp.feasible, "seed {seed}");
+    let asked = direct::asked_beyond_dreq(&p, 3.0);
+    for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
+        let (plan, c) = direct_from(&p, &start, asked.clone());
+        assert!(plan.feasible, "seed {seed} from {from}: {} m short", c.worst_shortfall);
+        assert!(
+            mine.path_loss <= (1.0 + slack) * c.path_loss + 1.0,
+            "seed {seed}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
+            c.path_loss,
+            mine.path_loss
+        );
     }
 }
 
@@ -139,21 +146,7 @@ fn the_seeded_family_is_within_1_percent_of_the_direct_optimum() {
 #[test]
 fn threads_between_targets_are_found() {
     for (seed, n) in [(2052, 5), (2009, 24)] {
-        let p = Problem::from_scenario(&common::random_scenario(seed, n));
-        let pmp = Pmp::default().plan(&p);
-        let mine = verify(&p, &pmp);
-        assert!(pmp.feasible, "seed {seed}");
-        let asked = direct::asked_beyond_dreq(&p, 3.0);
-        for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
-            let (plan, c) = direct_from(&p, &start, asked.clone());
-            assert!(plan.feasible, "seed {seed} from {from}: {} m short", c.worst_shortfall);
-            assert!(
-                mine.path_loss <= 1.01 * c.path_loss + 1.0,
-                "seed {seed}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
-                c.path_loss,
-                mine.path_loss
-            );
-        }
+        assert_within_direct(seed, n, 0.01);
     }
 }
 

@@ -1449,8 +1449,10 @@ impl<'a> Search<'a> {
         // escapes leave, five targets fell 15.3 m short of that and 21 so
         // 24.4 m short of its Dreq; against Dreq the largest is 19.0 m, and
         // dp's plan falls 18.6 m short.)
-        let relaxed = self.required.clone();
+        // What the escapes leave, while the best effort asks Dreq instead.
+        let mut relaxed = None;
         if base.worst > self.tol && self.escaping() {
+            let asked = self.required.clone();
             self.relax(&vec![0.0; self.problem.targets.len()]);
             let mut spec = self.spec(base.layout, base.speed);
             let (worst, path_loss) = spec.score(&base.z);
@@ -1460,8 +1462,9 @@ impl<'a> Search<'a> {
             let a = self.solve_one(&spec, &base.z);
             if better(&a, &absolute, self.tol) {
                 base = a;
+                relaxed = Some(asked);
             } else {
-                self.required.clone_from(&relaxed);
+                self.required = asked;
             }
         }
         let shortfall = base.worst.max(0.0) + 1e-4;
@@ -1488,12 +1491,14 @@ impl<'a> Search<'a> {
         };
         // Reported as the search asks: what the escapes leave is what a
         // replan holds its shortfall to.
-        if self.required != relaxed {
-            self.required = relaxed;
-            let (worst, _) = self.spec(best.layout, best.speed).score(&best.z);
-            return Outcome { worst, ..best };
+        match relaxed {
+            Some(asked) => {
+                self.required = asked;
+                let (worst, _) = self.spec(best.layout, best.speed).score(&best.z);
+                Outcome { worst, ..best }
+            }
+            None => best,
         }
-        best
     }
 }
 
