@@ -121,6 +121,20 @@ fn simulate(ship: &ShipParams, full: f64, mut trace: Option<&mut Vec<(f64, Vec2)
             tr.push((t, x.pos));
         }
     }
+    counter_turn(ship, x, full, t, trace)
+}
+
+/// From `x`, reached after `full` seconds of full rudder at time `t`, flies
+/// counter rudder until the rate is zero: the turn, and when asked every
+/// step point after `x`.
+fn counter_turn(
+    ship: &ShipParams,
+    mut x: ShipState,
+    full: f64,
+    mut t: f64,
+    mut trace: Option<&mut Vec<(f64, Vec2)>>,
+) -> Turn {
+    let delta = ship.max_rudder;
     let mut counter = 0.0;
     // The rate falls strictly under counter rudder, so it crosses zero once;
     // the crossing is found by bisection within the step that brackets it.
@@ -155,32 +169,55 @@ fn simulate(ship: &ShipParams, full: f64, mut trace: Option<&mut Vec<(f64, Vec2)
     Turn { change: x.psi, full, counter, disp: x.pos }
 }
 
+/// A flown turn and its step points as the lattice tables it.
+fn entry(turn: Turn, trace: &[(f64, Vec2)]) -> Entry {
+    let (before, after) = turn.corner();
+    let corner = Vec2::new(0.0, before);
+    let cut = if turn.change > 1e-9 {
+        trace.iter().map(|&(_, p)| (p - corner).norm()).fold(f64::INFINITY, f64::min)
+    } else {
+        0.0
+    };
+    let dur = turn.duration();
+    let shape = std::array::from_fn(|k| {
+        let tk = dur * k as f64 / (SHAPE_POINTS - 1) as f64;
+        let j = trace.partition_point(|&(t, _)| t < tk).min(trace.len() - 1);
+        if j == 0 {
+            return trace[0].1;
+        }
+        let ((t0, p0), (t1, p1)) = (trace[j - 1], trace[j]);
+        let w = if t1 > t0 { (tk - t0) / (t1 - t0) } else { 1.0 };
+        p0 + (p1 - p0) * w.clamp(0.0, 1.0)
+    });
+    Entry { turn, before, after, cut, shape }
+}
+
 impl TurnTable {
     pub fn new(ship: &ShipParams) -> TurnTable {
+        // The full-rudder phase is the same for every tabled turn: it is
+        // flown once, and each turn's counter phase from where it stands at
+        // that turn's full-rudder time (flying each from rest was quadratic
+        // in the table's length, and an eighth of a small crowd's cold plan).
+        let steps = (TABLE_DT / STEP).round().max(1.0) as usize;
+        let dt = TABLE_DT / steps as f64;
+        let mut x = ShipState { pos: Vec2::ZERO, psi: 0.0, r: 0.0 };
+        let mut t = 0.0;
+        // The full-rudder phase's points so far, then one turn's counter
+        // phase after them.
+        let mut trace = vec![(0.0, x.pos)];
         let mut entries = Vec::new();
-        let mut trace = Vec::new();
         for i in 0.. {
-            trace.clear();
-            let turn = simulate(ship, i as f64 * TABLE_DT, Some(&mut trace));
-            let (before, after) = turn.corner();
-            let corner = Vec2::new(0.0, before);
-            let cut = if turn.change > 1e-9 {
-                trace.iter().map(|&(_, p)| (p - corner).norm()).fold(f64::INFINITY, f64::min)
-            } else {
-                0.0
-            };
-            let dur = turn.duration();
-            let shape = std::array::from_fn(|k| {
-                let tk = dur * k as f64 / (SHAPE_POINTS - 1) as f64;
-                let j = trace.partition_point(|&(t, _)| t < tk).min(trace.len() - 1);
-                if j == 0 {
-                    return trace[0].1;
+            if i > 0 {
+                for _ in 0..steps {
+                    x = rk4_step(ship, &x, 1.0, ship.max_rudder, dt);
+                    t += dt;
+                    trace.push((t, x.pos));
                 }
-                let ((t0, p0), (t1, p1)) = (trace[j - 1], trace[j]);
-                let w = if t1 > t0 { (tk - t0) / (t1 - t0) } else { 1.0 };
-                p0 + (p1 - p0) * w.clamp(0.0, 1.0)
-            });
-            entries.push(Entry { turn, before, after, cut, shape });
+            }
+            let full_points = trace.len();
+            let turn = counter_turn(ship, x, i as f64 * TABLE_DT, t, Some(&mut trace));
+            entries.push(entry(turn, &trace));
+            trace.truncate(full_points);
             if turn.change >= MAX_TABLED || i > 4000 {
                 break;
             }
@@ -444,6 +481,36 @@ mod tests {
             // The table's interpolation is close to the exact turn.
             let e = table.lookup(want).unwrap();
             assert!((e.turn.disp - t.disp).norm() < 0.05 && (e.turn.full - t.full).abs() < 0.05, "{deg}");
+        }
+    }
+
+    #[test]
+    fn tabled_turns_are_the_turns_flown_from_rest() {
+        // The table flies the full-rudder phase once for all its turns: each
+        // must be the turn flown from rest on its own, shape and all.
+        let ship = ShipParams::DEFAULT;
+        let table = TurnTable::new(&ship);
+        assert!(table.max_tabled() >= MAX_TABLED && table.entries.len() > 100);
+        for (i, e) in table.entries.iter().enumerate() {
+            let mut trace = Vec::new();
+            let alone = entry(simulate(&ship, i as f64 * TABLE_DT, Some(&mut trace)), &trace);
+            let t = (e.turn, alone.turn);
+            assert!(
+                (t.0.change - t.1.change).abs() < 1e-9 && (t.0.full - t.1.full).abs() < 1e-12,
+                "{i}: {t:?}"
+            );
+            assert!(
+                (t.0.counter - t.1.counter).abs() < 1e-9 && (t.0.disp - t.1.disp).norm() < 1e-9,
+                "{i}: {t:?}"
+            );
+            let (c, a) = ((e.before, e.after, e.cut), (alone.before, alone.after, alone.cut));
+            assert!(
+                (c.0 - a.0).abs() < 1e-9 && (c.1 - a.1).abs() < 1e-9 && (c.2 - a.2).abs() < 1e-9,
+                "{i}: {c:?} {a:?}"
+            );
+            for (p, q) in e.shape.iter().zip(&alone.shape) {
+                assert!((*p - *q).norm() < 1e-9, "{i}: shape {p:?} vs {q:?}");
+            }
         }
     }
 
