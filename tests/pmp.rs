@@ -516,6 +516,62 @@ fn a_lattice_path_seeds_the_plan_where_dp_passes_better() {
     }
 }
 
+/// Against one or two targets, a cold plan starts from dp's lattice path
+/// too where the encounter is long (a closest approach beyond 1000 s on
+/// the heading held). On 5113 (two targets, 8 and 13 nm off, crossing
+/// slowly) the search turned 41 deg for 9 minutes, 1512 m of path, where
+/// dp holds 10 deg for 36 minutes, 180 m; on 5042 (one target, overtaking
+/// slowly across the bow) 1949 m against dp's 1612 m. Now each loses no
+/// more path than dp (1 % slack), every distance as re-flown here; with the
+/// seed off each still loses more than 1 % more than dp.
+#[test]
+fn a_long_encounter_is_seeded_against_one_or_two_targets() {
+    use pontus::plan::dp::Dp;
+    for (seed, n) in [(5113u64, 2usize), (5042, 1)] {
+        assert_no_worse_than_dp(seed, n, 0.01);
+        let p = Problem::from_scenario(&random_scenario(seed, n));
+        let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
+        let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
+        let dp = verify(&p, &Dp::default().plan(&p));
+        assert!(
+            alone.path_loss > 1.01 * dp.path_loss,
+            "{seed}: the search alone {:.1} m, dp {:.1} m",
+            alone.path_loss,
+            dp.path_loss
+        );
+    }
+}
+
+/// One and two targets, a seeded family of 160 situations (5000-5159: one
+/// target at even seeds, two at odd), each planned by pmp and by dp and
+/// re-flown here: pmp falls short nowhere that dp keeps every distance, and
+/// where both keep every distance dp loses no more than 1 % less path.
+/// Before the seed ran in long encounters, dp lost more than 1 % less on 8
+/// of them (5113 eight times less).
+#[test]
+fn one_and_two_targets_lose_no_more_path_than_dp() {
+    use pontus::plan::dp::Dp;
+    let mut worse = Vec::new();
+    for seed in 5000u64..5160 {
+        let n = 1 + (seed % 2) as usize;
+        let p = Problem::from_scenario(&random_scenario(seed, n));
+        let ours = verify(&p, &plan(&p));
+        let dp = verify(&p, &Dp::default().plan(&p));
+        let tol = 0.005 * p.safe_distance;
+        if dp.worst_shortfall <= tol {
+            assert!(
+                ours.worst_shortfall <= tol,
+                "seed {seed}: {:.1} m short, dp keeps",
+                ours.worst_shortfall
+            );
+            if ours.path_loss > 1.01 * dp.path_loss + 1.0 {
+                worse.push(format!("{seed}: pmp {:.1} m, dp {:.1} m", ours.path_loss, dp.path_loss));
+            }
+        }
+    }
+    assert!(worse.is_empty(), "dp loses more than 1 % less path: {worse:?}");
+}
+
 /// A long solve (the lattice seed's here) starts its quasi-Newton curvature
 /// afresh where its line search stalls short of a KKT point: on the
 /// family's 2066 (23 targets) the seven-leg seed stalled after 15
@@ -579,6 +635,9 @@ fn slower_speeds_are_looked_at_where_slowing_a_little_loses() {
 /// A brute-force search over turn-hold-return manoeuvres (wait, turn by an
 /// alteration, hold, return) for one- and two-target situations must not
 /// find a feasible plan with less path loss than the planner (1 % slack).
+/// Waits to 15 minutes and holds to 100: 5042, 5093 and 5113 are long
+/// encounters, where the brute force beat the search alone by 2 to 700 %
+/// (5113: 10 deg held 35 minutes, 190 m, against 1512 m).
 #[test]
 fn brute_force_finds_nothing_better() {
     use pontus::plan::pmp::manoeuvre::{Layout, arcs, rudder_arcs};
@@ -592,6 +651,10 @@ fn brute_force_finds_nothing_better() {
         cases.push(random_scenario(seed, 1));
         cases.push(random_scenario(seed + 100, 2));
     }
+    cases.extend([random_scenario(5042, 1), random_scenario(5093, 2), random_scenario(5113, 2)]);
+    // Fine holds to 25 minutes, coarser to 100.
+    let holds: Vec<f64> =
+        (1..=100).map(|k| k as f64 * 0.15).chain((51..=200).map(|k| k as f64 * 0.3)).collect();
     for s in &cases {
         let p = Problem::from_scenario(s);
         let plan = plan(&p);
@@ -601,9 +664,9 @@ fn brute_force_finds_nothing_better() {
         let layout = Layout::legs(true, 1);
         let spec = Spec::new(&p, layout, p.speed);
         let mut best: Option<(f64, Vec<f64>)> = None;
-        for h0 in [0.0, 0.3, 0.6, 1.0, 1.5, 2.5] {
+        for h0 in [0.0, 0.3, 0.6, 1.0, 1.5, 2.5, 4.0, 6.0, 9.0] {
             for a in (-90..=90).filter(|a| *a != 0) {
-                for h in (1..=100).map(|k| k as f64 * 0.15) {
+                for &h in &holds {
                     let z = [h0, (a as f64).to_radians(), h];
                     let (worst, loss) = spec.score(&z);
                     if worst <= 0.0 && best.as_ref().is_none_or(|b| loss < b.0) {

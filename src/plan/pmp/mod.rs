@@ -265,6 +265,11 @@ const RESTARTS: usize = 3;
 /// Most legs a lattice path is read as, besides [`MAX_LEGS`]: fewer legs,
 /// each joining more of the lattice's, start a solve in another basin.
 const LATTICE_FEW_LEGS: usize = 4;
+/// Against one or two targets, the lattice seed runs where some target's
+/// closest approach on the heading held is this many seconds off or more
+/// (`Search::lattice`). At 600 s the seeded family of one and two targets
+/// gains 9 m in all (of 39.4 km), for an eighth more time.
+const LONG_ENCOUNTER_S: f64 = 1000.0;
 
 /// A guess kept by [`Search::refine`]'s screening: its rank (largest
 /// shortfall, at least the ranking tolerance, then path loss) and its
@@ -354,6 +359,25 @@ impl<'a> Search<'a> {
         self.solves += sub.solves;
         self.iterations += sub.iterations;
         Some(o)
+    }
+
+    /// The latest time of closest approach, with the heading held at
+    /// `speed`, of a target that would then come within what is asked of
+    /// it, seconds; 0 where none would.
+    fn encounter_time(&self, speed: f64) -> f64 {
+        let p = self.problem;
+        let own = Vec2::velocity(speed, p.start.psi);
+        let radius = p.domain.nominal_radius();
+        p.targets
+            .iter()
+            .zip(&self.required)
+            .filter_map(|(tg, req)| {
+                let (d, w) = (tg.pos - p.start.pos, tg.vel - own);
+                let tcpa = -d.dot(w) / w.dot(w);
+                // (A target keeping pace has no closest approach: NaN here.)
+                (tcpa > 0.0 && (d + w * tcpa).norm() < req * radius).then_some(tcpa)
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Whether a hard turn either way (90 deg at once, held 1000 s) keeps
@@ -1357,9 +1381,16 @@ impl<'a> Search<'a> {
     ///   situations where both keep every distance, and on 1 with the seed
     ///   (among them 2060: 1341 -> 906 m, dp 916 m; 4078: 1850 -> 510 m,
     ///   dp 511 m).
-    /// - Not against one or two targets: the legs are within 1 % of the
-    ///   direct optimum already (`tests/direct.rs`), and dp would cost j = 2
-    ///   five times its plan.
+    /// - Against one or two targets, where the encounter is long (beyond
+    ///   [`LONG_ENCOUNTER_S`]): a slow overtaking or a crossing far off has
+    ///   basins the branching misses (a small alteration held half an hour,
+    ///   a crossing of the course). On a seeded family of 160 such
+    ///   situations (`tests/pmp.rs`), dp lost more than 1 % less path on 8,
+    ///   up to 8 times less (5113: 1512 -> 179 m with the seed, dp 180 m);
+    ///   with the seed on none.
+    /// - Not against one or two targets in a short encounter: dp would cost
+    ///   j = 2 (7.5 minutes to its closest approach) 17 times its plan, and
+    ///   the same family finds nothing better there.
     /// - Not where a target is beyond escape by more than PROBLEM.md's
     ///   tolerance: the plan is the escape from it, asked less than dp asks
     ///   it (on j = 34 the seed finds the same plan at three times the time).
@@ -1371,10 +1402,11 @@ impl<'a> Search<'a> {
     fn lattice(&mut self, dp: &mut Dp, best: Outcome) -> Outcome {
         let short = best.worst > self.tol;
         let crowd = self.problem.targets.len() >= THREADING_TARGETS;
+        let long = self.encounter_time(self.problem.speed) > LONG_ENCOUNTER_S;
         // A target beyond escape by more than PROBLEM.md's tolerance is
         // asked less than dp asks it: the plan is the escape from it.
         let escape = self.escape_shortfall() > FEASIBILITY_TOLERANCE;
-        if !self.settings.lattice_seed || !(short || (crowd && !escape)) {
+        if !self.settings.lattice_seed || !(short || ((crowd || long) && !escape)) {
             return best;
         }
         // dp's lattice at full speed first; where its path there falls
