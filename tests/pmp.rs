@@ -517,8 +517,8 @@ fn a_lattice_path_seeds_the_plan_where_dp_passes_better() {
 }
 
 /// Against one or two targets, a cold plan starts from dp's lattice path
-/// too where the encounter is long (a closest approach beyond 1000 s on
-/// the heading held). On 5113 (two targets, 8 and 13 nm off, crossing
+/// too where the encounter is long (on the heading held, the last target
+/// that comes within Dreq out of it again after 1000 s or more). On 5113 (two targets, 8 and 13 nm off, crossing
 /// slowly) the search turned 41 deg for 9 minutes, 1512 m of path, where
 /// dp holds 10 deg for 36 minutes, 180 m; on 5042 (one target, overtaking
 /// slowly across the bow) 1949 m against dp's 1612 m. Now each loses no
@@ -542,17 +542,18 @@ fn a_long_encounter_is_seeded_against_one_or_two_targets() {
     }
 }
 
-/// One and two targets, a seeded family of 160 situations (5000-5159: one
-/// target at even seeds, two at odd), each planned by pmp and by dp and
-/// re-flown here: pmp falls short nowhere that dp keeps every distance, and
-/// where both keep every distance dp loses no more than 1 % less path.
-/// Before the seed ran in long encounters, dp lost more than 1 % less on 8
-/// of them (5113 eight times less).
+/// One and two targets, two seeded families of 160 situations (5000-5159
+/// and 6000-6159: one target at even seeds, two at odd), each planned by
+/// pmp and by dp and re-flown here: pmp falls short nowhere that dp keeps
+/// every distance, and where both keep every distance dp loses no more
+/// than 1 % less path. Before the seed ran in long encounters, dp lost more
+/// than 1 % less on 8 and 3 of them (5113 eight times less; 6074, a slow
+/// target starting 1.4 nm off, 10 % less).
 #[test]
 fn one_and_two_targets_lose_no_more_path_than_dp() {
     use pontus::plan::dp::Dp;
     let mut worse = Vec::new();
-    for seed in 5000u64..5160 {
+    for seed in (5000u64..5160).chain(6000..6160) {
         let n = 1 + (seed % 2) as usize;
         let p = Problem::from_scenario(&random_scenario(seed, n));
         let ours = verify(&p, &plan(&p));

@@ -265,10 +265,9 @@ const RESTARTS: usize = 3;
 /// Most legs a lattice path is read as, besides [`MAX_LEGS`]: fewer legs,
 /// each joining more of the lattice's, start a solve in another basin.
 const LATTICE_FEW_LEGS: usize = 4;
-/// Against one or two targets, the lattice seed runs where some target's
-/// closest approach on the heading held is this many seconds off or more
-/// (`Search::lattice`). At 600 s the seeded family of one and two targets
-/// gains 9 m in all (of 39.4 km), for an eighth more time.
+/// Against one or two targets, the lattice seed runs where the encounter
+/// on the heading held would end this many seconds on or later
+/// (`Search::encounter_end`, `Search::lattice`): j = 2's ends at 556 s.
 const LONG_ENCOUNTER_S: f64 = 1000.0;
 
 /// A guess kept by [`Search::refine`]'s screening: its rank (largest
@@ -361,10 +360,10 @@ impl<'a> Search<'a> {
         Some(o)
     }
 
-    /// The latest time of closest approach, with the heading held at
-    /// `speed`, of a target that would then come within what is asked of
-    /// it, seconds; 0 where none would.
-    fn encounter_time(&self, speed: f64) -> f64 {
+    /// When the encounter would end with the heading held at `speed`: the
+    /// last time a target that would come within what is asked of it is out
+    /// of it again, seconds; 0 where none would come within.
+    fn encounter_end(&self, speed: f64) -> f64 {
         let p = self.problem;
         let own = Vec2::velocity(speed, p.start.psi);
         let radius = p.domain.nominal_radius();
@@ -374,8 +373,10 @@ impl<'a> Search<'a> {
             .filter_map(|(tg, req)| {
                 let (d, w) = (tg.pos - p.start.pos, tg.vel - own);
                 let tcpa = -d.dot(w) / w.dot(w);
+                let (miss, r) = ((d + w * tcpa).norm(), req * radius);
+                let out = tcpa + (r * r - miss * miss).max(0.0).sqrt() / w.norm();
                 // (A target keeping pace has no closest approach: NaN here.)
-                (tcpa > 0.0 && (d + w * tcpa).norm() < req * radius).then_some(tcpa)
+                (out > 0.0 && miss < r).then_some(out)
             })
             .fold(0.0, f64::max)
     }
@@ -1381,16 +1382,18 @@ impl<'a> Search<'a> {
     ///   situations where both keep every distance, and on 1 with the seed
     ///   (among them 2060: 1341 -> 906 m, dp 916 m; 4078: 1850 -> 510 m,
     ///   dp 511 m).
-    /// - Against one or two targets, where the encounter is long (beyond
-    ///   [`LONG_ENCOUNTER_S`]): a slow overtaking or a crossing far off has
-    ///   basins the branching misses (a small alteration held half an hour,
-    ///   a crossing of the course). On a seeded family of 160 such
-    ///   situations (`tests/pmp.rs`), dp lost more than 1 % less path on 8,
-    ///   up to 8 times less (5113: 1512 -> 179 m with the seed, dp 180 m);
-    ///   with the seed on none.
+    /// - Against one or two targets, where the encounter is long (ending
+    ///   [`LONG_ENCOUNTER_S`] on or later): a crossing far off, a slow
+    ///   overtaking, a slow target near its domain from the start have
+    ///   basins the branching misses (a small alteration held half an
+    ///   hour, a crossing of the course, a long ride along the domain). On
+    ///   two seeded families of 160 such situations each (`tests/pmp.rs`),
+    ///   dp lost more than 1 % less path on 8 and on 3, up to 8 times less
+    ///   (5113: 1512 -> 179 m with the seed, dp 180 m); with the seed on
+    ///   none.
     /// - Not against one or two targets in a short encounter: dp would cost
-    ///   j = 2 (7.5 minutes to its closest approach) 17 times its plan, and
-    ///   the same family finds nothing better there.
+    ///   j = 2 17 times its plan, and the families find nothing better
+    ///   there.
     /// - Not where a target is beyond escape by more than PROBLEM.md's
     ///   tolerance: the plan is the escape from it, asked less than dp asks
     ///   it (on j = 34 the seed finds the same plan at three times the time).
@@ -1402,7 +1405,7 @@ impl<'a> Search<'a> {
     fn lattice(&mut self, dp: &mut Dp, best: Outcome) -> Outcome {
         let short = best.worst > self.tol;
         let crowd = self.problem.targets.len() >= THREADING_TARGETS;
-        let long = self.encounter_time(self.problem.speed) > LONG_ENCOUNTER_S;
+        let long = self.encounter_end(self.problem.speed) > LONG_ENCOUNTER_S;
         // A target beyond escape by more than PROBLEM.md's tolerance is
         // asked less than dp asks it: the plan is the escape from it.
         let escape = self.escape_shortfall() > FEASIBILITY_TOLERANCE;
