@@ -150,6 +150,19 @@ fn threads_between_targets_are_found() {
     }
 }
 
+/// Long encounters against one or two targets, where the search alone
+/// lost 2 to 740 % more path than dp (the lattice seed now runs there):
+/// 5042 (overtaking slowly across the bow), 5093 and 5113 (crossing far
+/// off), 6074 and 6113 (a slow target starting near its domain). pmp is
+/// within 1 % of the direct optimum from either start (within 0.4 % when
+/// measured).
+#[test]
+fn long_encounters_against_one_or_two_targets_are_within_1_percent() {
+    for (seed, n) in [(5042, 1), (5093, 2), (5113, 2), (6074, 1), (6113, 2)] {
+        assert_within_direct(seed, n, 0.01);
+    }
+}
+
 /// Where no domain is met twice, the two touches that shape the plan most
 /// each get an arc guess. Situation 1002 (three targets) is shaped by the
 /// second: with the largest alone pmp lost 635.0 m, 4.5 % above the direct
