@@ -328,6 +328,39 @@ fn return_to_route_comes_back_to_the_track() {
     assert!(c.final_deviation.abs() <= 50.0);
 }
 
+/// Return-to-route over the seeded family 2000-2079 (and four held-out
+/// situations that failed): every plan, re-flown here, ends on the route
+/// (PROBLEM.md's 50 m), and its figures are true. Before, 2007 ended 84 m
+/// off the route, 2068 98 m, 3044 65 m and 4073 2.9 km: candidates were
+/// ranked by their distances alone, a boundary arc's search flight could
+/// end 230 m from its rows', and a target's escape, asked to cross back to
+/// the route in one leg, found none, so the hold's shortfall was taken as
+/// unavoidable (2043 fell 1138 m short where dp keeps every distance; now
+/// it keeps them, as re-flown here).
+#[test]
+fn return_to_route_plans_end_on_the_route() {
+    use pontus::plan::dp::Dp;
+    let route = |seed: u64, n: usize| {
+        let mut s = random_scenario(seed, n);
+        s.mode = Mode::ReturnToRoute;
+        Problem::from_scenario(&s)
+    };
+    let held_out = [(3014u64, 19usize), (3033, 32), (3044, 29), (4073, 32)];
+    for (seed, n) in (0..80u64).map(|i| (2000 + i, 1 + (7 * i as usize) % 40)).chain(held_out) {
+        let p = route(seed, n);
+        verify(&p, &plan(&p));
+    }
+    let p = route(2043, 22);
+    let ours = verify(&p, &plan(&p));
+    let dp = verify(&p, &Dp::default().plan(&p));
+    let tol = 0.005 * p.safe_distance;
+    assert!(
+        dp.worst_shortfall <= tol && ours.worst_shortfall <= tol,
+        "2043: {:.1} m short",
+        ours.worst_shortfall
+    );
+}
+
 #[test]
 fn seeded_random_family() {
     let mut feasible = 0;

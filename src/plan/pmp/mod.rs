@@ -139,9 +139,17 @@ impl Pmp {
     }
 }
 
-/// A candidate is better when it keeps more distance (to the 0.1 % level),
-/// then when it loses less path.
+/// A candidate is better when it ends on the route (return-to-route: the
+/// terminal condition is no distance to trade), then when it keeps more
+/// distance (to the 0.1 % level), then when it loses less path.
 fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
+    let (ra, rb) = (a.route_miss <= ROUTE_SLACK_M, b.route_miss <= ROUTE_SLACK_M);
+    if ra != rb {
+        return ra;
+    }
+    if !ra {
+        return a.route_miss < b.route_miss;
+    }
     let (fa, fb) = (a.worst <= tol, b.worst <= tol);
     match (fa, fb) {
         (true, false) => true,
@@ -196,6 +204,9 @@ const THIRD_STAGE_SAMPLED_STARTS: usize = 1;
 /// Crossing guesses refined per side at the second stage (two find no
 /// more on the family, at twice the price).
 const CROSSING_STARTS: usize = 1;
+/// A plan ends on the route within this many metres: half PROBLEM.md's
+/// 50 m, as the rows fly a little apart from the search's flight.
+const ROUTE_SLACK_M: f64 = 25.0;
 /// How far a warm replan may fall short of this cycle's best escape from
 /// a target beyond escape, as a fraction of Ds.
 const ESCAPE_SLACK: f64 = 1e-3;
@@ -338,7 +349,11 @@ impl<'a> Search<'a> {
         if range > reach {
             return None;
         }
-        let single = p.only(j);
+        // An escape is one leg, turned away and run: back to the course at
+        // its end, not to the route (one leg cannot cross back; asked to,
+        // it found no leg at all, and the hold's shortfall was taken as
+        // the target's unavoidable one).
+        let single = Problem { mode: crate::scenario::Mode::ReturnToCourse, ..p.only(j) };
         // Most near targets are escaped by a hard turn either way.
         if self.turned_away(&single, j, speed) {
             return None;
@@ -1094,6 +1109,7 @@ impl<'a> Search<'a> {
             let (multipliers, stationarity, converged) = spec.kkt_at(&z);
             *best = Some(Outcome {
                 layout,
+                route_miss: spec.route_miss(&z),
                 z,
                 speed: b.speed,
                 path_loss,
@@ -1239,6 +1255,7 @@ impl<'a> Search<'a> {
         let (worst, path_loss) = spec.score_rows(&z);
         let continued = Outcome {
             layout,
+            route_miss: spec.route_miss(&z),
             z,
             speed: spec.speed,
             path_loss,
@@ -1256,8 +1273,9 @@ impl<'a> Search<'a> {
     /// `o` measured against the distances asked now, so that candidates
     /// found under different bars compare on one.
     fn rescored(&self, o: &Outcome) -> Outcome {
-        let (worst, path_loss) = self.spec(o.layout, o.speed).score_rows(&o.z);
-        Outcome { worst, path_loss, ..o.clone() }
+        let spec = self.spec(o.layout, o.speed);
+        let (worst, path_loss) = spec.score_rows(&o.z);
+        Outcome { worst, path_loss, route_miss: spec.route_miss(&o.z), ..o.clone() }
     }
 
     /// The speed-change branch: the best course-only structure and a fresh

@@ -95,6 +95,9 @@ pub struct Outcome {
     /// Largest shortfall below any required clearance, normalised (<= 0
     /// when every target is kept).
     pub worst: f64,
+    /// How far the plan ends off the route, metres, in return-to-route
+    /// mode (0 in return-to-course).
+    pub route_miss: f64,
     /// Active touches and their multipliers (the costate jumps): the best
     /// nonnegative ones at the end (`kkt_check`).
     pub multipliers: Vec<(Touch, f64)>,
@@ -152,6 +155,7 @@ struct Eval {
     /// Sum of constraint violations (inequalities below 0, equalities off 0).
     violation: f64,
     worst: f64,
+    route_miss: f64,
     /// The touch points, with their keys.
     touches: Vec<(usize, Touch)>,
 }
@@ -273,8 +277,10 @@ impl<'a> Spec<'a> {
                 cons.push(Constraint { key: Key::Touch(t.target, *key), c, grad: g, equality: false });
             }
         }
+        let mut route_miss = 0.0;
         if self.problem.mode == crate::scenario::Mode::ReturnToRoute {
             let e = final_deviation(self.problem, &pts);
+            route_miss = e.v.abs();
             let c = e.v / ds;
             violation += c.abs();
             let g = (0..n).map(|i| if i < nl { e.d[i] / ds } else { 0.0 }).collect();
@@ -296,7 +302,7 @@ impl<'a> Spec<'a> {
                 });
             }
         }
-        Eval { f, path_loss: j.v, grad, cons, violation, worst, touches: local }
+        Eval { f, path_loss: j.v, grad, cons, violation, worst, route_miss, touches: local }
     }
 
     /// The merit's parts at `z` without sensitivities: objective and the
@@ -450,6 +456,15 @@ impl<'a> Spec<'a> {
             speed: self.speed,
             path_loss: ev.path_loss,
             worst: ev.worst,
+            // A boundary arc's law in the search's longer pieces may end a
+            // long plan far from where its rows do (a ride at half speed:
+            // 23 m off the route there, 255 m in the rows): the terminal
+            // condition is measured as the rows fly.
+            route_miss: if self.layout.rides.is_empty() {
+                ev.route_miss
+            } else {
+                self.route_miss(&z[..self.layout.len()])
+            },
             multipliers,
             iterations,
             stationarity,
@@ -500,6 +515,15 @@ impl<'a> Spec<'a> {
         let (_, pts) = flight(self.problem, self.speed, &self.layout, z);
         let worst = super::manoeuvre::worst_shortfall(self.problem, &pts, &self.required, order, cutoff)?;
         Some((worst, path_loss(self.problem, &pts)))
+    }
+
+    /// How far `z` ends off the route as the plan's rows fly it, metres (0
+    /// in return-to-course).
+    pub fn route_miss(&self, z: &[f64]) -> f64 {
+        if self.problem.mode != crate::scenario::Mode::ReturnToRoute {
+            return 0.0;
+        }
+        final_deviation(self.problem, &self.flown(z)).abs()
     }
 
     /// The largest shortfall and the path loss of `z`, without solving.
@@ -763,6 +787,7 @@ mod tests {
             ],
             violation: 0.0,
             worst: 0.0,
+            route_miss: 0.0,
             touches: Vec::new(),
         };
         let (l, r) = kkt_check(&e, &[Key::Lower(1)]);
