@@ -361,6 +361,49 @@ fn return_to_route_plans_end_on_the_route() {
     );
 }
 
+/// Return-to-route against one or two targets: the lattice seed runs in
+/// every cold plan there. The search's first stage (out, and across back)
+/// missed dp's plans: j = 2 lost 1955 m of path where dp loses 1251 m, and
+/// the family's 5004 (one target) 15 % more than dp, 5048 7 %. Now each
+/// loses no more than dp (1 % slack), ends on the route and keeps every
+/// distance, as re-flown here; with the seed off each loses more than 1 %
+/// more than dp.
+#[test]
+fn return_to_route_against_one_or_two_targets_is_seeded() {
+    use pontus::plan::dp::Dp;
+    let mut j2 = scenario("lisowski2024-j2.toml");
+    j2.mode = Mode::ReturnToRoute;
+    let mut cases = vec![j2];
+    for (seed, n) in [(5004u64, 1usize), (5048, 1)] {
+        let mut s = random_scenario(seed, n);
+        s.mode = Mode::ReturnToRoute;
+        cases.push(s);
+    }
+    for s in &cases {
+        let p = Problem::from_scenario(s);
+        let ours = verify(&p, &plan(&p));
+        let dp = verify(&p, &Dp::default().plan(&p));
+        let tol = 0.005 * p.safe_distance;
+        assert!(ours.worst_shortfall <= tol, "{}: {:.1} m short", s.name, ours.worst_shortfall);
+        assert!(
+            ours.path_loss <= 1.01 * dp.path_loss,
+            "{}: pmp {:.1} m, dp {:.1} m",
+            s.name,
+            ours.path_loss,
+            dp.path_loss
+        );
+        let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
+        let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
+        assert!(
+            alone.path_loss > 1.01 * dp.path_loss,
+            "{}: the search alone {:.1} m, dp {:.1} m",
+            s.name,
+            alone.path_loss,
+            dp.path_loss
+        );
+    }
+}
+
 #[test]
 fn seeded_random_family() {
     let mut feasible = 0;

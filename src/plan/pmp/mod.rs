@@ -1409,9 +1409,14 @@ impl<'a> Search<'a> {
     ///   dp lost more than 1 % less path on 8 and on 3, up to 8 times less
     ///   (5113: 1512 -> 179 m with the seed, dp 180 m); with the seed on
     ///   none.
-    /// - Not against one or two targets in a short encounter: dp would cost
-    ///   j = 2 17 times its plan, and the families find nothing better
-    ///   there.
+    /// - Against one or two targets in return-to-route mode, in every cold
+    ///   plan: j = 2 lost 1955 m of path where dp loses 1251 m (with the
+    ///   seed 1250 m, in 37 ms instead of 6 ms), and of a family of 160 such
+    ///   situations dp lost more than 1 % less on 3 (5004 15 %), with the
+    ///   seed on 1 (5012, 1.6 %).
+    /// - Not against one or two targets in a short encounter, to the
+    ///   course: dp would cost j = 2 17 times its plan, and the families
+    ///   find nothing better there.
     /// - Not where a target is beyond escape by more than PROBLEM.md's
     ///   tolerance: the plan is the escape from it, asked less than dp asks
     ///   it (on j = 34 the seed finds the same plan at three times the time).
@@ -1423,7 +1428,11 @@ impl<'a> Search<'a> {
     fn lattice(&mut self, dp: &mut Dp, best: Outcome) -> Outcome {
         let short = best.worst > self.tol;
         let crowd = self.problem.targets.len() >= THREADING_TARGETS;
-        let long = self.encounter_end(self.problem.speed) > LONG_ENCOUNTER_S;
+        // In return-to-route mode against one or two targets, every cold
+        // plan: the search's two-leg first stage (out, and across back) misses
+        // the plans dp finds (j = 2: 1955 m of path where dp loses 1251 m).
+        let route = self.problem.mode == crate::scenario::Mode::ReturnToRoute;
+        let long = route || self.encounter_end(self.problem.speed) > LONG_ENCOUNTER_S;
         // A target beyond escape by more than PROBLEM.md's tolerance is
         // asked less than dp asks it: the plan is the escape from it.
         let escape = self.escape_shortfall() > FEASIBILITY_TOLERANCE;
