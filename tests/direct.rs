@@ -34,24 +34,8 @@ fn direct_from(p: &Problem, start: &Plan, asked: Vec<f64>) -> (Plan, common::Che
 #[test]
 fn no_direct_optimum_beats_the_maximum_principle_by_1_percent_on_j2_and_j18() {
     for name in ["lisowski2024-j2", "lisowski2024-j18"] {
-        let p = problem(name);
-        let pmp = Pmp::default().plan(&p);
-        let mine = verify(&p, &pmp);
-        assert!(pmp.feasible, "{name}");
-        let asked = direct::asked_beyond_dreq(&p, 3.0);
-        for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
-            let (plan, c) = direct_from(&p, &start, asked.clone());
-            assert!(
-                plan.feasible && c.worst_shortfall <= 0.0,
-                "{name} from {from}: {} m short",
-                c.worst_shortfall
-            );
-            assert!(
-                mine.path_loss <= 1.01 * c.path_loss + 1.0,
-                "{name}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
-                c.path_loss,
-                mine.path_loss
-            );
+        for (from, c) in ["pmp", "dp"].iter().zip(assert_within_direct_of(&problem(name), name, 0.01)) {
+            assert!(c.worst_shortfall <= 0.0, "{name} from {from}: {} m short", c.worst_shortfall);
         }
     }
 }
@@ -113,26 +97,34 @@ fn the_seeded_family_is_within_1_percent_of_the_direct_optimum() {
     }
 }
 
-/// Seeded situation `seed` of `n` targets: pmp keeps every distance, and
-/// from its plan and from dp's the direct method finds a plan that keeps
-/// every distance (3 m beyond Dreq) and none with more than `slack` less
-/// path loss than pmp's.
+/// Seeded situation `seed` of `n` targets: see [`assert_within_direct_of`].
 fn assert_within_direct(seed: u64, n: usize, slack: f64) {
     let p = Problem::from_scenario(&common::random_scenario(seed, n));
-    let pmp = Pmp::default().plan(&p);
-    let mine = verify(&p, &pmp);
-    assert!(pmp.feasible, "seed {seed}");
-    let asked = direct::asked_beyond_dreq(&p, 3.0);
-    for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(&p))] {
-        let (plan, c) = direct_from(&p, &start, asked.clone());
-        assert!(plan.feasible, "seed {seed} from {from}: {} m short", c.worst_shortfall);
+    assert_within_direct_of(&p, &format!("seed {seed}"), slack);
+}
+
+/// `p` (named `label` in failures): pmp keeps every distance, and from its
+/// plan and from dp's the direct method finds a feasible plan (asked 3 m
+/// beyond Dreq) and none with more than `slack` less path loss than pmp's.
+/// The direct plans' checks, from pmp's plan first.
+fn assert_within_direct_of(p: &Problem, label: &str, slack: f64) -> Vec<common::Checked> {
+    let pmp = Pmp::default().plan(p);
+    let mine = verify(p, &pmp);
+    assert!(pmp.feasible, "{label}");
+    let asked = direct::asked_beyond_dreq(p, 3.0);
+    let mut checks = Vec::new();
+    for (from, start) in [("pmp", pmp.clone()), ("dp", Dp::default().plan(p))] {
+        let (plan, c) = direct_from(p, &start, asked.clone());
+        assert!(plan.feasible, "{label} from {from}: {} m short", c.worst_shortfall);
         assert!(
             mine.path_loss <= (1.0 + slack) * c.path_loss + 1.0,
-            "seed {seed}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
+            "{label}: the direct optimum from {from} loses {:.1} m, pmp {:.1} m",
             c.path_loss,
             mine.path_loss
         );
+        checks.push(c);
     }
+    checks
 }
 
 /// Threads between targets in the family 2000–2079. Situation 2052 (five

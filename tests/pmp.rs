@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{SEEDED_TARGETS, random_scenario, verify};
+use common::{SEEDED_TARGETS, family_2000, random_scenario, verify};
 use pontus::plan::pmp::Pmp;
 use pontus::plan::{HoldCourse, Planner, Problem};
 use pontus::scenario::{Mode, Scenario};
@@ -96,9 +96,8 @@ fn hamiltonian_between_touches(plan: &pontus::plan::Plan) -> (usize, f64) {
 fn converged_plans_keep_the_hamiltonian_between_touches() {
     let cases = SEEDED_TARGETS;
     let seeds = cases.iter().enumerate().map(|(i, &n)| (1000 + i as u64, n));
-    let family = (0..80u64).map(|i| (2000 + i, 1 + (7 * i as usize) % 40));
     let mut checked = 0;
-    for (seed, n) in seeds.chain(family) {
+    for (seed, n) in seeds.chain(family_2000()) {
         let plan = plan(&Problem::from_scenario(&random_scenario(seed, n)));
         let d = &plan.diagnostics;
         if d["converged"] != serde_json::json!(true) || d["stop"] == "fixed" {
@@ -346,7 +345,7 @@ fn return_to_route_plans_end_on_the_route() {
         Problem::from_scenario(&s)
     };
     let held_out = [(3014u64, 19usize), (3033, 32), (3044, 29), (4073, 32)];
-    for (seed, n) in (0..80u64).map(|i| (2000 + i, 1 + (7 * i as usize) % 40)).chain(held_out) {
+    for (seed, n) in family_2000().chain(held_out) {
         let p = route(seed, n);
         verify(&p, &plan(&p));
     }
@@ -392,15 +391,7 @@ fn return_to_route_against_one_or_two_targets_is_seeded() {
             ours.path_loss,
             dp.path_loss
         );
-        let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
-        let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
-        assert!(
-            alone.path_loss > 1.01 * dp.path_loss,
-            "{}: the search alone {:.1} m, dp {:.1} m",
-            s.name,
-            alone.path_loss,
-            dp.path_loss
-        );
+        assert_the_search_alone_loses_more(&p, &s.name, dp.path_loss);
     }
 }
 
@@ -447,7 +438,7 @@ fn a_crossing_of_the_course_is_found_where_it_passes_best() {
 /// On the family's situation `seed` with `n` targets: pmp and dp both keep
 /// every distance (PROBLEM.md's 0.5 % of Ds) as re-flown here, and pmp
 /// loses no more than `1 + slack` times dp's path.
-fn assert_no_worse_than_dp(seed: u64, n: usize, slack: f64) {
+fn assert_no_worse_than_dp(seed: u64, n: usize, slack: f64) -> (Problem, f64) {
     use pontus::plan::dp::Dp;
     let p = Problem::from_scenario(&random_scenario(seed, n));
     let ours = verify(&p, &plan(&p));
@@ -460,6 +451,21 @@ fn assert_no_worse_than_dp(seed: u64, n: usize, slack: f64) {
         "seed {seed}: pmp {:.1} m, dp {:.1} m",
         ours.path_loss,
         dp.path_loss
+    );
+    (p, dp.path_loss)
+}
+
+/// With the lattice seed off, pmp on `p` (named `label` in failures) loses
+/// more than 1 % more path than dp's `dp_loss`: the seed is what closes the
+/// gap.
+fn assert_the_search_alone_loses_more(p: &Problem, label: &str, dp_loss: f64) {
+    let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
+    let alone = verify(p, &Pmp::new(unseeded).plan(p));
+    assert!(
+        alone.path_loss > 1.01 * dp_loss,
+        "{label}: the search alone {:.1} m, dp {:.1} m",
+        alone.path_loss,
+        dp_loss
     );
 }
 
@@ -576,19 +582,9 @@ fn a_lattice_path_seeds_the_plan_where_the_search_falls_short() {
 /// here; with the seed off each still loses more than 1 % more than dp.
 #[test]
 fn a_lattice_path_seeds_the_plan_where_dp_passes_better() {
-    use pontus::plan::dp::Dp;
     for (seed, n) in [(2060u64, 21usize), (2017, 40)] {
-        assert_no_worse_than_dp(seed, n, 0.01);
-        let p = Problem::from_scenario(&random_scenario(seed, n));
-        let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
-        let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
-        let dp = verify(&p, &Dp::default().plan(&p));
-        assert!(
-            alone.path_loss > 1.01 * dp.path_loss,
-            "{seed}: the search alone {:.1} m, dp {:.1} m",
-            alone.path_loss,
-            dp.path_loss
-        );
+        let (p, dp) = assert_no_worse_than_dp(seed, n, 0.01);
+        assert_the_search_alone_loses_more(&p, &seed.to_string(), dp);
     }
 }
 
@@ -602,19 +598,9 @@ fn a_lattice_path_seeds_the_plan_where_dp_passes_better() {
 /// seed off each still loses more than 1 % more than dp.
 #[test]
 fn a_long_encounter_is_seeded_against_one_or_two_targets() {
-    use pontus::plan::dp::Dp;
     for (seed, n) in [(5113u64, 2usize), (5042, 1)] {
-        assert_no_worse_than_dp(seed, n, 0.01);
-        let p = Problem::from_scenario(&random_scenario(seed, n));
-        let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
-        let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
-        let dp = verify(&p, &Dp::default().plan(&p));
-        assert!(
-            alone.path_loss > 1.01 * dp.path_loss,
-            "{seed}: the search alone {:.1} m, dp {:.1} m",
-            alone.path_loss,
-            dp.path_loss
-        );
+        let (p, dp) = assert_no_worse_than_dp(seed, n, 0.01);
+        assert_the_search_alone_loses_more(&p, &seed.to_string(), dp);
     }
 }
 

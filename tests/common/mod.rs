@@ -188,6 +188,12 @@ impl Rng {
 /// `SEEDED_TARGETS[i]` targets.
 pub const SEEDED_TARGETS: [usize; 20] = [1, 2, 3, 5, 8, 12, 20, 30, 40, 1, 2, 4, 6, 10, 15, 25, 35, 2, 3, 7];
 
+/// The seeded family 2000-2079 (BENCHMARKS.md's first of three): each
+/// situation's seed and number of targets, 1 to 40.
+pub fn family_2000() -> impl Iterator<Item = (u64, usize)> {
+    (0..80u64).map(|i| (2000 + i, 1 + (7 * i as usize) % 40))
+}
+
 /// A random situation: `n` targets within 12 nm, own speed 8-20 kn, about
 /// half of them aimed to meet own ship's track (collision courses).
 pub fn random_scenario(seed: u64, n: usize) -> pontus::scenario::Scenario {

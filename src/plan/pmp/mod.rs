@@ -1100,7 +1100,7 @@ impl<'a> Search<'a> {
             return;
         }
         // Ranked as its rows fly it, as every candidate is.
-        let (worst, path_loss) = spec.score_rows(&z);
+        let (worst, path_loss, route_miss) = spec.score_rows(&z);
         if path_loss < b.path_loss - 1e-6 && worst <= 0.0 {
             // Each part solved on its own: whether the joined plan is a KKT
             // point of its structure, and its costate jumps, are checked on
@@ -1109,7 +1109,7 @@ impl<'a> Search<'a> {
             let (multipliers, stationarity, converged) = spec.kkt_at(&z);
             *best = Some(Outcome {
                 layout,
-                route_miss: spec.route_miss(&z),
+                route_miss,
                 z,
                 speed: b.speed,
                 path_loss,
@@ -1252,10 +1252,10 @@ impl<'a> Search<'a> {
         // Last cycle's optimum moved by one cycle: a few Newton steps suffice.
         spec.max_iterations = spec.max_iterations.min(12);
         let refined = self.solve(&spec, &z);
-        let (worst, path_loss) = spec.score_rows(&z);
+        let (worst, path_loss, route_miss) = spec.score_rows(&z);
         let continued = Outcome {
             layout,
-            route_miss: spec.route_miss(&z),
+            route_miss,
             z,
             speed: spec.speed,
             path_loss,
@@ -1274,8 +1274,8 @@ impl<'a> Search<'a> {
     /// found under different bars compare on one.
     fn rescored(&self, o: &Outcome) -> Outcome {
         let spec = self.spec(o.layout, o.speed);
-        let (worst, path_loss) = spec.score_rows(&o.z);
-        Outcome { worst, path_loss, route_miss: spec.route_miss(&o.z), ..o.clone() }
+        let (worst, path_loss, route_miss) = spec.score_rows(&o.z);
+        Outcome { worst, path_loss, route_miss, ..o.clone() }
     }
 
     /// The speed-change branch: the best course-only structure and a fresh

@@ -463,7 +463,7 @@ impl<'a> Spec<'a> {
             route_miss: if self.layout.rides.is_empty() {
                 ev.route_miss
             } else {
-                self.route_miss(&z[..self.layout.len()])
+                self.route_miss_of(&self.flown(&z[..self.layout.len()]))
             },
             multipliers,
             iterations,
@@ -517,13 +517,13 @@ impl<'a> Spec<'a> {
         Some((worst, path_loss(self.problem, &pts)))
     }
 
-    /// How far `z` ends off the route as the plan's rows fly it, metres (0
-    /// in return-to-course).
-    pub fn route_miss(&self, z: &[f64]) -> f64 {
+    /// How far the flight `pts` ends off the route, metres (0 in
+    /// return-to-course).
+    fn route_miss_of(&self, pts: &[Point<f64>]) -> f64 {
         if self.problem.mode != crate::scenario::Mode::ReturnToRoute {
             return 0.0;
         }
-        final_deviation(self.problem, &self.flown(z)).abs()
+        final_deviation(self.problem, pts).abs()
     }
 
     /// The largest shortfall and the path loss of `z`, without solving.
@@ -532,9 +532,12 @@ impl<'a> Spec<'a> {
     }
 
     /// [`Spec::score`] as the plan's rows fly `z`: what candidates with a
-    /// boundary arc are ranked by (the same for any other).
-    pub fn score_rows(&self, z: &[f64]) -> (f64, f64) {
-        self.score_points(&self.flown(z))
+    /// boundary arc are ranked by (the same for any other); and how far it
+    /// ends off the route, metres (0 in return-to-course).
+    pub fn score_rows(&self, z: &[f64]) -> (f64, f64, f64) {
+        let pts = self.flown(z);
+        let (worst, path_loss) = self.score_points(&pts);
+        (worst, path_loss, self.route_miss_of(&pts))
     }
 
     fn score_points(&self, pts: &[Point<f64>]) -> (f64, f64) {
