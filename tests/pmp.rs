@@ -335,7 +335,10 @@ fn return_to_route_comes_back_to_the_track() {
 /// end 230 m from its rows', and a target's escape, asked to cross back to
 /// the route in one leg, found none, so the hold's shortfall was taken as
 /// unavoidable (2043 fell 1138 m short where dp keeps every distance; now
-/// it keeps them, as re-flown here).
+/// it keeps them, as re-flown here). 2045 and 2050 fell 17 and 14 m short
+/// at full speed where dp keeps every distance at half speed: at the lower
+/// speed the escapes clear, and the stages found no plan there, so the
+/// lattice seed is asked there too; now both keep every distance.
 #[test]
 fn return_to_route_plans_end_on_the_route() {
     use pontus::plan::dp::Dp;
@@ -345,19 +348,22 @@ fn return_to_route_plans_end_on_the_route() {
         Problem::from_scenario(&s)
     };
     let held_out = [(3014u64, 19usize), (3033, 32), (3044, 29), (4073, 32)];
+    // Where dp keeps every distance and pmp fell short.
+    let kept = [2043u64, 2045, 2050];
     for (seed, n) in family_2000().chain(held_out) {
         let p = route(seed, n);
-        verify(&p, &plan(&p));
+        let ours = verify(&p, &plan(&p));
+        if kept.contains(&seed) {
+            let dp = verify(&p, &Dp::default().plan(&p));
+            let tol = 0.005 * p.safe_distance;
+            assert!(
+                dp.worst_shortfall <= tol && ours.worst_shortfall <= tol,
+                "{seed}: {:.1} m short, dp {:.1} m",
+                ours.worst_shortfall,
+                dp.worst_shortfall
+            );
+        }
     }
-    let p = route(2043, 22);
-    let ours = verify(&p, &plan(&p));
-    let dp = verify(&p, &Dp::default().plan(&p));
-    let tol = 0.005 * p.safe_distance;
-    assert!(
-        dp.worst_shortfall <= tol && ours.worst_shortfall <= tol,
-        "2043: {:.1} m short",
-        ours.worst_shortfall
-    );
 }
 
 /// Return-to-route against one or two targets: the lattice seed runs in

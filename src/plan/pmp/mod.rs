@@ -184,6 +184,9 @@ struct Search<'a> {
     /// A replan from last cycle's plan (the daemon's): the graded start is
     /// not tried (`Self::graded`).
     replanning: bool,
+    /// dp's lattice paths once planned (at full speed; at its own choice of
+    /// speed): the seed may be asked twice in one plan ([`Self::full`]).
+    dp_paths: (Option<Plan>, Option<Plan>),
 }
 
 /// Targets within this many seconds of closing (at both speeds) of their
@@ -313,6 +316,7 @@ impl<'a> Search<'a> {
             seeds: Vec::new(),
             best_worst: None,
             replanning: false,
+            dp_paths: (None, None),
         }
     }
 
@@ -1313,7 +1317,7 @@ impl<'a> Search<'a> {
     /// The whole search: course alteration first; a lower speed only when
     /// no alteration keeps every distance (the paper's "change of speed"
     /// branch), searched from the best course-only structure.
-    fn full(&mut self) -> Outcome {
+    fn full(&mut self, dp: &mut Dp) -> Outcome {
         let v0 = self.problem.speed;
         // A target beyond escape sets the best effort's largest shortfall by
         // itself: found first, at the speed (of the paper's branch) where it
@@ -1354,6 +1358,17 @@ impl<'a> Search<'a> {
             // speed (boxed in): the speed-change branch from there.
             if speed == v0 {
                 return self.slow_down(o);
+            }
+            // At the lower speed the escapes ask less, and the stages found
+            // no plan keeping what they ask: dp's lattice may (its threads
+            // are the seed's). Ranked there, not against the full speed's
+            // larger shortfalls: those forgive a plan short where one keeps
+            // every distance. (Seeded family to the route: 2045 and 2050
+            // fell 17 and 14 m short at full speed, where dp's path at half
+            // speed, and pmp's from it, keep every distance.)
+            let o = self.lattice(dp, o);
+            if o.worst <= self.tol {
+                return o;
             }
             // The shortfalls interact at the lower speed: the course-only
             // gaps, and the general best effort from there.
@@ -1446,20 +1461,29 @@ impl<'a> Search<'a> {
         // 4005 lost 7.5 km where the full-speed seed loses 1.8 km; at full
         // speed only, 4038 lost 10.9 km, 0.6 m short, where dp's slower path
         // seeds 6.9 km that keep every distance.)
-        let speeds = std::mem::take(&mut dp.config.speed_fractions);
-        let fast = dp.plan(self.problem);
-        dp.config.speed_fractions.clone_from(&speeds);
+        let fast = match self.dp_paths.0.take() {
+            Some(path) => path,
+            None => {
+                let speeds = std::mem::take(&mut dp.config.speed_fractions);
+                let path = dp.plan(self.problem);
+                dp.config.speed_fractions = speeds;
+                path
+            }
+        };
         let mut paths = vec![fast];
         if short || !paths[0].feasible {
-            let path = dp.plan(self.problem);
-            if path.speed != paths[0].speed {
-                paths.push(path);
-            }
+            let path = match self.dp_paths.1.take() {
+                Some(path) => path,
+                None => dp.plan(self.problem),
+            };
+            paths.push(path);
         }
-        dp.config.speed_fractions = speeds;
         let mut best = best;
         let mut seeded = false;
-        for path in &paths {
+        for (k, path) in paths.iter().enumerate() {
+            if k > 0 && path.speed == paths[0].speed {
+                continue;
+            }
             let mut tried = Vec::new();
             for most in [MAX_LEGS, LATTICE_FEW_LEGS] {
                 let Some((layout, z)) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
@@ -1477,6 +1501,8 @@ impl<'a> Search<'a> {
                 }
             }
         }
+        let mut paths = paths.into_iter();
+        self.dp_paths = (paths.next(), paths.next());
         // The seed's plan refined as the stages' is: boundary arcs, then
         // the tail (on the three seeded families, 0.1 % less path in all
         // and up to 2.7 % on one plan, none worse).
@@ -1616,7 +1642,7 @@ impl Planner for Pmp {
             }
         }
         if chosen.is_none() {
-            let full = search.full();
+            let full = search.full(&mut self.lattice);
             let full = search.lattice(&mut self.lattice, full);
             chosen = Some(match warm_candidate {
                 Some(o) if better(&search.rescored(&o), &search.rescored(&full), search.tol) => {
