@@ -594,6 +594,33 @@ fn a_lattice_path_seeds_the_plan_where_dp_passes_better() {
     }
 }
 
+/// A lattice path whose solve is still short after the elastic phase's few
+/// steps is solved hard from its legs as well. 4017 to the route (40
+/// targets): the elastic steps ended 195 m short, and the plan lost 23.3 km
+/// where dp loses 3.3 km; the hard solve from the same legs keeps every
+/// distance. 2073 to the course (32 targets): 237 m short, where dp falls
+/// 611 m short; now every distance kept. Both re-flown here.
+#[test]
+fn a_lattice_path_short_after_the_elastic_steps_is_solved_hard() {
+    use pontus::plan::dp::Dp;
+    let mut s = random_scenario(4017, 40);
+    s.mode = Mode::ReturnToRoute;
+    let p = Problem::from_scenario(&s);
+    let ours = verify(&p, &plan(&p));
+    let dp = verify(&p, &Dp::default().plan(&p));
+    let tol = 0.005 * p.safe_distance;
+    assert!(ours.worst_shortfall <= tol, "4017: {:.1} m short", ours.worst_shortfall);
+    assert!(
+        ours.path_loss <= 1.01 * dp.path_loss,
+        "4017: pmp {:.1} m, dp {:.1} m",
+        ours.path_loss,
+        dp.path_loss
+    );
+    let p = Problem::from_scenario(&random_scenario(2073, 32));
+    let ours = verify(&p, &plan(&p));
+    assert!(ours.worst_shortfall <= tol, "2073: {:.1} m short", ours.worst_shortfall);
+}
+
 /// Against one or two targets, a cold plan starts from dp's lattice path
 /// too where the encounter is long (on the heading held, the last target
 /// that comes within Dreq out of it again after 1000 s or more). On 5113 (two targets, 8 and 13 nm off, crossing

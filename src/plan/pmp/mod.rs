@@ -1494,7 +1494,19 @@ impl<'a> Search<'a> {
                 let mut spec = self.spec(layout, path.speed);
                 spec.max_iterations = GRADED_ITERATIONS;
                 spec.restarts = RESTARTS;
-                let o = self.solve(&spec, &z);
+                let mut o = self.solve(&spec, &z);
+                // Short still, the hard solve straight from the lattice's
+                // legs: the elastic phase's few steps may end far short
+                // (4017 to the route: 195 m, where the hard solve from the
+                // same guess keeps every distance with 3068 m of path; it
+                // lost 23.3 km, dp 3346 m). In course mode 2073 now keeps
+                // every distance (237 m short before, dp 611 m).
+                if o.worst > self.tol {
+                    let h = self.solve_one(&spec, &z);
+                    if better(&h, &o, self.tol) {
+                        o = h;
+                    }
+                }
                 if better(&o, &best, self.tol) {
                     best = o;
                     seeded = true;
