@@ -794,10 +794,16 @@ fn brute_force_finds_nothing_better() {
     }
 }
 
-/// A scenario mirrored about own course gives the mirrored plan.
+/// A scenario mirrored about own course gives the mirrored plan: in
+/// return-to-route mode too, where the first stage's guesses cross back
+/// at the same angle the other way. At 90 deg that is a half circle, which
+/// both ways read as +pi, so the plan and its mirror image turned different
+/// ways round (j = 2 to the route: 1250.1 m against 1243.8 m).
 #[test]
 fn mirror_gives_the_mirrored_plan() {
-    for s in [scenario("lisowski2024-j2.toml"), random_scenario(5, 3)] {
+    let mut j2_route = scenario("lisowski2024-j2.toml");
+    j2_route.mode = Mode::ReturnToRoute;
+    for s in [scenario("lisowski2024-j2.toml"), random_scenario(5, 3), j2_route] {
         let mut m = s.clone();
         let c = s.own_course;
         for t in &mut m.targets {
@@ -823,8 +829,9 @@ fn mirror_gives_the_mirrored_plan() {
             b.path_loss
         );
         assert!((a.final_deviation + b.final_deviation).abs() <= 0.01 * a.final_deviation.abs() + 2.0);
+        assert_eq!(a.rows.len(), b.rows.len(), "{}", s.name);
         for (ra, rb) in a.rows.iter().zip(&b.rows) {
-            assert!((ra.rudder + rb.rudder).abs() < 1e-3, "rudder at {} s not mirrored", ra.t);
+            assert!((ra.rudder + rb.rudder).abs() < 1e-3, "{}: rudder at {} s not mirrored", s.name, ra.t);
         }
     }
 }

@@ -198,7 +198,14 @@ fn push_legs<S: Scalar>(
     let push_turn = |out: &mut Vec<Arc<S>>, heading: S, rate: S, target: S| {
         // The short way round: headings are not wrapped, changes are.
         let raw = target - heading;
-        let change = raw + (wrap_pi(raw.value()) - raw.value());
+        // Half a circle: the way `raw` goes (wrapped, both ways read +pi,
+        // and a plan mirrored about its course turned the other way round:
+        // route mode's first guesses cross back through 180 deg at 90).
+        let mut short_way = wrap_pi(raw.value());
+        if short_way == std::f64::consts::PI {
+            short_way = short_way.copysign(raw.value());
+        }
+        let change = raw + (short_way - raw.value());
         let t = turn(p, rate, change);
         out.push(Arc {
             rudder: t.sign * p.max_rudder,
