@@ -366,6 +366,36 @@ fn return_to_route_plans_end_on_the_route() {
     }
 }
 
+/// Return-to-route where the best plan of a stage still falls short: the
+/// later stages sample their whole space, thread and cross as in course
+/// mode (not where every distance is kept: there the route families lost
+/// 10 to 16 % more path). On the held-out family 8000-8079, 8079 (34
+/// targets) fell 790 m short and 8017 (40) 798 m, where dp falls 183 m and
+/// 208 m short; on 3000-3079, 3067 (30) 425 m. Now 8079 and 3067 keep every
+/// distance, and 8017 falls no further short than dp, as re-flown here.
+#[test]
+fn return_to_route_samples_where_the_best_falls_short() {
+    use pontus::plan::dp::Dp;
+    for (seed, n) in [(8079u64, 34usize), (3067, 30), (8017, 40)] {
+        let mut s = random_scenario(seed, n);
+        s.mode = Mode::ReturnToRoute;
+        let p = Problem::from_scenario(&s);
+        let tol = 0.005 * p.safe_distance;
+        let ours = verify(&p, &plan(&p));
+        if seed == 8017 {
+            let dp = verify(&p, &Dp::default().plan(&p));
+            assert!(
+                ours.worst_shortfall <= dp.worst_shortfall + tol,
+                "{seed}: {:.1} m short, dp {:.1} m",
+                ours.worst_shortfall,
+                dp.worst_shortfall
+            );
+        } else {
+            assert!(ours.worst_shortfall <= tol, "{seed}: {:.1} m short", ours.worst_shortfall);
+        }
+    }
+}
+
 /// Return-to-route against one or two targets: the lattice seed runs in
 /// every cold plan there. The search's first stage (out, and across back)
 /// missed dp's plans: j = 2 lost 1955 m of path where dp loses 1251 m, and

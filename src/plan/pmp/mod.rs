@@ -871,7 +871,14 @@ impl<'a> Search<'a> {
             let threading = (second || third)
                 && self.problem.targets.len() >= THREADING_TARGETS
                 && best.as_ref().is_some_and(|b| shaped_by(b) >= 1);
-            if legs > first_legs && !route && (short || threading) {
+            // In return-to-route mode only while the plan is short: there
+            // the samples and threads cost the route families 10 to 16 %
+            // more path where every distance is kept already, while where
+            // the best is short they find what the two-leg start misses
+            // (held out, 8079: 790 m short, dp 183 m; now every distance
+            // kept; 3067: 425 m short, now 7 m).
+            let sampling = if route { short } else { short || threading };
+            if legs > first_legs && sampling {
                 let hold_limit = self.hold_limit(speed);
                 let sampled = Self::sampled_guesses(layout, self.settings.samples, hold_limit, !short);
                 let starts = if short || second { SAMPLED_STARTS } else { THIRD_STAGE_SAMPLED_STARTS };
