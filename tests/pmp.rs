@@ -651,6 +651,30 @@ fn a_lattice_path_short_after_the_elastic_steps_is_solved_hard() {
     assert!(ours.worst_shortfall <= tol, "2073: {:.1} m short", ours.worst_shortfall);
 }
 
+/// The lattice path is read as ten legs too (the search builds seven at
+/// most): dp weaves through a crowd in more. Held out, 8011 (38 targets)
+/// lost 4155 m where dp loses 3633 m; 2017 to the route (40) fell 15.5 m
+/// short where dp keeps every distance. Now each keeps every distance with
+/// no more path than dp (1 % slack), as re-flown here.
+#[test]
+fn a_lattice_path_is_read_in_more_legs_than_the_search_builds() {
+    assert_no_worse_than_dp(8011, 38, 0.01);
+    use pontus::plan::dp::Dp;
+    let mut s = random_scenario(2017, 40);
+    s.mode = Mode::ReturnToRoute;
+    let p = Problem::from_scenario(&s);
+    let ours = verify(&p, &plan(&p));
+    let dp = verify(&p, &Dp::default().plan(&p));
+    let tol = 0.005 * p.safe_distance;
+    assert!(ours.worst_shortfall <= tol, "2017: {:.1} m short", ours.worst_shortfall);
+    assert!(
+        ours.path_loss <= 1.01 * dp.path_loss,
+        "2017: pmp {:.1} m, dp {:.1} m",
+        ours.path_loss,
+        dp.path_loss
+    );
+}
+
 /// Against one or two targets, a cold plan starts from dp's lattice path
 /// too where the encounter is long (on the heading held, the last target
 /// that comes within Dreq out of it again after 1000 s or more). On 5113 (two targets, 8 and 13 nm off, crossing
@@ -728,7 +752,10 @@ fn the_best_effort_goes_on_past_a_stall() {
 /// 2022 (35 targets; 10 and 21 start inside Ds) five targets fell 15.3 m
 /// short of what their escapes leave, and target 21 so 24.4 m short of its
 /// Dreq, where dp's plan falls 18.6 m short. Now pmp's largest shortfall,
-/// as re-flown here, is within 1 m of dp's (19.0 m).
+/// as re-flown here, is within 1 m of dp's (18.6 m). Its path loss too is
+/// no more than dp's (1 % slack): the lattice seed's elastic phase, carried
+/// on with all its iterations where its first steps end short, finds dp's
+/// basin (5037 m of path; 8873 m before, dp 5113 m).
 #[test]
 fn the_best_effort_ranks_the_largest_shortfall_against_dreq() {
     use pontus::plan::dp::Dp;
@@ -741,6 +768,7 @@ fn the_best_effort_ranks_the_largest_shortfall_against_dreq() {
         ours.worst_shortfall,
         dp.worst_shortfall
     );
+    assert!(ours.path_loss <= 1.01 * dp.path_loss, "pmp {:.1} m, dp {:.1} m", ours.path_loss, dp.path_loss);
 }
 
 /// Where slowing a little makes a target's escape worse (the encounter

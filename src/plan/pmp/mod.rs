@@ -43,9 +43,17 @@ use manoeuvre::{Layout, OFF_COURSE, STEADY_RATE, rudder_arcs};
 use serde_json::{Map, Value, json};
 use shooting::{Outcome, Spec};
 
-/// Most legs a manoeuvre may have (an initial hold and seven legs are what
-/// the sensitivities carry).
+/// Most legs a manoeuvre of the search may have (an initial hold and seven
+/// legs).
 pub const MAX_LEGS: usize = (shooting::MAX_UNKNOWNS - 1) / 2;
+/// Most legs a lattice path is read as (the seed's; then as [`MAX_LEGS`]
+/// and [`LATTICE_FEW_LEGS`] too): dp weaves through a crowd in more legs
+/// than the search builds. Read as seven legs, held-out 8011 (38 targets)
+/// lost 4155 m where dp loses 3633 m, its solves from dp's legs stalling
+/// 9 m short; 2017 to the route fell 15.5 m short where dp keeps every
+/// distance. Read as ten, both keep every distance with less path than
+/// dp. (The ten-leg plan gets no boundary arc or tail: no room is left.)
+pub const SEED_LEGS: usize = (shooting::MAX_SEED_UNKNOWNS - 1) / 2;
 
 /// Tuning of the maximum-principle planner.
 #[derive(Debug, Clone, PartialEq)]
@@ -1492,7 +1500,7 @@ impl<'a> Search<'a> {
                 continue;
             }
             let mut tried = Vec::new();
-            for most in [MAX_LEGS, LATTICE_FEW_LEGS] {
+            for most in [SEED_LEGS, MAX_LEGS, LATTICE_FEW_LEGS] {
                 let Some((layout, z)) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
                 if tried.contains(&layout) {
                     continue;
@@ -1512,6 +1520,21 @@ impl<'a> Search<'a> {
                     let h = self.solve_one(&spec, &z);
                     if better(&h, &o, self.tol) {
                         o = h;
+                    }
+                }
+                // Short even so, the elastic phase carried on from there
+                // with all its iterations, and the hard solve from where it
+                // ends (2022 to the course: 8873 -> 5037 m of path, at dp's
+                // 18.6 m short; 3027 to the route 191 -> 123 m short).
+                if o.worst > self.tol {
+                    let mut elastic = spec.clone();
+                    elastic.shortfall_first = true;
+                    let e = self.solve_one(&elastic, &o.z);
+                    let h = self.solve_one(&spec, &e.z);
+                    for c in [e, h] {
+                        if better(&c, &o, self.tol) {
+                            o = c;
+                        }
                     }
                 }
                 if better(&o, &best, self.tol) {

@@ -27,9 +27,12 @@ use nalgebra::{DMatrix, DVector};
 pub const MAX_ALTERATION: f64 = 100.0 * std::f64::consts::PI / 180.0;
 /// Longest hold of one leg, in hold units (see `HOLD_UNIT`): 2 hours.
 const MAX_HOLD: f64 = 72.0;
-/// Most unknowns of a layout that the sensitivities carry (an initial
-/// hold and seven legs).
+/// Most unknowns of a layout the search builds (an initial hold and seven
+/// legs).
 pub const MAX_UNKNOWNS: usize = 15;
+/// Most unknowns the sensitivities carry: a lattice path read as legs
+/// may have more than the search builds ([`super::SEED_LEGS`]).
+pub const MAX_SEED_UNKNOWNS: usize = 21;
 
 /// What one solve is asked to do.
 #[derive(Debug, Clone)]
@@ -231,7 +234,8 @@ impl<'a> Spec<'a> {
             9 => self.eval_n::<9>(z),
             10 => self.eval_n::<10>(z),
             11 => self.eval_n::<11>(z),
-            _ => self.eval_n::<MAX_UNKNOWNS>(z),
+            12..=MAX_UNKNOWNS => self.eval_n::<MAX_UNKNOWNS>(z),
+            _ => self.eval_n::<MAX_SEED_UNKNOWNS>(z),
         }
     }
 
@@ -331,7 +335,7 @@ impl<'a> Spec<'a> {
     /// Solves from `z0` (projected onto the bounds first).
     pub fn solve(&self, z0: &[f64]) -> Outcome {
         let n = self.n();
-        debug_assert!(self.layout.len() <= MAX_UNKNOWNS);
+        debug_assert!(self.layout.len() <= MAX_SEED_UNKNOWNS);
         let mut z: Vec<f64> = z0.to_vec();
         z.resize(n, 0.0);
         if self.shortfall_first {
