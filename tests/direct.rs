@@ -86,9 +86,10 @@ fn on_j34_no_direct_optimum_beats_the_maximum_principle_by_1_percent() {
 /// situation but 1008 is within 0.2 % (1005 2368.8 m against 2365.0 m,
 /// 1014 2385.5 against 2383.0; BENCHMARKS.md). 1008 (40 targets) is the gap
 /// that stands, guarded here: dp's lattice weaves through the crowd in more
-/// than the seven legs pmp has (direct from dp's plan 5343.6 m, pmp
-/// 10 101.0 m, a wide detour in which the direct method from it finds
-/// nothing better: 10 105.8 m).
+/// legs than pmp's solves from it hold (seven in the search, ten in the
+/// seed's read; direct from dp's plan 5343.6 m, pmp 10 101.0 m, a wide
+/// detour in which the direct method from it finds nothing better:
+/// 10 105.8 m).
 #[test]
 fn the_seeded_family_is_within_1_percent_of_the_direct_optimum() {
     for (i, &n) in common::SEEDED_TARGETS.iter().enumerate() {
