@@ -47,7 +47,7 @@ use shooting::{Outcome, Spec};
 /// legs).
 pub const MAX_LEGS: usize = (shooting::MAX_UNKNOWNS - 1) / 2;
 /// Most legs a lattice path is read as (the seed's; then as [`MAX_LEGS`]
-/// and [`LATTICE_FEW_LEGS`] too): dp weaves through a crowd in more legs
+/// and as four too): dp weaves through a crowd in more legs
 /// than the search builds. Read as seven legs, held-out 8011 (38 targets)
 /// lost 4155 m where dp loses 3633 m, its solves from dp's legs stalling
 /// 9 m short; 2017 to the route fell 15.5 m short where dp keeps every
