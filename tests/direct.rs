@@ -180,6 +180,31 @@ fn the_second_single_touch_gets_its_arc_too() {
     assert!(mine.path_loss <= 1.01 * best + 1.0, "pmp {:.1} m, direct optimum {best:.1} m", mine.path_loss);
 }
 
+/// Return-to-route: the direct method penalises the cross-track offset at
+/// the end as well, and from the pmp plan and from dp's it finds a plan
+/// that keeps every distance and ends on the route (`verify`: within
+/// 50 m), and none with more than 1 % less path loss than pmp's. j = 2 to
+/// the route (pmp 1250.1 m; direct 1247.1 m from it, 1244.2 m from dp's),
+/// and the one-target 5004 and 5048 (407.6 and 680.0 m; direct 406.7 and
+/// 680.2 m from pmp's plan).
+#[test]
+fn return_to_route_plans_are_within_1_percent_of_the_direct_optimum() {
+    let route = |mut s: pontus::scenario::Scenario| {
+        s.mode = pontus::scenario::Mode::ReturnToRoute;
+        Problem::from_scenario(&s)
+    };
+    let path = format!("{}/fixtures/scenarios/lisowski2024-j2.toml", env!("CARGO_MANIFEST_DIR"));
+    let j2 = pontus::scenario::Scenario::load(std::path::Path::new(&path)).unwrap();
+    assert_within_direct_of(&route(j2), "j = 2 to the route", 0.01);
+    for seed in [5004, 5048] {
+        assert_within_direct_of(
+            &route(common::random_scenario(seed, 1)),
+            &format!("{seed} to the route"),
+            0.01,
+        );
+    }
+}
+
 /// The direct method's gradient (the discrete adjoint) is the objective's:
 /// against forward differences on j = 2 from the pmp plan, penalties on.
 #[test]

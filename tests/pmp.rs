@@ -396,6 +396,31 @@ fn return_to_route_samples_where_the_best_falls_short() {
     }
 }
 
+/// A return to the route at a small angle is held as long as it takes
+/// (four hours at most, two before): on 2033 to the route (32 targets) dp
+/// crosses back at 7 deg for three hours, and pmp lost 3215 m against dp's
+/// 3085 m; on 3004 (29) 2940 m against 2840 m. Now each keeps every
+/// distance with no more path than dp (1 % slack), as re-flown here.
+#[test]
+fn a_long_return_to_the_route_is_held_as_long_as_it_takes() {
+    use pontus::plan::dp::Dp;
+    for (seed, n) in [(2033u64, 32usize), (3004, 29)] {
+        let mut s = random_scenario(seed, n);
+        s.mode = Mode::ReturnToRoute;
+        let p = Problem::from_scenario(&s);
+        let ours = verify(&p, &plan(&p));
+        let dp = verify(&p, &Dp::default().plan(&p));
+        let tol = 0.005 * p.safe_distance;
+        assert!(ours.worst_shortfall <= tol, "{seed}: {:.1} m short", ours.worst_shortfall);
+        assert!(
+            ours.path_loss <= 1.01 * dp.path_loss,
+            "{seed}: pmp {:.1} m, dp {:.1} m",
+            ours.path_loss,
+            dp.path_loss
+        );
+    }
+}
+
 /// Return-to-route against one or two targets: the lattice seed runs in
 /// every cold plan there. The search's first stage (out, and across back)
 /// missed dp's plans: j = 2 lost 1955 m of path where dp loses 1251 m, and

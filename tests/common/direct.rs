@@ -2,7 +2,8 @@
 //! for (a direct method beside the maximum principle): the rudder held over
 //! pieces of [`PIECE_S`], flown by the model's RK4 in steps of [`STEP_S`],
 //! every distance penalised at every step and on the straight continuation,
-//! the return to the course (heading and rate at the end) penalised too;
+//! the return to the course (heading and rate at the end, and in
+//! return-to-route mode the cross-track offset) penalised too;
 //! the gradient by the discrete adjoint (each step's Jacobian by
 //! differences); minimised by L-BFGS under penalties raised stage by stage.
 //!
@@ -90,10 +91,20 @@ impl Setup<'_> {
         let (fc, gc) = self.penalty(end.pos, tf, true);
         let (fe, ge) = self.penalty(end.pos, tf, false);
         f += fc + fe;
+        // Return-to-route: the cross-track offset at the end too (per Ds;
+        // positions are from own ship's start).
+        let (normal_east, normal_north) = (psi0.cos(), -psi0.sin());
+        let (mut ge_route, mut gn_route) = (0.0, 0.0);
+        if p.mode == pontus::scenario::Mode::ReturnToRoute {
+            let cross = (end.pos.east * normal_east + end.pos.north * normal_north) / ds;
+            f += weight * cross * cross;
+            ge_route = 2.0 * weight * cross * normal_east / ds;
+            gn_route = 2.0 * weight * cross * normal_north / ds;
+        }
         // Adjoint at the end: (east, north, psi, r).
         let mut lam = [
-            gc.east + ge.east,
-            gc.north + ge.north,
+            gc.east + ge.east + ge_route,
+            gc.north + ge.north + gn_route,
             2.0 * weight * dpsi,
             2.0 * weight * tr * ship.time_constant,
         ];

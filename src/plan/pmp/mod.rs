@@ -1500,7 +1500,13 @@ impl<'a> Search<'a> {
                 continue;
             }
             let mut tried = Vec::new();
-            for most in [SEED_LEGS, MAX_LEGS, LATTICE_FEW_LEGS] {
+            // Not in a replan (the daemon's): each cycle refines last cycle's
+            // layout, and ten legs would carry 21 unknowns through every
+            // warm solve after. (Through j = 34's replans, a ten-leg read
+            // at 20 s led to a warm replan 3.1 m short where a cold plan
+            // falls 0.3 m short.)
+            let most_legs = if self.replanning { MAX_LEGS } else { SEED_LEGS };
+            for most in [most_legs, MAX_LEGS, LATTICE_FEW_LEGS] {
                 let Some((layout, z)) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
                 if tried.contains(&layout) {
                     continue;
