@@ -421,6 +421,37 @@ fn a_long_return_to_the_route_is_held_as_long_as_it_takes() {
     }
 }
 
+/// Return-to-route where a target is beyond escape: the lattice seed runs
+/// there too (in course mode the plan is the escape, and the seed only
+/// costs time). 2061 (28 targets, 114.5 m short as dp) lost 2564 m of path
+/// where dp loses 635 m, and held-out 8052 (5 targets) 1738 m where dp loses
+/// 868 m. Now each falls no further short than dp (1 m slack) and loses
+/// less than 20 % more path (726 and 958 m: still 14 and 10 % above dp),
+/// as re-flown here.
+#[test]
+fn return_to_route_is_seeded_where_a_target_is_beyond_escape() {
+    use pontus::plan::dp::Dp;
+    for (seed, n) in [(2061u64, 28usize), (8052, 5)] {
+        let mut s = random_scenario(seed, n);
+        s.mode = Mode::ReturnToRoute;
+        let p = Problem::from_scenario(&s);
+        let ours = verify(&p, &plan(&p));
+        let dp = verify(&p, &Dp::default().plan(&p));
+        assert!(
+            ours.worst_shortfall <= dp.worst_shortfall + 1.0,
+            "{seed}: {:.1} m short, dp {:.1} m",
+            ours.worst_shortfall,
+            dp.worst_shortfall
+        );
+        assert!(
+            ours.path_loss <= 1.2 * dp.path_loss,
+            "{seed}: pmp {:.1} m, dp {:.1} m",
+            ours.path_loss,
+            dp.path_loss
+        );
+    }
+}
+
 /// Return-to-route against one or two targets: the lattice seed runs in
 /// every cold plan there. The search's first stage (out, and across back)
 /// missed dp's plans: j = 2 lost 1955 m of path where dp loses 1251 m, and

@@ -1448,8 +1448,9 @@ impl<'a> Search<'a> {
     ///   course: dp would cost j = 2 17 times its plan, and the families
     ///   find nothing better there.
     /// - Not where a target is beyond escape by more than PROBLEM.md's
-    ///   tolerance: the plan is the escape from it, asked less than dp asks
-    ///   it (on j = 34 the seed finds the same plan at three times the time).
+    ///   tolerance, to the course: the plan is the escape from it, asked
+    ///   less than dp asks it (on j = 34 the seed finds the same plan at
+    ///   three times the time). To the route it runs there too.
     /// - Not in a replan whose warm start stands (its full search runs as a
     ///   cold plan's, seed and all).
     ///
@@ -1464,8 +1465,12 @@ impl<'a> Search<'a> {
         let route = self.problem.mode == crate::scenario::Mode::ReturnToRoute;
         let long = route || self.encounter_end(self.problem.speed) > LONG_ENCOUNTER_S;
         // A target beyond escape by more than PROBLEM.md's tolerance is
-        // asked less than dp asks it: the plan is the escape from it.
-        let escape = self.escape_shortfall() > FEASIBILITY_TOLERANCE;
+        // asked less than dp asks it: the plan is the escape from it. Not in
+        // return-to-route mode, where the stages branch from fewer guesses:
+        // there the seed finds shorter ways round at the same shortfall
+        // (2061: 2564 -> 726 m, 114.5 m short as dp, which loses 635 m;
+        // 4011 13.1 -> 4.9 km).
+        let escape = self.escape_shortfall() > FEASIBILITY_TOLERANCE && !route;
         if !self.settings.lattice_seed || !(short || ((crowd || long) && !escape)) {
             return best;
         }
