@@ -20,6 +20,12 @@ fn plan(problem: &Problem) -> pontus::plan::Plan {
     Pmp::default().plan(problem)
 }
 
+/// `s` in return-to-route mode.
+fn to_the_route(mut s: Scenario) -> Problem {
+    s.mode = Mode::ReturnToRoute;
+    Problem::from_scenario(&s)
+}
+
 #[test]
 fn paper_j2_is_passed_safely_and_back_on_course() {
     let p = Problem::from_scenario(&scenario("lisowski2024-j2.toml"));
@@ -318,9 +324,7 @@ fn no_threat_means_no_manoeuvre() {
 
 #[test]
 fn return_to_route_comes_back_to_the_track() {
-    let mut s = scenario("lisowski2024-j2.toml");
-    s.mode = Mode::ReturnToRoute;
-    let p = Problem::from_scenario(&s);
+    let p = to_the_route(scenario("lisowski2024-j2.toml"));
     let plan = plan(&p);
     let c = verify(&p, &plan);
     assert!(plan.feasible);
@@ -342,11 +346,7 @@ fn return_to_route_comes_back_to_the_track() {
 #[test]
 fn return_to_route_plans_end_on_the_route() {
     use pontus::plan::dp::Dp;
-    let route = |seed: u64, n: usize| {
-        let mut s = random_scenario(seed, n);
-        s.mode = Mode::ReturnToRoute;
-        Problem::from_scenario(&s)
-    };
+    let route = |seed: u64, n: usize| to_the_route(random_scenario(seed, n));
     let held_out = [(3014u64, 19usize), (3033, 32), (3044, 29), (4073, 32)];
     // Where dp keeps every distance and pmp fell short.
     let kept = [2043u64, 2045, 2050];
@@ -377,9 +377,7 @@ fn return_to_route_plans_end_on_the_route() {
 fn return_to_route_samples_where_the_best_falls_short() {
     use pontus::plan::dp::Dp;
     for (seed, n) in [(8079u64, 34usize), (3067, 30), (8017, 40)] {
-        let mut s = random_scenario(seed, n);
-        s.mode = Mode::ReturnToRoute;
-        let p = Problem::from_scenario(&s);
+        let p = to_the_route(random_scenario(seed, n));
         let tol = 0.005 * p.safe_distance;
         let ours = verify(&p, &plan(&p));
         if seed == 8017 {
@@ -403,21 +401,8 @@ fn return_to_route_samples_where_the_best_falls_short() {
 /// distance with no more path than dp (1 % slack), as re-flown here.
 #[test]
 fn a_long_return_to_the_route_is_held_as_long_as_it_takes() {
-    use pontus::plan::dp::Dp;
     for (seed, n) in [(2033u64, 32usize), (3004, 29)] {
-        let mut s = random_scenario(seed, n);
-        s.mode = Mode::ReturnToRoute;
-        let p = Problem::from_scenario(&s);
-        let ours = verify(&p, &plan(&p));
-        let dp = verify(&p, &Dp::default().plan(&p));
-        let tol = 0.005 * p.safe_distance;
-        assert!(ours.worst_shortfall <= tol, "{seed}: {:.1} m short", ours.worst_shortfall);
-        assert!(
-            ours.path_loss <= 1.01 * dp.path_loss,
-            "{seed}: pmp {:.1} m, dp {:.1} m",
-            ours.path_loss,
-            dp.path_loss
-        );
+        assert_no_worse_than_dp_in(&to_the_route(random_scenario(seed, n)), &seed.to_string(), 0.01);
     }
 }
 
@@ -432,9 +417,7 @@ fn a_long_return_to_the_route_is_held_as_long_as_it_takes() {
 fn return_to_route_is_seeded_where_a_target_is_beyond_escape() {
     use pontus::plan::dp::Dp;
     for (seed, n) in [(2061u64, 28usize), (8052, 5)] {
-        let mut s = random_scenario(seed, n);
-        s.mode = Mode::ReturnToRoute;
-        let p = Problem::from_scenario(&s);
+        let p = to_the_route(random_scenario(seed, n));
         let ours = verify(&p, &plan(&p));
         let dp = verify(&p, &Dp::default().plan(&p));
         assert!(
@@ -461,29 +444,12 @@ fn return_to_route_is_seeded_where_a_target_is_beyond_escape() {
 /// more than dp.
 #[test]
 fn return_to_route_against_one_or_two_targets_is_seeded() {
-    use pontus::plan::dp::Dp;
-    let mut j2 = scenario("lisowski2024-j2.toml");
-    j2.mode = Mode::ReturnToRoute;
-    let mut cases = vec![j2];
-    for (seed, n) in [(5004u64, 1usize), (5048, 1)] {
-        let mut s = random_scenario(seed, n);
-        s.mode = Mode::ReturnToRoute;
-        cases.push(s);
-    }
-    for s in &cases {
-        let p = Problem::from_scenario(s);
-        let ours = verify(&p, &plan(&p));
-        let dp = verify(&p, &Dp::default().plan(&p));
-        let tol = 0.005 * p.safe_distance;
-        assert!(ours.worst_shortfall <= tol, "{}: {:.1} m short", s.name, ours.worst_shortfall);
-        assert!(
-            ours.path_loss <= 1.01 * dp.path_loss,
-            "{}: pmp {:.1} m, dp {:.1} m",
-            s.name,
-            ours.path_loss,
-            dp.path_loss
-        );
-        assert_the_search_alone_loses_more(&p, &s.name, dp.path_loss);
+    let cases = [scenario("lisowski2024-j2.toml"), random_scenario(5004, 1), random_scenario(5048, 1)];
+    for s in cases {
+        let name = s.name.clone();
+        let p = to_the_route(s);
+        let dp = assert_no_worse_than_dp_in(&p, &name, 0.01);
+        assert_the_search_alone_loses_more(&p, &name, dp);
     }
 }
 
@@ -531,20 +497,27 @@ fn a_crossing_of_the_course_is_found_where_it_passes_best() {
 /// every distance (PROBLEM.md's 0.5 % of Ds) as re-flown here, and pmp
 /// loses no more than `1 + slack` times dp's path.
 fn assert_no_worse_than_dp(seed: u64, n: usize, slack: f64) -> (Problem, f64) {
-    use pontus::plan::dp::Dp;
     let p = Problem::from_scenario(&random_scenario(seed, n));
-    let ours = verify(&p, &plan(&p));
-    let dp = verify(&p, &Dp::default().plan(&p));
+    let dp = assert_no_worse_than_dp_in(&p, &format!("seed {seed}"), slack);
+    (p, dp)
+}
+
+/// [`assert_no_worse_than_dp`] on `p` (named `label` in failures); returns
+/// dp's path loss.
+fn assert_no_worse_than_dp_in(p: &Problem, label: &str, slack: f64) -> f64 {
+    use pontus::plan::dp::Dp;
+    let ours = verify(p, &plan(p));
+    let dp = verify(p, &Dp::default().plan(p));
     let tol = 0.005 * p.safe_distance;
-    assert!(ours.worst_shortfall <= tol, "seed {seed}: {} m short", ours.worst_shortfall);
-    assert!(dp.worst_shortfall <= tol, "seed {seed}: dp {} m short", dp.worst_shortfall);
+    assert!(ours.worst_shortfall <= tol, "{label}: {} m short", ours.worst_shortfall);
+    assert!(dp.worst_shortfall <= tol, "{label}: dp {} m short", dp.worst_shortfall);
     assert!(
         ours.path_loss <= (1.0 + slack) * dp.path_loss,
-        "seed {seed}: pmp {:.1} m, dp {:.1} m",
+        "{label}: pmp {:.1} m, dp {:.1} m",
         ours.path_loss,
         dp.path_loss
     );
-    (p, dp.path_loss)
+    dp.path_loss
 }
 
 /// With the lattice seed off, pmp on `p` (named `label` in failures) loses
@@ -688,22 +661,10 @@ fn a_lattice_path_seeds_the_plan_where_dp_passes_better() {
 /// 611 m short; now every distance kept. Both re-flown here.
 #[test]
 fn a_lattice_path_short_after_the_elastic_steps_is_solved_hard() {
-    use pontus::plan::dp::Dp;
-    let mut s = random_scenario(4017, 40);
-    s.mode = Mode::ReturnToRoute;
-    let p = Problem::from_scenario(&s);
-    let ours = verify(&p, &plan(&p));
-    let dp = verify(&p, &Dp::default().plan(&p));
-    let tol = 0.005 * p.safe_distance;
-    assert!(ours.worst_shortfall <= tol, "4017: {:.1} m short", ours.worst_shortfall);
-    assert!(
-        ours.path_loss <= 1.01 * dp.path_loss,
-        "4017: pmp {:.1} m, dp {:.1} m",
-        ours.path_loss,
-        dp.path_loss
-    );
+    assert_no_worse_than_dp_in(&to_the_route(random_scenario(4017, 40)), "4017", 0.01);
     let p = Problem::from_scenario(&random_scenario(2073, 32));
     let ours = verify(&p, &plan(&p));
+    let tol = 0.005 * p.safe_distance;
     assert!(ours.worst_shortfall <= tol, "2073: {:.1} m short", ours.worst_shortfall);
 }
 
@@ -715,20 +676,7 @@ fn a_lattice_path_short_after_the_elastic_steps_is_solved_hard() {
 #[test]
 fn a_lattice_path_is_read_in_more_legs_than_the_search_builds() {
     assert_no_worse_than_dp(8011, 38, 0.01);
-    use pontus::plan::dp::Dp;
-    let mut s = random_scenario(2017, 40);
-    s.mode = Mode::ReturnToRoute;
-    let p = Problem::from_scenario(&s);
-    let ours = verify(&p, &plan(&p));
-    let dp = verify(&p, &Dp::default().plan(&p));
-    let tol = 0.005 * p.safe_distance;
-    assert!(ours.worst_shortfall <= tol, "2017: {:.1} m short", ours.worst_shortfall);
-    assert!(
-        ours.path_loss <= 1.01 * dp.path_loss,
-        "2017: pmp {:.1} m, dp {:.1} m",
-        ours.path_loss,
-        dp.path_loss
-    );
+    assert_no_worse_than_dp_in(&to_the_route(random_scenario(2017, 40)), "2017 to the route", 0.01);
 }
 
 /// Against one or two targets, a cold plan starts from dp's lattice path

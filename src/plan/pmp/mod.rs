@@ -1481,29 +1481,23 @@ impl<'a> Search<'a> {
         // 4005 lost 7.5 km where the full-speed seed loses 1.8 km; at full
         // speed only, 4038 lost 10.9 km, 0.6 m short, where dp's slower path
         // seeds 6.9 km that keep every distance.)
-        let fast = match self.dp_paths.0.take() {
-            Some(path) => path,
-            None => {
-                let speeds = std::mem::take(&mut dp.config.speed_fractions);
-                let path = dp.plan(self.problem);
-                dp.config.speed_fractions = speeds;
-                path
+        let problem = self.problem;
+        let fast = self.dp_paths.0.get_or_insert_with(|| {
+            let speeds = std::mem::take(&mut dp.config.speed_fractions);
+            let path = dp.plan(problem);
+            dp.config.speed_fractions = speeds;
+            path
+        });
+        let mut paths = vec![fast.clone()];
+        if short || !fast.feasible {
+            let path = self.dp_paths.1.get_or_insert_with(|| dp.plan(problem));
+            if path.speed != paths[0].speed {
+                paths.push(path.clone());
             }
-        };
-        let mut paths = vec![fast];
-        if short || !paths[0].feasible {
-            let path = match self.dp_paths.1.take() {
-                Some(path) => path,
-                None => dp.plan(self.problem),
-            };
-            paths.push(path);
         }
         let mut best = best;
         let mut seeded = false;
-        for (k, path) in paths.iter().enumerate() {
-            if k > 0 && path.speed == paths[0].speed {
-                continue;
-            }
+        for path in &paths {
             let mut tried = Vec::new();
             // Not in a replan (the daemon's): each cycle refines last cycle's
             // layout, and ten legs would carry 21 unknowns through every
@@ -1554,8 +1548,6 @@ impl<'a> Search<'a> {
                 }
             }
         }
-        let mut paths = paths.into_iter();
-        self.dp_paths = (paths.next(), paths.next());
         // The seed's plan refined as the stages' is: boundary arcs, then
         // the tail (on the three seeded families, 0.1 % less path in all
         // and up to 2.7 % on one plan, none worse).
