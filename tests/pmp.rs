@@ -775,6 +775,41 @@ fn the_best_effort_ranks_the_largest_shortfall_against_dreq() {
     assert!(ours.path_loss <= 1.01 * dp.path_loss, "pmp {:.1} m, dp {:.1} m", ours.path_loss, dp.path_loss);
 }
 
+/// Where no way past a target beyond escape keeps the rest at Dreq (the
+/// shortfalls interact), dp's paths are solved for the least largest
+/// shortfall against Dreq too, not only ranked against what the escapes
+/// leave. Held out, 9051 (38 targets; 36 starts inside Ds, its escape alone
+/// 339.8 m short): pmp fell 358.8 m short to the course, 358.1 m to the
+/// route, with 6.8 and 8.9 km of path, where dp falls 339.7 and 340.2 m
+/// short with 2.4 km; 2022 to the route 20.7 m short, dp 18.6 m. Now each
+/// largest shortfall, as re-flown here, is within 0.5 m of dp's, and on
+/// 9051 with no more path (1 % slack).
+#[test]
+fn where_the_shortfalls_interact_dp_paths_are_solved_against_dreq() {
+    use pontus::plan::dp::Dp;
+    let course = |seed, n| Problem::from_scenario(&random_scenario(seed, n));
+    let cases = [
+        ("9051", course(9051, 38), true),
+        ("9051 to the route", to_the_route(random_scenario(9051, 38)), true),
+        ("2022 to the route", to_the_route(random_scenario(2022, 35)), false),
+    ];
+    for (label, p, as_short) in cases {
+        let ours = verify(&p, &plan(&p));
+        let dp = verify(&p, &Dp::default().plan(&p));
+        assert!(dp.worst_shortfall > 0.005 * p.safe_distance, "{label}: dp keeps every distance");
+        assert!(
+            ours.worst_shortfall <= dp.worst_shortfall + 0.5,
+            "{label}: pmp {:.1} m short, dp {:.1} m",
+            ours.worst_shortfall,
+            dp.worst_shortfall
+        );
+        if as_short {
+            let (a, b) = (ours.path_loss, dp.path_loss);
+            assert!(a <= 1.01 * b, "{label}: pmp {a:.1} m, dp {b:.1} m");
+        }
+    }
+}
+
 /// Where slowing a little makes a target's escape worse (the encounter
 /// changes: it then crosses ahead instead of astern), slower speeds are
 /// still looked at: on the family's 2050 (31 targets) the escape from one

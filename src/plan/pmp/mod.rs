@@ -1561,6 +1561,31 @@ impl<'a> Search<'a> {
         best
     }
 
+    /// dp's paths of this plan (where the lattice seed ran), each read as
+    /// legs and solved for the least largest shortfall against what is
+    /// asked now.
+    fn lattice_against_dreq(&mut self) -> Vec<Outcome> {
+        let paths: Vec<Plan> = [&self.dp_paths.0, &self.dp_paths.1].into_iter().flatten().cloned().collect();
+        let most_legs = if self.replanning { MAX_LEGS } else { SEED_LEGS };
+        let mut out = Vec::new();
+        for path in &paths {
+            let mut tried = Vec::new();
+            for most in [most_legs, MAX_LEGS, LATTICE_FEW_LEGS] {
+                let Some((layout, z)) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
+                if tried.contains(&layout) {
+                    continue;
+                }
+                tried.push(layout);
+                let mut spec = self.spec(layout, path.speed);
+                spec.shortfall_first = true;
+                spec.max_iterations = GRADED_ITERATIONS;
+                spec.restarts = RESTARTS;
+                out.push(self.solve_one(&spec, &z));
+            }
+        }
+        out
+    }
+
     /// No plan keeps every distance: the largest shortfall first, then the
     /// path loss with only the targets that set it allowed that shortfall.
     fn best_effort(&mut self, o: Outcome) -> Outcome {
@@ -1592,7 +1617,19 @@ impl<'a> Search<'a> {
             let absolute = Outcome { worst, path_loss, ..base.clone() };
             spec.shortfall_first = true;
             spec.restarts = RESTARTS;
-            let a = self.solve_one(&spec, &base.z);
+            let mut a = self.solve_one(&spec, &base.z);
+            // dp's paths too, read as legs and solved against Dreq: the
+            // lattice seed ranked them against what the escapes leave, where
+            // a plan boxed in by a little beyond them ranks first, however
+            // far beyond Dreq its other targets fall. (Held out, 9051: a
+            // target beyond escape by 339.8 m, and three more that no way
+            // past it keeps at Dreq; pmp fell 358.8 m short where dp's path
+            // falls 339.7 m short.)
+            for o in self.lattice_against_dreq() {
+                if better(&o, &a, self.tol) {
+                    a = o;
+                }
+            }
             if better(&a, &absolute, self.tol) {
                 base = a;
                 relaxed = Some(asked);

@@ -293,18 +293,23 @@ impl<'a> Spec<'a> {
             let g = (0..n).map(|i| if i < nl { e.d[i] / ds } else { 0.0 }).collect();
             cons.push(Constraint { key: Key::Route, c, grad: g, equality: true });
         }
-        for i in 0..n {
+        // A bound's unit vector is built only where the bound is near (the
+        // upper bound's zeros negative, as negating the unit made them).
+        let unit = |i: usize, sign: f64| {
+            let mut e = vec![0.0 * sign; n];
+            e[i] = sign;
+            e
+        };
+        for (i, &zi) in z.iter().enumerate().take(n) {
             let (lo, hi) = self.bounds(i);
-            let mut e = vec![0.0; n];
-            e[i] = 1.0;
-            if z[i] - lo < WATCH {
-                cons.push(Constraint { key: Key::Lower(i), c: z[i] - lo, grad: e.clone(), equality: false });
+            if zi - lo < WATCH {
+                cons.push(Constraint { key: Key::Lower(i), c: zi - lo, grad: unit(i, 1.0), equality: false });
             }
-            if hi - z[i] < WATCH {
+            if hi - zi < WATCH {
                 cons.push(Constraint {
                     key: Key::Upper(i),
-                    c: hi - z[i],
-                    grad: e.iter().map(|x| -x).collect(),
+                    c: hi - zi,
+                    grad: unit(i, -1.0),
                     equality: false,
                 });
             }
