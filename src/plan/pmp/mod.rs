@@ -1367,7 +1367,7 @@ impl<'a> Search<'a> {
             self.relax(&chosen);
             let o = self.at_speed(speed);
             if o.worst <= self.tol {
-                return o;
+                return self.within_tolerance(o, &chosen);
             }
             // The other targets' shortfalls add to the escape's at full
             // speed (boxed in): the speed-change branch from there.
@@ -1393,6 +1393,41 @@ impl<'a> Search<'a> {
         }
         let full = self.at_speed(v0);
         self.slow_down(full)
+    }
+
+    /// `o`, planned at full speed with each target beyond escape asked its
+    /// escape's limit (`bounds`, forgiven as within PROBLEM.md's tolerance);
+    /// or, where `o` as flown falls short of Dreq by more than the tolerance
+    /// (the planning margin and the ranking tolerance on top of the escape's
+    /// shortfall), the first plan at a slower speed whose escapes reach more
+    /// that is within it. Held out, 10033: the escape from a target inside
+    /// Ds fell 8.4 m short at full speed, and the plan 11.0 m short as
+    /// flown; at 3/4 speed every distance is kept. (Asked of every plan
+    /// forgiven a lead, the slower speeds cost 2043 2.5 times its path,
+    /// where its plan at full speed is within the tolerance.)
+    fn within_tolerance(&mut self, o: Outcome, bounds: &[f64]) -> Outcome {
+        let v0 = self.problem.speed;
+        let lead = |b: &[f64]| b.iter().copied().fold(0.0, f64::max);
+        let beyond = |s: &Self, o: &Outcome| {
+            Spec::new(s.problem, o.layout, o.speed).score_rows(&o.z).0 > FEASIBILITY_TOLERANCE
+        };
+        let forgiven = lead(bounds) > 0.0 && lead(bounds) <= FEASIBILITY_TOLERANCE;
+        if o.speed != v0 || !forgiven || !beyond(self, &o) {
+            return o;
+        }
+        for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
+            let b = self.escape_bounds(v0 * f);
+            if lead(&b) >= lead(bounds) {
+                continue;
+            }
+            self.relax(&b);
+            let slower = self.at_speed(v0 * f);
+            if slower.worst <= self.tol && !beyond(self, &slower) {
+                return slower;
+            }
+        }
+        self.relax(bounds);
+        o
     }
 
     /// The speed-change branch from the best plan at full speed, while it
