@@ -679,6 +679,27 @@ fn a_lattice_path_is_read_in_more_legs_than_the_search_builds() {
     assert_no_worse_than_dp_in(&to_the_route(random_scenario(2017, 40)), "2017 to the route", 0.01);
 }
 
+/// Where the solves from dp's path read by heading end behind that path,
+/// its track is read as straight legs too (a lattice path zigzags between
+/// its grid's directions). Held out, 12032 (25 targets): 3578 m of path
+/// where dp's loses 3460 m; the family's 2016 (33), both about 610.8 m
+/// short, 3029 m where dp's loses 2040 m. Now each is within 1 % of dp's
+/// path at no larger shortfall, re-flown here.
+#[test]
+fn a_zigzag_lattice_path_is_read_by_its_track() {
+    use pontus::plan::dp::Dp;
+    assert_no_worse_than_dp(12032, 25, 0.01);
+    let p = Problem::from_scenario(&random_scenario(2016, 33));
+    let (ours, dp) = (verify(&p, &plan(&p)), verify(&p, &Dp::default().plan(&p)));
+    assert!(
+        ours.worst_shortfall <= dp.worst_shortfall + 0.5,
+        "{:.1} m short, dp {:.1} m",
+        ours.worst_shortfall,
+        dp.worst_shortfall
+    );
+    assert!(ours.path_loss <= 1.01 * dp.path_loss, "pmp {:.1} m, dp {:.1} m", ours.path_loss, dp.path_loss);
+}
+
 /// Against one or two targets, a cold plan starts from dp's lattice path
 /// too where the encounter is long (on the heading held, the last target
 /// that comes within Dreq out of it again after 1000 s or more). On 5113 (two targets, 8 and 13 nm off, crossing
@@ -836,7 +857,9 @@ fn slower_speeds_are_looked_at_where_slowing_a_little_loses() {
 fn a_forgiven_escape_that_ends_beyond_the_tolerance_is_planned_slower() {
     use pontus::plan::dp::Dp;
     let s = random_scenario(10033, 32);
-    for (label, p) in [("to the course", Problem::from_scenario(&s)), ("to the route", to_the_route(s.clone()))] {
+    for (label, p) in
+        [("to the course", Problem::from_scenario(&s)), ("to the route", to_the_route(s.clone()))]
+    {
         let ours = plan(&p);
         let (c, dp) = (verify(&p, &ours), verify(&p, &Dp::default().plan(&p)));
         assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{label}: {:.1} m short", c.worst_shortfall);

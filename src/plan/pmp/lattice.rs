@@ -10,7 +10,10 @@
 //! missed the thread. Its path is a chain of straight legs joined by turns, which is
 //! the maximum principle's form too; read as a [`Layout`] and its `z`, it
 //! is one more initial guess, and the shooting then finds the extremal of
-//! that structure (the lattice's legs pulled to their touches).
+//! that structure (the lattice's legs pulled to their touches). Where the
+//! solves from it end behind dp's own path, its track is read as straight
+//! legs too ([`track_legs_of`]): a lattice path zigzags between its grid's
+//! directions.
 
 use super::manoeuvre::{HOLD_UNIT, Layout, STEADY_RATE};
 use crate::model::Sample;
@@ -116,6 +119,80 @@ pub fn legs_of(problem: &Problem, rows: &[Sample], most_legs: usize) -> Option<(
     Some((layout, z))
 }
 
+/// Largest distance (m) of dp's track from the straight legs read off it.
+const TRACK_TOLERANCE_M: f64 = 10.0;
+
+/// The track of a path flown in `rows` at `speed` as at most `most_legs`
+/// straight legs (Douglas and Peucker's simplification, split where the
+/// track strays furthest until it is within 10 m of it): the
+/// wait on the present heading first, as [`legs_of`] reads it, then each
+/// straight leg at its heading, held as long as the ship takes to cover it.
+/// A lattice path zigzags between its grid's directions where the optimum
+/// runs straight; read by heading, the zigzag's legs join into headings
+/// the track does not go.
+pub fn track_legs_of(
+    problem: &Problem,
+    rows: &[Sample],
+    speed: f64,
+    most_legs: usize,
+) -> Option<(Layout, Vec<f64>)> {
+    if rows.len() < 3 || most_legs == 0 || speed.is_nan() || speed <= 0.0 {
+        return None;
+    }
+    let steady = problem.start.r.abs() <= STEADY_RATE;
+    let present = wrap_pi(problem.start.psi - problem.course);
+    let heading = |s: &Sample| wrap_pi(s.state.psi - problem.course);
+    let at_rest = |s: &Sample| s.rudder == 0.0 && s.state.r.abs() < STEADY_RATE;
+    // The wait: steady on the present heading from the start.
+    let mut a = 0;
+    if steady {
+        while a + 1 < rows.len() && at_rest(&rows[a]) && (heading(&rows[a]) - present).abs() < SAME_HEADING {
+            a += 1;
+        }
+    }
+    // The return: the last stretch on the course.
+    let mut b = rows.len() - 1;
+    while b > a && at_rest(&rows[b]) && heading(&rows[b]).abs() < ON_COURSE {
+        b -= 1;
+    }
+    if b <= a + 1 {
+        return None;
+    }
+    let pos = |i: usize| rows[i].state.pos;
+    let stray = |i0: usize, i1: usize| -> (f64, usize) {
+        let (p0, d) = (pos(i0), pos(i1) - pos(i0));
+        let len = d.norm();
+        (i0 + 1..i1)
+            .map(|i| {
+                let q = pos(i) - p0;
+                let off = if len > 1e-9 { (q.cross(d) / len).abs() } else { q.norm() };
+                (off, i)
+            })
+            .fold((0.0, i0), |m, x| if x.0 > m.0 { x } else { m })
+    };
+    let mut cuts = vec![a, b];
+    while cuts.len() <= most_legs {
+        let (off, at) =
+            cuts.windows(2).map(|w| stray(w[0], w[1])).fold((0.0, 0), |m, x| if x.0 > m.0 { x } else { m });
+        if off < TRACK_TOLERANCE_M {
+            break;
+        }
+        let k = cuts.partition_point(|&c| c < at);
+        cuts.insert(k, at);
+    }
+    let layout = Layout::legs(steady, cuts.len() - 1);
+    let mut z = Vec::with_capacity(layout.len());
+    if steady {
+        z.push(rows[a].t / HOLD_UNIT);
+    }
+    for w in cuts.windows(2) {
+        let d = pos(w[1]) - pos(w[0]);
+        let leg = wrap_pi(d.east.atan2(d.north) - problem.course);
+        z.extend([leg, (d.norm() / speed - TURN_S).max(0.0) / HOLD_UNIT]);
+    }
+    Some((layout, z))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -190,6 +267,51 @@ mod tests {
         assert_eq!(layout, Layout::legs(false, 1));
         assert!((z[0].to_degrees() - 25.0).abs() < 1e-9, "{z:?}");
         assert!((z[1] - 1.9).abs() < 1e-9, "{z:?}");
+    }
+
+    /// Rows flown at `speed` from the origin along `legs` (heading in
+    /// degrees off the course 0, seconds), each held at rest, then the
+    /// course for 100 s.
+    fn track(legs: &[(f64, f64)], speed: f64) -> Vec<Sample> {
+        let mut out = Vec::new();
+        let (mut t, mut pos) = (0.0, Vec2::new(0.0, 0.0));
+        for &(deg, secs) in legs.iter().chain([(0.0, 100.0)].iter()) {
+            let psi = f64::to_radians(deg);
+            for _ in 0..(secs as usize) {
+                out.push(Sample { t, state: ShipState { pos, psi, r: 0.0 }, rudder: 0.0 });
+                pos += Vec2::velocity(speed, psi);
+                t += 1.0;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_zigzag_track_is_read_as_the_straight_leg_it_makes_good() {
+        let p = problem();
+        // 60 s on the course, then 25 and 5 deg by turns, 5 s each, for 100 s:
+        // the track strays less than the tolerance from the line it makes
+        // good, 15 deg (read by heading, a zigzag of a lattice's unequal
+        // stretches joins into other headings).
+        let mut legs = vec![(0.0, 60.0)];
+        for _ in 0..10 {
+            legs.extend([(25.0, 5.0), (5.0, 5.0)]);
+        }
+        let rows = track(&legs, 10.0);
+        let (layout, z) = track_legs_of(&p, &rows, 10.0, 7).expect("legs");
+        assert_eq!(layout, Layout::legs(true, 1), "{z:?}");
+        assert!((z[0] - 0.6).abs() < 1e-9, "the wait: {z:?}");
+        assert!((z[1].to_degrees() - 15.0).abs() < 0.5, "heading {:.2} deg", z[1].to_degrees());
+        // Held as long as the ship takes to make the line good, less a turn.
+        let made_good = 100.0 * 10.0 * 10f64.to_radians().cos();
+        assert!((z[2] * HOLD_UNIT + TURN_S - made_good / 10.0).abs() < 2.0, "{z:?}");
+        // A track that bends is split where it strays furthest: at the bend.
+        let rows = track(&[(0.0, 60.0), (30.0, 600.0), (-30.0, 600.0)], 10.0);
+        let (layout, z) = track_legs_of(&p, &rows, 10.0, 7).expect("legs");
+        assert_eq!(layout, Layout::legs(true, 2), "{z:?}");
+        assert!((z[1].to_degrees() - 30.0).abs() < 0.5 && (z[3].to_degrees() + 30.0).abs() < 0.5, "{z:?}");
+        // On the course throughout: nothing to read.
+        assert!(track_legs_of(&p, &track(&[(0.0, 600.0)], 10.0), 10.0, 7).is_none());
     }
 
     #[test]

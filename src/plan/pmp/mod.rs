@@ -1533,50 +1533,33 @@ impl<'a> Search<'a> {
         let mut best = best;
         let mut seeded = false;
         for path in &paths {
-            let mut tried = Vec::new();
             // Not in a replan (the daemon's): each cycle refines last cycle's
             // layout, and ten legs would carry 21 unknowns through every
             // warm solve after. (Through j = 34's replans, a ten-leg read
             // at 20 s led to a warm replan 3.1 m short where a cold plan
             // falls 0.3 m short.)
             let most_legs = if self.replanning { MAX_LEGS } else { SEED_LEGS };
-            for most in [most_legs, MAX_LEGS, LATTICE_FEW_LEGS] {
-                let Some((layout, z)) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
-                if tried.contains(&layout) {
-                    continue;
+            for (layout, z) in self.lattice_reads(path, most_legs) {
+                let o = self.solve_read(layout, path.speed, &z);
+                if better(&o, &best, self.tol) {
+                    best = o;
+                    seeded = true;
                 }
-                tried.push(layout);
-                let mut spec = self.spec(layout, path.speed);
-                spec.max_iterations = GRADED_ITERATIONS;
-                spec.restarts = RESTARTS;
-                let mut o = self.solve(&spec, &z);
-                // Short still, the hard solve straight from the lattice's
-                // legs: the elastic phase's few steps may end far short
-                // (4017 to the route: 195 m, where the hard solve from the
-                // same guess keeps every distance with 3068 m of path; it
-                // lost 23.3 km, dp 3346 m). In course mode 2073 now keeps
-                // every distance (237 m short before, dp 611 m).
-                if o.worst > self.tol {
-                    let h = self.solve_one(&spec, &z);
-                    if better(&h, &o, self.tol) {
-                        o = h;
-                    }
-                }
-                // Short even so, the elastic phase carried on from there
-                // with all its iterations, and the hard solve from where it
-                // ends (2022 to the course: 8873 -> 5037 m of path, at dp's
-                // 18.6 m short; 3027 to the route 191 -> 123 m short).
-                if o.worst > self.tol {
-                    let mut elastic = spec.clone();
-                    elastic.shortfall_first = true;
-                    let e = self.solve_one(&elastic, &o.z);
-                    let h = self.solve_one(&spec, &e.z);
-                    for c in [e, h] {
-                        if better(&c, &o, self.tol) {
-                            o = c;
-                        }
-                    }
-                }
+            }
+            // Still behind dp's own path (short, or losing more path than
+            // it), its track read as straight legs too: a lattice path
+            // zigzags between its grid's directions, and read by heading the
+            // zigzag joins into headings the track does not go. Held out,
+            // 12032 (25 targets): the reads by heading solved to 3738 m of
+            // path where dp's path loses 3460 m; from its track, 3470 m. On
+            // the seeded family's 2011 (38) the track of dp's full-speed
+            // path, 3491 m and short, seeds 4191 m keeping every distance
+            // (7398 m before; dp's own plan 9088 m). (Asked in every seeded
+            // plan, it cost j = 18 half as much again, for the same plan.)
+            let behind = best.worst > self.tol || best.path_loss > path.path_loss;
+            let track = || lattice::track_legs_of(self.problem, &path.rows, path.speed, most_legs);
+            if let Some((layout, z)) = behind.then(track).flatten() {
+                let o = self.solve_read(layout, path.speed, &z);
                 if better(&o, &best, self.tol) {
                     best = o;
                     seeded = true;
@@ -1596,6 +1579,57 @@ impl<'a> Search<'a> {
         best
     }
 
+    /// A read of dp's path (`layout`, `z`, at `speed`) solved with many
+    /// iterations; where it ends short, solved hard from the read, then the
+    /// elastic phase carried on from there.
+    fn solve_read(&mut self, layout: Layout, speed: f64, z: &[f64]) -> Outcome {
+        let mut spec = self.spec(layout, speed);
+        spec.max_iterations = GRADED_ITERATIONS;
+        spec.restarts = RESTARTS;
+        let mut o = self.solve(&spec, z);
+        // Short still, the hard solve straight from the lattice's
+        // legs: the elastic phase's few steps may end far short
+        // (4017 to the route: 195 m, where the hard solve from the
+        // same guess keeps every distance with 3068 m of path; it
+        // lost 23.3 km, dp 3346 m). In course mode 2073 now keeps
+        // every distance (237 m short before, dp 611 m).
+        if o.worst > self.tol {
+            let h = self.solve_one(&spec, z);
+            if better(&h, &o, self.tol) {
+                o = h;
+            }
+        }
+        // Short even so, the elastic phase carried on from there
+        // with all its iterations, and the hard solve from where it
+        // ends (2022 to the course: 8873 -> 5037 m of path, at dp's
+        // 18.6 m short; 3027 to the route 191 -> 123 m short).
+        if o.worst > self.tol {
+            let mut elastic = spec.clone();
+            elastic.shortfall_first = true;
+            let e = self.solve_one(&elastic, &o.z);
+            let h = self.solve_one(&spec, &e.z);
+            for c in [e, h] {
+                if better(&c, &o, self.tol) {
+                    o = c;
+                }
+            }
+        }
+        o
+    }
+
+    /// dp's `path` read as legs by heading: in at most `most_legs`,
+    /// [`MAX_LEGS`] and [`LATTICE_FEW_LEGS`] (each layout once).
+    fn lattice_reads(&self, path: &Plan, most_legs: usize) -> Vec<(Layout, Vec<f64>)> {
+        let mut reads: Vec<(Layout, Vec<f64>)> = Vec::new();
+        for most in [most_legs, MAX_LEGS, LATTICE_FEW_LEGS] {
+            let Some(read) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
+            if reads.iter().all(|r| r.0 != read.0) {
+                reads.push(read);
+            }
+        }
+        reads
+    }
+
     /// dp's paths of this plan (where the lattice seed ran), each read as
     /// legs and solved for the least largest shortfall against what is
     /// asked now.
@@ -1604,13 +1638,9 @@ impl<'a> Search<'a> {
         let most_legs = if self.replanning { MAX_LEGS } else { SEED_LEGS };
         let mut out = Vec::new();
         for path in &paths {
-            let mut tried = Vec::new();
-            for most in [most_legs, MAX_LEGS, LATTICE_FEW_LEGS] {
-                let Some((layout, z)) = lattice::legs_of(self.problem, &path.rows, most) else { continue };
-                if tried.contains(&layout) {
-                    continue;
-                }
-                tried.push(layout);
+            let mut reads = self.lattice_reads(path, most_legs);
+            reads.extend(lattice::track_legs_of(self.problem, &path.rows, path.speed, most_legs));
+            for (layout, z) in reads {
                 let mut spec = self.spec(layout, path.speed);
                 spec.shortfall_first = true;
                 spec.max_iterations = GRADED_ITERATIONS;
