@@ -851,8 +851,9 @@ fn slower_speeds_are_looked_at_where_slowing_a_little_loses() {
 /// 10033 (32 targets; target 5 starts inside Ds) has an escape 8.4 m short
 /// at full speed, and the plan fell 11.0 m short (0.5 % of Ds is 9.26 m)
 /// where dp keeps every distance at 3/4 speed. Now it keeps every distance
-/// too, to the course and to the route, re-flown here, slower, with at
-/// most 10 % more path than dp (6583 m against 5997 m to the course).
+/// too, to the course and to the route, re-flown here, slower, seeded by
+/// dp's path at that speed, with no more path than dp (1 % slack; 5940 m
+/// against 5997 m to the course).
 #[test]
 fn a_forgiven_escape_that_ends_beyond_the_tolerance_is_planned_slower() {
     use pontus::plan::dp::Dp;
@@ -864,7 +865,12 @@ fn a_forgiven_escape_that_ends_beyond_the_tolerance_is_planned_slower() {
         let (c, dp) = (verify(&p, &ours), verify(&p, &Dp::default().plan(&p)));
         assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{label}: {:.1} m short", c.worst_shortfall);
         assert!(ours.speed < p.speed, "{label}: at full speed");
-        assert!(c.path_loss <= 1.1 * dp.path_loss, "{label}: {:.1} m, dp {:.1} m", c.path_loss, dp.path_loss);
+        assert!(
+            c.path_loss <= 1.01 * dp.path_loss,
+            "{label}: {:.1} m, dp {:.1} m",
+            c.path_loss,
+            dp.path_loss
+        );
     }
 }
 

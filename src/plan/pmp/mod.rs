@@ -1524,7 +1524,11 @@ impl<'a> Search<'a> {
             path
         });
         let mut paths = vec![fast.clone()];
-        if short || !fast.feasible {
+        // And where the search's plan is slower (its escapes clear there):
+        // dp's full-speed path within the tolerance seeds only full-speed
+        // plans (held out, 10033 at 3/4 speed: 6583 m of path, dp 5997 m;
+        // seeded by dp's path at that speed, 5940 m).
+        if short || !fast.feasible || best.speed != problem.speed {
             let path = self.dp_paths.1.get_or_insert_with(|| dp.plan(problem));
             if path.speed != paths[0].speed {
                 paths.push(path.clone());
