@@ -1635,8 +1635,8 @@ impl<'a> Search<'a> {
     }
 
     /// dp's paths of this plan (where the lattice seed ran), each read as
-    /// legs and solved for the least largest shortfall against what is
-    /// asked now.
+    /// legs (by heading, and by its track) and solved for the least largest
+    /// shortfall against what is asked now.
     fn lattice_against_dreq(&mut self) -> Vec<Outcome> {
         let paths: Vec<Plan> = [&self.dp_paths.0, &self.dp_paths.1].into_iter().flatten().cloned().collect();
         let most_legs = if self.replanning { MAX_LEGS } else { SEED_LEGS };
