@@ -1591,22 +1591,22 @@ impl<'a> Search<'a> {
         spec.max_iterations = GRADED_ITERATIONS;
         spec.restarts = RESTARTS;
         let mut o = self.solve(&spec, z);
-        // Short still, the hard solve straight from the lattice's
-        // legs: the elastic phase's few steps may end far short
-        // (4017 to the route: 195 m, where the hard solve from the
-        // same guess keeps every distance with 3068 m of path; it
-        // lost 23.3 km, dp 3346 m). In course mode 2073 now keeps
-        // every distance (237 m short before, dp 611 m).
+        // Short still, the hard solve straight from the lattice's legs: the
+        // elastic phase's few steps may end far short (4017 to the route:
+        // 195 m, where the hard solve from the same guess keeps every
+        // distance with 3068 m of path; it lost 23.3 km, dp 3346 m). In
+        // course mode 2073 now keeps every distance (237 m short before, dp
+        // 611 m).
         if o.worst > self.tol {
             let h = self.solve_one(&spec, z);
             if better(&h, &o, self.tol) {
                 o = h;
             }
         }
-        // Short even so, the elastic phase carried on from there
-        // with all its iterations, and the hard solve from where it
-        // ends (2022 to the course: 8873 -> 5037 m of path, at dp's
-        // 18.6 m short; 3027 to the route 191 -> 123 m short).
+        // Short even so, the elastic phase carried on from there with all
+        // its iterations, and the hard solve from where it ends (2022 to the
+        // course: 8873 -> 5037 m of path, at dp's 18.6 m short; 3027 to the
+        // route 191 -> 123 m short).
         if o.worst > self.tol {
             let mut elastic = spec.clone();
             elastic.shortfall_first = true;
