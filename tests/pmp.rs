@@ -415,23 +415,8 @@ fn a_long_return_to_the_route_is_held_as_long_as_it_takes() {
 /// as re-flown here.
 #[test]
 fn return_to_route_is_seeded_where_a_target_is_beyond_escape() {
-    use pontus::plan::dp::Dp;
     for (seed, n) in [(2061u64, 28usize), (8052, 5)] {
-        let p = to_the_route(random_scenario(seed, n));
-        let ours = verify(&p, &plan(&p));
-        let dp = verify(&p, &Dp::default().plan(&p));
-        assert!(
-            ours.worst_shortfall <= dp.worst_shortfall + 1.0,
-            "{seed}: {:.1} m short, dp {:.1} m",
-            ours.worst_shortfall,
-            dp.worst_shortfall
-        );
-        assert!(
-            ours.path_loss <= 1.2 * dp.path_loss,
-            "{seed}: pmp {:.1} m, dp {:.1} m",
-            ours.path_loss,
-            dp.path_loss
-        );
+        assert_as_short_as_dp(&to_the_route(random_scenario(seed, n)), &seed.to_string(), 1.0, Some(1.2));
     }
 }
 
@@ -518,6 +503,31 @@ fn assert_no_worse_than_dp_in(p: &Problem, label: &str, slack: f64) -> f64 {
         dp.path_loss
     );
     dp.path_loss
+}
+
+/// Where both fall short: pmp on `p` (named `label` in failures), re-flown,
+/// is no more than `slack_m` further short than dp, and where `path_factor`
+/// is given loses at most that times dp's path. Returns dp's check.
+fn assert_as_short_as_dp(
+    p: &Problem,
+    label: &str,
+    slack_m: f64,
+    path_factor: Option<f64>,
+) -> common::Checked {
+    use pontus::plan::dp::Dp;
+    let ours = verify(p, &plan(p));
+    let dp = verify(p, &Dp::default().plan(p));
+    assert!(
+        ours.worst_shortfall <= dp.worst_shortfall + slack_m,
+        "{label}: pmp {:.1} m short, dp {:.1} m",
+        ours.worst_shortfall,
+        dp.worst_shortfall
+    );
+    if let Some(k) = path_factor {
+        let (a, b) = (ours.path_loss, dp.path_loss);
+        assert!(a <= k * b, "{label}: pmp {a:.1} m, dp {b:.1} m");
+    }
+    dp
 }
 
 /// With the lattice seed off, pmp on `p` (named `label` in failures) loses
@@ -687,17 +697,8 @@ fn a_lattice_path_is_read_in_more_legs_than_the_search_builds() {
 /// path at no larger shortfall, re-flown here.
 #[test]
 fn a_zigzag_lattice_path_is_read_by_its_track() {
-    use pontus::plan::dp::Dp;
     assert_no_worse_than_dp(12032, 25, 0.01);
-    let p = Problem::from_scenario(&random_scenario(2016, 33));
-    let (ours, dp) = (verify(&p, &plan(&p)), verify(&p, &Dp::default().plan(&p)));
-    assert!(
-        ours.worst_shortfall <= dp.worst_shortfall + 0.5,
-        "{:.1} m short, dp {:.1} m",
-        ours.worst_shortfall,
-        dp.worst_shortfall
-    );
-    assert!(ours.path_loss <= 1.01 * dp.path_loss, "pmp {:.1} m, dp {:.1} m", ours.path_loss, dp.path_loss);
+    assert_as_short_as_dp(&Problem::from_scenario(&random_scenario(2016, 33)), "2016", 0.5, Some(1.01));
 }
 
 /// Against one or two targets, a cold plan starts from dp's lattice path
@@ -783,17 +784,8 @@ fn the_best_effort_goes_on_past_a_stall() {
 /// basin (5037 m of path; 8873 m before, dp 5113 m).
 #[test]
 fn the_best_effort_ranks_the_largest_shortfall_against_dreq() {
-    use pontus::plan::dp::Dp;
     let p = Problem::from_scenario(&random_scenario(2022, 35));
-    let ours = verify(&p, &plan(&p));
-    let dp = verify(&p, &Dp::default().plan(&p));
-    assert!(
-        ours.worst_shortfall <= dp.worst_shortfall + 1.0,
-        "pmp {:.1} m short, dp {:.1} m",
-        ours.worst_shortfall,
-        dp.worst_shortfall
-    );
-    assert!(ours.path_loss <= 1.01 * dp.path_loss, "pmp {:.1} m, dp {:.1} m", ours.path_loss, dp.path_loss);
+    assert_as_short_as_dp(&p, "2022", 1.0, Some(1.01));
 }
 
 /// Where no way past a target beyond escape keeps the rest at Dreq (the
@@ -807,27 +799,15 @@ fn the_best_effort_ranks_the_largest_shortfall_against_dreq() {
 /// 9051 with no more path (1 % slack).
 #[test]
 fn where_the_shortfalls_interact_dp_paths_are_solved_against_dreq() {
-    use pontus::plan::dp::Dp;
     let course = |seed, n| Problem::from_scenario(&random_scenario(seed, n));
     let cases = [
-        ("9051", course(9051, 38), true),
-        ("9051 to the route", to_the_route(random_scenario(9051, 38)), true),
-        ("2022 to the route", to_the_route(random_scenario(2022, 35)), false),
+        ("9051", course(9051, 38), Some(1.01)),
+        ("9051 to the route", to_the_route(random_scenario(9051, 38)), Some(1.01)),
+        ("2022 to the route", to_the_route(random_scenario(2022, 35)), None),
     ];
-    for (label, p, as_short) in cases {
-        let ours = verify(&p, &plan(&p));
-        let dp = verify(&p, &Dp::default().plan(&p));
+    for (label, p, path_factor) in cases {
+        let dp = assert_as_short_as_dp(&p, label, 0.5, path_factor);
         assert!(dp.worst_shortfall > 0.005 * p.safe_distance, "{label}: dp keeps every distance");
-        assert!(
-            ours.worst_shortfall <= dp.worst_shortfall + 0.5,
-            "{label}: pmp {:.1} m short, dp {:.1} m",
-            ours.worst_shortfall,
-            dp.worst_shortfall
-        );
-        if as_short {
-            let (a, b) = (ours.path_loss, dp.path_loss);
-            assert!(a <= 1.01 * b, "{label}: pmp {a:.1} m, dp {b:.1} m");
-        }
     }
 }
 

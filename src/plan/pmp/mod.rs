@@ -150,6 +150,12 @@ impl Pmp {
 /// A candidate is better when it ends on the route (return-to-route: the
 /// terminal condition is no distance to trade), then when it keeps more
 /// distance (to the 0.1 % level), then when it loses less path.
+/// The largest of the escapes' shortfalls `bounds` (normalised): what the
+/// best effort falls short by at least.
+fn lead(bounds: &[f64]) -> f64 {
+    bounds.iter().copied().fold(0.0, f64::max)
+}
+
 fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
     let (ra, rb) = (a.route_miss <= ROUTE_SLACK_M, b.route_miss <= ROUTE_SLACK_M);
     if ra != rb {
@@ -1338,7 +1344,6 @@ impl<'a> Search<'a> {
         // itself: found first, at the speed (of the paper's branch) where it
         // is smallest, and asked of that target alone; the rest keep Dreq.
         let mut bounds = self.escape_bounds(v0);
-        let lead = |b: &[f64]| b.iter().copied().fold(0.0, f64::max);
         if lead(&bounds) > 0.0 {
             let mut speed = v0;
             let mut chosen = bounds.clone();
@@ -1407,7 +1412,6 @@ impl<'a> Search<'a> {
     /// where its plan at full speed is within the tolerance.)
     fn within_tolerance(&mut self, o: Outcome, bounds: &[f64]) -> Outcome {
         let v0 = self.problem.speed;
-        let lead = |b: &[f64]| b.iter().copied().fold(0.0, f64::max);
         let beyond = |s: &Self, o: &Outcome| {
             Spec::new(s.problem, o.layout, o.speed).score_rows(&o.z).0 > FEASIBILITY_TOLERANCE
         };
@@ -1537,12 +1541,7 @@ impl<'a> Search<'a> {
         let mut best = best;
         let mut seeded = false;
         for path in &paths {
-            // Not in a replan (the daemon's): each cycle refines last cycle's
-            // layout, and ten legs would carry 21 unknowns through every
-            // warm solve after. (Through j = 34's replans, a ten-leg read
-            // at 20 s led to a warm replan 3.1 m short where a cold plan
-            // falls 0.3 m short.)
-            let most_legs = if self.replanning { MAX_LEGS } else { SEED_LEGS };
+            let most_legs = self.seed_legs();
             for (layout, z) in self.lattice_reads(path, most_legs) {
                 let o = self.solve_read(layout, path.speed, &z);
                 if better(&o, &best, self.tol) {
@@ -1621,6 +1620,15 @@ impl<'a> Search<'a> {
         o
     }
 
+    /// The most legs dp's path is read in: [`SEED_LEGS`] in a cold plan,
+    /// [`MAX_LEGS`] in a replan (the daemon's): each cycle refines last
+    /// cycle's layout, and ten legs would carry 21 unknowns through every
+    /// warm solve after. (Through j = 34's replans, a ten-leg read at 20 s
+    /// led to a warm replan 3.1 m short where a cold plan falls 0.3 m short.)
+    fn seed_legs(&self) -> usize {
+        if self.replanning { MAX_LEGS } else { SEED_LEGS }
+    }
+
     /// dp's `path` read as legs by heading: in at most `most_legs`,
     /// [`MAX_LEGS`] and [`LATTICE_FEW_LEGS`] (each layout once).
     fn lattice_reads(&self, path: &Plan, most_legs: usize) -> Vec<(Layout, Vec<f64>)> {
@@ -1639,7 +1647,7 @@ impl<'a> Search<'a> {
     /// shortfall against what is asked now.
     fn lattice_against_dreq(&mut self) -> Vec<Outcome> {
         let paths: Vec<Plan> = [&self.dp_paths.0, &self.dp_paths.1].into_iter().flatten().cloned().collect();
-        let most_legs = if self.replanning { MAX_LEGS } else { SEED_LEGS };
+        let most_legs = self.seed_legs();
         let mut out = Vec::new();
         for path in &paths {
             let mut reads = self.lattice_reads(path, most_legs);
