@@ -84,17 +84,15 @@ fn on_j34_no_direct_optimum_beats_the_maximum_principle_by_1_percent() {
 /// Session 6 measured pmp 4–9 % above the best direct optimum on 1002,
 /// 1004 and 1015, 51 % on 1016 and 89 % on 1008; at 5ebb368 every
 /// situation but 1008 is within 0.2 % (1005 2368.8 m against 2365.0 m,
-/// 1014 2385.5 against 2383.0; BENCHMARKS.md). 1008 (40 targets) is the gap
-/// that stands, guarded here: dp's lattice weaves through the crowd in more
-/// legs than pmp's solves from it hold (seven in the search, ten in the
-/// seed's read; direct from dp's plan 5343.6 m, pmp 10 101.0 m, a wide
-/// detour in which the direct method from it finds nothing better:
-/// 10 105.8 m).
+/// 1014 2385.5 against 2383.0; BENCHMARKS.md). 1008 (40 targets) stood
+/// until session 21: dp's lattice weaves through the crowd 415 m short, the
+/// shooting from its legs stalled 40 m short, and pmp held a wide detour
+/// (10 101.0 m; direct from dp's plan 5343.6 m). dp's path smoothed clear
+/// of the domains first (`pmp::smooth`) seeds 5068.3 m.
 #[test]
 fn the_seeded_family_is_within_1_percent_of_the_direct_optimum() {
     for (i, &n) in common::SEEDED_TARGETS.iter().enumerate() {
-        let seed = 1000 + i as u64;
-        assert_within_direct(seed, n, if seed == 1008 { 1.0 } else { 0.01 });
+        assert_within_direct(1000 + i as u64, n, 0.01);
     }
 }
 

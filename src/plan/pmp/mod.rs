@@ -33,6 +33,7 @@ pub mod costate;
 pub mod lattice;
 pub mod manoeuvre;
 pub mod shooting;
+pub mod smooth;
 pub mod turn;
 
 use super::dp::Dp;
@@ -1568,6 +1569,15 @@ impl<'a> Search<'a> {
                     seeded = true;
                 }
             }
+            // Behind it still, where dp's path is short: smoothed first.
+            let behind = best.worst > self.tol || best.path_loss > path.path_loss;
+            if let Some((layout, z)) = behind.then(|| self.smoothed_read(path, most_legs)).flatten() {
+                let o = self.solve_read(layout, path.speed, &z);
+                if better(&o, &best, self.tol) {
+                    best = o;
+                    seeded = true;
+                }
+            }
         }
         // The seed's plan refined as the stages' is: boundary arcs, then
         // the tail (on the three seeded families, 0.1 % less path in all
@@ -1642,9 +1652,30 @@ impl<'a> Search<'a> {
         reads
     }
 
+    /// dp's path, where it falls short, smoothed clear of the domains
+    /// ([`smooth`]) and its track read as legs. The shooting from the
+    /// lattice's own legs minimises the largest shortfall first, and where
+    /// domains press the legs from both sides it stalls short: on the
+    /// seeded 1008 (40 targets) six targets 40 m short each, and pmp held a
+    /// wide detour of 10 101 m where the direct method from dp's plan keeps
+    /// every distance at 5344 m; from the smoothed path's legs, 5068 m. On
+    /// the held-out families 8000-15000 (640 situations in each mode) no
+    /// plan falls short that kept every distance, 18 fall less short (15061
+    /// to the route 237.7 -> 97.6 m, 12017 104.6 -> 39.1 m) and 58 lose
+    /// less path, 12016 to the route 11.7 -> 4.3 km. The paper's three
+    /// situations and the benchmarks' crowds never ask it.
+    fn smoothed_read(&self, path: &Plan, most_legs: usize) -> Option<(Layout, Vec<f64>)> {
+        if path.feasible {
+            return None;
+        }
+        let rows = smooth::smoothed(self.problem, &path.rows, path.speed)?;
+        lattice::track_legs_of(self.problem, &rows, path.speed, most_legs)
+    }
+
     /// dp's paths of this plan (where the lattice seed ran), each read as
-    /// legs (by heading, and by its track) and solved for the least largest
-    /// shortfall against what is asked now.
+    /// legs (by heading, by its track, and where it falls short smoothed
+    /// first) and solved for the least largest shortfall against what is
+    /// asked now.
     fn lattice_against_dreq(&mut self) -> Vec<Outcome> {
         let paths: Vec<Plan> = [&self.dp_paths.0, &self.dp_paths.1].into_iter().flatten().cloned().collect();
         let most_legs = self.seed_legs();
@@ -1652,6 +1683,7 @@ impl<'a> Search<'a> {
         for path in &paths {
             let mut reads = self.lattice_reads(path, most_legs);
             reads.extend(lattice::track_legs_of(self.problem, &path.rows, path.speed, most_legs));
+            reads.extend(self.smoothed_read(path, most_legs));
             for (layout, z) in reads {
                 let mut spec = self.spec(layout, path.speed);
                 spec.shortfall_first = true;
