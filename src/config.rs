@@ -199,6 +199,9 @@ pub struct Config {
     /// Whether the daemon's maximum-principle planner seeds a cold plan
     /// from dp's lattice path (on by default: see config/pontus.toml).
     pub pmp_lattice_seed: bool,
+    /// Whether a cold plan still short of a distance is searched again in
+    /// the situation's mirror image (on by default: see config/pontus.toml).
+    pub pmp_mirror_when_short: bool,
     /// Seconds the last valid plan stays in force without a new one.
     pub plan_valid_s: f64,
     /// The talker of every sentence sent (two characters).
@@ -274,6 +277,7 @@ struct RawConfig {
     pmp_margin_m: Option<S<Num>>,
     pmp_boundary_arcs: Option<bool>,
     pmp_lattice_seed: Option<bool>,
+    pmp_mirror_when_short: Option<bool>,
     plan_valid_s: Option<S<Num>>,
     talker: Option<S<String>>,
     #[serde(default)]
@@ -515,6 +519,8 @@ impl Config {
         let pmp_boundary_arcs = raw.pmp_boundary_arcs.unwrap_or(false);
         let pmp_lattice_seed =
             raw.pmp_lattice_seed.unwrap_or(crate::plan::pmp::Settings::default().lattice_seed);
+        let pmp_mirror_when_short =
+            raw.pmp_mirror_when_short.unwrap_or(crate::plan::pmp::Settings::default().mirror_when_short);
         let plan_valid_s = c.num("plan_valid_s", &raw.plan_valid_s, 10.0, 0.0, 3600.0)?;
         let talker = match &raw.talker {
             None => "II".to_string(),
@@ -644,6 +650,7 @@ impl Config {
             pmp_margin_m,
             pmp_boundary_arcs,
             pmp_lattice_seed,
+            pmp_mirror_when_short,
             plan_valid_s,
             talker,
             safe_distance,
@@ -923,6 +930,15 @@ mod tests {
         assert_eq!(flag("pmp_lattice_seed = false\n", key).0, Ok(false));
     }
 
+    /// The mirror-image search of a plan still short is on in the daemon
+    /// unless the config turns it off (the shipped file says true).
+    #[test]
+    fn the_mirror_search_is_on_unless_turned_off() {
+        let key = |c: &Config| c.pmp_mirror_when_short;
+        assert_eq!(flag("", key), (Ok(true), Some(true)));
+        assert_eq!(flag("pmp_mirror_when_short = false\n", key).0, Ok(false));
+    }
+
     #[test]
     fn unknown_keys_are_named() {
         for (text, key, line) in [
@@ -948,6 +964,7 @@ mod tests {
             ("pmp_margin_m = 500.0\n", "pmp_margin_m"),
             ("pmp_boundary_arcs = \"yes\"\n", "pmp_boundary_arcs"),
             ("pmp_lattice_seed = 1\n", "pmp_lattice_seed"),
+            ("pmp_mirror_when_short = \"no\"\n", "pmp_mirror_when_short"),
             ("steer = \"wheel\"\n", "steer"),
             ("talker = \"ii\"\n", "talker"),
             ("[safety]\ncourse_deg = 360.0\n", "safety.course_deg"),

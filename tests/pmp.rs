@@ -617,14 +617,19 @@ fn boxed_in_the_arcs_start_from_a_plan_with_room_for_them() {
 /// 20 m short (dp at 3/4 speed, 7.2 km). Each now keeps every distance
 /// within PROBLEM.md's tolerance, re-flown here, with no more path than
 /// dp's (1 % slack); and with the seed off each still falls short, so the
-/// seed is what keeps them.
+/// seed is what keeps them. (With the seed off, the search in the mirror
+/// image also keeps 3073's distances, 2.7 m short: it is off here too.)
 #[test]
 fn a_lattice_path_seeds_the_plan_where_the_search_falls_short() {
     use pontus::plan::dp::Dp;
     for (seed, n) in [(3073u64, 32usize), (4077, 20)] {
         let p = Problem::from_scenario(&random_scenario(seed, n));
         let tol = 0.005 * p.safe_distance;
-        let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
+        let unseeded = pontus::plan::pmp::Settings {
+            lattice_seed: false,
+            mirror_when_short: false,
+            ..Default::default()
+        };
         let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
         assert!(
             alone.worst_shortfall > tol,
@@ -924,12 +929,18 @@ fn brute_force_finds_nothing_better() {
 /// return-to-route mode too, where the first stage's guesses cross back
 /// at the same angle the other way. At 90 deg that is a half circle, which
 /// both ways read as +pi, so the plan and its mirror image turned different
-/// ways round (j = 2 to the route: 1250.1 m against 1243.8 m).
+/// ways round (j = 2 to the route: 1250.1 m against 1243.8 m). And where
+/// the search falls short one way: seeded 3051 (38 targets) on course 000
+/// fell 408.6 m short with 1845 m of path, its mirror image kept every
+/// distance with 5802 m; a plan short beyond the tolerance is now searched
+/// in the mirror image too, and both keep every distance.
 #[test]
 fn mirror_gives_the_mirrored_plan() {
     let mut j2_route = scenario("lisowski2024-j2.toml");
     j2_route.mode = Mode::ReturnToRoute;
-    for s in [scenario("lisowski2024-j2.toml"), random_scenario(5, 3), j2_route] {
+    let mut boxed_in = random_scenario(3051, 38);
+    boxed_in.own_course = 0.0;
+    for s in [scenario("lisowski2024-j2.toml"), random_scenario(5, 3), j2_route, boxed_in] {
         let mut m = s.clone();
         let c = s.own_course;
         for t in &mut m.targets {
@@ -960,6 +971,27 @@ fn mirror_gives_the_mirrored_plan() {
             assert!((ra.rudder + rb.rudder).abs() < 1e-3, "{}: rudder at {} s not mirrored", s.name, ra.t);
         }
     }
+}
+
+/// A cold plan still short beyond PROBLEM.md's tolerance is searched
+/// again in the situation's mirror image, its plan reflected back: the
+/// search is not symmetric about the course, and where it falls short its
+/// greedy stages part far. Held out, 9022 (35 targets) fell 379.5 m short
+/// to the course; now it keeps every distance (11.3 km of path). With the
+/// mirror off it falls short again: the mirror, not anything else, finds it.
+#[test]
+fn a_plan_short_one_way_is_searched_in_the_mirror_image() {
+    let p = Problem::from_scenario(&random_scenario(9022, 35));
+    let tolerance = 0.005 * p.safe_distance;
+    let plan = Pmp::default().plan(&p);
+    let c = verify(&p, &plan);
+    assert!(c.worst_shortfall <= tolerance, "9022: {:.1} m short", c.worst_shortfall);
+    assert!(plan.feasible);
+    assert_eq!(plan.diagnostics["mirror_image"], serde_json::json!(true));
+    let one_way =
+        Pmp::new(pontus::plan::pmp::Settings { mirror_when_short: false, ..Default::default() }).plan(&p);
+    let c1 = verify(&p, &one_way);
+    assert!(c1.worst_shortfall > 300.0, "9022 one way: {:.1} m short", c1.worst_shortfall);
 }
 
 /// The daemon's loop: replan every 10 s from where own ship is, warm from

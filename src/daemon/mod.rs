@@ -61,6 +61,7 @@ pub fn planner_for(cfg: &crate::config::Config) -> Result<(BoxPlanner, bool), Da
         margin_m: cfg.pmp_margin_m,
         boundary_arcs: cfg.pmp_boundary_arcs,
         lattice_seed: cfg.pmp_lattice_seed,
+        mirror_when_short: cfg.pmp_mirror_when_short,
         // No tail leg in the loop (yet): with it, the boxed-in lock-step
         // loop of 50 targets took another first plan, and 110 s on its
         // warm replans fell 15.7 m short of a target for three cycles

@@ -108,6 +108,43 @@ impl Problem {
         }
     }
 
+    /// The same situation mirrored about the original track (the line
+    /// through the start at psi0): every target's position, velocity and
+    /// course reflected, own ship's heading and rate too. A plan of the
+    /// mirror image, reflected back ([`Problem::reflect`],
+    /// [`Problem::reflect_heading`]), is a plan of this problem.
+    pub fn mirrored(&self) -> Problem {
+        let targets = self
+            .targets
+            .iter()
+            .map(|t| Target {
+                pos: self.reflect(t.pos),
+                vel: self.reflect_vector(t.vel),
+                course: self.reflect_heading(t.course),
+                ..*t
+            })
+            .collect();
+        let start = ShipState { psi: self.reflect_heading(self.start.psi), r: -self.start.r, ..self.start };
+        Problem { start, targets, ..self.clone() }
+    }
+
+    /// A position reflected about the original track.
+    pub fn reflect(&self, pos: Vec2) -> Vec2 {
+        self.start.pos + self.reflect_vector(pos - self.start.pos)
+    }
+
+    /// A vector (a velocity, an offset) reflected about the course's line.
+    pub fn reflect_vector(&self, v: Vec2) -> Vec2 {
+        let u = self.course_dir();
+        let along = u * v.dot(u);
+        along - (v - along)
+    }
+
+    /// A heading reflected about the course, in [0, 2 pi).
+    pub fn reflect_heading(&self, psi: f64) -> f64 {
+        (2.0 * self.course - psi).rem_euclid(std::f64::consts::TAU)
+    }
+
     /// The unit vector of the original course.
     pub fn course_dir(&self) -> Vec2 {
         Vec2::from_heading(self.course)
@@ -148,6 +185,42 @@ impl Problem {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The mirror image of a situation on course 030 from off the origin:
+    /// each target's distance from own ship, its clearance asked, and its
+    /// closing rate are the same; mirrored twice it is the situation again.
+    #[test]
+    fn the_mirror_image_keeps_every_distance_and_mirrored_twice_is_the_same() {
+        let course = 30f64.to_radians();
+        let start = ShipState { pos: Vec2::new(-300.0, 200.0), psi: course + 0.2, r: 0.01 };
+        let targets = vec![
+            Target::new(1, Vec2::new(1000.0, 5000.0), 5.0, std::f64::consts::PI),
+            Target::new(2, Vec2::new(-800.0, 900.0), 7.0, 1.2),
+        ];
+        let p = Problem { start, course, ..Problem::north_at_10(targets, 1852.0) };
+        let m = p.mirrored();
+        assert!((m.start.psi - (course - 0.2)).abs() < 1e-12);
+        assert_eq!(m.start.r, -0.01);
+        assert_eq!(m.start.pos, p.start.pos);
+        for (a, b) in p.targets.iter().zip(&m.targets) {
+            for t in [0.0, 300.0, 900.0] {
+                let (da, db) = ((a.at(t) - p.start.pos).norm(), (b.at(t) - m.start.pos).norm());
+                assert!((da - db).abs() < 1e-6, "target {} at {t} s: {da} against {db}", a.id);
+                // On the other side of the track, as far.
+                let (xa, xb) = (p.cross_track(a.at(t)), m.cross_track(b.at(t)));
+                assert!((xa + xb).abs() < 1e-6 && xa.abs() > 1.0);
+            }
+        }
+        for j in 0..2 {
+            assert!((p.required(j) - m.required(j)).abs() < 1e-12);
+        }
+        let back = m.mirrored();
+        assert!((back.start.psi - p.start.psi).abs() < 1e-12 && back.start.r == p.start.r);
+        for (a, b) in p.targets.iter().zip(&back.targets) {
+            assert!((a.pos - b.pos).norm() < 1e-9 && (a.vel - b.vel).norm() < 1e-12);
+            assert!((a.course - b.course).abs() < 1e-12);
+        }
+    }
 
     #[test]
     fn later_moves_the_targets_on_and_keeps_what_is_asked() {

@@ -139,6 +139,13 @@ impl Layout {
     }
 }
 
+/// A decision vector of `layout` in a situation's mirror image
+/// ([`Problem::mirrored`]) as the same manoeuvre reflected back: every
+/// alteration the other way, every hold and ride as long.
+pub fn reflected(layout: &Layout, z: &[f64]) -> Vec<f64> {
+    z.iter().enumerate().map(|(i, &v)| if layout.is_hold(i) { v } else { -v }).collect()
+}
+
 /// One arc of the schedule: the rudder held (radians) for a duration.
 #[derive(Debug, Clone, Copy)]
 pub struct Arc<S> {
@@ -1063,6 +1070,31 @@ mod tests {
 
     /// Two passes of a stationary target are two touch points; a path that
     /// curves around it in many short chords is one.
+    /// A manoeuvre reflected ([`reflected`]) and flown in the mirror image
+    /// of its situation is its own flight reflected: every point across the
+    /// track the other way, the heading and rate too.
+    #[test]
+    fn a_reflected_manoeuvre_flies_the_mirror_image() {
+        let course = 0.4;
+        let start = crate::model::ShipState { pos: Vec2::ZERO, psi: course, r: 0.0 };
+        let p = Problem { course, start, ..problem(Vec::new()) };
+        let m = p.mirrored();
+        let layout = Layout::legs(true, 2);
+        let z = [1.5, 0.5, 3.0, -0.3, 2.0];
+        let mz = reflected(&layout, &z);
+        assert_eq!(mz, vec![1.5, -0.5, 3.0, 0.3, 2.0]);
+        let (_, a) = flight(&p, p.speed, &layout, &z[..]);
+        let (_, b) = flight(&m, m.speed, &layout, &mz[..]);
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            let (pa, pb) = (Vec2::new(x.x.east, x.x.north), Vec2::new(y.x.east, y.x.north));
+            assert!((p.reflect(pa) - pb).norm() < 1e-6, "at {} s", x.t);
+            assert!((p.reflect_heading(x.x.psi) - y.x.psi.rem_euclid(std::f64::consts::TAU)).abs() < 1e-9);
+            assert!((x.x.r + y.x.r).abs() < 1e-12);
+        }
+        assert!(a.iter().any(|x| p.cross_track(Vec2::new(x.x.east, x.x.north)).abs() > 100.0));
+    }
+
     #[test]
     fn each_separate_approach_is_a_touch_point() {
         let p = problem(vec![Target::new(1, Vec2::new(0.0, 5000.0), 0.0, 0.0)]);

@@ -92,6 +92,11 @@ pub struct Settings {
     /// of a distance asked, is solved again from dp's lattice path (see
     /// `Search::lattice`).
     pub lattice_seed: bool,
+    /// Whether a cold plan still short of a distance beyond PROBLEM.md's
+    /// tolerance after it all is searched again in the situation's mirror
+    /// image, its plan reflected back (see `Pmp::plan`): about twice the
+    /// time of such a plan.
+    pub mirror_when_short: bool,
 }
 
 impl Default for Settings {
@@ -108,6 +113,7 @@ impl Default for Settings {
             max_boundary_arcs: manoeuvre::MAX_RIDES,
             tail_leg: true,
             lattice_seed: true,
+            mirror_when_short: true,
         }
     }
 }
@@ -1851,6 +1857,44 @@ impl Planner for Pmp {
         if best.worst > 0.0 && !warm_used {
             best = search.best_effort(best);
         }
+        // Short still beyond PROBLEM.md's tolerance, in a cold plan: the
+        // whole search again in the mirror image, its plan reflected back.
+        // The search is not symmetric about the course (the order it
+        // branches in, which of two equal plans it keeps, dp's lattice),
+        // and where it falls short its greedy stages part far: mirrored
+        // about own course 000, seeded 3051 (38 targets) fell 408.6 m short
+        // one way and kept every distance the other; held out, 9022 (35)
+        // fell 379.5 m short and its mirror image keeps every distance. On
+        // 1760 family plans in both modes, 10 short now keep every distance
+        // and 20 fall less short, none more; those plans take about twice
+        // as long (the families' 240 plans to the course 28 -> 34 s, to the
+        // route 58 -> 87 s). Asked both ways, a plan short either way is
+        // the same plan mirrored. (Not in a replan: there last cycle's
+        // manoeuvre stands or the search runs once, within the cycle.)
+        let mut mirror_image = false;
+        if best.worst > FEASIBILITY_TOLERANCE && !search.replanning && self.settings.mirror_when_short {
+            let mirror = problem.mirrored();
+            let mut other = Search::new(
+                &mirror,
+                (0..mirror.targets.len()).map(|j| mirror.required(j)).collect(),
+                (0..mirror.targets.len()).map(|j| mirror.start_clearance(j)).collect(),
+                &self.settings,
+                RANKING_TOLERANCE,
+                search.margin,
+            );
+            let full = other.full(&mut self.lattice);
+            let mut m = other.lattice(&mut self.lattice, full);
+            if m.worst > 0.0 {
+                m = other.best_effort(m);
+            }
+            let reflected = search.rescored(&Outcome { z: manoeuvre::reflected(&m.layout, &m.z), ..m });
+            if better(&reflected, &search.rescored(&best), search.tol) {
+                best = reflected;
+                mirror_image = true;
+            }
+            search.solves += other.solves;
+            search.iterations += other.iterations;
+        }
         // The plan as its rows fly it, once: each target's shortfall there
         // against its unrelaxed Dreq (`Spec::new` asks it) is what the next
         // cycle is asked to keep, and the largest is the plan's as planned.
@@ -1887,6 +1931,7 @@ impl Planner for Pmp {
         );
         diag.insert("solves".into(), json!(search.solves));
         diag.insert("warm_start".into(), json!(warm_used));
+        diag.insert("mirror_image".into(), json!(mirror_image));
         diag.insert("iterations".into(), json!(search.iterations));
         diag.insert("converged".into(), json!(best.converged));
         diag.insert("stop".into(), json!(best.stop.name()));
