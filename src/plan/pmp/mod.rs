@@ -1787,6 +1787,36 @@ impl<'a> Search<'a> {
     }
 }
 
+/// A cold search's best in a problem's mirror image, reflected back into
+/// the problem (`Pmp::plan`), and what the search took.
+struct Mirrored {
+    outcome: Outcome,
+    solves: usize,
+    iterations: usize,
+}
+
+/// The whole cold search (stages, lattice seed, best effort) of `problem`'s
+/// mirror image ([`Problem::mirrored`]), its plan reflected back
+/// ([`manoeuvre::reflected`]).
+fn in_the_mirror_image(problem: &Problem, settings: &Settings, lattice: &mut Dp, margin: f64) -> Mirrored {
+    let mirror = problem.mirrored();
+    let mut search = Search::new(
+        &mirror,
+        (0..mirror.targets.len()).map(|j| mirror.required(j)).collect(),
+        (0..mirror.targets.len()).map(|j| mirror.start_clearance(j)).collect(),
+        settings,
+        RANKING_TOLERANCE,
+        margin,
+    );
+    let full = search.full(lattice);
+    let mut best = search.lattice(lattice, full);
+    if best.worst > 0.0 {
+        best = search.best_effort(best);
+    }
+    let z = manoeuvre::reflected(&best.layout, &best.z);
+    Mirrored { outcome: Outcome { z, ..best }, solves: search.solves, iterations: search.iterations }
+}
+
 impl Planner for Pmp {
     fn method(&self) -> Method {
         Method::Pmp
@@ -1873,27 +1903,14 @@ impl Planner for Pmp {
         // manoeuvre stands or the search runs once, within the cycle.)
         let mut mirror_image = false;
         if best.worst > FEASIBILITY_TOLERANCE && !search.replanning && self.settings.mirror_when_short {
-            let mirror = problem.mirrored();
-            let mut other = Search::new(
-                &mirror,
-                (0..mirror.targets.len()).map(|j| mirror.required(j)).collect(),
-                (0..mirror.targets.len()).map(|j| mirror.start_clearance(j)).collect(),
-                &self.settings,
-                RANKING_TOLERANCE,
-                search.margin,
-            );
-            let full = other.full(&mut self.lattice);
-            let mut m = other.lattice(&mut self.lattice, full);
-            if m.worst > 0.0 {
-                m = other.best_effort(m);
-            }
-            let reflected = search.rescored(&Outcome { z: manoeuvre::reflected(&m.layout, &m.z), ..m });
+            let m = in_the_mirror_image(problem, &self.settings, &mut self.lattice, search.margin);
+            search.solves += m.solves;
+            search.iterations += m.iterations;
+            let reflected = search.rescored(&m.outcome);
             if better(&reflected, &search.rescored(&best), search.tol) {
                 best = reflected;
                 mirror_image = true;
             }
-            search.solves += other.solves;
-            search.iterations += other.iterations;
         }
         // The plan as its rows fly it, once: each target's shortfall there
         // against its unrelaxed Dreq (`Spec::new` asks it) is what the next
