@@ -664,7 +664,7 @@ pub struct Touch {
 }
 
 /// The affine domain map of target `j` as (offset, east column, north column).
-fn domain_map(problem: &Problem, j: usize) -> (Vec2, Vec2, Vec2) {
+pub(super) fn domain_map(problem: &Problem, j: usize) -> (Vec2, Vec2, Vec2) {
     let c = problem.targets[j].course;
     let d = problem.domain;
     let o = d.normalise(Vec2::ZERO, c);

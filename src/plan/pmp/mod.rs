@@ -154,15 +154,15 @@ impl Pmp {
     }
 }
 
-/// A candidate is better when it ends on the route (return-to-route: the
-/// terminal condition is no distance to trade), then when it keeps more
-/// distance (to the 0.1 % level), then when it loses less path.
 /// The largest of the escapes' shortfalls `bounds` (normalised): what the
 /// best effort falls short by at least.
 fn lead(bounds: &[f64]) -> f64 {
     bounds.iter().copied().fold(0.0, f64::max)
 }
 
+/// A candidate is better when it ends on the route (return-to-route: the
+/// terminal condition is no distance to trade), then when it keeps more
+/// distance (to the 0.1 % level), then when it loses less path.
 fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
     let (ra, rb) = (a.route_miss <= ROUTE_SLACK_M, b.route_miss <= ROUTE_SLACK_M);
     if ra != rb {
@@ -339,6 +339,19 @@ impl<'a> Search<'a> {
             replanning: false,
             dp_paths: (None, None),
         }
+    }
+
+    /// The search of a whole plan: every target asked its Dreq, ranked at
+    /// [`RANKING_TOLERANCE`], the settings' margin planned beyond.
+    fn of(problem: &'a Problem, settings: &'a Settings) -> Search<'a> {
+        Search::new(
+            problem,
+            (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
+            (0..problem.targets.len()).map(|j| problem.start_clearance(j)).collect(),
+            settings,
+            RANKING_TOLERANCE,
+            settings.margin_m / problem.domain.nominal_radius(),
+        )
     }
 
     /// Each target's unavoidable shortfall at `speed`, normalised: what the
@@ -1566,18 +1579,14 @@ impl<'a> Search<'a> {
             // path, 3491 m and short, seeds 4191 m keeping every distance
             // (7398 m before; dp's own plan 9088 m). (Asked in every seeded
             // plan, it cost j = 18 half as much again, for the same plan.)
-            let behind = best.worst > self.tol || best.path_loss > path.path_loss;
-            let track = || lattice::track_legs_of(self.problem, &path.rows, path.speed, most_legs);
-            if let Some((layout, z)) = behind.then(track).flatten() {
-                let o = self.solve_read(layout, path.speed, &z);
-                if better(&o, &best, self.tol) {
-                    best = o;
-                    seeded = true;
-                }
-            }
             // Behind it still, where dp's path is short: smoothed first.
-            let behind = best.worst > self.tol || best.path_loss > path.path_loss;
-            if let Some((layout, z)) = behind.then(|| self.smoothed_read(path, most_legs)).flatten() {
+            type Read = Option<(Layout, Vec<f64>)>;
+            let track =
+                |s: &Self| -> Read { lattice::track_legs_of(s.problem, &path.rows, path.speed, most_legs) };
+            let smoothed = |s: &Self| -> Read { s.smoothed_read(path, most_legs) };
+            for read in [&track as &dyn Fn(&Self) -> Read, &smoothed] {
+                let behind = best.worst > self.tol || best.path_loss > path.path_loss;
+                let Some((layout, z)) = behind.then(|| read(self)).flatten() else { continue };
                 let o = self.solve_read(layout, path.speed, &z);
                 if better(&o, &best, self.tol) {
                     best = o;
@@ -1666,10 +1675,12 @@ impl<'a> Search<'a> {
     /// wide detour of 10 101 m where the direct method from dp's plan keeps
     /// every distance at 5344 m; from the smoothed path's legs, 5068 m. On
     /// the held-out families 8000-15000 (640 situations in each mode) no
-    /// plan falls short that kept every distance, 18 fall less short (15061
-    /// to the route 237.7 -> 97.6 m, 12017 104.6 -> 39.1 m) and 58 lose
-    /// less path, 12016 to the route 11.7 -> 4.3 km. The paper's three
-    /// situations and the benchmarks' crowds never ask it.
+    /// plan falls short that kept every distance, 13 fall less short (15061
+    /// to the route 237.7 -> 97.6 m, 12017 104.6 -> 39.1 m) and 32 lose
+    /// less path (12016 to the route 11.7 -> 4.3 km); 15056 to the route,
+    /// beside a target beyond escape, falls 1.6 m more short with less
+    /// path. The paper's three situations and the benchmarks' crowds never
+    /// ask it.
     fn smoothed_read(&self, path: &Plan, most_legs: usize) -> Option<(Layout, Vec<f64>)> {
         if path.feasible {
             return None;
@@ -1798,16 +1809,9 @@ struct Mirrored {
 /// The whole cold search (stages, lattice seed, best effort) of `problem`'s
 /// mirror image ([`Problem::mirrored`]), its plan reflected back
 /// ([`manoeuvre::reflected`]).
-fn in_the_mirror_image(problem: &Problem, settings: &Settings, lattice: &mut Dp, margin: f64) -> Mirrored {
+fn in_the_mirror_image(problem: &Problem, settings: &Settings, lattice: &mut Dp) -> Mirrored {
     let mirror = problem.mirrored();
-    let mut search = Search::new(
-        &mirror,
-        (0..mirror.targets.len()).map(|j| mirror.required(j)).collect(),
-        (0..mirror.targets.len()).map(|j| mirror.start_clearance(j)).collect(),
-        settings,
-        RANKING_TOLERANCE,
-        margin,
-    );
+    let mut search = Search::of(&mirror, settings);
     let full = search.full(lattice);
     let mut best = search.lattice(lattice, full);
     if best.worst > 0.0 {
@@ -1824,14 +1828,7 @@ impl Planner for Pmp {
 
     fn plan(&mut self, problem: &Problem) -> Plan {
         let ds = problem.safe_distance;
-        let mut search = Search::new(
-            problem,
-            (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
-            (0..problem.targets.len()).map(|j| problem.start_clearance(j)).collect(),
-            &self.settings,
-            RANKING_TOLERANCE,
-            self.settings.margin_m / problem.domain.nominal_radius(),
-        );
+        let mut search = Search::of(problem, &self.settings);
         // A replan starts from last cycle's solution: when it still keeps
         // every distance it kept (the situation moved on by one cycle, not
         // its structure), it is the plan; otherwise the full search runs.
@@ -1903,7 +1900,7 @@ impl Planner for Pmp {
         // manoeuvre stands or the search runs once, within the cycle.)
         let mut mirror_image = false;
         if best.worst > FEASIBILITY_TOLERANCE && !search.replanning && self.settings.mirror_when_short {
-            let m = in_the_mirror_image(problem, &self.settings, &mut self.lattice, search.margin);
+            let m = in_the_mirror_image(problem, &self.settings, &mut self.lattice);
             search.solves += m.solves;
             search.iterations += m.iterations;
             let reflected = search.rescored(&m.outcome);

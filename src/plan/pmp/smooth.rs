@@ -15,6 +15,7 @@
 //! stage. The shooting then solves the real problem from its legs
 //! ([`super::lattice::track_legs_of`]).
 
+use super::manoeuvre::domain_map;
 use crate::geo::Vec2;
 use crate::model::{Sample, ShipState};
 use crate::plan::Problem;
@@ -46,13 +47,10 @@ struct Gauge {
 }
 
 impl Gauge {
-    fn of(problem: &Problem, course: f64) -> Gauge {
-        let offset = problem.domain.normalise(Vec2::ZERO, course);
-        Gauge {
-            offset,
-            east: problem.domain.normalise(Vec2::new(1.0, 0.0), course) - offset,
-            north: problem.domain.normalise(Vec2::new(0.0, 1.0), course) - offset,
-        }
+    /// Target `j`'s, as the shooting maps it ([`domain_map`]).
+    fn of(problem: &Problem, j: usize) -> Gauge {
+        let (offset, east, north) = domain_map(problem, j);
+        Gauge { offset, east, north }
     }
 
     fn at(&self, rel: Vec2) -> Vec2 {
@@ -255,7 +253,7 @@ pub fn smoothed(problem: &Problem, rows: &[Sample], speed: f64) -> Option<Vec<Sa
     let mut pieces = Pieces {
         problem,
         step: speed * PIECE_S,
-        gauges: problem.targets.iter().map(|t| Gauge::of(problem, t.course)).collect(),
+        gauges: (0..problem.targets.len()).map(|j| Gauge::of(problem, j)).collect(),
         asked: (0..problem.targets.len()).map(|j| problem.required(j) + MARGIN).collect(),
         weight: 0.0,
     };
@@ -310,7 +308,7 @@ mod tests {
         let pieces = Pieces {
             problem: &problem,
             step: problem.speed * PIECE_S,
-            gauges: vec![Gauge::of(&problem, 0.0)],
+            gauges: vec![Gauge::of(&problem, 0)],
             asked: vec![1.0 + MARGIN],
             weight: 1e4,
         };
