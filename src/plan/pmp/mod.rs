@@ -187,6 +187,13 @@ fn shaped_by(o: &Outcome) -> usize {
     o.multipliers.iter().map(|(t, _)| t.target).collect::<std::collections::BTreeSet<usize>>().len()
 }
 
+/// Which dp path was smoothed, read in how many legs at most
+/// ([`Search::smoothed_read`]).
+type SmoothedKey = (u64, u64, usize, usize);
+
+/// A read of dp's path as legs: its layout and unknowns, if it reads.
+type Read = Option<(Layout, Vec<f64>)>;
+
 struct Search<'a> {
     problem: &'a Problem,
     required: Vec<f64>,
@@ -208,6 +215,11 @@ struct Search<'a> {
     /// dp's lattice paths once planned (at full speed; at its own choice of
     /// speed): the seed may be asked twice in one plan ([`Self::full`]).
     dp_paths: (Option<Plan>, Option<Plan>),
+    /// dp's short paths smoothed and read ([`Self::smoothed_read`]), by
+    /// the path (its speed's and path loss's bits, its rows) and the most
+    /// legs read: the lattice seed and the best effort's reads against
+    /// Dreq ask the same paths, and each smoothing costs 4-30 ms.
+    smoothed: Vec<(SmoothedKey, Read)>,
 }
 
 /// Targets within this many seconds of closing (at both speeds) of their
@@ -338,6 +350,7 @@ impl<'a> Search<'a> {
             best_worst: None,
             replanning: false,
             dp_paths: (None, None),
+            smoothed: Vec::new(),
         }
     }
 
@@ -1580,11 +1593,11 @@ impl<'a> Search<'a> {
             // (7398 m before; dp's own plan 9088 m). (Asked in every seeded
             // plan, it cost j = 18 half as much again, for the same plan.)
             // Behind it still, where dp's path is short: smoothed first.
-            type Read = Option<(Layout, Vec<f64>)>;
-            let track =
-                |s: &Self| -> Read { lattice::track_legs_of(s.problem, &path.rows, path.speed, most_legs) };
-            let smoothed = |s: &Self| -> Read { s.smoothed_read(path, most_legs) };
-            for read in [&track as &dyn Fn(&Self) -> Read, &smoothed] {
+            let track = |s: &mut Self| -> Read {
+                lattice::track_legs_of(s.problem, &path.rows, path.speed, most_legs)
+            };
+            let smoothed = |s: &mut Self| -> Read { s.smoothed_read(path, most_legs) };
+            for read in [&track as &dyn Fn(&mut Self) -> Read, &smoothed] {
                 let behind = best.worst > self.tol || best.path_loss > path.path_loss;
                 let Some((layout, z)) = behind.then(|| read(self)).flatten() else { continue };
                 let o = self.solve_read(layout, path.speed, &z);
@@ -1681,12 +1694,18 @@ impl<'a> Search<'a> {
     /// beside a target beyond escape, falls 1.6 m more short with less
     /// path. The paper's three situations and the benchmarks' crowds never
     /// ask it.
-    fn smoothed_read(&self, path: &Plan, most_legs: usize) -> Option<(Layout, Vec<f64>)> {
+    fn smoothed_read(&mut self, path: &Plan, most_legs: usize) -> Read {
         if path.feasible {
             return None;
         }
-        let rows = smooth::smoothed(self.problem, &path.rows, path.speed)?;
-        lattice::track_legs_of(self.problem, &rows, path.speed, most_legs)
+        let key = (path.speed.to_bits(), path.path_loss.to_bits(), path.rows.len(), most_legs);
+        if let Some((_, read)) = self.smoothed.iter().find(|(k, _)| *k == key) {
+            return read.clone();
+        }
+        let read = smooth::smoothed(self.problem, &path.rows, path.speed)
+            .and_then(|rows| lattice::track_legs_of(self.problem, &rows, path.speed, most_legs));
+        self.smoothed.push((key, read.clone()));
+        read
     }
 
     /// dp's paths of this plan (where the lattice seed ran), each read as
