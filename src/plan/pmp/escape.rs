@@ -1,0 +1,228 @@
+//! Targets beyond escape and the best effort: each target's unavoidable
+//! shortfall alone, those shortfalls asked instead of Dreq, and when still
+//! nothing keeps every distance the largest shortfall first, path loss
+//! second (PROBLEM.md).
+
+use super::manoeuvre::{self, Layout, STEADY_RATE};
+use super::shooting::{Outcome, Spec};
+use super::{RESTARTS, Search, Settings, better};
+use crate::geo::Vec2;
+use crate::plan::Problem;
+
+/// Targets within this many seconds of closing (at both speeds) of their
+/// required distance at t = 0 may lie beyond any escape: their own
+/// unavoidable shortfall is measured first.
+const ESCAPE_HORIZON_S: f64 = 300.0;
+
+impl<'a> Search<'a> {
+    /// Each target's unavoidable shortfall at `speed`, normalised: what the
+    /// best manoeuvre against that target alone still lacks (zero for
+    /// nearly every target). Asking exactly that of those targets, and Dreq
+    /// of the rest, turns the best effort into a regular problem whose
+    /// optimum is the lexicographic one of PROBLEM.md (largest shortfall
+    /// first, path loss second) whenever the targets' shortfalls do not
+    /// interact; when they do, the search still starts from the smaller gap.
+    pub(super) fn escape_bounds(&mut self, speed: f64) -> Vec<f64> {
+        let mut bounds = vec![0.0; self.problem.targets.len()];
+        let mut seeds = Vec::new();
+        for (j, bound) in bounds.iter_mut().enumerate() {
+            let Some(o) = self.escape(j, speed) else { continue };
+            *bound = o.worst.max(0.0);
+            if o.worst > 0.0 && o.layout.legs > 0 {
+                seeds.push(o);
+            }
+        }
+        // (Kept for every speed asked: the search picks its speed's.)
+        self.seeds.retain(|o| o.speed != speed);
+        self.seeds.extend(seeds);
+        bounds
+    }
+
+    /// The best escape from target `j` alone at `speed`; None where it is
+    /// out of reach within the escape horizon or a hard turn escapes it.
+    fn escape(&mut self, j: usize, speed: f64) -> Option<Outcome> {
+        let p = self.problem;
+        let tg = &p.targets[j];
+        let range = (p.start.pos - tg.pos).norm();
+        let reach = self.required[j] * p.domain.nominal_radius() + (speed + tg.vel.norm()) * ESCAPE_HORIZON_S;
+        if range > reach {
+            return None;
+        }
+        // An escape is one leg, turned away and run: back to the course at
+        // its end, not to the route (one leg cannot cross back; asked to,
+        // it found no leg at all, and the hold's shortfall was taken as
+        // the target's unavoidable one).
+        let single = Problem { mode: crate::scenario::Mode::ReturnToCourse, ..p.only(j) };
+        // Most near targets are escaped by a hard turn either way.
+        if self.turned_away(&single, j, speed) {
+            return None;
+        }
+        // Against one target the escape is one leg: turn away and run
+        // (no boundary arc: an escape does not ride the domain it flees).
+        let settings = Settings {
+            max_legs: 1,
+            max_legs_while_short: 1,
+            samples: 0,
+            boundary_arcs: false,
+            ..self.settings.clone()
+        };
+        let mut sub =
+            Search::new(&single, vec![self.required[j]], vec![self.start[j]], &settings, 0.0, self.margin);
+        let o = sub.at_speed(speed);
+        self.solves += sub.solves;
+        self.iterations += sub.iterations;
+        Some(o)
+    }
+
+    /// When the encounter would end with the heading held at `speed`: the
+    /// last time a target that would come within what is asked of it is out
+    /// of it again, seconds; 0 where none would come within.
+    pub(super) fn encounter_end(&self, speed: f64) -> f64 {
+        let p = self.problem;
+        let own = Vec2::velocity(speed, p.start.psi);
+        let radius = p.domain.nominal_radius();
+        p.targets
+            .iter()
+            .zip(&self.required)
+            .filter_map(|(tg, req)| {
+                let (d, w) = (tg.pos - p.start.pos, tg.vel - own);
+                let tcpa = -d.dot(w) / w.dot(w);
+                let (miss, r) = ((d + w * tcpa).norm(), req * radius);
+                let out = tcpa + (r * r - miss * miss).max(0.0).sqrt() / w.norm();
+                // (A target keeping pace has no closest approach: NaN here.)
+                (out > 0.0 && miss < r).then_some(out)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Whether a hard turn either way (90 deg at once, held 1000 s) keeps
+    /// target `j` alone (`single`, the problem of it alone) at what is
+    /// asked of it, at `speed`.
+    fn turned_away(&self, single: &Problem, j: usize, speed: f64) -> bool {
+        let steady = self.problem.start.r.abs() <= STEADY_RATE;
+        let mut escape = Spec::new(single, Layout::legs(steady, 1), speed);
+        escape.required = vec![self.required[j]];
+        [1.0, -1.0].iter().any(|side| {
+            let mut z = if steady { vec![0.0] } else { Vec::new() };
+            z.extend([side * std::f64::consts::FRAC_PI_2, 10.0]);
+            escape.score(&z).0 <= 0.0
+        })
+    }
+
+    /// Asks `bounds[j]` less of each target (and the planning margin less
+    /// of those with a bound: their limit is what their best escape reaches).
+    pub(super) fn relax(&mut self, bounds: &[f64]) {
+        for (j, b) in bounds.iter().enumerate() {
+            if *b > 0.0 {
+                self.required[j] = self.problem.required(j) - b - self.margin;
+            } else {
+                self.required[j] = self.problem.required(j);
+            }
+        }
+    }
+
+    /// Whether some target is asked less than its Dreq (beyond escape).
+    pub(super) fn escaping(&self) -> bool {
+        self.relaxed().next().is_some()
+    }
+
+    /// Each target asked less than its Dreq, with what it is asked.
+    fn relaxed(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.required
+            .iter()
+            .enumerate()
+            .filter(|(j, r)| **r < self.problem.required(*j) - 1e-12)
+            .map(|(j, r)| (j, *r))
+    }
+
+    /// The most that some target is asked less than its Dreq (beyond
+    /// escape), normalised, the planning margin aside; 0 when none is.
+    pub(super) fn escape_shortfall(&self) -> f64 {
+        self.relaxed().map(|(j, r)| self.problem.required(j) - r - self.margin).fold(0.0, f64::max)
+    }
+
+    /// No plan keeps every distance: the largest shortfall first, then the
+    /// path loss with only the targets that set it allowed that shortfall.
+    pub(super) fn best_effort(&mut self, o: Outcome) -> Outcome {
+        // Within the ranking tolerance of the distances asked already, the
+        // largest shortfall has nothing left worth gaining.
+        let mut base = if o.worst <= self.tol {
+            o
+        } else {
+            let mut spec = self.spec(o.layout, o.speed);
+            spec.shortfall_first = true;
+            spec.restarts = RESTARTS;
+            let phase1 = self.solve_one(&spec, &o.z);
+            if better(&phase1, &o, self.tol) { phase1 } else { o }
+        };
+        // Short of what the escapes leave too, the shortfalls interact, and
+        // a target's unavoidable part is no longer apart from the rest: the
+        // largest shortfall against Dreq itself is what PROBLEM.md ranks
+        // first. (2022: targets 10 and 21 start inside Ds; asked what their
+        // escapes leave, five targets fell 15.3 m short of that and 21 so
+        // 24.4 m short of its Dreq; against Dreq the largest is 19.0 m, and
+        // dp's plan falls 18.6 m short.)
+        // What the escapes leave, while the best effort asks Dreq instead.
+        let mut relaxed = None;
+        if base.worst > self.tol && self.escaping() {
+            let asked = self.required.clone();
+            self.relax(&vec![0.0; self.problem.targets.len()]);
+            let mut spec = self.spec(base.layout, base.speed);
+            let (worst, path_loss) = spec.score(&base.z);
+            let absolute = Outcome { worst, path_loss, ..base.clone() };
+            spec.shortfall_first = true;
+            spec.restarts = RESTARTS;
+            let mut a = self.solve_one(&spec, &base.z);
+            // dp's paths too, read as legs and solved against Dreq: the
+            // lattice seed ranked them against what the escapes leave, where
+            // a plan boxed in by a little beyond them ranks first, however
+            // far beyond Dreq its other targets fall. (Held out, 9051: a
+            // target beyond escape by 339.8 m, and three more that no way
+            // past it keeps at Dreq; pmp fell 358.8 m short where dp's path
+            // falls 339.7 m short.)
+            for o in self.lattice_against_dreq() {
+                if better(&o, &a, self.tol) {
+                    a = o;
+                }
+            }
+            if better(&a, &absolute, self.tol) {
+                base = a;
+                relaxed = Some(asked);
+            } else {
+                self.required = asked;
+            }
+        }
+        let shortfall = base.worst.max(0.0) + 1e-4;
+        let p = self.problem;
+        let (_, pts) = manoeuvre::flight(p, base.speed, &base.layout, &base.z);
+        let t = manoeuvre::touches(p, &pts);
+        let mut spec2 = self.spec(base.layout, base.speed);
+        spec2.restarts = RESTARTS;
+        spec2.allowance = (0..p.targets.len())
+            .map(|j| {
+                let short = t
+                    .iter()
+                    .filter(|x| x.target == j)
+                    .map(|x| self.required[j] - x.rho)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                if short > 0.5 * shortfall { shortfall } else { 0.0 }
+            })
+            .collect();
+        let phase2 = self.solve_one(&spec2, &base.z);
+        let best = if phase2.worst <= base.worst + 1e-4 && phase2.path_loss < base.path_loss {
+            phase2
+        } else {
+            base
+        };
+        // Reported as the search asks: what the escapes leave is what a
+        // replan holds its shortfall to.
+        match relaxed {
+            Some(asked) => {
+                self.required = asked;
+                let (worst, _) = self.spec(best.layout, best.speed).score(&best.z);
+                Outcome { worst, ..best }
+            }
+            None => best,
+        }
+    }
+}

@@ -1,0 +1,277 @@
+//! The chosen plan polished: boundary arcs where its legs meet one domain
+//! again and again, and the last leg searched again as a tail of its own.
+
+use super::manoeuvre::{self, Layout, STEADY_RATE};
+use super::shooting::{self, Outcome};
+use super::{Search, Settings, THREADING_TARGETS, better};
+use crate::geo::Vec2;
+
+/// A boundary arc rides this far (normalised) outside what is asked of its
+/// target, so that its own touches are not active constraints.
+const RIDE_CLEARANCE: f64 = 1e-4;
+/// Newton iterations of a boundary arc's refinement, each phase (its
+/// flight is the costliest: the law every 5 s). From the legs' plan, three
+/// reach within 0.03 % of eight's path loss on j = 34 and j = 18 (0.24 %
+/// on the seeded family) in half the time.
+const RIDE_ITERATIONS: usize = 3;
+/// Boundary arcs are tried among this many targets or more: against one or
+/// two the legs come within 0.1 % of the direct optimum (tests/direct.rs),
+/// and the refinement would cost j = 2 as much as its plan again (an arc
+/// about its two touches of target 1, 0.09 % less path).
+const ARC_TARGETS: usize = 3;
+/// Shortest boundary arc guessed, seconds: one about a single touch.
+const RIDE_GUESS_S: f64 = 60.0;
+/// Single touches given an arc guess where no domain is met twice: those
+/// of the largest multipliers. The largest alone missed situation 1002's
+/// (three targets): 4.5 % above the direct optimum, 0.14 % with two.
+const SINGLE_TOUCH_ARC_GUESSES: usize = 2;
+/// Newton iterations of the tail's solve (three unknowns): from its
+/// guesses, eight reach within 0.1 % of forty's path loss on j = 34
+/// (1248.6 m against 1247.3 m; twelve, 1248.4 m, cost j = 34 1 % more,
+/// which its 10 ms did not have to spare once the touch points were apart).
+const TAIL_ITERATIONS: usize = 8;
+/// How far (normalised) the tail may come inside what a target is asked
+/// with the margin, beyond what the plan did: its solve's convergence on
+/// an active touch (2 cm of Ds).
+const TAIL_SLACK: f64 = 1e-5;
+/// Plans each round of arcs goes on from: the best and the next. From the
+/// best alone (greedy), the first arc taken can lead the second round
+/// away from a better pair (with two single-touch guesses, situation 2079
+/// lost 3.3 % more path that way).
+const RIDE_BEAM: usize = 2;
+
+impl<'a> Search<'a> {
+    /// Boundary arcs: where the best plan meets one target's domain at
+    /// several points on the manoeuvre (legs as a polygon along a moving
+    /// domain), the same plan with a boundary arc from the first touch to
+    /// the last, the legs between them dropped, is refined too; where no
+    /// domain is met more than once, arcs about the touches that shape the
+    /// plan most. Then the same again after each of the two best plans
+    /// with an arc, for a second.
+    pub(super) fn ride_along(&mut self, speed: f64, best: &mut Option<Outcome>, roomy: Option<Outcome>) {
+        if !self.settings.boundary_arcs {
+            return;
+        }
+        let Some(b) = best.clone() else { return };
+        let mut beam = vec![b];
+        // Where the stages' best took every leg there is, no arc fits among
+        // its unknowns: the best plan that had room starts a beam too (the
+        // seventh leg can gain a few decimetres and shut the arcs out: on
+        // the family's boxed-in 2008, 225 m short with seven legs, 5.8 m
+        // with an arc from the five-leg plan).
+        beam.extend(roomy.filter(|r| r.layout != beam[0].layout));
+        for _ in 0..self.settings.max_boundary_arcs.min(manoeuvre::MAX_RIDES) {
+            let mut next = Vec::new();
+            for b in &beam {
+                for (layout, z) in self.ride_guesses(speed, b) {
+                    let mut spec = self.spec(layout, speed);
+                    spec.max_iterations = spec.max_iterations.min(RIDE_ITERATIONS);
+                    // Ranked as its rows fly it.
+                    let solved = self.solve(&spec, &z);
+                    let o = self.rescored(&solved);
+                    // Not at the price of a distance the legs kept (the ranking
+                    // tolerance would let a ride's rows dip below it).
+                    let kept = o.worst <= 0.0 || o.worst <= b.worst;
+                    if !kept || !better(&o, b, self.tol) {
+                        continue;
+                    }
+                    if best.as_ref().is_none_or(|best| better(&o, best, self.tol)) {
+                        *best = Some(o.clone());
+                    }
+                    next.push(o);
+                }
+            }
+            if next.is_empty() {
+                return;
+            }
+            self.rank(&mut next);
+            next.truncate(RIDE_BEAM);
+            beam = next;
+        }
+    }
+
+    /// The tail: the best plan's last leg, from the start of its hold,
+    /// searched again as a problem of its own — hold, a smaller alteration
+    /// held, then back to the course. Where a target passes close after
+    /// the return (a touch on the continuation, as on j = 34), holding a
+    /// few degrees off the course until it has passed loses less path than
+    /// the wide last leg that clears it from the course: j = 34 1307 m →
+    /// 1260 m. The legs and arcs before it are kept as they are: the
+    /// stages stop at `max_legs` (or where a leg no longer pays 1 %), and a
+    /// full re-solve with one more leg after the arcs costs eighty times
+    /// as much for the same plan. (Against one or two targets, the legs are
+    /// within 1 % of the direct optimum already, and j = 2 would pay half
+    /// its time.)
+    pub(super) fn tail(&mut self, speed: f64, best: &mut Option<Outcome>) {
+        let p = self.problem;
+        // Only a plan that keeps every distance asked: a best effort's
+        // shortfalls are the search's to trade (`best_effort`), not the
+        // tail's.
+        let Some(b) = best.clone().filter(|b| b.worst <= 0.0) else { return };
+        let l = b.layout;
+        let route = p.mode == crate::scenario::Mode::ReturnToRoute;
+        // (Escapes, planned with one leg, have no tail; an arc after the
+        // last leg leaves none to search.)
+        let ends_on_arc = l.rides.last().is_some_and(|r| r.legs_before >= l.legs);
+        if !self.settings.tail_leg
+            || l.legs == 0
+            || route
+            || ends_on_arc
+            || self.settings.max_legs < 2
+            || p.targets.len() < THREADING_TARGETS
+            || l.len() + 2 > shooting::MAX_UNKNOWNS
+        {
+            return;
+        }
+        let (sched, pts) = manoeuvre::flight(p, speed, &l, &b.z);
+        let Some(tl) = manoeuvre::timeline(&l, &sched) else { return };
+        let last = l.legs - 1;
+        let hold_start = tl.legs[last][1];
+        // The turn onto the last leg ends at rest on a step point.
+        let Some(at) = pts.iter().find(|q| (q.t - hold_start).abs() < 1e-6) else { return };
+        if at.x.r.abs() > STEADY_RATE {
+            return;
+        }
+        let own = crate::model::ShipState { pos: Vec2::new(at.x.east, at.x.north), psi: at.x.psi, r: at.x.r };
+        let sub = p.later(hold_start, own, &self.required);
+        let settings = Settings { max_iterations: TAIL_ITERATIONS, ..self.settings.clone() };
+        let start = (0..sub.targets.len()).map(|j| sub.start_clearance(j)).collect();
+        let mut search = Search::new(&sub, self.required.clone(), start, &settings, self.tol, self.margin);
+        // Hold a part of the last hold, alter to a fraction of the last
+        // leg's alteration, hold about as long as it did or longer.
+        let (a, h) = l.leg(&b.z, last);
+        let mut guesses = Vec::new();
+        for h0 in [0.0, 0.4] {
+            for f in [0.25, 0.5] {
+                for h1 in [1.0, 3.0] {
+                    guesses.push(vec![h0 * h, f * a, (h1 * h).max(0.3)]);
+                }
+            }
+        }
+        let mut found = None;
+        search.refine(Layout::legs(true, 1), speed, guesses, 1, &mut found);
+        self.solves += search.solves;
+        self.iterations += search.iterations;
+        let Some(o) = found else { return };
+        // The plan with its last hold cut where the tail's starts, the
+        // tail's leg after it (the arcs' durations stay last).
+        let hi = l.hold_index(last);
+        let mut z = b.z.clone();
+        z[hi] = o.z[0];
+        z.splice(hi + 1..hi + 1, o.z[1..].iter().copied());
+        let layout = Layout { legs: l.legs + 1, ..l };
+        let spec = self.spec(layout, speed);
+        // Less path at no distance's price: no target comes inside what it
+        // is asked unless it already did, and then no deeper (the largest
+        // shortfall alone would let another target take up to it).
+        // (Measured against what the search asks, the planning margin
+        // with it: the margin is what keeps the rows' distances; and both
+        // as the search flies them, as it found them.)
+        let before = self.spec(l, speed).shortfalls_of(&pts);
+        let kept = spec.searched_shortfalls(&z).iter().zip(&before).enumerate().all(|(j, (c, s))| {
+            let extra = spec.wanted(j) - self.required[j];
+            c + extra <= (s + extra).max(0.0) + TAIL_SLACK
+        });
+        if !kept {
+            return;
+        }
+        // Ranked as its rows fly it, as every candidate is.
+        let (worst, path_loss, route_miss) = spec.score_rows(&z);
+        if path_loss < b.path_loss - 1e-6 && worst <= 0.0 {
+            // Each part solved on its own: whether the joined plan is a KKT
+            // point of its structure, and its costate jumps, are checked on
+            // it (the plan's first part was optimal with the jumps of
+            // touches that the tail may no longer meet).
+            let (multipliers, stationarity, converged) = spec.kkt_at(&z);
+            *best = Some(Outcome {
+                layout,
+                route_miss,
+                z,
+                speed: b.speed,
+                path_loss,
+                worst,
+                multipliers,
+                iterations: b.iterations + o.iterations,
+                stationarity,
+                converged,
+                // Why the part that did not converge stopped, if one did not.
+                stop: if b.converged { o.stop } else { b.stop },
+            });
+        }
+    }
+
+    /// [`Self::ride_along`]'s guesses from `b`: per target touched on the
+    /// manoeuvre after `b`'s last arc (see there which), the legs up to its
+    /// first touch, an arc to its last (or about a single touch), and the
+    /// legs from there.
+    fn ride_guesses(&self, speed: f64, b: &Outcome) -> Vec<(Layout, Vec<f64>)> {
+        let l = b.layout;
+        if l.legs == 0 || l.rides.len() >= manoeuvre::MAX_RIDES || self.problem.targets.len() < ARC_TARGETS {
+            return Vec::new();
+        }
+        let (sched, _) = manoeuvre::flight(self.problem, speed, &l, &b.z);
+        let Some(tl) = manoeuvre::timeline(&l, &sched) else { return Vec::new() };
+        let (times, ride_end) = (&tl.legs, tl.ride_end());
+        let first_leg = l.rides.last().map_or(0, |r| r.legs_before);
+        let leg_of = |t: f64| (first_leg..l.legs).rev().find(|&k| times[k][0] <= t).unwrap_or(first_leg);
+        // Each target not ridden yet with its touches on the manoeuvre after
+        // the last arc, and their multipliers' sum: every one touched
+        // again and again, and of those touched once (where none is touched
+        // twice), the two that shape the plan most.
+        let mut touched: std::collections::BTreeMap<usize, (Vec<f64>, f64)> = Default::default();
+        for (t, mu) in &b.multipliers {
+            if t.part == manoeuvre::Part::Manoeuvre
+                && t.t > ride_end
+                && l.rides.iter().all(|r| r.target != t.target)
+            {
+                let e = touched.entry(t.target).or_default();
+                e.0.push(t.t);
+                e.1 += mu;
+            }
+        }
+        let polygon = touched.values().any(|(ts, _)| ts.len() > 1);
+        let mut singles: Vec<(usize, f64)> = if polygon {
+            Vec::new()
+        } else {
+            touched.iter().filter(|(_, (ts, _))| ts.len() == 1).map(|(&j, (_, mu))| (j, *mu)).collect()
+        };
+        singles.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let once: Vec<usize> = singles.iter().take(SINGLE_TOUCH_ARC_GUESSES).map(|s| s.0).collect();
+        let mut guesses = Vec::new();
+        for (j, (touches, _)) in touched {
+            if touches.len() < 2 && !once.contains(&j) {
+                continue;
+            }
+            let mut first = touches.iter().copied().fold(f64::INFINITY, f64::min);
+            let mut last = touches.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            // A single touch: an arc about it.
+            let short = (RIDE_GUESS_S - (last - first)).max(0.0) / 2.0;
+            (first, last) = ((first - short).max(ride_end), last + short);
+            let (kf, kl) = (leg_of(first), leg_of(last));
+            let legs = kf + 1 + (l.legs - kl);
+            if l.initial_hold as usize + 2 * legs + l.rides.len() + 1 > shooting::MAX_UNKNOWNS {
+                continue;
+            }
+            let mut z: Vec<f64> = l.initial_hold_index().map(|i| b.z[i]).into_iter().collect();
+            for k in 0..kf {
+                let (a, h) = l.leg(&b.z, k);
+                z.extend([a, h]);
+            }
+            let unit = manoeuvre::HOLD_UNIT;
+            z.extend([b.z[l.alteration_index(kf)], ((first - times[kf][1]) / unit).max(0.0)]);
+            z.extend([b.z[l.alteration_index(kl)], ((times[kl][2] - last) / unit).max(0.0)]);
+            for k in kl + 1..l.legs {
+                let (a, h) = l.leg(&b.z, k);
+                z.extend([a, h]);
+            }
+            z.extend((0..l.rides.len()).map(|i| b.z[l.ride_index(i)]));
+            z.push((last - first) / unit);
+            let rho = self.spec(l, speed).wanted(j) + RIDE_CLEARANCE;
+            let Some(rides) = l.rides.then(manoeuvre::Ride { legs_before: kf + 1, target: j, rho }) else {
+                continue;
+            };
+            guesses.push((Layout { initial_hold: l.initial_hold, legs, rides }, z));
+        }
+        guesses
+    }
+}

@@ -1,0 +1,162 @@
+//! The whole search and the paper's speed-change branch: a course
+//! alteration at full speed first, a lower speed only where no alteration
+//! keeps every distance (or where slowing lets a target beyond escape be
+//! escaped by more than PROBLEM.md's tolerance).
+
+use super::manoeuvre::{self, Layout, STEADY_RATE};
+use super::shooting::{Outcome, Spec};
+use super::{FEASIBILITY_TOLERANCE, Search, better, lead};
+use crate::plan::dp::Dp;
+
+impl<'a> Search<'a> {
+    /// The whole search: course alteration first; a lower speed only when
+    /// no alteration keeps every distance (the paper's "change of speed"
+    /// branch), searched from the best course-only structure.
+    pub(super) fn full(&mut self, dp: &mut Dp) -> Outcome {
+        let v0 = self.problem.speed;
+        // A target beyond escape sets the best effort's largest shortfall by
+        // itself: found first, at the speed (of the paper's branch) where it
+        // is smallest, and asked of that target alone; the rest keep Dreq.
+        let mut bounds = self.escape_bounds(v0);
+        if lead(&bounds) > 0.0 {
+            let mut speed = v0;
+            let mut chosen = bounds.clone();
+            for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
+                // Slower only where it gains more than the feasibility
+                // tolerance (0.5 % of Ds): a few metres are not worth a long
+                // detour at half speed. Or where it clears every target
+                // while this speed falls short by more than the tolerance
+                // forgives. Slowing that gains too little ends the look (the
+                // encounter is the same, a little slower: j = 34's target 13
+                // is 15.4 m short at full speed, 13.6 m at 3/4); slowing that
+                // loses does not (the encounter changed: on the seeded
+                // family's 2050 the escape at full speed fell 14 m short, at
+                // 3/4 speed 48 m, at half speed none).
+                let lead_now = lead(&chosen);
+                if lead_now <= FEASIBILITY_TOLERANCE {
+                    break;
+                }
+                let b = self.escape_bounds(v0 * f);
+                if lead(&b) < lead_now - FEASIBILITY_TOLERANCE || lead(&b) <= FEASIBILITY_TOLERANCE {
+                    (chosen, speed) = (b, v0 * f);
+                } else if lead(&b) <= lead_now {
+                    break;
+                }
+            }
+            self.relax(&chosen);
+            let o = self.at_speed(speed);
+            if o.worst <= self.tol {
+                return self.within_tolerance(o, &chosen);
+            }
+            // The other targets' shortfalls add to the escape's at full
+            // speed (boxed in): the speed-change branch from there.
+            if speed == v0 {
+                return self.slow_down(o);
+            }
+            // At the lower speed the escapes ask less, and the stages found
+            // no plan keeping what they ask: dp's lattice may (its threads
+            // are the seed's). Ranked there, not against the full speed's
+            // larger shortfalls: those forgive a plan short where one keeps
+            // every distance. (Seeded family to the route: 2045 and 2050
+            // fell 17 and 14 m short at full speed, where dp's path at half
+            // speed, and pmp's from it, keep every distance.)
+            let o = self.lattice(dp, o);
+            if o.worst <= self.tol {
+                return o;
+            }
+            // The shortfalls interact at the lower speed: the course-only
+            // gaps, and the general best effort from there.
+            self.relax(&bounds);
+        } else {
+            bounds.clear();
+        }
+        let full = self.at_speed(v0);
+        self.slow_down(full)
+    }
+
+    /// The speed-change branch: the best course-only structure and a fresh
+    /// one-leg search, both at `speed`.
+    fn slower(&mut self, speed: f64, full: &Outcome) -> Outcome {
+        let mut best = None;
+        if !full.layout.is_empty() {
+            let spec = self.spec(full.layout, speed);
+            best = Some(self.solve(&spec, &full.z));
+        }
+        let steady = self.problem.start.r.abs() <= STEADY_RATE;
+        let layout = Layout {
+            initial_hold: steady,
+            legs: if self.problem.mode == crate::scenario::Mode::ReturnToRoute { 2 } else { 1 },
+            rides: manoeuvre::Rides::NONE,
+        };
+        let deg = std::f64::consts::PI / 180.0;
+        let mut guesses = Vec::new();
+        for side in [1.0, -1.0] {
+            for a in [30.0, 60.0, 90.0] {
+                for h in [1.0, 4.0] {
+                    let mut z: Vec<f64> = if steady { vec![0.0] } else { Vec::new() };
+                    z.extend([side * a * deg, h]);
+                    if layout.legs == 2 {
+                        z.extend([-side * a * deg, h]);
+                    }
+                    guesses.push(z);
+                }
+            }
+        }
+        self.refine(layout, speed, guesses, self.settings.starts_per_side, &mut best);
+        best.unwrap_or_else(|| full.clone())
+    }
+
+    /// `o`, planned at full speed with each target beyond escape asked its
+    /// escape's limit (`bounds`, forgiven as within PROBLEM.md's tolerance);
+    /// or, where `o` as flown falls short of Dreq by more than the tolerance
+    /// (the planning margin and the ranking tolerance on top of the escape's
+    /// shortfall), the first plan at a slower speed whose escapes reach more
+    /// that is within it. Held out, 10033: the escape from a target inside
+    /// Ds fell 8.4 m short at full speed, and the plan 11.0 m short as
+    /// flown; at 3/4 speed every distance is kept. (Asked of every plan
+    /// forgiven a lead, the slower speeds cost 2043 2.5 times its path,
+    /// where its plan at full speed is within the tolerance.)
+    fn within_tolerance(&mut self, o: Outcome, bounds: &[f64]) -> Outcome {
+        let v0 = self.problem.speed;
+        let beyond = |s: &Self, o: &Outcome| {
+            Spec::new(s.problem, o.layout, o.speed).score_rows(&o.z).0 > FEASIBILITY_TOLERANCE
+        };
+        let forgiven = lead(bounds) > 0.0 && lead(bounds) <= FEASIBILITY_TOLERANCE;
+        if o.speed != v0 || !forgiven || !beyond(self, &o) {
+            return o;
+        }
+        for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
+            let b = self.escape_bounds(v0 * f);
+            if lead(&b) >= lead(bounds) {
+                continue;
+            }
+            self.relax(&b);
+            let slower = self.at_speed(v0 * f);
+            if slower.worst <= self.tol && !beyond(self, &slower) {
+                return slower;
+            }
+        }
+        self.relax(bounds);
+        o
+    }
+
+    /// The speed-change branch from the best plan at full speed, while it
+    /// falls short: slower while slowing helps.
+    fn slow_down(&mut self, full: Outcome) -> Outcome {
+        let mut chosen = full.clone();
+        if full.worst > 0.0 {
+            for &f in self.settings.speed_factors.iter().filter(|&&f| f < 1.0) {
+                let o = self.slower(self.problem.speed * f, &full);
+                let (feasible, gained) = (o.worst <= 0.0, better(&o, &chosen, 0.0));
+                if gained {
+                    chosen = o;
+                }
+                // Slowing further is tried only while slowing helps.
+                if feasible || !gained {
+                    break;
+                }
+            }
+        }
+        chosen
+    }
+}
