@@ -1235,3 +1235,143 @@ fn the_tail_leg_loses_less_path_at_no_distance_s_price() {
         );
     }
 }
+
+/// Situations a radar and a ship can hand the planner that the seeded
+/// family never does, each made from `base` (own ship at the origin):
+/// a target on top of own ship; one keeping station with own ship inside
+/// Ds; one reported twice; one closing head-on at 30 m/s; one stopped 100 m
+/// dead ahead; every target converging on the point own ship reaches in
+/// 15 minutes; own ship 45 deg off its course and turning at the start.
+fn degenerate(base: &Problem) -> Vec<(&'static str, Problem)> {
+    use pontus::geo::Vec2;
+    let own = Vec2::velocity(base.speed, base.course);
+    let with = |what: &'static str, f: &dyn Fn(&mut Problem)| {
+        let mut p = base.clone();
+        f(&mut p);
+        (what, p)
+    };
+    vec![
+        with("a target on top of own ship", &|p| p.targets[0].pos = Vec2::ZERO),
+        with("a target keeping station inside Ds", &|p| {
+            p.targets[0].pos = Vec2::new(300.0, 500.0);
+            p.targets[0].vel = own;
+        }),
+        with("a target reported twice", &|p| {
+            let mut twin = p.targets[0];
+            twin.id = 99;
+            p.targets.push(twin);
+        }),
+        with("a target closing head-on at 30 m/s", &|p| {
+            p.targets[0].pos = own * 300.0;
+            p.targets[0].vel = Vec2::velocity(30.0, p.course + std::f64::consts::PI);
+            p.targets[0].course = p.course + std::f64::consts::PI;
+        }),
+        with("a target stopped 100 m dead ahead", &|p| {
+            p.targets[0].pos = own * (100.0 / p.speed);
+            p.targets[0].vel = Vec2::ZERO;
+        }),
+        with("every target converging on one point", &|p| {
+            let meet = own * 900.0;
+            let n = p.targets.len() as f64;
+            for (i, t) in p.targets.iter_mut().enumerate() {
+                let bearing = std::f64::consts::TAU * (i as f64 + 0.5) / n;
+                let speed = 4.0 + 2.0 * i as f64;
+                let from = Vec2::from_heading(bearing);
+                t.pos = meet + from * (speed * 900.0);
+                t.vel = from * -speed;
+                t.course = bearing + std::f64::consts::PI;
+            }
+        }),
+        with("own ship off its course and turning", &|p| {
+            p.start.psi = p.course - std::f64::consts::FRAC_PI_4;
+            p.start.r = 0.02;
+        }),
+    ]
+}
+
+#[test]
+fn degenerate_situations_fly_true_with_both_planners() {
+    use pontus::plan::dp::Dp;
+    for mode in [Mode::ReturnToCourse, Mode::ReturnToRoute] {
+        let mut s = random_scenario(50_003, 4);
+        s.mode = mode;
+        let base = Problem::from_scenario(&s);
+        for (what, p) in degenerate(&base) {
+            for (name, plan) in [("pmp", plan(&p)), ("dp", Dp::default().plan(&p))] {
+                let finite = plan.rows.iter().all(|r| {
+                    [r.t, r.state.pos.east, r.state.pos.north, r.state.psi, r.state.r, r.rudder]
+                        .iter()
+                        .all(|v| v.is_finite())
+                });
+                assert!(finite, "{name}, {what}, {mode:?}: a row is not finite");
+                assert!(
+                    plan.path_loss.is_finite() && plan.final_deviation.is_finite(),
+                    "{name}, {what}, {mode:?}"
+                );
+                // Every figure recomputed, the feasibility claim checked
+                // (verify panics with what was wrong).
+                eprintln!("{name}, {what}, {mode:?}");
+                let c = verify(&p, &plan);
+                eprintln!("  path loss {:.1} m, worst shortfall {:.1} m", c.path_loss, c.worst_shortfall);
+            }
+        }
+    }
+}
+
+/// A target the radar reports twice (two ARPA numbers on one echo) is
+/// planned around as once: the same feasibility, within 2 % of the path
+/// loss (the twin's touches are dependent constraints of the shooting).
+#[test]
+fn a_target_reported_twice_is_planned_as_once() {
+    for seed in [60_003u64, 60_013, 60_017] {
+        let n = 1 + (seed as usize % 20 * 3) % 8;
+        let mut s = random_scenario(seed, n);
+        if seed % 2 == 1 {
+            s.mode = Mode::ReturnToRoute;
+        }
+        let once = Problem::from_scenario(&s);
+        let mut twice = once.clone();
+        let mut twin = twice.targets[0];
+        twin.id = 99;
+        twice.targets.push(twin);
+        let (a, b) = (plan(&once), plan(&twice));
+        let (ca, cb) = (verify(&once, &a), verify(&twice, &b));
+        assert_eq!(a.feasible, b.feasible, "{seed}: feasible once {} twice {}", a.feasible, b.feasible);
+        assert!(ca.path_loss > 100.0, "{seed}: no manoeuvre to compare ({:.1} m)", ca.path_loss);
+        assert!(
+            (cb.path_loss - ca.path_loss).abs() <= 0.02 * ca.path_loss,
+            "{seed}: path loss once {:.1} m, twice {:.1} m",
+            ca.path_loss,
+            cb.path_loss
+        );
+    }
+}
+
+/// A target stopped 100 m dead ahead (inside Ds, so asked not to come
+/// closer): at full speed the hard turn away passes it 19 m off, at 3/4
+/// speed 28 m off (under PROBLEM.md's tolerance gained, where the
+/// speed-change branch used to stop looking), at 0.3 of V0 60 m off. The
+/// plan slows down, and falls no more than 10 m further short than dp's
+/// (dp's slowest speed is 1/4 of V0: 65 m off).
+#[test]
+fn a_target_stopped_close_ahead_is_passed_slower() {
+    use pontus::geo::Vec2;
+    use pontus::plan::dp::Dp;
+    for mode in [Mode::ReturnToCourse, Mode::ReturnToRoute] {
+        let mut s = random_scenario(50_003, 4);
+        s.mode = mode;
+        let mut p = Problem::from_scenario(&s);
+        p.targets[0].pos = Vec2::velocity(100.0, p.course);
+        p.targets[0].vel = Vec2::ZERO;
+        let (a, d) = (plan(&p), Dp::default().plan(&p));
+        let (ca, cd) = (verify(&p, &a), verify(&p, &d));
+        assert!(a.speed < p.speed, "{mode:?}: held full speed ({:.2} m/s)", a.speed);
+        assert!(ca.min_distance[0] > 50.0, "{mode:?}: passed {:.1} m off", ca.min_distance[0]);
+        assert!(
+            ca.worst_shortfall <= cd.worst_shortfall + 10.0,
+            "{mode:?}: {:.1} m short, dp {:.1} m",
+            ca.worst_shortfall,
+            cd.worst_shortfall
+        );
+    }
+}

@@ -24,14 +24,17 @@ impl<'a> Search<'a> {
     /// interact; when they do, the search still starts from the smaller gap.
     pub(super) fn escape_bounds(&mut self, speed: f64) -> Vec<f64> {
         let mut bounds = vec![0.0; self.problem.targets.len()];
+        let mut escapes = vec![None; bounds.len()];
         let mut seeds = Vec::new();
         for (j, bound) in bounds.iter_mut().enumerate() {
             let Some(o) = self.escape(j, speed) else { continue };
             *bound = o.worst.max(0.0);
             if o.worst > 0.0 && o.layout.legs > 0 {
-                seeds.push(o);
+                seeds.push(o.clone());
             }
+            escapes[j] = Some(o);
         }
+        self.escapes = escapes;
         // (Kept for every speed asked: the search picks its speed's.)
         self.seeds.retain(|o| o.speed != speed);
         self.seeds.extend(seeds);

@@ -221,6 +221,9 @@ struct Search<'a> {
     /// Escapes from targets beyond escape (one leg each, at the speed they
     /// were found for): the best effort's first leg is nearly theirs.
     seeds: Vec<Outcome>,
+    /// Each target's escape at the speed [`Self::escape_bounds`] last
+    /// asked (None where none is needed).
+    escapes: Vec<Option<Outcome>>,
     /// The largest shortfall of the best candidate so far.
     best_worst: Option<f64>,
     /// A replan from last cycle's plan (the daemon's): the graded start is
@@ -302,6 +305,7 @@ impl<'a> Search<'a> {
             solves: 0,
             iterations: 0,
             seeds: Vec::new(),
+            escapes: Vec::new(),
             best_worst: None,
             replanning: false,
             dp_paths: (None, None),

@@ -6,6 +6,7 @@
 use super::manoeuvre::{self, Layout, STEADY_RATE};
 use super::shooting::{Outcome, Spec};
 use super::{FEASIBILITY_TOLERANCE, Search, better, lead};
+use crate::plan::Problem;
 use crate::plan::dp::Dp;
 
 impl<'a> Search<'a> {
@@ -31,7 +32,13 @@ impl<'a> Search<'a> {
                 // is 15.4 m short at full speed, 13.6 m at 3/4); slowing that
                 // loses does not (the encounter changed: on the seeded
                 // family's 2050 the escape at full speed fell 14 m short, at
-                // 3/4 speed 48 m, at half speed none).
+                // 3/4 speed 48 m, at half speed none). Unless the slowest
+                // speed gains more than the tolerance on the target that
+                // sets the lead: a target stopped 100 m dead ahead of own
+                // ship at 13.5 kn is passed 19 m off at full speed, 28 m off
+                // at 3/4, 60 m off at 0.3 of V0. Held out, 15043 (22
+                // targets) fell 20.2 m short as dp does, and now 7.1 m at
+                // half speed.
                 let lead_now = lead(&chosen);
                 if lead_now <= FEASIBILITY_TOLERANCE {
                     break;
@@ -39,7 +46,7 @@ impl<'a> Search<'a> {
                 let b = self.escape_bounds(v0 * f);
                 if lead(&b) < lead_now - FEASIBILITY_TOLERANCE || lead(&b) <= FEASIBILITY_TOLERANCE {
                     (chosen, speed) = (b, v0 * f);
-                } else if lead(&b) <= lead_now {
+                } else if lead(&b) <= lead_now && !self.slowest_gains(&b, lead_now, f) {
                     break;
                 }
             }
@@ -72,6 +79,32 @@ impl<'a> Search<'a> {
         }
         let full = self.at_speed(v0);
         self.slow_down(full)
+    }
+
+    /// Whether the slowest of the speeds asked may gain more than the
+    /// tolerance on `lead_now`, where slowing to `f` of V0 gained less
+    /// (`bounds` its escapes' limits): the escape from the target that
+    /// sets the lead at `f`, flown at the slowest speed as it is, no
+    /// solve. (Solved there instead, the probe cost j = 34 5 % more
+    /// instructions for the same plan.)
+    fn slowest_gains(&self, bounds: &[f64], lead_now: f64, f: f64) -> bool {
+        let slowest = self.settings.speed_factors.iter().copied().fold(f, f64::min);
+        let Some(j) = (0..bounds.len()).max_by(|&a, &b| bounds[a].total_cmp(&bounds[b])) else {
+            return false;
+        };
+        let Some(Some(escape)) = self.escapes.get(j) else { return false };
+        if slowest >= f || escape.layout.is_empty() {
+            return false;
+        }
+        let single = Problem { mode: crate::scenario::Mode::ReturnToCourse, ..self.problem.only(j) };
+        let flown_at = |speed: f64| {
+            let mut spec = Spec::new(&single, escape.layout, speed);
+            spec.required = vec![self.required[j]];
+            spec.score(&escape.z).0
+        };
+        let gained =
+            lead_now - bounds[j] + flown_at(self.problem.speed * f) - flown_at(self.problem.speed * slowest);
+        gained > FEASIBILITY_TOLERANCE
     }
 
     /// The speed-change branch: the best course-only structure and a fresh
