@@ -1375,3 +1375,22 @@ fn a_target_stopped_close_ahead_is_passed_slower() {
         );
     }
 }
+
+/// A target inside Ds at the start (0.73 nm off, asked not to come closer)
+/// with own ship 12 deg off its course and turning at 1.2 deg/s: the escape
+/// from it is within the tolerance at half speed, and the search's legs
+/// there lost 2934 m where dp loses 1772 m at 1/4; the lattice seed now
+/// runs against one or two targets where one starts inside Ds.
+#[test]
+fn a_target_inside_ds_from_a_turning_start_is_seeded() {
+    use pontus::plan::dp::Dp;
+    let mut rng = common::Rng::new(7);
+    let mut p = Problem::from_scenario(&random_scenario(90_000, 1));
+    p.start.psi = p.course + rng.range(-0.7, 0.7);
+    p.start.r = rng.range(-0.03, 0.03);
+    assert!(p.start_clearance(0) < 1.0 && p.start.r.abs() > 0.01, "the situation is not the one described");
+    let (a, d) = (plan(&p), Dp::default().plan(&p));
+    let (ca, cd) = (verify(&p, &a), verify(&p, &d));
+    assert!(a.feasible && d.feasible);
+    assert!(ca.path_loss <= 1.01 * cd.path_loss, "path loss {:.1} m, dp {:.1} m", ca.path_loss, cd.path_loss);
+}

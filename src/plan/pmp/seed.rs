@@ -48,6 +48,13 @@ impl<'a> Search<'a> {
     ///   seed 1250 m, in 37 ms instead of 6 ms), and of a family of 160 such
     ///   situations dp lost more than 1 % less on 3 (5004 15 %), with the
     ///   seed on 1 (5012, 1.6 %).
+    /// - Against one or two targets where one starts inside Ds (asked not
+    ///   to come closer): the escape from it sets the speed, and the
+    ///   search's legs at that speed miss dp's ways round it (own ship
+    ///   12 deg off its course and turning at 1.2 deg/s, a target 0.73 nm
+    ///   off: 2934 m of path at half speed where dp loses 1772 m at 1/4;
+    ///   with the seed 1561 m at 1/4). On 80 situations of one or two
+    ///   targets with one inside Ds it changed no other plan.
     /// - Not against one or two targets in a short encounter, to the
     ///   course: dp would cost j = 2 17 times its plan, and the families
     ///   find nothing better there.
@@ -67,7 +74,9 @@ impl<'a> Search<'a> {
         // plan: the search's two-leg first stage (out, and across back) misses
         // the plans dp finds (j = 2: 1955 m of path where dp loses 1251 m).
         let route = self.problem.mode == crate::scenario::Mode::ReturnToRoute;
-        let long = route || self.encounter_end(self.problem.speed) > LONG_ENCOUNTER_S;
+        // Against one or two targets where one starts inside Ds (above).
+        let inside = self.start.iter().any(|&s| s < 1.0);
+        let long = route || inside || self.encounter_end(self.problem.speed) > LONG_ENCOUNTER_S;
         // A target beyond escape by more than PROBLEM.md's tolerance is
         // asked less than dp asks it: the plan is the escape from it. Not in
         // return-to-route mode, where the stages branch from fewer guesses:
