@@ -1394,3 +1394,25 @@ fn a_target_inside_ds_from_a_turning_start_is_seeded() {
     assert!(a.feasible && d.feasible);
     assert!(ca.path_loss <= 1.01 * cd.path_loss, "path loss {:.1} m, dp {:.1} m", ca.path_loss, cd.path_loss);
 }
+
+/// Around an elliptic domain (1.5 nm along, 0.8 across) PROBLEM.md's
+/// tolerance is 0.5 % of Ds in metres of the domain's nominal radius, as
+/// `finish` measures every plan: the search took 0.5 % of that radius
+/// (13.9 m), and on this situation (two targets, to the route) kept a plan
+/// 11.0 m short at full speed, reported infeasible, where dp keeps every
+/// distance at half speed. Now the plan keeps every distance (at 3/4
+/// speed) and its planned shortfall is the measured one.
+#[test]
+fn an_elliptic_domain_is_asked_the_tolerance_in_metres() {
+    let ellipse = scenario("single-ellipse.toml");
+    let mut s = random_scenario(80_007, 2);
+    s.domain = ellipse.domain;
+    s.shape = ellipse.shape;
+    s.mode = Mode::ReturnToRoute;
+    let p = Problem::from_scenario(&s);
+    let a = plan(&p);
+    let measured = (-a.smallest_margin()).max(0.0);
+    let planned = a.diagnostics["planned_worst_shortfall_m"].as_f64().expect("planned shortfall reported");
+    assert!(a.feasible, "{measured:.1} m short as measured");
+    assert!((planned - measured).abs() < 1.0, "planned {planned:.2} m short, measured {measured:.2} m");
+}

@@ -215,6 +215,13 @@ struct Search<'a> {
     start: Vec<f64>,
     settings: &'a Settings,
     tol: f64,
+    /// PROBLEM.md's tolerance (0.5 % of Ds) in the domain's unit, the
+    /// unit every shortfall of the search is in: `finish` measures a plan
+    /// in metres of the domain's nominal radius, so where that is not Ds
+    /// (an ellipse 1.5 nm along) the fraction 0.005 of it was 13.9 m, and
+    /// plans the search took as within the tolerance were reported
+    /// short of it.
+    feasibility: f64,
     margin: f64,
     solves: usize,
     iterations: usize,
@@ -259,7 +266,8 @@ const GIVE_UP_AFTER: usize = 6;
 /// planning margin) are ranked as keeping them, by path loss: a few
 /// decimetres of clearance are not worth kilometres of detour.
 const RANKING_TOLERANCE: f64 = 5e-4;
-/// PROBLEM.md's tolerance on every distance, as a fraction of Ds.
+/// PROBLEM.md's tolerance on every distance, as a fraction of Ds (the
+/// search asks it in its domain's unit: [`Search::feasibility`]).
 const FEASIBILITY_TOLERANCE: f64 = 0.005;
 /// Iterations of a graded start's solve, and of a lattice path's.
 const GRADED_ITERATIONS: usize = 160;
@@ -301,6 +309,7 @@ impl<'a> Search<'a> {
             start,
             settings,
             tol,
+            feasibility: FEASIBILITY_TOLERANCE * problem.safe_distance / problem.domain.nominal_radius(),
             margin,
             solves: 0,
             iterations: 0,
@@ -482,7 +491,6 @@ impl Planner for Pmp {
     }
 
     fn plan(&mut self, problem: &Problem) -> Plan {
-        let ds = problem.safe_distance;
         let mut search = Search::of(problem, &self.settings);
         // A replan starts from last cycle's solution: when it still keeps
         // every distance it kept (the situation moved on by one cycle, not
@@ -554,7 +562,7 @@ impl Planner for Pmp {
         // the same plan mirrored. (Not in a replan: there last cycle's
         // manoeuvre stands or the search runs once, within the cycle.)
         let mut mirror_image = false;
-        if best.worst > FEASIBILITY_TOLERANCE && !search.replanning && self.settings.mirror_when_short {
+        if best.worst > search.feasibility && !search.replanning && self.settings.mirror_when_short {
             let m = in_the_mirror_image(problem, &self.settings, &mut self.lattice);
             search.solves += m.solves;
             search.iterations += m.iterations;
@@ -605,7 +613,10 @@ impl Planner for Pmp {
         diag.insert("converged".into(), json!(best.converged));
         diag.insert("stop".into(), json!(best.stop.name()));
         diag.insert("stationarity_residual".into(), json!(best.stationarity));
-        diag.insert("planned_worst_shortfall_m".into(), json!(planned_worst.max(0.0) * ds));
+        diag.insert(
+            "planned_worst_shortfall_m".into(),
+            json!(planned_worst.max(0.0) * problem.domain.nominal_radius()),
+        );
         let constraining: Vec<Value> = best
             .multipliers
             .iter()

@@ -4,8 +4,8 @@
 use super::manoeuvre::Layout;
 use super::shooting::Outcome;
 use super::{
-    FEASIBILITY_TOLERANCE, GRADED_ITERATIONS, MAX_LEGS, RESTARTS, Read, SEED_LEGS, Search, THREADING_TARGETS,
-    better, lattice, smooth,
+    GRADED_ITERATIONS, MAX_LEGS, RESTARTS, Read, SEED_LEGS, Search, THREADING_TARGETS, better, lattice,
+    smooth,
 };
 use crate::plan::dp::Dp;
 use crate::plan::{Plan, Planner};
@@ -83,7 +83,7 @@ impl<'a> Search<'a> {
         // there the seed finds shorter ways round at the same shortfall
         // (2061: 2564 -> 726 m, 114.5 m short as dp, which loses 635 m;
         // 4011 13.1 -> 4.9 km).
-        let escape = self.escape_shortfall() > FEASIBILITY_TOLERANCE && !route;
+        let escape = self.escape_shortfall() > self.feasibility && !route;
         if !self.settings.lattice_seed || !(short || ((crowd || long) && !escape)) {
             return best;
         }

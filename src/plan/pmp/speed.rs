@@ -5,7 +5,7 @@
 
 use super::manoeuvre::{self, Layout, STEADY_RATE};
 use super::shooting::{Outcome, Spec};
-use super::{FEASIBILITY_TOLERANCE, Search, better, lead};
+use super::{Search, better, lead};
 use crate::plan::Problem;
 use crate::plan::dp::Dp;
 
@@ -40,11 +40,11 @@ impl<'a> Search<'a> {
                 // targets) fell 20.2 m short as dp does, and now 7.1 m at
                 // half speed.
                 let lead_now = lead(&chosen);
-                if lead_now <= FEASIBILITY_TOLERANCE {
+                if lead_now <= self.feasibility {
                     break;
                 }
                 let b = self.escape_bounds(v0 * f);
-                if lead(&b) < lead_now - FEASIBILITY_TOLERANCE || lead(&b) <= FEASIBILITY_TOLERANCE {
+                if lead(&b) < lead_now - self.feasibility || lead(&b) <= self.feasibility {
                     (chosen, speed) = (b, v0 * f);
                 } else if lead(&b) <= lead_now && !self.slowest_gains(&b, lead_now, f) {
                     break;
@@ -104,7 +104,7 @@ impl<'a> Search<'a> {
         };
         let gained =
             lead_now - bounds[j] + flown_at(self.problem.speed * f) - flown_at(self.problem.speed * slowest);
-        gained > FEASIBILITY_TOLERANCE
+        gained > self.feasibility
     }
 
     /// The speed-change branch: the best course-only structure and a fresh
@@ -152,9 +152,9 @@ impl<'a> Search<'a> {
     fn within_tolerance(&mut self, o: Outcome, bounds: &[f64]) -> Outcome {
         let v0 = self.problem.speed;
         let beyond = |s: &Self, o: &Outcome| {
-            Spec::new(s.problem, o.layout, o.speed).score_rows(&o.z).0 > FEASIBILITY_TOLERANCE
+            Spec::new(s.problem, o.layout, o.speed).score_rows(&o.z).0 > s.feasibility
         };
-        let forgiven = lead(bounds) > 0.0 && lead(bounds) <= FEASIBILITY_TOLERANCE;
+        let forgiven = lead(bounds) > 0.0 && lead(bounds) <= self.feasibility;
         if o.speed != v0 || !forgiven || !beyond(self, &o) {
             return o;
         }
