@@ -225,7 +225,10 @@ pub async fn run_accelerated(
     let shutdown = shutdown;
     tokio::pin!(shutdown);
 
-    let emit = |gw: &mut Gateway, world: &World, now: f64| {
+    // Nothing but READY reaches systemd before READY: the first cycle may
+    // run before every input has been tried (the inputs report from their
+    // own tasks), and systemd arms the watchdog only once start-up is done.
+    let emit = |gw: &mut Gateway, world: &World, now: f64, ready: bool| {
         for o in gw.outputs(world, now, clock.utc()) {
             for mb in &mailboxes {
                 mb.put(&o.key, &o.line);
@@ -233,6 +236,9 @@ pub async fn run_accelerated(
         }
         if let Some((rec, _)) = &recorder {
             let _ = rec.send(Record::Flush);
+        }
+        if !ready {
+            return;
         }
         let alarms = gw.active_alarms();
         systemd::status(&format!(
@@ -285,13 +291,13 @@ pub async fn run_accelerated(
                 }
             },
             Event::Tick => {
-                if watchdog.is_some() {
+                if watchdog.is_some() && ready {
                     systemd::watchdog();
                 }
                 // A cycle still waiting (budget longer than the cycle) goes
                 // out now with the plan in force.
                 if let Some(p) = pending.take() {
-                    emit(&mut gw, &p.world, now);
+                    emit(&mut gw, &p.world, now, ready);
                 }
                 let world = gw.snapshot(now);
                 match (planner.take(), gw.problem(&world)) {
@@ -312,7 +318,7 @@ pub async fn run_accelerated(
                     }
                     (pl, _) => {
                         planner = pl;
-                        emit(&mut gw, &world, now);
+                        emit(&mut gw, &world, now, ready);
                     }
                 }
             }
@@ -330,16 +336,17 @@ pub async fn run_accelerated(
                     Err(e) => tracing::error!("planner thread failed, planning stops: {e}"),
                 }
                 if let Some(p) = pending.take() {
-                    emit(&mut gw, &p.world, now);
+                    emit(&mut gw, &p.world, now, ready);
                 }
             }
             Event::Deadline => {
                 if let Some(p) = pending.take() {
                     tracing::warn!("planner past its budget: this cycle goes out with the plan in force");
-                    emit(&mut gw, &p.world, now);
+                    emit(&mut gw, &p.world, now, ready);
                 }
             }
-            Event::Watchdog => systemd::watchdog(),
+            Event::Watchdog if ready => systemd::watchdog(),
+            Event::Watchdog => {}
         }
     }
 
