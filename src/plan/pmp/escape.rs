@@ -55,7 +55,7 @@ impl<'a> Search<'a> {
         // its end, not to the route (one leg cannot cross back; asked to,
         // it found no leg at all, and the hold's shortfall was taken as
         // the target's unavoidable one).
-        let single = Problem { mode: crate::scenario::Mode::ReturnToCourse, ..p.only(j) };
+        let single = self.escape_problem(j);
         // Most near targets are escaped by a hard turn either way.
         if self.turned_away(&single, j, speed) {
             return None;
@@ -75,6 +75,12 @@ impl<'a> Search<'a> {
         self.solves += sub.solves;
         self.iterations += sub.iterations;
         Some(o)
+    }
+
+    /// Target `j` alone, as its escape is planned: back to the course at the
+    /// end, not to the route (see `Self::escape`).
+    pub(super) fn escape_problem(&self, j: usize) -> Problem {
+        Problem { mode: crate::scenario::Mode::ReturnToCourse, ..self.problem.only(j) }
     }
 
     /// When the encounter would end with the heading held at `speed`: the

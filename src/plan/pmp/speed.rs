@@ -6,7 +6,6 @@
 use super::manoeuvre::{self, Layout, STEADY_RATE};
 use super::shooting::{Outcome, Spec};
 use super::{Search, better, lead};
-use crate::plan::Problem;
 use crate::plan::dp::Dp;
 
 impl<'a> Search<'a> {
@@ -96,7 +95,7 @@ impl<'a> Search<'a> {
         if slowest >= f || escape.layout.is_empty() {
             return false;
         }
-        let single = Problem { mode: crate::scenario::Mode::ReturnToCourse, ..self.problem.only(j) };
+        let single = self.escape_problem(j);
         let flown_at = |speed: f64| {
             let mut spec = Spec::new(&single, escape.layout, speed);
             spec.required = vec![self.required[j]];
