@@ -1376,6 +1376,33 @@ fn a_target_stopped_close_ahead_is_passed_slower() {
     }
 }
 
+/// A target stopped 726 m ahead, 7 deg off the course (inside Ds, so asked
+/// not to come closer), among two others, to the route: at 0.3 of V0 (pmp's
+/// slowest speed once) the plan fell 60.6 m short, dp 63.3 m at 1/4. With
+/// 1/4 among pmp's speeds too, the escape there gains more than PROBLEM.md's
+/// tolerance, and the plan falls 50.7 m short.
+#[test]
+fn a_target_stopped_ahead_is_escaped_at_a_quarter_of_the_speed() {
+    use pontus::geo::Vec2;
+    use pontus::plan::dp::Dp;
+    let mut s = random_scenario(70_136, 3);
+    s.mode = Mode::ReturnToRoute;
+    let mut p = Problem::from_scenario(&s);
+    p.targets[0].pos = Vec2::velocity(725.63, p.course + 0.1236);
+    p.targets[0].vel = Vec2::ZERO;
+    assert!(p.start_clearance(0) < 1.0, "the target is not inside Ds");
+    let (a, d) = (plan(&p), Dp::default().plan(&p));
+    let (ca, cd) = (verify(&p, &a), verify(&p, &d));
+    assert!(a.speed <= 0.26 * p.speed, "planned at {:.2} of V0", a.speed / p.speed);
+    assert!(ca.worst_shortfall < 55.0, "{:.1} m short", ca.worst_shortfall);
+    assert!(
+        ca.worst_shortfall <= cd.worst_shortfall,
+        "{:.1} m short, dp {:.1} m",
+        ca.worst_shortfall,
+        cd.worst_shortfall
+    );
+}
+
 /// A target inside Ds at the start (0.73 nm off, asked not to come closer)
 /// with own ship 12 deg off its course and turning at 1.2 deg/s: the escape
 /// from it is within the tolerance at half speed, and the search's legs

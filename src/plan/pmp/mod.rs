@@ -84,7 +84,9 @@ pub struct Settings {
     /// Newton iterations per solve.
     pub max_iterations: usize,
     /// Speeds tried, as fractions of V0, when no course alteration is
-    /// feasible (the paper's "change of speed").
+    /// feasible (the paper's "change of speed"). The slowest is dp's
+    /// slowest: a target stopped 726 m ahead is escaped 10 m better at 1/4
+    /// than at 0.3 of V0.
     pub speed_factors: Vec<f64>,
     /// Extra clearance planned for, metres, so the plan-file rows (rudder
     /// held per second) keep the required distance.
@@ -119,7 +121,7 @@ impl Default for Settings {
             max_legs: 4,
             max_legs_while_short: MAX_LEGS,
             max_iterations: 40,
-            speed_factors: vec![1.0, 0.75, 0.5, 0.3],
+            speed_factors: vec![1.0, 0.75, 0.5, 0.3, 0.25],
             margin_m: 2.0,
             starts_per_side: 1,
             samples: 100,
