@@ -1403,6 +1403,36 @@ fn a_target_stopped_ahead_is_escaped_at_a_quarter_of_the_speed() {
     );
 }
 
+/// Two targets to the route, one inside Ds at the start and beyond escape:
+/// each step slower gains a little under PROBLEM.md's tolerance (the escape
+/// 0.0236 Ds short at half speed, 0.0189 at 0.3, 0.0179 at 1/4), the steps
+/// together over it. The search stopped at half speed, 43.9 m short (dp,
+/// at 1/4: 33.7 m); it now follows the trend to 1/4, 33.2 m short.
+#[test]
+fn a_lead_that_falls_a_little_at_each_speed_is_followed_to_the_slowest() {
+    use pontus::geo::Vec2;
+    use pontus::plan::dp::Dp;
+    let mut rng = common::Rng::new(79 * 977 + 3);
+    let mut s = random_scenario(95_079, 2);
+    s.mode = Mode::ReturnToRoute;
+    let mut p = Problem::from_scenario(&s);
+    let t0 = &mut p.targets[0];
+    t0.pos = Vec2::velocity(rng.range(0.3, 0.95) * p.safe_distance, rng.range(0.0, std::f64::consts::TAU));
+    let c = rng.range(0.0, std::f64::consts::TAU);
+    (t0.vel, t0.course) = (Vec2::velocity(rng.range(0.0, 10.0), c), c);
+    assert!(p.start_clearance(0) < 1.0, "the target is not inside Ds");
+    let (a, d) = (plan(&p), Dp::default().plan(&p));
+    let (ca, cd) = (verify(&p, &a), verify(&p, &d));
+    assert!(a.speed <= 0.26 * p.speed, "planned at {:.2} of V0", a.speed / p.speed);
+    assert!(ca.worst_shortfall < 38.0, "{:.1} m short", ca.worst_shortfall);
+    assert!(
+        ca.worst_shortfall <= cd.worst_shortfall + 1.0,
+        "{:.1} m short, dp {:.1} m",
+        ca.worst_shortfall,
+        cd.worst_shortfall
+    );
+}
+
 /// A target inside Ds at the start (0.73 nm off, asked not to come closer)
 /// with own ship 12 deg off its course and turning at 1.2 deg/s: the escape
 /// from it is within the tolerance at half speed, and the search's legs

@@ -37,7 +37,11 @@ impl<'a> Search<'a> {
                 // ship at 13.5 kn is passed 19 m off at full speed, 28 m off
                 // at 3/4, 60 m off at 0.3 of V0. Held out, 15043 (22
                 // targets) fell 20.2 m short as dp does, and now 7.1 m at
-                // half speed.
+                // half speed. Or unless the lead's trend, carried on to the
+                // slowest speed, gains more: near-field, two targets to the
+                // route, the escape 0.0236 Ds short at half speed, 0.0189 at
+                // 0.3, 0.0179 at 1/4 (plan 43.9 m short at half speed, 33.2
+                // m at 1/4; dp 33.7 m).
                 let lead_now = lead(&chosen);
                 if lead_now <= self.feasibility {
                     break;
@@ -45,7 +49,10 @@ impl<'a> Search<'a> {
                 let b = self.escape_bounds(v0 * f);
                 if lead(&b) < lead_now - self.feasibility || lead(&b) <= self.feasibility {
                     (chosen, speed) = (b, v0 * f);
-                } else if lead(&b) <= lead_now && !self.slowest_gains(&b, lead_now, f) {
+                } else if lead(&b) <= lead_now
+                    && !self.trend_gains(lead_now, speed / v0, lead(&b), f)
+                    && !self.slowest_gains(&b, lead_now, f)
+                {
                     break;
                 }
             }
@@ -78,6 +85,15 @@ impl<'a> Search<'a> {
         }
         let full = self.at_speed(v0);
         self.slow_down(full)
+    }
+
+    /// Whether the lead's trend with speed, from `lead_now` at `at` of V0
+    /// to `lead` at `f`, carried on to the slowest of the speeds asked,
+    /// gains more than the tolerance on `lead_now`: each step a little
+    /// under it, the steps together over it.
+    fn trend_gains(&self, lead_now: f64, at: f64, lead: f64, f: f64) -> bool {
+        let slowest = self.settings.speed_factors.iter().copied().fold(f, f64::min);
+        slowest < f && at > f && (lead_now - lead) / (at - f) * (at - slowest) > self.feasibility
     }
 
     /// Whether the slowest of the speeds asked may gain more than the
