@@ -1286,6 +1286,16 @@ fn degenerate(base: &Problem) -> Vec<(&'static str, Problem)> {
             p.start.psi = p.course - std::f64::consts::FRAC_PI_4;
             p.start.r = 0.02;
         }),
+        // A steady hard turn whose rate reads a little above the model's
+        // steady rate (a closed loop's ROT, rounded): pmp's turn panicked.
+        with("own ship turning beyond the steady rate of full rudder", &|p| {
+            p.start.psi = p.course + 0.3;
+            p.start.r = 1.0002 * p.ship.steady_rate(p.ship.max_rudder);
+        }),
+        with("own ship turning a fifth faster than its model can", &|p| {
+            p.start.psi = p.course - 0.3;
+            p.start.r = -1.2 * p.ship.steady_rate(p.ship.max_rudder);
+        }),
     ]
 }
 

@@ -145,6 +145,10 @@ fn change_for_peak(p: &ShipParams, rs: f64, r1: f64) -> (f64, f64) {
     (h1 + h2, d)
 }
 
+/// How far under the steady rate of full rudder a turn may start, as a
+/// fraction of it.
+const STEADY_RATE_ROOM: f64 = 1e-3;
+
 /// The peak rate `r1` of a starboard turn from rate `rs` that changes the
 /// heading by `want`, with the heading change at `r1` and its derivative.
 fn newton_peak(p: &ShipParams, rs: f64, want: f64) -> (f64, f64, f64) {
@@ -200,6 +204,12 @@ pub fn turn<S: Scalar>(p: &ShipParams, rate: S, change: S) -> Turn<S> {
     };
     let sign = if starboard { 1.0 } else { -1.0 };
     let (rs, want) = (rate * sign, change * sign);
+    // A start at or beyond the steady rate of full rudder (a rate sensor's
+    // rounding in a steady hard turn, or a ship the model fits less well)
+    // has no peak above it to turn through: planned from just under it.
+    // (The flight starts from the true rate; the turn is a little long.)
+    let limit = (1.0 - STEADY_RATE_ROOM) * p.steady_rate(p.max_rudder);
+    let rs = if rs.value() > limit { rs + (limit - rs.value()) } else { rs };
     if let Some((r1, at_rest)) = (rv == 0.0).then(|| rest_peak(p, want.value())).flatten() {
         return from_rest(p, sign, want, r1, at_rest);
     }
@@ -345,6 +355,28 @@ mod tests {
             }
         }
         x
+    }
+
+    /// A ship in a steady hard turn whose rate sensor reads a little above
+    /// the model's steady rate (seen in the closed loop: 0.0552100 against
+    /// 0.0551997 rad/s) used to panic in the peak's search; or a ship that
+    /// turns faster than its model. Each turn is finite, and from just
+    /// above the steady rate it still ends near the heading asked.
+    #[test]
+    fn turns_from_beyond_the_steady_rate_are_planned() {
+        let p = ShipParams::DEFAULT;
+        let steady = p.steady_rate(p.max_rudder);
+        for f in [1.0, 1.0002, 1.5] {
+            for change in [0.5, 2.0, -0.3, 0.05] {
+                let t = turn(&p, f * steady, change);
+                assert!(t.first.is_finite() && t.second.is_finite(), "{f} {change}: {t:?}");
+                assert!(t.first >= 0.0 && t.second >= 0.0, "{f} {change}: {t:?}");
+                if f < 1.001 {
+                    let end = fly_turn(&p, 0.3, f * steady, &t);
+                    assert!((end.psi - 0.3 - change).abs() < 0.02, "{f} {change}: {}", end.psi - 0.3);
+                }
+            }
+        }
     }
 
     #[test]
