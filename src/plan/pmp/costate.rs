@@ -33,7 +33,7 @@ struct Jump {
 
 fn own_at(problem: &Problem, pts: &[Point<f64>], t: f64) -> Vec2 {
     let Some(last) = pts.last() else { return problem.start.pos };
-    if t >= last.t {
+    if t >= last.t || pts.len() < 2 {
         return Vec2::new(last.x.east, last.x.north)
             + Vec2::velocity(problem.speed, problem.course) * (t - last.t);
     }
