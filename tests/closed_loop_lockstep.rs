@@ -6,6 +6,7 @@
 //! daemon behind its real pty and UDP on the wall clock is
 //! `tests/closed_loop.rs`.
 
+mod common;
 mod loop_support;
 
 use loop_support::{self as closed, FAST_GEAR};
@@ -166,6 +167,31 @@ fn j34_passes_every_target_as_well_as_the_plan() {
 #[test]
 fn j34_flying_the_plan_s_rudder_passes_every_target_as_well_as_the_plan() {
     j34_loop(SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() }, SteerBy::Rudder);
+}
+
+/// A crowd of the seeded family, 2008 (17 targets; the offline plan keeps
+/// every distance within PROBLEM.md's tolerance), replanned every cycle for
+/// an hour with the plan's rudder ordered to a gear that follows it at
+/// once: every target passed as far off as the offline plan (2 %), no
+/// plan refused. (Before session 23 pmp's turn panicked in this loop: a
+/// steady hard turn's rate read a little above the model's steady rate of
+/// full rudder, 0.0552100 against 0.0551997 rad/s. Steered by
+/// heading through the 2.5 deg/s gear the same loop still falls 175 m
+/// short of target 17: the planner does not model the autopilot or the
+/// rudder's rate. BENCHMARKS.md, session 23.)
+#[test]
+fn a_family_crowd_replanned_every_cycle_passes_every_target_as_the_plan() {
+    let s = common::random_scenario(2008, 17);
+    let plan = closed::offline_plan(&s);
+    let mut config = defaults();
+    config.steer = SteerBy::Rudder;
+    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
+    let out = closed::pmp_lockstep(&s, sim, 3600.0, 0.0, config);
+    assert_eq!(out.daemon.refused_plans, 0, "{:?}", out.daemon);
+    assert!(out.daemon.plans > 3000, "{:?}", out.daemon);
+    let o = closed::verdict(&s, &out, &plan, 0.02);
+    closed::assert_back_on_course(&o, 60.0);
+    eprintln!("2008 in lock step: {o:?}");
 }
 
 /// Boxed in: j = 34's targets repeated to 50 and to 100. No plan keeps
