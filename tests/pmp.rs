@@ -1386,6 +1386,23 @@ fn a_target_stopped_close_ahead_is_passed_slower() {
     }
 }
 
+/// A target beyond escape near own ship (`p`'s first, inside Ds at the
+/// start): planned at 1/4 of V0, less than `short_under` metres short, and
+/// no more than `dp_slack` metres further short than dp.
+fn assert_escaped_at_a_quarter(p: &Problem, short_under: f64, dp_slack: f64) {
+    assert!(p.start_clearance(0) < 1.0, "the target is not inside Ds");
+    let (a, d) = (plan(p), pontus::plan::dp::Dp::default().plan(p));
+    let (ca, cd) = (verify(p, &a), verify(p, &d));
+    assert!(a.speed <= 0.26 * p.speed, "planned at {:.2} of V0", a.speed / p.speed);
+    assert!(ca.worst_shortfall < short_under, "{:.1} m short", ca.worst_shortfall);
+    assert!(
+        ca.worst_shortfall <= cd.worst_shortfall + dp_slack,
+        "{:.1} m short, dp {:.1} m",
+        ca.worst_shortfall,
+        cd.worst_shortfall
+    );
+}
+
 /// A target stopped 726 m ahead, 7 deg off the course (inside Ds, so asked
 /// not to come closer), among two others, to the route: at 0.3 of V0 (pmp's
 /// slowest speed once) the plan fell 60.6 m short, dp 63.3 m at 1/4. With
@@ -1394,23 +1411,12 @@ fn a_target_stopped_close_ahead_is_passed_slower() {
 #[test]
 fn a_target_stopped_ahead_is_escaped_at_a_quarter_of_the_speed() {
     use pontus::geo::Vec2;
-    use pontus::plan::dp::Dp;
     let mut s = random_scenario(70_136, 3);
     s.mode = Mode::ReturnToRoute;
     let mut p = Problem::from_scenario(&s);
     p.targets[0].pos = Vec2::velocity(725.63, p.course + 0.1236);
     p.targets[0].vel = Vec2::ZERO;
-    assert!(p.start_clearance(0) < 1.0, "the target is not inside Ds");
-    let (a, d) = (plan(&p), Dp::default().plan(&p));
-    let (ca, cd) = (verify(&p, &a), verify(&p, &d));
-    assert!(a.speed <= 0.26 * p.speed, "planned at {:.2} of V0", a.speed / p.speed);
-    assert!(ca.worst_shortfall < 55.0, "{:.1} m short", ca.worst_shortfall);
-    assert!(
-        ca.worst_shortfall <= cd.worst_shortfall,
-        "{:.1} m short, dp {:.1} m",
-        ca.worst_shortfall,
-        cd.worst_shortfall
-    );
+    assert_escaped_at_a_quarter(&p, 55.0, 0.0);
 }
 
 /// Two targets to the route, one inside Ds at the start and beyond escape:
@@ -1421,7 +1427,6 @@ fn a_target_stopped_ahead_is_escaped_at_a_quarter_of_the_speed() {
 #[test]
 fn a_lead_that_falls_a_little_at_each_speed_is_followed_to_the_slowest() {
     use pontus::geo::Vec2;
-    use pontus::plan::dp::Dp;
     let mut rng = common::Rng::new(79 * 977 + 3);
     let mut s = random_scenario(95_079, 2);
     s.mode = Mode::ReturnToRoute;
@@ -1430,17 +1435,7 @@ fn a_lead_that_falls_a_little_at_each_speed_is_followed_to_the_slowest() {
     t0.pos = Vec2::velocity(rng.range(0.3, 0.95) * p.safe_distance, rng.range(0.0, std::f64::consts::TAU));
     let c = rng.range(0.0, std::f64::consts::TAU);
     (t0.vel, t0.course) = (Vec2::velocity(rng.range(0.0, 10.0), c), c);
-    assert!(p.start_clearance(0) < 1.0, "the target is not inside Ds");
-    let (a, d) = (plan(&p), Dp::default().plan(&p));
-    let (ca, cd) = (verify(&p, &a), verify(&p, &d));
-    assert!(a.speed <= 0.26 * p.speed, "planned at {:.2} of V0", a.speed / p.speed);
-    assert!(ca.worst_shortfall < 38.0, "{:.1} m short", ca.worst_shortfall);
-    assert!(
-        ca.worst_shortfall <= cd.worst_shortfall + 1.0,
-        "{:.1} m short, dp {:.1} m",
-        ca.worst_shortfall,
-        cd.worst_shortfall
-    );
+    assert_escaped_at_a_quarter(&p, 38.0, 1.0);
 }
 
 /// A target inside Ds at the start (0.73 nm off, asked not to come closer)

@@ -87,12 +87,17 @@ impl<'a> Search<'a> {
         self.slow_down(full)
     }
 
+    /// The slowest of the speeds asked, as a fraction of V0.
+    fn slowest_factor(&self) -> f64 {
+        self.settings.speed_factors.iter().copied().fold(1.0, f64::min)
+    }
+
     /// Whether the lead's trend with speed, from `lead_now` at `at` of V0
     /// to `lead` at `f`, carried on to the slowest of the speeds asked,
     /// gains more than the tolerance on `lead_now`: each step a little
     /// under it, the steps together over it.
     fn trend_gains(&self, lead_now: f64, at: f64, lead: f64, f: f64) -> bool {
-        let slowest = self.settings.speed_factors.iter().copied().fold(f, f64::min);
+        let slowest = self.slowest_factor();
         slowest < f && at > f && (lead_now - lead) / (at - f) * (at - slowest) > self.feasibility
     }
 
@@ -103,7 +108,7 @@ impl<'a> Search<'a> {
     /// solve. (Solved there instead, the probe cost j = 34 5 % more
     /// instructions for the same plan.)
     fn slowest_gains(&self, bounds: &[f64], lead_now: f64, f: f64) -> bool {
-        let slowest = self.settings.speed_factors.iter().copied().fold(f, f64::min);
+        let slowest = self.slowest_factor();
         let Some(j) = (0..bounds.len()).max_by(|&a, &b| bounds[a].total_cmp(&bounds[b])) else {
             return false;
         };
