@@ -41,19 +41,20 @@ fn paper(c: &mut Criterion) {
     let legs = pontus::plan::pmp::Settings { boundary_arcs: false, ..Default::default() };
     g.bench_function("j34_legs_only", |b| b.iter(|| Pmp::new(legs.clone()).plan(black_box(&p))));
     // The daemon's replan: warm-started from the previous cycle's solution,
-    // with the daemon's planning margin (and its default, no boundary arcs
-    // and no tail leg; `_boundary_arc`: with arcs).
+    // with the daemon's planning margin and its defaults (boundary arcs, no
+    // tail leg): on j = 34 it re-solves the cold plan's two arcs.
+    // `_legs_only`: with `pmp_boundary_arcs = false`.
     let daemon = pontus::plan::pmp::Settings {
         margin_m: pontus::config::DAEMON_PMP_MARGIN_M,
-        boundary_arcs: false,
+        boundary_arcs: true,
         tail_leg: false,
         ..pontus::plan::pmp::Settings::default()
     };
-    let with_arcs = pontus::plan::pmp::Settings { boundary_arcs: true, ..daemon.clone() };
+    let legs_only = pontus::plan::pmp::Settings { boundary_arcs: false, ..daemon.clone() };
     for (name, settings, label) in [
         ("j34", &daemon, "j34_warm_replan"),
         ("j2", &daemon, "j2_warm_replan"),
-        ("j34", &with_arcs, "j34_warm_replan_boundary_arc"),
+        ("j34", &legs_only, "j34_warm_replan_legs_only"),
     ] {
         let p = Problem::from_scenario(&scenario(&format!("lisowski2024-{name}.toml")));
         let mut pmp = Pmp::new(settings.clone());

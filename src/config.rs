@@ -194,7 +194,7 @@ pub struct Config {
     /// the plan (see `DAEMON_PMP_MARGIN_M`).
     pub pmp_margin_m: f64,
     /// Whether the daemon's maximum-principle planner may ride a target's
-    /// domain on a boundary arc (off by default: see config/pontus.toml).
+    /// domain on a boundary arc (on by default: see config/pontus.toml).
     pub pmp_boundary_arcs: bool,
     /// Whether the daemon's maximum-principle planner seeds a cold plan
     /// from dp's lattice path (on by default: see config/pontus.toml).
@@ -516,7 +516,8 @@ impl Config {
             crate::plan::pmp::MAX_LEGS as i64,
         )? as usize;
         let pmp_margin_m = c.num("pmp_margin_m", &raw.pmp_margin_m, DAEMON_PMP_MARGIN_M, 0.0, 185.2)?;
-        let pmp_boundary_arcs = raw.pmp_boundary_arcs.unwrap_or(false);
+        let pmp_boundary_arcs =
+            raw.pmp_boundary_arcs.unwrap_or(crate::plan::pmp::Settings::default().boundary_arcs);
         let pmp_lattice_seed =
             raw.pmp_lattice_seed.unwrap_or(crate::plan::pmp::Settings::default().lattice_seed);
         let pmp_mirror_when_short =
@@ -912,13 +913,13 @@ mod tests {
         (set, Config::default_config().map(|c| key(&c)).ok())
     }
 
-    /// Boundary arcs are off in the daemon unless the config turns them on
-    /// (the shipped file says false), and the planner gets what it says.
+    /// Boundary arcs are on in the daemon unless the config turns them off
+    /// (the shipped file says true), and the planner gets what it says.
     #[test]
-    fn boundary_arcs_are_off_unless_asked() {
+    fn boundary_arcs_are_on_unless_turned_off() {
         let key = |c: &Config| c.pmp_boundary_arcs;
-        assert_eq!(flag("", key), (Ok(false), Some(false)));
-        assert_eq!(flag("pmp_boundary_arcs = true\n", key).0, Ok(true));
+        assert_eq!(flag("", key), (Ok(true), Some(true)));
+        assert_eq!(flag("pmp_boundary_arcs = false\n", key).0, Ok(false));
     }
 
     /// The lattice seed is on in the daemon unless the config turns it off

@@ -169,19 +169,12 @@ fn j34_flying_the_plan_s_rudder_passes_every_target_as_well_as_the_plan() {
     j34_loop(SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() }, SteerBy::Rudder);
 }
 
-/// A crowd of the seeded family, 2008 (17 targets; the offline plan keeps
-/// every distance within PROBLEM.md's tolerance), replanned every cycle for
-/// an hour with the plan's rudder ordered to a gear that follows it at
-/// once: every target passed as far off as the offline plan (2 %), no
-/// plan refused. (Before session 23 pmp's turn panicked in this loop: a
-/// steady hard turn's rate read a little above the model's steady rate of
-/// full rudder, 0.0552100 against 0.0551997 rad/s. Steered by
-/// heading through the 2.5 deg/s gear the same loop still falls 175 m
-/// short of target 17: the planner does not model the autopilot or the
-/// rudder's rate. BENCHMARKS.md, session 23.)
-#[test]
-fn a_family_crowd_replanned_every_cycle_passes_every_target_as_the_plan() {
-    let s = common::random_scenario(2008, 17);
+/// A crowd of the seeded family replanned every cycle for an hour, with the
+/// plan's rudder ordered to a gear that follows it at once: every target
+/// passed as far off as the offline plan (2 %), back on course, no plan
+/// refused.
+fn a_family_crowd_flown_as_planned(seed: u64, n: usize) {
+    let s = common::random_scenario(seed, n);
     let plan = closed::offline_plan(&s);
     let mut config = defaults();
     config.steer = SteerBy::Rudder;
@@ -191,7 +184,30 @@ fn a_family_crowd_replanned_every_cycle_passes_every_target_as_the_plan() {
     assert!(out.daemon.plans > 3000, "{:?}", out.daemon);
     let o = closed::verdict(&s, &out, &plan, 0.02);
     closed::assert_back_on_course(&o, 60.0);
-    eprintln!("2008 in lock step: {o:?}");
+    eprintln!("{seed} in lock step: {o:?}");
+}
+
+/// 2008 (17 targets; the offline plan keeps every distance within
+/// PROBLEM.md's tolerance). Before session 23 pmp's turn panicked in this
+/// loop: a steady hard turn's rate read a little above the model's steady
+/// rate of full rudder, 0.0552100 against 0.0551997 rad/s. (Steered by
+/// heading through the 2.5 deg/s gear the same loop still falls 81 m short
+/// of a target: the planner does not model the autopilot or the rudder's
+/// rate. BENCHMARKS.md, session 24.)
+#[test]
+fn a_family_crowd_replanned_every_cycle_passes_every_target_as_the_plan() {
+    a_family_crowd_flown_as_planned(2008, 17);
+}
+
+/// 2072 (25 targets): the daemon's first plan decides it. Without boundary
+/// arcs (the daemon's default before session 24) that plan fell 156 m
+/// short of target 13, which the offline plan, riding its domain, keeps;
+/// every warm replan after it kept what the ship had been left with, and
+/// the loop passed a target 152.5 m inside Ds. With the arcs it keeps every
+/// distance within 2 m.
+#[test]
+fn a_crowd_the_first_plan_decides_is_passed_as_the_plan() {
+    a_family_crowd_flown_as_planned(2072, 25);
 }
 
 /// Boxed in: j = 34's targets repeated to 50 and to 100. No plan keeps

@@ -13,7 +13,7 @@ const RIDE_CLEARANCE: f64 = 1e-4;
 /// flight is the costliest: the law every 5 s). From the legs' plan, three
 /// reach within 0.03 % of eight's path loss on j = 34 and j = 18 (0.24 %
 /// on the seeded family) in half the time.
-const RIDE_ITERATIONS: usize = 3;
+pub(super) const RIDE_ITERATIONS: usize = 3;
 /// Boundary arcs are tried among this many targets or more: against one or
 /// two the legs come within 0.1 % of the direct optimum (tests/direct.rs),
 /// and the refinement would cost j = 2 as much as its plan again (an arc

@@ -5,6 +5,9 @@ use super::manoeuvre::{self, Layout, STEADY_RATE};
 use super::shooting::{self, Outcome};
 use super::{Search, Warm, better};
 
+/// Newton iterations of a replan of legs.
+const WARM_ITERATIONS: usize = 12;
+
 impl<'a> Search<'a> {
     /// Last cycle's solution as a guess for this cycle's start, picked up
     /// where the ship now is; an initial hold added or dropped as own ship
@@ -57,7 +60,11 @@ impl<'a> Search<'a> {
         let (layout, z) = self.warm_guess(w);
         let mut spec = self.spec(layout, self.problem.speed * w.speed_factor);
         // Last cycle's optimum moved by one cycle: a few Newton steps suffice.
-        spec.max_iterations = spec.max_iterations.min(12);
+        // A boundary arc's, as many as its refinement took (its flight, the
+        // law every 5 s, is the costliest): the next cycle goes on from
+        // where this one stopped.
+        let steps = if layout.rides.is_empty() { WARM_ITERATIONS } else { super::polish::RIDE_ITERATIONS };
+        spec.max_iterations = spec.max_iterations.min(steps);
         let refined = self.solve(&spec, &z);
         let (worst, path_loss, route_miss) = spec.score_rows(&z);
         let continued = Outcome {
