@@ -274,7 +274,8 @@ fn boxed_in_the_loop_passes_every_target_as_well_as_the_plan() {
 /// comparison, closed): on j = 2, j = 18 and j = 34 every target passed as
 /// far off as dp's own offline plan (2 %), back on course, and within 10 %
 /// of that plan's path loss. (Measured beside the maximum principle in the
-/// same loop: dp 1166, 2080, 1260 m; pmp 1140, 2043, 1238 m.)
+/// same loop: dp 1166, 2080, 1260 m; pmp 1140, 2043, 1238 m without
+/// boundary arcs, 1139, 2042, 1287 m with them, session 24.)
 #[test]
 fn dp_steers_the_loop_too() {
     use pontus::plan::Planner;
