@@ -41,15 +41,11 @@ fn paper(c: &mut Criterion) {
     let legs = pontus::plan::pmp::Settings { boundary_arcs: false, ..Default::default() };
     g.bench_function("j34_legs_only", |b| b.iter(|| Pmp::new(legs.clone()).plan(black_box(&p))));
     // The daemon's replan: warm-started from the previous cycle's solution,
-    // with the daemon's planning margin and its defaults (boundary arcs, no
-    // tail leg): on j = 34 it re-solves the cold plan's two arcs.
-    // `_legs_only`: with `pmp_boundary_arcs = false`.
-    let daemon = pontus::plan::pmp::Settings {
-        margin_m: pontus::config::DAEMON_PMP_MARGIN_M,
-        boundary_arcs: true,
-        tail_leg: false,
-        ..pontus::plan::pmp::Settings::default()
-    };
+    // with the shipped configuration's settings (the daemon's planning
+    // margin, boundary arcs, no tail leg): on j = 34 it re-solves the cold
+    // plan's two arcs. `_legs_only`: with `pmp_boundary_arcs = false`.
+    let config = pontus::config::Config::default_config().expect("the shipped configuration");
+    let daemon = pontus::daemon::pmp_settings(&config);
     let legs_only = pontus::plan::pmp::Settings { boundary_arcs: false, ..daemon.clone() };
     for (name, settings, label) in [
         ("j34", &daemon, "j34_warm_replan"),

@@ -50,13 +50,21 @@ pub enum DaemonError {
 /// planning thread within `planner_budget_s`, their plans checked and put
 /// in force by the same gateway.
 pub fn planner_for(cfg: &crate::config::Config) -> Result<(BoxPlanner, bool), DaemonError> {
-    use crate::plan::{Method, pmp::Settings};
+    use crate::plan::Method;
     let (method, steers) = match cfg.planner {
         PlannerKind::Monitor => (Method::Hold, false),
         PlannerKind::Pmp => (Method::Pmp, true),
         PlannerKind::Dp => (Method::Dp, true),
     };
-    let pmp = Settings {
+    Ok((crate::plan::planner(method, pmp_settings(cfg)), steers))
+}
+
+/// The maximum-principle planner's settings the configuration asks for
+/// (the daemon's: its planning margin, boundary arcs and seeds as
+/// configured, no tail leg).
+pub fn pmp_settings(cfg: &crate::config::Config) -> crate::plan::pmp::Settings {
+    use crate::plan::pmp::Settings;
+    Settings {
         max_legs: cfg.pmp_max_legs,
         margin_m: cfg.pmp_margin_m,
         boundary_arcs: cfg.pmp_boundary_arcs,
@@ -68,8 +76,7 @@ pub fn planner_for(cfg: &crate::config::Config) -> Result<(BoxPlanner, bool), Da
         // (tests/closed_loop_lockstep.rs; BENCHMARKS.md, session 10).
         tail_leg: false,
         ..Settings::default()
-    };
-    Ok((crate::plan::planner(method, pmp), steers))
+    }
 }
 
 /// Everything the loop reacts to.
