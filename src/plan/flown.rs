@@ -205,22 +205,32 @@ pub fn passings(problem: &Problem, rows: &[Sample]) -> Vec<Passing> {
             let oriented = shape.oriented(tg.course);
             let mut best = closest_on_ray(last.t, rel(last), v_rel_after);
             let mut best_unit = oriented.min_on_ray(rel(last), v_rel_after).1;
-            for chunk in &chunks {
-                // A stretch of rows that cannot come closer than the best so
-                // far, by either measure, is skipped (the gauge is at least
-                // the distance over the domain's bounding radius).
-                let gap = chunk.gap(tg.at(chunk.t0), tg.at(chunk.t1));
-                if gap > best.distance() && gap / reach > best_unit {
-                    continue;
-                }
+            let gaps: Vec<f64> = chunks.iter().map(|c| c.gap(tg.at(c.t0), tg.at(c.t1))).collect();
+            let scan = |chunk: &Chunk, best: &mut crate::model::Closest, best_unit: &mut f64| {
                 for w in rows[chunk.first..=chunk.last].windows(2) {
                     let (r0, r1) = (rel(&w[0]), rel(&w[1]));
                     let c = closest_on_segment(w[0].t, r0, w[1].t, r1);
                     if c.distance() < best.distance() {
-                        best = c;
+                        *best = c;
                     }
-                    best_unit = best_unit.min(oriented.min_on_segment(r0, r1).1);
+                    *best_unit = best_unit.min(oriented.min_on_segment(r0, r1).1);
                 }
+            };
+            // The nearest stretch first, so that the best so far rules out
+            // nearly every other.
+            let nearest = (0..gaps.len()).min_by(|&x, &y| gaps[x].total_cmp(&gaps[y]));
+            if let Some(k) = nearest {
+                scan(&chunks[k], &mut best, &mut best_unit);
+            }
+            for (k, chunk) in chunks.iter().enumerate() {
+                // A stretch of rows that cannot come closer than the best so
+                // far, by either measure, is skipped (the gauge is at least
+                // the distance over the domain's bounding radius).
+                let gap = gaps[k];
+                if Some(k) == nearest || (gap > best.distance() && gap / reach > best_unit) {
+                    continue;
+                }
+                scan(chunk, &mut best, &mut best_unit);
             }
             let required = problem.required(j);
             let scale = shape.nominal_radius();

@@ -950,14 +950,16 @@ impl<'a> Scan<'a> {
         let bound = self.bound(j);
         let mut best = (f64::INFINITY, 0usize, 0.0);
         if bound <= FAR {
-            // Only the chunks that could come closer than the best so far.
-            for &(a, b, clo, chi) in &self.chunks {
-                let gap = (crate::geo::box_gap(clo, chi, tg.at(points[a].t), tg.at(points[b].t))
-                    - self.shift)
-                    / self.reach;
-                if gap > 0.0 && gap * gap > best.0 {
-                    continue;
-                }
+            let gaps: Vec<f64> = self
+                .chunks
+                .iter()
+                .map(|&(a, b, clo, chi)| {
+                    (crate::geo::box_gap(clo, chi, tg.at(points[a].t), tg.at(points[b].t)) - self.shift)
+                        / self.reach
+                })
+                .collect();
+            let scan = |k: usize, best: &mut (f64, usize, f64)| {
+                let (a, b, _, _) = self.chunks[k];
                 let mut prev = rel(&points[a]);
                 for i in a..b {
                     let next = rel(&points[i + 1]);
@@ -967,10 +969,22 @@ impl<'a> Scan<'a> {
                     let at_start = i == 0 && c.t <= points[i].t;
                     let d2 = c.rel.norm2();
                     if d2 < best.0 && !at_start {
-                        best = (d2, i, c.t);
+                        *best = (d2, i, c.t);
                     }
                     prev = next;
                 }
+            };
+            // The nearest chunk first, so that the best so far rules out
+            // nearly every other; then the rest that could come closer.
+            let nearest = (0..gaps.len()).min_by(|&x, &y| gaps[x].total_cmp(&gaps[y]));
+            if let Some(k) = nearest {
+                scan(k, &mut best);
+            }
+            for (k, gap) in gaps.iter().enumerate() {
+                if Some(k) == nearest || (*gap > 0.0 && gap * gap > best.0) {
+                    continue;
+                }
+                scan(k, &mut best);
             }
         }
         // A lower bound stands in for the distance far beyond any watch.

@@ -52,7 +52,7 @@ mod stages;
 mod warm;
 
 use super::dp::Dp;
-use super::{Method, Plan, Planner, Problem, finish};
+use super::{Method, Plan, Planner, Problem, ROW_STEP_S, finish};
 use crate::units::wrap_pi;
 use manoeuvre::{Layout, rudder_arcs};
 use serde_json::{Map, Value, json};
@@ -246,7 +246,26 @@ struct Search<'a> {
     /// legs read: the lattice seed and the best effort's reads against
     /// Dreq ask the same paths, and each smoothing costs 4-30 ms.
     smoothed: Vec<(SmoothedKey, Read)>,
+    /// The last few plans flown as their rows fly them
+    /// ([`Self::row_flight`]): a replan scores its candidates so, and then
+    /// flies the one chosen again for its rows' shortfalls.
+    row_flights: std::cell::RefCell<Vec<RowFlight>>,
 }
+
+/// A plan (its layout, speed and unknowns) flown as its rows fly it: the
+/// schedule and the points.
+struct RowFlight {
+    layout: Layout,
+    speed: f64,
+    z: Vec<f64>,
+    flight: std::rc::Rc<Flight>,
+}
+
+type Flight = (Vec<manoeuvre::Arc<f64>>, Vec<manoeuvre::Point<f64>>);
+
+/// How many row flights [`Search::row_flight`] keeps: a replan's two
+/// candidates.
+const ROW_FLIGHTS_KEPT: usize = 2;
 
 /// The second and third stages sample their whole space where the plan
 /// keeps every distance among this many targets or more (against one or
@@ -321,6 +340,7 @@ impl<'a> Search<'a> {
             replanning: false,
             dp_paths: (None, None),
             smoothed: Vec::new(),
+            row_flights: Default::default(),
         }
     }
 
@@ -459,8 +479,29 @@ impl<'a> Search<'a> {
     /// found under different bars compare on one.
     fn rescored(&self, o: &Outcome) -> Outcome {
         let spec = self.spec(o.layout, o.speed);
-        let (worst, path_loss, route_miss) = spec.score_rows(&o.z);
+        let (worst, path_loss, route_miss) = spec.score_flown(&self.row_flight(&o.layout, o.speed, &o.z).1);
         Outcome { worst, path_loss, route_miss, ..o.clone() }
+    }
+
+    /// `z` (of `layout`, at `speed`) as this problem's rows fly it: kept
+    /// for the few plans flown last, as a replan asks the same flight again.
+    fn row_flight(&self, layout: &Layout, speed: f64, z: &[f64]) -> std::rc::Rc<Flight> {
+        let mut kept = self.row_flights.borrow_mut();
+        let same = |f: &RowFlight| {
+            f.layout == *layout
+                && f.speed.to_bits() == speed.to_bits()
+                && f.z.len() == z.len()
+                && f.z.iter().zip(z).all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        if let Some(f) = kept.iter().find(|f| same(f)) {
+            return f.flight.clone();
+        }
+        let flight = std::rc::Rc::new(manoeuvre::flight_in(self.problem, speed, layout, z, ROW_STEP_S));
+        if kept.len() >= ROW_FLIGHTS_KEPT {
+            kept.remove(0);
+        }
+        kept.push(RowFlight { layout: *layout, speed, z: z.to_vec(), flight: flight.clone() });
+        flight
     }
 }
 
@@ -577,9 +618,9 @@ impl Planner for Pmp {
         // The plan as its rows fly it, once: each target's shortfall there
         // against its unrelaxed Dreq (`Spec::new` asks it) is what the next
         // cycle is asked to keep, and the largest is the plan's as planned.
-        let (sched, pts) =
-            manoeuvre::flight_in(problem, best.speed, &best.layout, &best.z, super::ROW_STEP_S);
-        let short = Spec::new(problem, best.layout, best.speed).shortfalls_of(&pts);
+        let flight = search.row_flight(&best.layout, best.speed, &best.z);
+        let (sched, pts) = (&flight.0, &flight.1);
+        let short = Spec::new(problem, best.layout, best.speed).shortfalls_of(pts);
         let planned_worst = short.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         self.warm = (best.layout.legs > 0).then(|| {
             let kept = problem.targets.iter().zip(short).enumerate();
@@ -633,6 +674,6 @@ impl Planner for Pmp {
             .collect();
         diag.insert("constraining_targets".into(), Value::Array(constraining));
         costate::report(problem, &best, &mut diag);
-        finish(problem, Method::Pmp, best.speed, &rudder_arcs(&sched), diag)
+        finish(problem, Method::Pmp, best.speed, &rudder_arcs(sched), diag)
     }
 }

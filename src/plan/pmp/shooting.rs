@@ -547,9 +547,14 @@ impl<'a> Spec<'a> {
     /// boundary arc are ranked by (the same for any other); and how far it
     /// ends off the route, metres (0 in return-to-course).
     pub fn score_rows(&self, z: &[f64]) -> (f64, f64, f64) {
-        let pts = self.flown(z);
-        let (worst, path_loss) = self.score_points(&pts);
-        (worst, path_loss, self.route_miss_of(&pts))
+        self.score_flown(&self.flown(z))
+    }
+
+    /// [`Spec::score_rows`] of `pts`, a flight of this layout as the rows
+    /// fly it.
+    pub fn score_flown(&self, pts: &[Point<f64>]) -> (f64, f64, f64) {
+        let (worst, path_loss) = self.score_points(pts);
+        (worst, path_loss, self.route_miss_of(pts))
     }
 
     fn score_points(&self, pts: &[Point<f64>]) -> (f64, f64) {

@@ -66,7 +66,7 @@ impl<'a> Search<'a> {
         let steps = if layout.rides.is_empty() { WARM_ITERATIONS } else { super::polish::RIDE_ITERATIONS };
         spec.max_iterations = spec.max_iterations.min(steps);
         let refined = self.solve(&spec, &z);
-        let (worst, path_loss, route_miss) = spec.score_rows(&z);
+        let (worst, path_loss, route_miss) = spec.score_flown(&self.row_flight(&layout, spec.speed, &z).1);
         let continued = Outcome {
             layout,
             route_miss,
