@@ -37,6 +37,26 @@ pub const MAX_UNKNOWNS: usize = 15;
 /// may have more than the search builds ([`super::SEED_LEGS`]).
 pub const MAX_SEED_UNKNOWNS: usize = 21;
 
+/// Calls `$self.$f::<N>(args)` with N the fewest derivatives that carry
+/// the layout's unknowns.
+macro_rules! by_unknowns {
+    ($self:ident, $f:ident($($arg:expr),*)) => {
+        match $self.layout.len() {
+            0..=1 => $self.$f::<1>($($arg),*),
+            2 => $self.$f::<2>($($arg),*),
+            3 => $self.$f::<3>($($arg),*),
+            4..=5 => $self.$f::<5>($($arg),*),
+            6..=7 => $self.$f::<7>($($arg),*),
+            8 => $self.$f::<MAX_PARAMS>($($arg),*),
+            9 => $self.$f::<9>($($arg),*),
+            10 => $self.$f::<10>($($arg),*),
+            11 => $self.$f::<11>($($arg),*),
+            12..=MAX_UNKNOWNS => $self.$f::<MAX_UNKNOWNS>($($arg),*),
+            _ => $self.$f::<MAX_SEED_UNKNOWNS>($($arg),*),
+        }
+    };
+}
+
 /// What one solve is asked to do.
 #[derive(Debug, Clone)]
 pub struct Spec<'a> {
@@ -226,30 +246,48 @@ impl<'a> Spec<'a> {
     /// Flies `z` in Dual numbers: objective, watched constraints and their
     /// exact gradients, and every target's touch values.
     fn eval(&self, z: &[f64]) -> Eval {
-        // Carry only as many derivatives as the structure has unknowns.
-        match self.layout.len() {
-            0..=1 => self.eval_n::<1>(z),
-            2 => self.eval_n::<2>(z),
-            3 => self.eval_n::<3>(z),
-            4..=5 => self.eval_n::<5>(z),
-            6..=7 => self.eval_n::<7>(z),
-            8 => self.eval_n::<MAX_PARAMS>(z),
-            9 => self.eval_n::<9>(z),
-            10 => self.eval_n::<10>(z),
-            11 => self.eval_n::<11>(z),
-            12..=MAX_UNKNOWNS => self.eval_n::<MAX_UNKNOWNS>(z),
-            _ => self.eval_n::<MAX_SEED_UNKNOWNS>(z),
-        }
+        by_unknowns!(self, eval_n(z))
     }
 
     fn eval_n<const N: usize>(&self, z: &[f64]) -> Eval {
-        let n = self.n();
+        self.eval_flown(z, &self.dual_flight::<N>(z))
+    }
+
+    /// The elastic form's start at `z`: the shortfall set to what the guess
+    /// needs, `z` projected on its bounds, and its evaluation (the flight,
+    /// which the shortfall does not move, flown once).
+    fn elastic_start(&self, z: &mut [f64]) -> Eval {
+        by_unknowns!(self, elastic_start_n(z))
+    }
+
+    fn elastic_start_n<const N: usize>(&self, z: &mut [f64]) -> Eval {
+        let (n, nl) = (self.n(), self.layout.len());
+        let pts = self.dual_flight::<N>(z);
+        let e = self.eval_flown(z, &pts);
+        z[n - 1] = e.worst.max(0.0) + self.margin;
+        let before: Vec<u64> = z[..nl].iter().map(|v| v.to_bits()).collect();
+        self.project(z);
+        if z[..nl].iter().map(|v| v.to_bits()).eq(before) {
+            self.eval_flown(z, &pts)
+        } else {
+            self.eval_n::<N>(z)
+        }
+    }
+
+    /// The flight of `z`'s layout unknowns in Dual numbers.
+    fn dual_flight<const N: usize>(&self, z: &[f64]) -> Vec<Point<Dual<N>>> {
         let nl = self.layout.len();
         let zd: Vec<Dual<N>> = z[..nl].iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
-        let (_, pts): (_, Vec<Point<Dual<N>>>) = flight(self.problem, self.speed, &self.layout, &zd);
+        flight(self.problem, self.speed, &self.layout, &zd).1
+    }
+
+    /// [`Self::eval`] of `z` flown as `pts` (its [`Self::dual_flight`]).
+    fn eval_flown<const N: usize>(&self, z: &[f64], pts: &[Point<Dual<N>>]) -> Eval {
+        let n = self.n();
+        let nl = self.layout.len();
         let pts_f: Vec<Point<f64>> = pts.iter().map(value_point).collect();
         let ds = self.problem.safe_distance;
-        let j = path_loss(self.problem, &pts);
+        let j = path_loss(self.problem, pts);
         let mut grad: Vec<f64> = (0..n).map(|i| if i < nl { j.d[i] / ds } else { 0.0 }).collect();
         let mut f = j.v / ds;
         let s = if self.shortfall_first { z[nl] } else { 0.0 };
@@ -270,7 +308,7 @@ impl<'a> Spec<'a> {
                 violation -= c;
             }
             if c < WATCH {
-                let rho = touch_rho(self.problem, &pts, t);
+                let rho = touch_rho(self.problem, pts, t);
                 let mut g: Vec<f64> = (0..n).map(|i| if i < nl { rho.d[i] } else { 0.0 }).collect();
                 // A touch that no decision moves (own ship's start, or a
                 // stretch of the initial hold before its end) is data, not a
@@ -286,7 +324,7 @@ impl<'a> Spec<'a> {
         }
         let mut route_miss = 0.0;
         if self.problem.mode == crate::scenario::Mode::ReturnToRoute {
-            let e = final_deviation(self.problem, &pts);
+            let e = final_deviation(self.problem, pts);
             route_miss = e.v.abs();
             let c = e.v / ds;
             violation += c.abs();
@@ -346,15 +384,15 @@ impl<'a> Spec<'a> {
         debug_assert!(self.layout.len() <= MAX_SEED_UNKNOWNS);
         let mut z: Vec<f64> = z0.to_vec();
         z.resize(n, 0.0);
-        if self.shortfall_first {
-            // Start the shortfall at what the initial guess needs.
-            let e = self.eval(&z);
-            z[n - 1] = e.worst.max(0.0) + self.margin;
-        }
-        self.project(&mut z);
+        // In the elastic form, the shortfall starts at what the guess needs.
+        let mut ev = if self.shortfall_first {
+            self.elastic_start(&mut z)
+        } else {
+            self.project(&mut z);
+            self.eval(&z)
+        };
         let mut b = DMatrix::<f64>::identity(n, n);
         let mut mu: f64 = 10.0;
-        let mut ev = self.eval(&z);
         let mut working: Vec<Key> = Vec::new();
         let mut iterations = 0;
         // Nothing to choose: the structure alone fixes the path.
@@ -472,7 +510,9 @@ impl<'a> Spec<'a> {
             // long plan far from where its rows do (a ride at half speed:
             // 23 m off the route there, 255 m in the rows): the terminal
             // condition is measured as the rows fly.
-            route_miss: if self.layout.rides.is_empty() {
+            route_miss: if self.layout.rides.is_empty()
+                || self.problem.mode != crate::scenario::Mode::ReturnToRoute
+            {
                 ev.route_miss
             } else {
                 self.route_miss_of(&self.flown(&z[..self.layout.len()]))
