@@ -1148,6 +1148,54 @@ mod tests {
         assert!(touch_points(&p, &out_and_back, |_| 0.85).is_empty());
     }
 
+    /// The touch scan, which measures the stretch of the flight nearest a
+    /// target first and skips the stretches that cannot come closer,
+    /// measures what every segment measures: among 40 targets near and
+    /// far, circle and ellipse, along a manoeuvre of three legs.
+    #[test]
+    fn the_touch_scan_measures_what_every_segment_measures() {
+        // Strewn along the track, slow, crossing it every way.
+        let targets: Vec<Target> = (0..40)
+            .map(|i| {
+                let side = if i % 2 == 0 { 1.0 } else { -1.0 };
+                let pos = Vec2::new(side * (300.0 + 150.0 * (i % 9) as f64), 800.0 + 500.0 * i as f64);
+                Target::new(i, pos, 0.5 + (i % 5) as f64, i as f64 * 0.9)
+            })
+            .collect();
+        let layout = Layout::legs(true, 3);
+        let z = [0.5, 0.6, 2.0, -0.4, 3.0, 0.2, 4.0];
+        for domain in [
+            crate::model::Domain::Circle { radius: 1000.0 },
+            crate::model::Domain::Ellipse { along: 1500.0, across: 700.0, ahead: 300.0 },
+        ] {
+            let p = Problem { domain, ..problem(targets.clone()) };
+            let (_, pts) = flight(&p, p.speed, &layout, &z[..]);
+            assert!(pts.len() > 50, "{} points", pts.len());
+            let found = touches(&p, &pts);
+            let mut exact = 0;
+            for (j, tg) in p.targets.iter().enumerate() {
+                let map = domain_map(&p, j);
+                let mut best = f64::INFINITY;
+                for i in 0..pts.len() - 1 {
+                    let (a, b) = (relative(&map, tg, &pts[i]), relative(&map, tg, &pts[i + 1]));
+                    let c = closest_on_segment(pts[i].t, a, pts[i + 1].t, b);
+                    if !(i == 0 && c.t <= pts[i].t) {
+                        best = best.min(c.rel.norm2());
+                    }
+                }
+                let scanned = found.iter().find(|t| t.target == j && t.part == Part::Manoeuvre).unwrap();
+                if best.sqrt() <= FAR {
+                    assert_eq!(scanned.rho, best.sqrt(), "target {j}");
+                    exact += 1;
+                } else {
+                    // Far beyond any watch: a lower bound stands in.
+                    assert!(scanned.rho > FAR && scanned.rho <= best.sqrt(), "target {j}");
+                }
+            }
+            assert!(exact >= 10, "only {exact} targets near the flight");
+        }
+    }
+
     /// The planner's flight of a long turn (most of 180 deg) agrees with a
     /// fine integration of the same rudder schedule.
     #[test]
