@@ -294,3 +294,41 @@ fn dp_steers_the_loop_too() {
         closed::assert_path_loss_near(&o, &offline, 0.10);
     }
 }
+
+/// A best effort keeps at Dreq every target that does not set its largest
+/// shortfall (PROBLEM.md). 2034 (39 targets): no plan keeps every
+/// distance, and the daemon's first plan (t = 1 s) is one. Its search met
+/// two ways through 0.5 mm apart at 713.6 m short: one with six targets at
+/// that, the rest at Dreq, for 7.5 km of path; one a little less short that
+/// left five more targets 139-669 m short, for 3.9 km. The second ranked
+/// first, and every later plan kept what it had kept. Now largest
+/// shortfalls within PROBLEM.md's tolerance rank as one, and the other
+/// targets' shortfalls before the path loss. Re-flown here: every target
+/// short by more than the tolerance is short within it of the largest.
+#[test]
+fn a_best_effort_keeps_the_targets_that_do_not_set_its_shortfall() {
+    use std::sync::{Arc, Mutex};
+    let s = common::random_scenario(2034, 39);
+    let first = Arc::new(Mutex::new(None));
+    let seen = first.clone();
+    let watch = move |p: &pontus::plan::Problem, plan: &pontus::plan::Plan| {
+        let mut f = seen.lock().unwrap_or_else(|e| e.into_inner());
+        if f.is_none() {
+            *f = Some((p.clone(), plan.clone()));
+        }
+    };
+    closed::pmp_lockstep_watched(&s, 1.5, defaults(), watch);
+    let (p, plan) = first.lock().unwrap_or_else(|e| e.into_inner()).take().expect("a plan at t = 1 s");
+    let c = common::verify(&p, &plan);
+    let tol = 0.005 * p.safe_distance;
+    assert!(c.worst_shortfall > 100.0, "{:.1} m short: no longer a best effort", c.worst_shortfall);
+    let others: Vec<String> = (c.shortfall.iter().enumerate())
+        .filter(|(_, s)| **s > tol && **s < c.worst_shortfall - tol)
+        .map(|(j, s)| format!("target {}: {s:.1} m", p.targets[j].id))
+        .collect();
+    assert!(
+        others.is_empty(),
+        "largest shortfall {:.1} m; short without setting it: {others:?}",
+        c.worst_shortfall
+    );
+}

@@ -611,44 +611,62 @@ fn boxed_in_the_arcs_start_from_a_plan_with_room_for_them() {
 }
 
 /// Where the search's plan falls short of a distance and dp's lattice
-/// path keeps it, the shooting from that path keeps it too: on held-out
-/// seeded situations, 3073 (32 targets) fell 327 m short at full speed
-/// (dp keeps every distance at half speed, 14.1 km of path) and 4077 (20)
-/// 20 m short (dp at 3/4 speed, 7.2 km). Each now keeps every distance
-/// within PROBLEM.md's tolerance, re-flown here, with no more path than
-/// dp's (1 % slack); and with the seed off each still falls short, so the
-/// seed is what keeps them. (With the seed off, the search in the mirror
-/// image also keeps 3073's distances, 2.7 m short: it is off here too.)
+/// path keeps it, the shooting from that path keeps it too: on the held-out
+/// seeded situation 4077 (20 targets) the search fell 20 m short (dp keeps
+/// every distance at 3/4 speed, 7.2 km of path). It now keeps every
+/// distance within PROBLEM.md's tolerance, re-flown here, with no more path
+/// than dp's (1 % slack); and with the seed off it still falls short, so
+/// the seed is what keeps it. (3073 was a second case until the search's
+/// best effort kept its distances: the next test.)
 #[test]
 fn a_lattice_path_seeds_the_plan_where_the_search_falls_short() {
     use pontus::plan::dp::Dp;
-    for (seed, n) in [(3073u64, 32usize), (4077, 20)] {
-        let p = Problem::from_scenario(&random_scenario(seed, n));
-        let tol = 0.005 * p.safe_distance;
-        let unseeded = pontus::plan::pmp::Settings {
-            lattice_seed: false,
-            mirror_when_short: false,
-            ..Default::default()
-        };
-        let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
-        assert!(
-            alone.worst_shortfall > tol,
-            "{seed}: the search alone is {:.1} m short",
-            alone.worst_shortfall
-        );
-        let plan = plan(&p);
+    let seed = 4077u64;
+    let p = Problem::from_scenario(&random_scenario(seed, 20));
+    let tol = 0.005 * p.safe_distance;
+    let unseeded =
+        pontus::plan::pmp::Settings { lattice_seed: false, mirror_when_short: false, ..Default::default() };
+    let alone = verify(&p, &Pmp::new(unseeded).plan(&p));
+    assert!(alone.worst_shortfall > tol, "{seed}: the search alone is {:.1} m short", alone.worst_shortfall);
+    let plan = plan(&p);
+    let ours = verify(&p, &plan);
+    let dp = verify(&p, &Dp::default().plan(&p));
+    assert!(ours.worst_shortfall <= tol, "{seed}: {:.1} m short", ours.worst_shortfall);
+    assert!(plan.feasible, "{seed}: not called feasible");
+    assert!(dp.worst_shortfall <= tol, "{seed}: dp {:.1} m short", dp.worst_shortfall);
+    assert!(
+        ours.path_loss <= 1.01 * dp.path_loss,
+        "{seed}: pmp {:.1} m, dp {:.1} m",
+        ours.path_loss,
+        dp.path_loss
+    );
+    assert!(plan.speed < p.speed, "{seed}: kept at full speed");
+}
+
+/// A search's plan short by less than PROBLEM.md's tolerance gets its best
+/// effort even where a seed's plan that keeps every distance replaced it:
+/// on the held-out 3073 (32 targets) the search's plan at full speed fell
+/// 2.2 m short, dp's path at half speed keeps every distance for 14.1 km
+/// of path, and the plan was the shooting from it (14.0 km). The best
+/// effort from the search's plan keeps every distance, re-flown here, for
+/// 8.0 km: now that is the plan. With the seed off too.
+#[test]
+fn a_search_plan_within_the_tolerance_gets_its_best_effort_before_a_seed_replaces_it() {
+    use pontus::plan::dp::Dp;
+    let p = Problem::from_scenario(&random_scenario(3073, 32));
+    let tol = 0.005 * p.safe_distance;
+    let dp = verify(&p, &Dp::default().plan(&p));
+    assert!(dp.worst_shortfall <= tol, "dp {:.1} m short", dp.worst_shortfall);
+    let unseeded = pontus::plan::pmp::Settings { lattice_seed: false, ..Default::default() };
+    for (label, plan) in [("seeded", plan(&p)), ("unseeded", Pmp::new(unseeded).plan(&p))] {
         let ours = verify(&p, &plan);
-        let dp = verify(&p, &Dp::default().plan(&p));
-        assert!(ours.worst_shortfall <= tol, "{seed}: {:.1} m short", ours.worst_shortfall);
-        assert!(plan.feasible, "{seed}: not called feasible");
-        assert!(dp.worst_shortfall <= tol, "{seed}: dp {:.1} m short", dp.worst_shortfall);
+        assert!(ours.worst_shortfall <= tol && plan.feasible, "{label}: {:.1} m short", ours.worst_shortfall);
         assert!(
-            ours.path_loss <= 1.01 * dp.path_loss,
-            "{seed}: pmp {:.1} m, dp {:.1} m",
+            ours.path_loss <= 0.6 * dp.path_loss,
+            "{label}: pmp {:.1} m, dp {:.1} m",
             ours.path_loss,
             dp.path_loss
         );
-        assert!(plan.speed < p.speed, "{seed}: kept at full speed");
     }
 }
 

@@ -22,6 +22,8 @@ pub struct Checked {
     pub return_time: f64,
     /// Largest shortfall below any Dreq, metres (<= 0: all kept).
     pub worst_shortfall: f64,
+    /// Each target's shortfall below its Dreq, metres (<= 0: kept).
+    pub shortfall: Vec<f64>,
 }
 
 struct Row {
@@ -143,6 +145,7 @@ pub fn verify(problem: &Problem, plan: &Plan) -> Checked {
     );
     assert!((plan.return_time - last).abs() < 1e-6);
     let mut worst = f64::NEG_INFINITY;
+    let mut shortfall = Vec::with_capacity(problem.targets.len());
     for (j, tg) in problem.targets.iter().enumerate() {
         let reported =
             plan.passings.iter().find(|p| p.target_id == tg.id).expect("every target reported").min_distance;
@@ -154,6 +157,7 @@ pub fn verify(problem: &Problem, plan: &Plan) -> Checked {
             min_d[j]
         );
         let dreq = ds.min(tg.pos.norm());
+        shortfall.push(dreq - min_d[j]);
         worst = worst.max(dreq - min_d[j]);
     }
     let tol = 0.005 * ds;
@@ -162,7 +166,14 @@ pub fn verify(problem: &Problem, plan: &Plan) -> Checked {
     } else {
         assert!(worst > tol - 1.0, "plan says infeasible but every target is kept (worst {worst})");
     }
-    Checked { min_distance: min_d, path_loss, final_deviation, return_time: last, worst_shortfall: worst }
+    Checked {
+        min_distance: min_d,
+        path_loss,
+        final_deviation,
+        return_time: last,
+        worst_shortfall: worst,
+        shortfall,
+    }
 }
 
 /// A small deterministic generator for seeded random scenarios.

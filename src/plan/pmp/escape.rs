@@ -4,7 +4,7 @@
 //! second (PROBLEM.md).
 
 use super::manoeuvre::{self, Layout, STEADY_RATE};
-use super::shooting::{Outcome, Spec};
+use super::shooting::{self, Outcome, Spec};
 use super::{RESTARTS, Search, Settings, better};
 use crate::geo::Vec2;
 use crate::plan::Problem;
@@ -177,8 +177,7 @@ impl<'a> Search<'a> {
             let asked = self.required.clone();
             self.relax(&vec![0.0; self.problem.targets.len()]);
             let mut spec = self.spec(base.layout, base.speed);
-            let (worst, path_loss) = spec.score(&base.z);
-            let absolute = Outcome { worst, path_loss, ..base.clone() };
+            let absolute = scored(&spec, &base);
             spec.shortfall_first = true;
             spec.restarts = RESTARTS;
             let mut a = self.solve_one(&spec, &base.z);
@@ -218,7 +217,11 @@ impl<'a> Search<'a> {
             })
             .collect();
         let phase2 = self.solve_one(&spec2, &base.z);
-        let best = if phase2.worst <= base.worst + 1e-4 && phase2.path_loss < base.path_loss {
+        let best = if (phase2.worst <= base.worst + 1e-4
+            && phase2.path_loss < base.path_loss
+            && (phase2.keeps_the_rest() || !base.keeps_the_rest()))
+            || better(&phase2, &base, self.tol)
+        {
             phase2
         } else {
             base
@@ -228,10 +231,18 @@ impl<'a> Search<'a> {
         match relaxed {
             Some(asked) => {
                 self.required = asked;
-                let (worst, _) = self.spec(best.layout, best.speed).score(&best.z);
-                Outcome { worst, ..best }
+                let Outcome { worst, others, .. } = scored(&self.spec(best.layout, best.speed), &best);
+                Outcome { worst, others, ..best }
             }
             None => best,
         }
     }
+}
+
+/// `o` measured against what `spec` asks, as the search flies it.
+fn scored(spec: &Spec, o: &Outcome) -> Outcome {
+    let short = spec.searched_shortfalls(&o.z);
+    let worst = short.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (_, path_loss) = spec.score(&o.z);
+    Outcome { worst, others: shooting::others_short(&short, worst), path_loss, ..o.clone() }
 }

@@ -56,7 +56,7 @@ use super::{Method, Plan, Planner, Problem, ROW_STEP_S, finish};
 use crate::units::wrap_pi;
 use manoeuvre::{Layout, rudder_arcs};
 use serde_json::{Map, Value, json};
-use shooting::{Outcome, Spec};
+use shooting::{Outcome, SETTING_BAND, Spec};
 
 /// Most legs a manoeuvre of the search may have (an initial hold and seven
 /// legs).
@@ -193,6 +193,19 @@ fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
         (false, true) => false,
         (true, true) => a.path_loss < b.path_loss - 1e-6,
         (false, false) => {
+            // Largest shortfalls within PROBLEM.md's tolerance of each other
+            // are one largest shortfall: then a plan whose other targets
+            // keep their Dreq ranks first (2034's first plan in the loop:
+            // two ways 0.5 mm apart at 713.6 m; the one less short by that
+            // left five more targets 139-669 m short, for half the path).
+            // Where both leave others short, the path loss decides as
+            // PROBLEM.md asks (ranked by how short the others fall, the
+            // search drifted: 2008 without the lattice seed, 198 m short
+            // where it kept every distance).
+            let (ka, kb) = (a.keeps_the_rest(), b.keeps_the_rest());
+            if ka != kb && (a.worst - b.worst).abs() <= SETTING_BAND {
+                return ka;
+            }
             a.worst < b.worst - 1e-9 || (a.worst <= b.worst + 1e-9 && a.path_loss < b.path_loss)
         }
     }
@@ -479,8 +492,9 @@ impl<'a> Search<'a> {
     /// found under different bars compare on one.
     fn rescored(&self, o: &Outcome) -> Outcome {
         let spec = self.spec(o.layout, o.speed);
-        let (worst, path_loss, route_miss) = spec.score_flown(&self.row_flight(&o.layout, o.speed, &o.z).1);
-        Outcome { worst, path_loss, route_miss, ..o.clone() }
+        let shooting::Scored { worst, others, path_loss, route_miss } =
+            spec.score_flown(&self.row_flight(&o.layout, o.speed, &o.z).1);
+        Outcome { worst, others, path_loss, route_miss, ..o.clone() }
     }
 
     /// `z` (of `layout`, at `speed`) as this problem's rows fly it: kept
@@ -572,8 +586,20 @@ impl Planner for Pmp {
             }
         }
         if chosen.is_none() {
-            let full = search.full(&mut self.lattice);
-            let full = search.lattice(&mut self.lattice, full);
+            let searched = search.full(&mut self.lattice);
+            let mut full = search.lattice(&mut self.lattice, searched.clone());
+            // The search's plan short by less than PROBLEM.md's tolerance,
+            // and a seed's plan that keeps every distance in its place: the
+            // best effort from the search's may keep them too, for less
+            // path (3073: the search's plan 2.2 m short at full speed, its
+            // best effort keeps every distance for 8.0 km of path; dp's
+            // path at half speed 14.0 km).
+            if searched.worst > search.tol && searched.worst <= search.feasibility && full.z != searched.z {
+                let effort = search.best_effort(searched);
+                if better(&search.rescored(&effort), &search.rescored(&full), search.tol) {
+                    full = effort;
+                }
+            }
             chosen = Some(match warm_candidate {
                 Some(o) if better(&search.rescored(&o), &search.rescored(&full), search.tol) => {
                     warm_used = true;

@@ -176,7 +176,7 @@ impl<'a> Search<'a> {
             return;
         }
         // Ranked as its rows fly it, as every candidate is.
-        let (worst, path_loss, route_miss) = spec.score_rows(&z);
+        let shooting::Scored { worst, others, path_loss, route_miss } = spec.score_rows(&z);
         if path_loss < b.path_loss - 1e-6 && worst <= 0.0 {
             // Each part solved on its own: whether the joined plan is a KKT
             // point of its structure, and its costate jumps, are checked on
@@ -190,6 +190,7 @@ impl<'a> Search<'a> {
                 speed: b.speed,
                 path_loss,
                 worst,
+                others,
                 multipliers,
                 iterations: b.iterations + o.iterations,
                 stationarity,

@@ -110,6 +110,36 @@ enum Key {
     Route,
 }
 
+/// Shortfalls within this of the largest (normalised) set it with that
+/// target: PROBLEM.md's feasibility tolerance, 0.5 % of Ds (the domain's
+/// nominal radius is Ds for the circle).
+pub const SETTING_BAND: f64 = 0.005;
+
+/// [`Outcome::others`] of a plan whose targets fall `short` (each target's
+/// largest shortfall) and whose largest shortfall is `worst`.
+pub fn others_short(short: &[f64], worst: f64) -> f64 {
+    short.iter().copied().filter(|s| *s < worst - SETTING_BAND).fold(0.0, f64::max)
+}
+
+/// How a flight scores: its largest shortfall, what the targets that do
+/// not set it still lack ([`Outcome::others`]), its path loss, metres, and
+/// how far it ends off the route, metres (0 in return-to-course).
+#[derive(Debug, Clone, Copy)]
+pub struct Scored {
+    pub worst: f64,
+    pub others: f64,
+    pub path_loss: f64,
+    pub route_miss: f64,
+}
+
+impl Outcome {
+    /// Whether every target that does not set the largest shortfall keeps
+    /// its Dreq (PROBLEM.md's best effort).
+    pub fn keeps_the_rest(&self) -> bool {
+        self.others <= SETTING_BAND
+    }
+}
+
 /// The result of one solve.
 #[derive(Debug, Clone)]
 pub struct Outcome {
@@ -121,6 +151,10 @@ pub struct Outcome {
     /// Largest shortfall below any required clearance, normalised (<= 0
     /// when every target is kept).
     pub worst: f64,
+    /// The largest shortfall of the targets that do not set `worst` (short
+    /// by more than [`SETTING_BAND`] less than it), normalised; 0 when each
+    /// of them is kept. PROBLEM.md's best effort has them keep their Dreq.
+    pub others: f64,
     /// How far the plan ends off the route, metres, in return-to-route
     /// mode (0 in return-to-course).
     pub route_miss: f64,
@@ -506,6 +540,13 @@ impl<'a> Spec<'a> {
             speed: self.speed,
             path_loss: ev.path_loss,
             worst: ev.worst,
+            // (Each target's shortfall, measured apart: in the elastic form
+            // the watch sees only those near the largest.)
+            others: if ev.worst > SETTING_BAND {
+                others_short(&self.searched_shortfalls(&z[..self.layout.len()]), ev.worst)
+            } else {
+                0.0
+            },
             // A boundary arc's law in the search's longer pieces may end a
             // long plan far from where its rows do (a ride at half speed:
             // 23 m off the route there, 255 m in the rows): the terminal
@@ -586,15 +627,21 @@ impl<'a> Spec<'a> {
     /// [`Spec::score`] as the plan's rows fly `z`: what candidates with a
     /// boundary arc are ranked by (the same for any other); and how far it
     /// ends off the route, metres (0 in return-to-course).
-    pub fn score_rows(&self, z: &[f64]) -> (f64, f64, f64) {
+    pub fn score_rows(&self, z: &[f64]) -> Scored {
         self.score_flown(&self.flown(z))
     }
 
     /// [`Spec::score_rows`] of `pts`, a flight of this layout as the rows
     /// fly it.
-    pub fn score_flown(&self, pts: &[Point<f64>]) -> (f64, f64, f64) {
-        let (worst, path_loss) = self.score_points(pts);
-        (worst, path_loss, self.route_miss_of(pts))
+    pub fn score_flown(&self, pts: &[Point<f64>]) -> Scored {
+        let short = self.shortfalls_of(pts);
+        let worst = short.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Scored {
+            worst,
+            others: others_short(&short, worst),
+            path_loss: path_loss(self.problem, pts),
+            route_miss: self.route_miss_of(pts),
+        }
     }
 
     fn score_points(&self, pts: &[Point<f64>]) -> (f64, f64) {

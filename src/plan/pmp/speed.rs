@@ -172,7 +172,7 @@ impl<'a> Search<'a> {
     fn within_tolerance(&mut self, o: Outcome, bounds: &[f64]) -> Outcome {
         let v0 = self.problem.speed;
         let beyond = |s: &Self, o: &Outcome| {
-            Spec::new(s.problem, o.layout, o.speed).score_rows(&o.z).0 > s.feasibility
+            Spec::new(s.problem, o.layout, o.speed).score_rows(&o.z).worst > s.feasibility
         };
         let forgiven = lead(bounds) > 0.0 && lead(bounds) <= self.feasibility;
         if o.speed != v0 || !forgiven || !beyond(self, &o) {

@@ -66,7 +66,8 @@ impl<'a> Search<'a> {
         let steps = if layout.rides.is_empty() { WARM_ITERATIONS } else { super::polish::RIDE_ITERATIONS };
         spec.max_iterations = spec.max_iterations.min(steps);
         let refined = self.solve(&spec, &z);
-        let (worst, path_loss, route_miss) = spec.score_flown(&self.row_flight(&layout, spec.speed, &z).1);
+        let shooting::Scored { worst, others, path_loss, route_miss } =
+            spec.score_flown(&self.row_flight(&layout, spec.speed, &z).1);
         let continued = Outcome {
             layout,
             route_miss,
@@ -74,6 +75,7 @@ impl<'a> Search<'a> {
             speed: spec.speed,
             path_loss,
             worst,
+            others,
             multipliers: Vec::new(),
             iterations: 0,
             stationarity: f64::INFINITY,
