@@ -210,6 +210,21 @@ fn a_crowd_the_first_plan_decides_is_passed_as_the_plan() {
     a_family_crowd_flown_as_planned(2072, 25);
 }
 
+/// 2034 (39 targets): no plan keeps every distance, and the daemon's first
+/// plan decides the loop. That plan used to leave five targets 139-669 m
+/// short that do not set its largest shortfall (713.6 m; the next test),
+/// and every later plan kept what it had kept: the loop passed five targets
+/// 133-712 m closer than the offline plan. Now the first plan keeps them
+/// at Dreq, and the loop, flying the plan's rudder, passes every target as
+/// far off as the offline plan (2 %), and is back on course within the
+/// hour. (Steered by heading through the 2.5 deg/s gear it passes two
+/// targets 23 and 29 m closer than that: the planner models neither the
+/// autopilot nor the rudder's rate. About 3 min in the test profile.)
+#[test]
+fn a_crowd_whose_first_plan_is_a_best_effort_is_passed_as_the_plan() {
+    a_family_crowd_flown_as_planned(2034, 39);
+}
+
 /// A crowd of 36 (2005) as the daemon and simulator come: steering by
 /// heading through the 2.5 deg/s gear, replanned every cycle for an hour.
 /// Every target passed as far off as the offline plan, to PROBLEM.md's
