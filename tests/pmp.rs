@@ -811,6 +811,30 @@ fn the_best_effort_ranks_the_largest_shortfall_against_dreq() {
     assert_as_short_as_dp(&p, "2022", 1.0, Some(1.01));
 }
 
+/// A best effort still short of targets that do not set its largest
+/// shortfall asks them Dreq once more, the shortfall allowed only to the
+/// targets that set it (PROBLEM.md: "the targets that do not set it still
+/// keep their Dreq"). Held out, 3079 (34 targets): the plan fell 344.0 m
+/// short with targets 3, 4 and 28 156-329 m short besides; now 347.9 m
+/// (within the tolerance of that) with every other target at Dreq, and
+/// less path. Re-flown here.
+#[test]
+fn a_best_effort_asks_dreq_of_the_targets_that_do_not_set_its_shortfall() {
+    let p = Problem::from_scenario(&random_scenario(3079, 34));
+    let c = verify(&p, &plan(&p));
+    let tol = 0.005 * p.safe_distance;
+    assert!(c.worst_shortfall > 100.0, "{:.1} m short: no longer a best effort", c.worst_shortfall);
+    let others: Vec<String> = (c.shortfall.iter().enumerate())
+        .filter(|(_, s)| **s > tol && **s < c.worst_shortfall - tol)
+        .map(|(j, s)| format!("target {}: {s:.1} m", p.targets[j].id))
+        .collect();
+    assert!(
+        others.is_empty(),
+        "largest shortfall {:.1} m; short without setting it: {others:?}",
+        c.worst_shortfall
+    );
+}
+
 /// Where no way past a target beyond escape keeps the rest at Dreq (the
 /// shortfalls interact), dp's paths are solved for the least largest
 /// shortfall against Dreq too, not only ranked against what the escapes

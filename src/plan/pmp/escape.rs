@@ -4,7 +4,7 @@
 //! second (PROBLEM.md).
 
 use super::manoeuvre::{self, Layout, STEADY_RATE};
-use super::shooting::{self, Outcome, Spec};
+use super::shooting::{self, Outcome, SETTING_BAND, Spec};
 use super::{RESTARTS, Search, Settings, better};
 use crate::geo::Vec2;
 use crate::plan::Problem;
@@ -204,20 +204,19 @@ impl<'a> Search<'a> {
         let p = self.problem;
         let (_, pts) = manoeuvre::flight(p, base.speed, &base.layout, &base.z);
         let t = manoeuvre::touches(p, &pts);
-        let mut spec2 = self.spec(base.layout, base.speed);
-        spec2.restarts = RESTARTS;
-        spec2.allowance = (0..p.targets.len())
+        let short: Vec<f64> = (0..p.targets.len())
             .map(|j| {
-                let short = t
-                    .iter()
+                t.iter()
                     .filter(|x| x.target == j)
                     .map(|x| self.required[j] - x.rho)
-                    .fold(f64::NEG_INFINITY, f64::max);
-                if short > 0.5 * shortfall { shortfall } else { 0.0 }
+                    .fold(f64::NEG_INFINITY, f64::max)
             })
             .collect();
+        let mut spec2 = self.spec(base.layout, base.speed);
+        spec2.restarts = RESTARTS;
+        spec2.allowance = short.iter().map(|s| if *s > 0.5 * shortfall { shortfall } else { 0.0 }).collect();
         let phase2 = self.solve_one(&spec2, &base.z);
-        let best = if (phase2.worst <= base.worst + 1e-4
+        let mut best = if (phase2.worst <= base.worst + 1e-4
             && phase2.path_loss < base.path_loss
             && (phase2.keeps_the_rest() || !base.keeps_the_rest()))
             || better(&phase2, &base, self.tol)
@@ -226,6 +225,16 @@ impl<'a> Search<'a> {
         } else {
             base
         };
+        // Still short of targets that do not set the largest shortfall: the
+        // shortfall allowed only to those that set it, the rest asked Dreq.
+        if !best.keeps_the_rest() {
+            spec2.allowance =
+                short.iter().map(|s| if *s >= shortfall - SETTING_BAND { shortfall } else { 0.0 }).collect();
+            let strict = self.solve_one(&spec2, &best.z);
+            if better(&strict, &best, self.tol) {
+                best = strict;
+            }
+        }
         // Reported as the search asks: what the escapes leave is what a
         // replan holds its shortfall to.
         match relaxed {
