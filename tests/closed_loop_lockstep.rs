@@ -335,12 +335,8 @@ fn a_best_effort_keeps_the_targets_that_do_not_set_its_shortfall() {
     closed::pmp_lockstep_watched(&s, 1.5, defaults(), watch);
     let (p, plan) = first.lock().unwrap_or_else(|e| e.into_inner()).take().expect("a plan at t = 1 s");
     let c = common::verify(&p, &plan);
-    let tol = 0.005 * p.safe_distance;
     assert!(c.worst_shortfall > 100.0, "{:.1} m short: no longer a best effort", c.worst_shortfall);
-    let others: Vec<String> = (c.shortfall.iter().enumerate())
-        .filter(|(_, s)| **s > tol && **s < c.worst_shortfall - tol)
-        .map(|(j, s)| format!("target {}: {s:.1} m", p.targets[j].id))
-        .collect();
+    let others = common::short_without_setting_it(&p, &c);
     assert!(
         others.is_empty(),
         "largest shortfall {:.1} m; short without setting it: {others:?}",

@@ -822,12 +822,8 @@ fn the_best_effort_ranks_the_largest_shortfall_against_dreq() {
 fn a_best_effort_asks_dreq_of_the_targets_that_do_not_set_its_shortfall() {
     let p = Problem::from_scenario(&random_scenario(3079, 34));
     let c = verify(&p, &plan(&p));
-    let tol = 0.005 * p.safe_distance;
     assert!(c.worst_shortfall > 100.0, "{:.1} m short: no longer a best effort", c.worst_shortfall);
-    let others: Vec<String> = (c.shortfall.iter().enumerate())
-        .filter(|(_, s)| **s > tol && **s < c.worst_shortfall - tol)
-        .map(|(j, s)| format!("target {}: {s:.1} m", p.targets[j].id))
-        .collect();
+    let others = common::short_without_setting_it(&p, &c);
     assert!(
         others.is_empty(),
         "largest shortfall {:.1} m; short without setting it: {others:?}",

@@ -53,6 +53,17 @@ fn ang_diff_deg(a: f64, b: f64) -> f64 {
     d.min(360.0 - d)
 }
 
+/// The targets of `problem` that `c` finds short by more than PROBLEM.md's
+/// tolerance (0.5 % of Ds) without setting the largest shortfall (short by
+/// more than the tolerance less than it), named with their shortfall.
+pub fn short_without_setting_it(problem: &Problem, c: &Checked) -> Vec<String> {
+    let tol = 0.005 * problem.safe_distance;
+    (c.shortfall.iter().enumerate())
+        .filter(|(_, s)| **s > tol && **s < c.worst_shortfall - tol)
+        .map(|(j, s)| format!("target {}: {s:.1} m", problem.targets[j].id))
+        .collect()
+}
+
 /// Checks `plan` against `problem` and returns the recomputed figures.
 /// Panics with a message naming what is wrong.
 pub fn verify(problem: &Problem, plan: &Plan) -> Checked {

@@ -3,7 +3,7 @@
 //! nothing keeps every distance the largest shortfall first, path loss
 //! second (PROBLEM.md).
 
-use super::manoeuvre::{self, Layout, STEADY_RATE};
+use super::manoeuvre::{Layout, STEADY_RATE};
 use super::shooting::{self, Outcome, SETTING_BAND, Spec};
 use super::{RESTARTS, Search, Settings, better};
 use crate::geo::Vec2;
@@ -201,18 +201,8 @@ impl<'a> Search<'a> {
             }
         }
         let shortfall = base.worst.max(0.0) + 1e-4;
-        let p = self.problem;
-        let (_, pts) = manoeuvre::flight(p, base.speed, &base.layout, &base.z);
-        let t = manoeuvre::touches(p, &pts);
-        let short: Vec<f64> = (0..p.targets.len())
-            .map(|j| {
-                t.iter()
-                    .filter(|x| x.target == j)
-                    .map(|x| self.required[j] - x.rho)
-                    .fold(f64::NEG_INFINITY, f64::max)
-            })
-            .collect();
         let mut spec2 = self.spec(base.layout, base.speed);
+        let short = spec2.searched_shortfalls(&base.z);
         spec2.restarts = RESTARTS;
         spec2.allowance = short.iter().map(|s| if *s > 0.5 * shortfall { shortfall } else { 0.0 }).collect();
         let phase2 = self.solve_one(&spec2, &base.z);
