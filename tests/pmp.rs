@@ -831,6 +831,39 @@ fn a_best_effort_asks_dreq_of_the_targets_that_do_not_set_its_shortfall() {
     );
 }
 
+/// Where no solve near the plan brings the targets that do not set its
+/// largest shortfall to Dreq, the best effort looks for the plan that keeps
+/// them there, however short of those that set it: PROBLEM.md ranks the
+/// largest shortfall first among plans whose other targets keep their Dreq.
+/// The family's 2034 to the route (39 targets): 715.4 m short, with targets
+/// 32 and 37 646.8 and 598.0 m short besides; now 715.5 m with every other
+/// target at Dreq. 3062 to the course (35): 278.3 m short, with six more
+/// targets 48-158 m short; now 449.7 m short of three targets, the rest at
+/// Dreq. Re-flown here.
+#[test]
+fn a_best_effort_keeps_the_targets_that_do_not_set_its_shortfall_however_short() {
+    let mut to_the_route = random_scenario(2034, 39);
+    to_the_route.mode = Mode::ReturnToRoute;
+    for (s, name, at_most) in
+        [(to_the_route, "2034 to the route", 725.0), (random_scenario(3062, 35), "3062", 460.0)]
+    {
+        let p = Problem::from_scenario(&s);
+        let c = verify(&p, &plan(&p));
+        assert!(
+            c.worst_shortfall > 100.0,
+            "{name}: {:.1} m short: no longer a best effort",
+            c.worst_shortfall
+        );
+        assert!(c.worst_shortfall <= at_most, "{name}: {:.1} m short", c.worst_shortfall);
+        let others = common::short_without_setting_it(&p, &c);
+        assert!(
+            others.is_empty(),
+            "{name}: {:.1} m short; short without setting it: {others:?}",
+            c.worst_shortfall
+        );
+    }
+}
+
 /// Where no way past a target beyond escape keeps the rest at Dreq (the
 /// shortfalls interact), dp's paths are solved for the least largest
 /// shortfall against Dreq too, not only ranked against what the escapes

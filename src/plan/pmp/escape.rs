@@ -225,6 +225,13 @@ impl<'a> Search<'a> {
                 best = strict;
             }
         }
+        // Still: a plan that keeps them, if one is found, however short of
+        // the rest (PROBLEM.md).
+        if !best.keeps_the_rest()
+            && let Some(o) = self.keeping_the_rest(&best)
+        {
+            best = o;
+        }
         // Reported as the search asks: what the escapes leave is what a
         // replan holds its shortfall to.
         match relaxed {
@@ -237,6 +244,77 @@ impl<'a> Search<'a> {
         }
     }
 }
+
+impl Search<'_> {
+    /// A plan as PROBLEM.md's best effort has it, from `o`, which leaves
+    /// targets short that do not set its largest shortfall: every target
+    /// either sets the largest shortfall or keeps its Dreq, and of such
+    /// plans the largest shortfall least, then the path loss. None when no
+    /// round finds one. (The literal rule can cost the targets that set it:
+    /// 3062, 35 targets, fell 278.3 m short with six more targets 48-158 m
+    /// short; the plan keeping those six at Dreq falls 449.7 m short of three.)
+    ///
+    /// Each round: the targets that do not set the shortfall brought to
+    /// their Dreq, those that set it allowed a little more of it; from
+    /// there, the shortfall of those that set it least (the elastic form
+    /// relaxing only them), the rest asked their Dreq outright; and from
+    /// there, the shortfall each then sets allowed as a hard constraint.
+    /// A target asked its Dreq and still short joins those that set it for
+    /// the next round, and one that sets nothing is asked its Dreq.
+    fn keeping_the_rest(&mut self, o: &Outcome) -> Option<Outcome> {
+        let mut spec = self.spec(o.layout, o.speed);
+        spec.shortfall_first = true;
+        spec.restarts = RESTARTS;
+        let (mut z, mut worst) = (o.z.clone(), o.worst);
+        let mut held: Vec<bool> =
+            spec.searched_shortfalls(&o.z).iter().map(|s| *s < worst - SETTING_BAND).collect();
+        let mut found: Option<Outcome> = None;
+        let tol = self.tol;
+        let mut consider = |a: &Outcome| {
+            let first = found.as_ref().is_none_or(|f| better(a, f, tol));
+            if a.keeps_the_rest() && first {
+                found = Some(a.clone());
+            }
+            a.keeps_the_rest()
+        };
+        for _ in 0..KEEPING_ROUNDS {
+            let mut apart = spec.clone();
+            apart.held = held.iter().map(|h| !h).collect();
+            apart.allowance =
+                held.iter().map(|h| if *h { 0.0 } else { worst.max(0.0) + KEEPING_ROOM }).collect();
+            let a = self.solve_one(&apart, &z);
+            consider(&a);
+            spec.held = held.clone();
+            let b = self.solve_one(&spec, &a.z);
+            if consider(&b) {
+                break;
+            }
+            let short = spec.searched_shortfalls(&b.z);
+            (z, worst) = (b.z, b.worst);
+            let mut strict = self.spec(o.layout, o.speed);
+            strict.restarts = RESTARTS;
+            strict.allowance =
+                short.iter().map(|s| if *s >= worst - SETTING_BAND { worst + 1e-4 } else { 0.0 }).collect();
+            if consider(&self.solve_one(&strict, &z)) {
+                break;
+            }
+            let next: Vec<bool> = (short.iter().zip(&held))
+                .map(|(s, h)| if *h { *s <= SETTING_BAND } else { *s < worst - SETTING_BAND })
+                .collect();
+            if next == held {
+                break;
+            }
+            held = next;
+        }
+        found
+    }
+}
+
+/// Rounds of [`Search::keeping_the_rest`], and how much more than the
+/// largest shortfall its first solve allows the targets that set it
+/// (normalised: 5 % of Ds).
+const KEEPING_ROUNDS: usize = 3;
+const KEEPING_ROOM: f64 = 0.05;
 
 /// `o` measured against what `spec` asks, as the search flies it.
 fn scored(spec: &Spec, o: &Outcome) -> Outcome {

@@ -211,6 +211,20 @@ fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
     }
 }
 
+/// The ranking of the plans a search ends with, PROBLEM.md's best effort:
+/// a plan whose targets that do not set its largest shortfall keep their
+/// Dreq ranks before one whose do not, however short either falls; then
+/// [`better`]. (Not inside the search: there a plan on its way through
+/// may leave others short.)
+fn ranks_first(a: &Outcome, b: &Outcome, tol: f64) -> bool {
+    let kept = |o: &Outcome| o.worst <= tol || o.keeps_the_rest();
+    let on_route = |o: &Outcome| o.route_miss <= ROUTE_SLACK_M;
+    if on_route(a) == on_route(b) && kept(a) != kept(b) {
+        return kept(a);
+    }
+    better(a, b, tol)
+}
+
 /// How many targets set `o` (a touch with a multiplier).
 fn shaped_by(o: &Outcome) -> usize {
     o.multipliers.iter().map(|(t, _)| t.target).collect::<std::collections::BTreeSet<usize>>().len()
@@ -384,6 +398,7 @@ impl<'a> Search<'a> {
             speed,
             allowance: Vec::new(),
             shortfall_first: false,
+            held: Vec::new(),
             margin: self.margin,
             start: self.start.clone(),
             max_iterations: self.settings.max_iterations,
@@ -596,12 +611,12 @@ impl Planner for Pmp {
             // path at half speed 14.0 km).
             if searched.worst > search.tol && searched.worst <= search.feasibility && full.z != searched.z {
                 let effort = search.best_effort(searched);
-                if better(&search.rescored(&effort), &search.rescored(&full), search.tol) {
+                if ranks_first(&search.rescored(&effort), &search.rescored(&full), search.tol) {
                     full = effort;
                 }
             }
             chosen = Some(match warm_candidate {
-                Some(o) if better(&search.rescored(&o), &search.rescored(&full), search.tol) => {
+                Some(o) if ranks_first(&search.rescored(&o), &search.rescored(&full), search.tol) => {
                     warm_used = true;
                     o
                 }
@@ -636,7 +651,7 @@ impl Planner for Pmp {
             search.solves += m.solves;
             search.iterations += m.iterations;
             let reflected = search.rescored(&m.outcome);
-            if better(&reflected, &search.rescored(&best), search.tol) {
+            if ranks_first(&reflected, &search.rescored(&best), search.tol) {
                 best = reflected;
                 mirror_image = true;
             }

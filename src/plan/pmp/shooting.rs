@@ -72,6 +72,9 @@ pub struct Spec<'a> {
     /// steps exist even from an infeasible guess. Without it the touches
     /// are hard constraints.
     pub shortfall_first: bool,
+    /// Targets the elastic form asks their distance outright: the shortfall
+    /// variable does not relax them (empty: it relaxes every target).
+    pub held: Vec<bool>,
     /// Extra clearance planned for, normalised units, so the plan-file rows
     /// keep the required distance too.
     pub margin: f64,
@@ -236,6 +239,7 @@ impl<'a> Spec<'a> {
             speed,
             allowance: Vec::new(),
             shortfall_first: false,
+            held: Vec::new(),
             margin: 0.0,
             start: Vec::new(),
             max_iterations: 40,
@@ -264,6 +268,11 @@ impl<'a> Spec<'a> {
             let (lo, hi) = self.bounds(i);
             *x = x.clamp(lo, hi);
         }
+    }
+
+    /// How much of the elastic form's shortfall `s` target `j` is allowed.
+    fn slack(&self, j: usize, s: f64) -> f64 {
+        if self.held.get(j).copied().unwrap_or(false) { 0.0 } else { s }
     }
 
     pub fn wanted(&self, j: usize) -> f64 {
@@ -298,7 +307,13 @@ impl<'a> Spec<'a> {
         let (n, nl) = (self.n(), self.layout.len());
         let pts = self.dual_flight::<N>(z);
         let e = self.eval_flown(z, &pts);
-        z[n - 1] = e.worst.max(0.0) + self.margin;
+        z[n - 1] = if self.held.is_empty() {
+            e.worst.max(0.0) + self.margin
+        } else {
+            // What the targets not held lack of what they are asked.
+            let lack = e.touches.iter().filter(|(_, t)| self.slack(t.target, 1.0) > 0.0);
+            lack.map(|(_, t)| self.wanted(t.target) - t.rho).fold(0.0, f64::max)
+        };
         let before: Vec<u64> = z[..nl].iter().map(|v| v.to_bits()).collect();
         self.project(z);
         if z[..nl].iter().map(|v| v.to_bits()).eq(before) {
@@ -331,13 +346,13 @@ impl<'a> Spec<'a> {
         }
         let mut cons = Vec::new();
         let mut violation = 0.0;
-        let local = touch_points(self.problem, &pts_f, |j| self.wanted(j) - s + WATCH);
+        let local = touch_points(self.problem, &pts_f, |j| self.wanted(j) - self.slack(j, s) + WATCH);
         // Every shortfall is at a touch point within the watch; with none
         // there, every target is at least that far beyond its requirement.
         let worst = local.iter().map(|(_, t)| self.required[t.target] - t.rho).fold(-WATCH, f64::max);
         for (key, t) in &local {
             let req = self.wanted(t.target);
-            let c = t.rho - req + s;
+            let c = t.rho - req + self.slack(t.target, s);
             if c < 0.0 {
                 violation -= c;
             }
@@ -347,11 +362,11 @@ impl<'a> Spec<'a> {
                 // A touch that no decision moves (own ship's start, or a
                 // stretch of the initial hold before its end) is data, not a
                 // constraint to steer by; but it does bound the shortfall.
-                if !self.shortfall_first && g.iter().all(|x| x.abs() < 1e-12) {
-                    continue;
-                }
                 if self.shortfall_first {
-                    g[nl] = 1.0;
+                    g[nl] = self.slack(t.target, 1.0);
+                }
+                if g.iter().all(|x| x.abs() < 1e-12) {
+                    continue;
                 }
                 cons.push(Constraint { key: Key::Touch(t.target, *key), c, grad: g, equality: false });
             }
@@ -402,9 +417,10 @@ impl<'a> Spec<'a> {
         // watch: twice the prominence beyond the requirement, every skipped
         // stretch of the flight still parts two violated touches as the
         // full scan would, and the sum is the same.
-        let mut violation: f64 = touch_points(self.problem, &pts, |j| self.wanted(j) - s + 2.0 * PROMINENCE)
+        let asked = |j| self.wanted(j) - self.slack(j, s);
+        let mut violation: f64 = touch_points(self.problem, &pts, |j| asked(j) + 2.0 * PROMINENCE)
             .iter()
-            .map(|(_, t)| (self.wanted(t.target) - s - t.rho).max(0.0))
+            .map(|(_, t)| (asked(t.target) - t.rho).max(0.0))
             .sum();
         if self.problem.mode == crate::scenario::Mode::ReturnToRoute {
             violation += (final_deviation(self.problem, &pts) / ds).abs();
