@@ -243,9 +243,7 @@ impl<'a> Search<'a> {
             None => best,
         }
     }
-}
 
-impl Search<'_> {
     /// A plan as PROBLEM.md's best effort has it, from `o`, which leaves
     /// targets short that do not set its largest shortfall: every target
     /// either sets the largest shortfall or keeps its Dreq, and of such
