@@ -839,14 +839,23 @@ fn a_best_effort_asks_dreq_of_the_targets_that_do_not_set_its_shortfall() {
 /// 32 and 37 646.8 and 598.0 m short besides; now 715.5 m with every other
 /// target at Dreq. 3062 to the course (35): 278.3 m short, with six more
 /// targets 48-158 m short; now 449.7 m short of three targets, the rest at
-/// Dreq. Re-flown here.
+/// Dreq. And where no solve near the plan keeps them either, the staged
+/// search once more, those that set the shortfall asked only what the plan
+/// keeps of them: 3043 to the route (22 targets) fell 166.1 m short of
+/// target 7 with 6, 17 and 19 14-152 m short besides; now 166.1 m short of
+/// 7 alone. Re-flown here.
 #[test]
 fn a_best_effort_keeps_the_targets_that_do_not_set_its_shortfall_however_short() {
-    let mut to_the_route = random_scenario(2034, 39);
-    to_the_route.mode = Mode::ReturnToRoute;
-    for (s, name, at_most) in
-        [(to_the_route, "2034 to the route", 725.0), (random_scenario(3062, 35), "3062", 460.0)]
-    {
+    let to_the_route = |seed, n| {
+        let mut s = random_scenario(seed, n);
+        s.mode = Mode::ReturnToRoute;
+        s
+    };
+    for (s, name, at_most) in [
+        (to_the_route(2034, 39), "2034 to the route", 725.0),
+        (random_scenario(3062, 35), "3062", 460.0),
+        (to_the_route(3043, 22), "3043 to the route", 175.0),
+    ] {
         let p = Problem::from_scenario(&s);
         let c = verify(&p, &plan(&p));
         assert!(

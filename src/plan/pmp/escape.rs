@@ -259,7 +259,7 @@ impl<'a> Search<'a> {
     /// there, the shortfall each then sets allowed as a hard constraint.
     /// A target asked its Dreq and still short joins those that set it for
     /// the next round, and one that sets nothing is asked its Dreq.
-    fn keeping_the_rest(&mut self, o: &Outcome) -> Option<Outcome> {
+    pub(super) fn keeping_the_rest(&mut self, o: &Outcome) -> Option<Outcome> {
         let mut spec = self.spec(o.layout, o.speed);
         spec.shortfall_first = true;
         spec.restarts = RESTARTS;
@@ -305,6 +305,35 @@ impl<'a> Search<'a> {
             held = next;
         }
         found
+    }
+}
+
+impl Search<'_> {
+    /// Where the best effort `best` still leaves targets short that do not
+    /// set its largest shortfall, and no solve near it keeps them: the
+    /// staged search once more, at its speed, with the targets that set it
+    /// asked only what `best` keeps of them and the rest their Dreq; its
+    /// plan, or the one [`Self::keeping_the_rest`] finds from it, as this
+    /// search measures it. Another way through: 3043 to the route (22
+    /// targets) fell 166.1 m short of target 7 with 6, 17 and 19 14-152 m
+    /// short besides; this way it falls 166.1 m short of 7 alone. (A whole
+    /// search: for a cold plan only.)
+    pub(super) fn another_way_keeping_the_rest(&mut self, best: &Outcome) -> Option<Outcome> {
+        let short = Spec::new(self.problem, best.layout, best.speed).searched_shortfalls(&best.z);
+        let worst = short.iter().copied().fold(0.0, f64::max);
+        // (A little beyond what `best` keeps: the search asks a margin.)
+        let bounds: Vec<f64> =
+            short.iter().map(|s| if *s >= worst - SETTING_BAND { s + 1e-3 } else { 0.0 }).collect();
+        let mut other = Search::of(self.problem, self.settings);
+        other.relax(&bounds);
+        let o = other.at_speed(best.speed);
+        self.solves += other.solves;
+        self.iterations += other.iterations;
+        let o = self.rescored(&o);
+        if o.keeps_the_rest() {
+            return Some(o);
+        }
+        self.keeping_the_rest(&o).map(|k| self.rescored(&k))
     }
 }
 

@@ -512,6 +512,16 @@ impl<'a> Search<'a> {
         Outcome { worst, others, path_loss, route_miss, ..o.clone() }
     }
 
+    /// Whether `o`, as its rows fly, keeps every target at its Dreq or
+    /// leaves short only those that set its largest shortfall (PROBLEM.md's
+    /// best effort, against Dreq itself: a target beyond escape is asked
+    /// less in the search).
+    fn keeps_the_rest_of_dreq(&self, o: &Outcome) -> bool {
+        let s = Spec::new(self.problem, o.layout, o.speed)
+            .score_flown(&self.row_flight(&o.layout, o.speed, &o.z).1);
+        s.worst <= self.tol || s.others <= SETTING_BAND
+    }
+
     /// `z` (of `layout`, at `speed`) as this problem's rows fly it: kept
     /// for the few plans flown last, as a replan asks the same flight again.
     fn row_flight(&self, layout: &Layout, speed: f64, z: &[f64]) -> std::rc::Rc<Flight> {
@@ -630,6 +640,17 @@ impl Planner for Pmp {
         // (A warm start already carries last cycle's best effort.)
         if best.worst > 0.0 && !warm_used {
             best = search.best_effort(best);
+            // Still short of targets that do not set its shortfall: another
+            // way through that keeps them ranks first, however short of the
+            // rest, if it ends on the route as well.
+            if !search.replanning
+                && !search.keeps_the_rest_of_dreq(&best)
+                && let Some(o) = search.another_way_keeping_the_rest(&best)
+                && search.keeps_the_rest_of_dreq(&o)
+                && (o.route_miss <= ROUTE_SLACK_M || o.route_miss <= search.rescored(&best).route_miss)
+            {
+                best = o;
+            }
         }
         // Short still beyond PROBLEM.md's tolerance, in a cold plan: the
         // whole search again in the mirror image, its plan reflected back.
