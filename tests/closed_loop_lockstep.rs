@@ -334,12 +334,5 @@ fn a_best_effort_keeps_the_targets_that_do_not_set_its_shortfall() {
     };
     closed::pmp_lockstep_watched(&s, 1.5, defaults(), watch);
     let (p, plan) = first.lock().unwrap_or_else(|e| e.into_inner()).take().expect("a plan at t = 1 s");
-    let c = common::verify(&p, &plan);
-    assert!(c.worst_shortfall > 100.0, "{:.1} m short: no longer a best effort", c.worst_shortfall);
-    let others = common::short_without_setting_it(&p, &c);
-    assert!(
-        others.is_empty(),
-        "largest shortfall {:.1} m; short without setting it: {others:?}",
-        c.worst_shortfall
-    );
+    common::assert_a_best_effort_keeping_the_rest(&p, &common::verify(&p, &plan), "2034's first plan");
 }

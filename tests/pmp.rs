@@ -821,14 +821,7 @@ fn the_best_effort_ranks_the_largest_shortfall_against_dreq() {
 #[test]
 fn a_best_effort_asks_dreq_of_the_targets_that_do_not_set_its_shortfall() {
     let p = Problem::from_scenario(&random_scenario(3079, 34));
-    let c = verify(&p, &plan(&p));
-    assert!(c.worst_shortfall > 100.0, "{:.1} m short: no longer a best effort", c.worst_shortfall);
-    let others = common::short_without_setting_it(&p, &c);
-    assert!(
-        others.is_empty(),
-        "largest shortfall {:.1} m; short without setting it: {others:?}",
-        c.worst_shortfall
-    );
+    common::assert_a_best_effort_keeping_the_rest(&p, &verify(&p, &plan(&p)), "3079");
 }
 
 /// Where no solve near the plan brings the targets that do not set its
@@ -846,30 +839,14 @@ fn a_best_effort_asks_dreq_of_the_targets_that_do_not_set_its_shortfall() {
 /// 7 alone. Re-flown here.
 #[test]
 fn a_best_effort_keeps_the_targets_that_do_not_set_its_shortfall_however_short() {
-    let to_the_route = |seed, n| {
-        let mut s = random_scenario(seed, n);
-        s.mode = Mode::ReturnToRoute;
-        s
-    };
-    for (s, name, at_most) in [
-        (to_the_route(2034, 39), "2034 to the route", 725.0),
-        (random_scenario(3062, 35), "3062", 460.0),
-        (to_the_route(3043, 22), "3043 to the route", 175.0),
+    for (p, name, at_most) in [
+        (to_the_route(random_scenario(2034, 39)), "2034 to the route", 725.0),
+        (Problem::from_scenario(&random_scenario(3062, 35)), "3062", 460.0),
+        (to_the_route(random_scenario(3043, 22)), "3043 to the route", 175.0),
     ] {
-        let p = Problem::from_scenario(&s);
         let c = verify(&p, &plan(&p));
-        assert!(
-            c.worst_shortfall > 100.0,
-            "{name}: {:.1} m short: no longer a best effort",
-            c.worst_shortfall
-        );
+        common::assert_a_best_effort_keeping_the_rest(&p, &c, name);
         assert!(c.worst_shortfall <= at_most, "{name}: {:.1} m short", c.worst_shortfall);
-        let others = common::short_without_setting_it(&p, &c);
-        assert!(
-            others.is_empty(),
-            "{name}: {:.1} m short; short without setting it: {others:?}",
-            c.worst_shortfall
-        );
     }
 }
 

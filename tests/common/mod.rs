@@ -64,6 +64,19 @@ pub fn short_without_setting_it(problem: &Problem, c: &Checked) -> Vec<String> {
         .collect()
 }
 
+/// Asserts that `c` (of `problem`, named `name`) is a best effort, more
+/// than 100 m short, whose targets that do not set its largest shortfall
+/// keep their Dreq ([`short_without_setting_it`]).
+pub fn assert_a_best_effort_keeping_the_rest(problem: &Problem, c: &Checked, name: &str) {
+    assert!(c.worst_shortfall > 100.0, "{name}: {:.1} m short: no longer a best effort", c.worst_shortfall);
+    let others = short_without_setting_it(problem, c);
+    assert!(
+        others.is_empty(),
+        "{name}: largest shortfall {:.1} m; short without setting it: {others:?}",
+        c.worst_shortfall
+    );
+}
+
 /// Checks `plan` against `problem` and returns the recomputed figures.
 /// Panics with a message naming what is wrong.
 pub fn verify(problem: &Problem, plan: &Plan) -> Checked {
