@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 seconds="${SECONDS_EACH:-25}"
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(framer sentences config scenario)
+[ ${#targets[@]} -gt 0 ] || targets=(framer sentences ais config scenario)
 
 if ! cargo fuzz --version >/dev/null 2>&1; then
     cargo install cargo-fuzz --version 0.13.2 --locked

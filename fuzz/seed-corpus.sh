@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 root=..
-for t in framer sentences config scenario; do
+for t in framer sentences ais config scenario; do
     mkdir -p "corpus/$t"
 done
 
@@ -36,6 +36,26 @@ grep -ho '"\$[A-Z][A-Z0-9]*,[^"*]*\*' "$root"/src/nmea/*.rs | sed -e 's/^"\$//' 
     done
 }
 
+# ais: runs of VDM bodies, 8 lines a file so multi-fragment messages stay
+# together: a simulated recording of the paper's j = 34 targets as AIS
+# (types 1 and 5) where the binary is built, the samples in the sources,
+# and the external corpus's AIS logs when its variable names it.
+ais_lines() {
+    local bin=$root/target/debug/pontus
+    if [ -x "$bin" ]; then
+        local rec
+        rec=$(mktemp)
+        "$bin" sim --fast --targets both --duration 200 --record "$rec" "$root"/fixtures/scenarios/lisowski2024-j34.toml >/dev/null 2>&1 || true
+        cat "$rec"
+        rm -f "$rec"
+    fi
+    grep -rhoE '![A-Z]{2}VD[MO],[^"*]*\*' "$root"/src "$root"/tests "$root"/fixtures || true
+    if [ -n "${PONTUS_FIXTURES_EXTERNAL:-}" ] && [ -d "$PONTUS_FIXTURES_EXTERNAL" ]; then
+        grep -rhoaE '![A-Z]{2}VD[MO],[^*]*\*' "$PONTUS_FIXTURES_EXTERNAL" | head -n 4000 || true
+    fi
+}
+ais_lines | grep -oE '[A-Z]{2}VD[MO],[^*]*' | split -l 8 - corpus/ais/vdm-
+
 # config: the shipped configuration and every example.
 cp "$root"/config/pontus.toml corpus/config/pontus.toml
 for f in "$root"/config/examples/*.toml; do
@@ -44,4 +64,4 @@ done
 
 # scenario: every scenario file.
 cp "$root"/fixtures/scenarios/*.toml corpus/scenario/
-echo "seed corpora: $(for t in framer sentences config scenario; do printf '%s %s  ' "$t" "$(ls "corpus/$t" | wc -l)"; done)"
+echo "seed corpora: $(for t in framer sentences ais config scenario; do printf '%s %s  ' "$t" "$(ls "corpus/$t" | wc -l)"; done)"
