@@ -53,9 +53,9 @@ pub async fn run_input(index: usize, cfg: InputConfig, tx: mpsc::Sender<InputEve
     match cfg.kind {
         InputKind::Serial { path, baud } => serial::run_input(index, &path, baud, silence, &tx).await,
         InputKind::Udp { bind, interface, .. } => udp::run_input(index, bind, interface, &tx).await,
-        InputKind::Tcp { connect } => tcp::run_input(index, &connect, silence, &tx).await,
+        InputKind::Tcp { connect } => tcp::run_input(index, &connect, tcp::Peer::Nmea, silence, &tx).await,
         InputKind::Stdin => stdio::run_input(index, &tx).await,
-        InputKind::Gpsd { connect } => gpsd::run_input(index, &connect, silence, &tx).await,
+        InputKind::Gpsd { connect } => tcp::run_input(index, &connect, tcp::Peer::Gpsd, silence, &tx).await,
         InputKind::TcpServer { listen, allow } => tcp_server::run_input(index, listen, &allow, &tx).await,
     }
 }

@@ -8,6 +8,7 @@
 //! output is a client of `host:port` (pypilot's 20220, a Signal K
 //! server's 10110), reconnected with the backoff.
 
+use super::gpsd;
 use super::reconnect::Backoff;
 use super::sink::Mailbox;
 use super::{InputEvent, QuietErrors, send};
@@ -22,12 +23,34 @@ use tokio::net::{TcpListener, TcpStream};
 /// How long a connection attempt may take.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(10);
 
+/// What a TCP input's peer speaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Peer {
+    /// Raw NMEA (kplex, Signal K, OpenCPN, a multiplexer).
+    Nmea,
+    /// gpsd: asked to relay raw NMEA, its own JSON reports dropped.
+    Gpsd,
+}
+
+impl Peer {
+    fn label(self) -> &'static str {
+        match self {
+            Peer::Nmea => "tcp",
+            Peer::Gpsd => "gpsd",
+        }
+    }
+}
+
+/// A TCP input: connects to `connect`, reads until the peer closes or
+/// stays silent past `silence`, and reconnects with the backoff.
 pub(super) async fn run_input(
     index: usize,
     connect: &str,
+    peer: Peer,
     silence: Duration,
     tx: &tokio::sync::mpsc::Sender<InputEvent>,
 ) {
+    let label = peer.label();
     let mut backoff = Backoff::default();
     let mut buf = vec![0u8; 16384];
     loop {
@@ -35,32 +58,58 @@ pub(super) async fn run_input(
         // start timeout) for the kernel's two minutes.
         let attempt = tokio::time::timeout(CONNECT_TIMEOUT, TcpStream::connect(connect)).await;
         let why = match attempt {
-            Err(_) => format!("tcp {connect}: no answer within {} s", CONNECT_TIMEOUT.as_secs()),
-            Ok(Err(e)) => format!("tcp {connect}: {e}"),
+            Err(_) => format!("{label} {connect}: no answer within {} s", CONNECT_TIMEOUT.as_secs()),
+            Ok(Err(e)) => format!("{label} {connect}: {e}"),
             Ok(Ok(mut stream)) => {
-                if !send(tx, InputEvent::Up { input: index }).await {
-                    return;
+                match read_connection(&mut stream, index, peer, silence, &mut buf, &mut backoff, tx).await {
+                    Some(why) => format!("{label} {connect}: {why}"),
+                    None => return,
                 }
-                loop {
-                    match tokio::time::timeout(silence, stream.read(&mut buf)).await {
-                        Err(_) => break format!("tcp {connect}: silent for {:.1} s", silence.as_secs_f64()),
-                        Ok(Ok(0)) => break format!("tcp {connect}: connection closed"),
-                        Ok(Ok(n)) => {
-                            backoff.reset();
-                            if !send(tx, InputEvent::Bytes { input: index, bytes: buf[..n].to_vec() }).await {
-                                return;
-                            }
-                        }
-                        Ok(Err(e)) => break format!("tcp {connect}: {e}"),
-                    }
-                }
-                // The old connection is closed here, before any new attempt.
             }
+            // The old connection is closed here, before any new attempt.
         };
         if !send(tx, InputEvent::Down { input: index, why }).await {
             return;
         }
         tokio::time::sleep(backoff.next_delay()).await;
+    }
+}
+
+/// Reads one connection to its end: why it ended, or None when the daemon
+/// has stopped listening.
+async fn read_connection(
+    stream: &mut TcpStream,
+    index: usize,
+    peer: Peer,
+    silence: Duration,
+    buf: &mut [u8],
+    backoff: &mut Backoff,
+    tx: &tokio::sync::mpsc::Sender<InputEvent>,
+) -> Option<String> {
+    if peer == Peer::Gpsd
+        && let Err(e) = stream.write_all(gpsd::WATCH_NMEA).await
+    {
+        return Some(format!("sending WATCH: {e}"));
+    }
+    if !send(tx, InputEvent::Up { input: index }).await {
+        return None;
+    }
+    let mut filter = gpsd::JsonFilter::default();
+    loop {
+        let n = match tokio::time::timeout(silence, stream.read(buf)).await {
+            Err(_) => return Some(format!("silent for {:.1} s", silence.as_secs_f64())),
+            Ok(Ok(0)) => return Some("connection closed".to_string()),
+            Ok(Ok(n)) => n,
+            Ok(Err(e)) => return Some(e.to_string()),
+        };
+        backoff.reset();
+        let bytes = match peer {
+            Peer::Nmea => buf[..n].to_vec(),
+            Peer::Gpsd => filter.push(&buf[..n]),
+        };
+        if !bytes.is_empty() && !send(tx, InputEvent::Bytes { input: index, bytes }).await {
+            return None;
+        }
     }
 }
 
