@@ -25,6 +25,7 @@ use pontus::units::Degrees;
 use external::Corpus;
 
 mod external;
+mod tsv;
 
 /// What pontus does instead of what the peer expects, and why.
 #[derive(Debug, Clone, Copy)]
@@ -177,36 +178,14 @@ struct Vector {
     fields: String,
 }
 
-fn unescape(s: &str) -> Vec<u8> {
-    let b = s.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'\\'
-            && b.get(i + 1) == Some(&b'x')
-            && let Some(v) = s.get(i + 2..i + 4).and_then(|h| u8::from_str_radix(h, 16).ok())
-        {
-            out.push(v);
-            i += 4;
-            continue;
-        }
-        out.push(b[i]);
-        i += 1;
-    }
-    out
-}
-
 fn load(corpus: &Corpus, path: &str) -> Vec<Vector> {
     let text = String::from_utf8(corpus.read(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
-    text.lines()
-        .enumerate()
-        .filter(|(_, l)| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|(i, l)| {
-            let cols: Vec<&str> = l.split('\t').collect();
+    tsv::rows(&text)
+        .map(|(line, cols)| {
             let col = |n: usize| cols.get(n).copied().unwrap_or("").to_string();
             Vector {
-                line: i + 1,
-                sentence: unescape(&col(0)),
+                line,
+                sentence: tsv::unescape(&col(0)),
                 checksum: col(1),
                 expectation: col(2),
                 fields: col(3),

@@ -12,6 +12,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 mod golden;
+mod tsv;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -40,26 +41,6 @@ enum Expected {
     Decoded { kind: String, fragments: Vec<String> },
     /// A reject for this reason whose detail has these words.
     Rejected { reason: RejectReason, detail: String },
-}
-
-/// `\xNN` is the byte NN; any other `\` is itself (TAG blocks use it).
-fn unescape(s: &str) -> Vec<u8> {
-    let b = s.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'\\'
-            && b.get(i + 1) == Some(&b'x')
-            && let Some(v) = s.get(i + 2..i + 4).and_then(|h| u8::from_str_radix(h, 16).ok())
-        {
-            out.push(v);
-            i += 4;
-            continue;
-        }
-        out.push(b[i]);
-        i += 1;
-    }
-    out
 }
 
 fn parse_expected(at: &str, column: &str) -> Vec<Expected> {
@@ -96,15 +77,11 @@ fn load_all() -> Vec<Vector> {
     for file in files {
         let name = file.file_name().unwrap().to_string_lossy().into_owned();
         let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{name}: {e}"));
-        for (i, line) in text.lines().enumerate() {
-            if line.starts_with('#') || line.trim().is_empty() {
-                continue;
-            }
-            let at = format!("fixtures/vectors/{name}:{}", i + 1);
-            let cols: Vec<&str> = line.split('\t').collect();
+        for (line, cols) in tsv::rows(&text) {
+            let at = format!("fixtures/vectors/{name}:{line}");
             assert!(cols.len() >= 3, "{at}: fewer than 3 tab-separated columns");
             all.push(Vector {
-                input: unescape(cols[0]),
+                input: tsv::unescape(cols[0]),
                 options: cols[1].to_string(),
                 expected: parse_expected(&at, cols[2]),
                 at,
@@ -235,7 +212,7 @@ fn every_vector_decodes_or_is_rejected_as_written() {
 fn a_wrong_expectation_is_caught() {
     let v = |input: &str, expected: &str| Vector {
         at: "made up".into(),
-        input: unescape(input),
+        input: tsv::unescape(input),
         options: "-".into(),
         expected: parse_expected("made up", expected),
     };
@@ -252,7 +229,7 @@ fn a_wrong_expectation_is_caught() {
         let w = v(input, expected);
         assert!(mismatch(&w, &outcomes(&w)).is_some(), "{input} passed as {expected}");
     }
-    assert_eq!(unescape(r"\c:1\$A\x00\xC3\xB4\xZZ"), b"\\c:1\\$A\x00\xC3\xB4\\xZZ");
+    assert_eq!(tsv::unescape(r"\c:1\$A\x00\xC3\xB4\xZZ"), b"\\c:1\\$A\x00\xC3\xB4\\xZZ");
 }
 
 /// The bad-input log is every vector with the default options, its input

@@ -65,8 +65,7 @@ pub(super) async fn run_input(
                     Some(why) => format!("{label} {connect}: {why}"),
                     None => return,
                 }
-            }
-            // The old connection is closed here, before any new attempt.
+            } // The old connection is closed here, before any new attempt.
         };
         if !send(tx, InputEvent::Down { input: index, why }).await {
             return;
