@@ -82,6 +82,43 @@ fn raw_heading(v: Option<Degrees>) -> u32 {
     v.filter(|d| d.0.is_finite()).map_or(HEADING_NA, |d| (d.0.rem_euclid(360.0).round() as u32) % 360)
 }
 
+/// The run both classes send with the same widths, in the same order: SOG,
+/// accuracy, lon, lat, COG, heading and UTC second (93 bits, from bit 50 in
+/// class A and 46 in class B).
+struct Motion {
+    sog: Option<Knots>,
+    accuracy: bool,
+    lon: Option<Degrees>,
+    lat: Option<Degrees>,
+    cog: Option<Degrees>,
+    heading: Option<Degrees>,
+    second: u8,
+}
+
+impl Motion {
+    fn decode(b: &Bits, at: usize) -> Motion {
+        Motion {
+            sog: sog_of(b.uint(at, 10)),
+            accuracy: b.flag(at + 10),
+            lon: lon_of(b.int(at + 11, 28), LON_NA_HIGH, HIGH_RES_PER_DEG),
+            lat: lat_of(b.int(at + 39, 27), LAT_NA_HIGH, HIGH_RES_PER_DEG),
+            cog: cog_of(b.uint(at + 66, 12)),
+            heading: heading_of(b.uint(at + 78, 9)),
+            second: b.uint(at + 87, 6) as u8,
+        }
+    }
+
+    fn encode(&self, b: &mut Bits) {
+        b.push_uint(raw_sog(self.sog), 10);
+        b.push_flag(self.accuracy);
+        b.push_int(raw_angle(self.lon, LON_NA_HIGH, HIGH_RES_PER_DEG), 28);
+        b.push_int(raw_angle(self.lat, LAT_NA_HIGH, HIGH_RES_PER_DEG), 27);
+        b.push_uint(raw_cog(self.cog), 12);
+        b.push_uint(raw_heading(self.heading), 9);
+        b.push_uint(u32::from(self.second.min(63)), 6);
+    }
+}
+
 /// Types 1, 2 and 3.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClassAPosition {
@@ -110,20 +147,33 @@ impl ClassAPosition {
         let message_type = b.uint(0, 6) as u8;
         b.need(message_type, Self::BITS)?;
         let turn = b.int(42, 8);
+        let Motion { sog, accuracy, lon, lat, cog, heading, second } = Motion::decode(b, 50);
         Ok(ClassAPosition {
             message_type,
             repeat: b.uint(6, 2) as u8,
             mmsi: b.uint(8, 30),
             status: NavStatus(b.uint(38, 4) as u8),
             turn: (turn != ROT_NA).then_some(turn as i8),
-            sog: sog_of(b.uint(50, 10)),
-            accuracy: b.flag(60),
-            lon: lon_of(b.int(61, 28), LON_NA_HIGH, HIGH_RES_PER_DEG),
-            lat: lat_of(b.int(89, 27), LAT_NA_HIGH, HIGH_RES_PER_DEG),
-            cog: cog_of(b.uint(116, 12)),
-            heading: heading_of(b.uint(128, 9)),
-            second: b.uint(137, 6) as u8,
+            sog,
+            accuracy,
+            lon,
+            lat,
+            cog,
+            heading,
+            second,
         })
+    }
+
+    fn motion(&self) -> Motion {
+        Motion {
+            sog: self.sog,
+            accuracy: self.accuracy,
+            lon: self.lon,
+            lat: self.lat,
+            cog: self.cog,
+            heading: self.heading,
+            second: self.second,
+        }
     }
 
     /// Whether the ship reports itself turning (the ROT indicator not 0).
@@ -137,13 +187,7 @@ impl ClassAPosition {
         b.push_uint(self.mmsi, 30);
         b.push_uint(u32::from(self.status.0), 4);
         b.push_int(self.turn.map_or(ROT_NA, i32::from), 8);
-        b.push_uint(raw_sog(self.sog), 10);
-        b.push_flag(self.accuracy);
-        b.push_int(raw_angle(self.lon, LON_NA_HIGH, HIGH_RES_PER_DEG), 28);
-        b.push_int(raw_angle(self.lat, LAT_NA_HIGH, HIGH_RES_PER_DEG), 27);
-        b.push_uint(raw_cog(self.cog), 12);
-        b.push_uint(raw_heading(self.heading), 9);
-        b.push_uint(u32::from(self.second.min(63)), 6);
+        self.motion().encode(b);
         // Manoeuvre, spare, RAIM, radio status: nothing to say.
         b.push_uint(0, 2 + 3 + 1 + 19);
     }
@@ -171,16 +215,17 @@ impl ClassBPosition {
 
     /// The fields types 18 and 19 share, bits 0-138.
     pub(super) fn decode_common(b: &Bits) -> ClassBPosition {
+        let Motion { sog, accuracy, lon, lat, cog, heading, second } = Motion::decode(b, 46);
         ClassBPosition {
             repeat: b.uint(6, 2) as u8,
             mmsi: b.uint(8, 30),
-            sog: sog_of(b.uint(46, 10)),
-            accuracy: b.flag(56),
-            lon: lon_of(b.int(57, 28), LON_NA_HIGH, HIGH_RES_PER_DEG),
-            lat: lat_of(b.int(85, 27), LAT_NA_HIGH, HIGH_RES_PER_DEG),
-            cog: cog_of(b.uint(112, 12)),
-            heading: heading_of(b.uint(124, 9)),
-            second: b.uint(133, 6) as u8,
+            sog,
+            accuracy,
+            lon,
+            lat,
+            cog,
+            heading,
+            second,
             carrier_sense: false,
         }
     }
@@ -190,13 +235,19 @@ impl ClassBPosition {
         b.push_uint(u32::from(self.repeat), 2);
         b.push_uint(self.mmsi, 30);
         b.push_uint(0, 8);
-        b.push_uint(raw_sog(self.sog), 10);
-        b.push_flag(self.accuracy);
-        b.push_int(raw_angle(self.lon, LON_NA_HIGH, HIGH_RES_PER_DEG), 28);
-        b.push_int(raw_angle(self.lat, LAT_NA_HIGH, HIGH_RES_PER_DEG), 27);
-        b.push_uint(raw_cog(self.cog), 12);
-        b.push_uint(raw_heading(self.heading), 9);
-        b.push_uint(u32::from(self.second.min(63)), 6);
+        self.motion().encode(b);
+    }
+
+    fn motion(&self) -> Motion {
+        Motion {
+            sog: self.sog,
+            accuracy: self.accuracy,
+            lon: self.lon,
+            lat: self.lat,
+            cog: self.cog,
+            heading: self.heading,
+            second: self.second,
+        }
     }
 
     pub fn decode_18(b: &Bits) -> Result<ClassBPosition, PayloadError> {
