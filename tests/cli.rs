@@ -132,7 +132,11 @@ fn every_argument_has_help_text() {
 fn fixed_choices_are_listed_and_checked() {
     let (_, out, _) = pontus(&["plan", "--help"]);
     assert!(
-        out.contains("[default: pmp]") && out.contains("pmp") && out.contains("dp") && out.contains("hold"),
+        out.contains("[default: pmp]")
+            && out.contains("pmp")
+            && out.contains("dp")
+            && out.contains("penalty")
+            && out.contains("hold"),
         "{out}"
     );
     let (_, out, _) = pontus(&["compare", "--help"]);
@@ -143,7 +147,7 @@ fn fixed_choices_are_listed_and_checked() {
     }
     let (ok, _, err) = pontus(&["plan", "x.toml", "--method", "pnp"]);
     assert!(
-        !ok && err.contains("invalid value 'pnp'") && err.contains("possible values: pmp, dp, hold"),
+        !ok && err.contains("invalid value 'pnp'") && err.contains("possible values: pmp, dp, penalty, hold"),
         "{err}"
     );
     let (ok, _, err) = pontus(&["compare", "x.toml", "--methods", "pmp,bfs"]);

@@ -12,6 +12,7 @@ pub fn colour(method: Method) -> &'static str {
     match method {
         Method::Pmp => "black",
         Method::Dp => "#1f4fbf",
+        Method::Penalty => "#b8420f",
         Method::Hold => "#888888",
     }
 }

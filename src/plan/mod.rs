@@ -12,6 +12,7 @@ pub mod deadline;
 pub mod dp;
 pub mod flown;
 pub mod output;
+pub mod penalty;
 pub mod problem;
 pub mod robust;
 
@@ -29,6 +30,8 @@ pub enum Method {
     Pmp,
     /// Bellman dynamic programming on a lattice.
     Dp,
+    /// The maximum principle with a penalty function for the distances.
+    Penalty,
     /// No planner: the course held, CPA alarms and advisories only (the
     /// daemon's CPA monitor; `monitor` names it too).
     #[value(alias = "monitor")]
@@ -37,17 +40,18 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order help lists them.
-    pub const ALL: [Method; 3] = [Method::Pmp, Method::Dp, Method::Hold];
+    pub const ALL: [Method; 4] = [Method::Pmp, Method::Dp, Method::Penalty, Method::Hold];
 
     pub fn as_str(self) -> &'static str {
         match self {
             Method::Pmp => "pmp",
             Method::Dp => "dp",
+            Method::Penalty => "penalty",
             Method::Hold => "hold",
         }
     }
 
-    /// The method called `name` (`pmp`, `dp`, `hold` or `monitor`).
+    /// The method called `name` (`pmp`, `dp`, `penalty`, `hold` or `monitor`).
     pub fn from_name(name: &str) -> Option<Method> {
         <Method as clap::ValueEnum>::from_str(name, false).ok()
     }
@@ -66,6 +70,7 @@ pub fn planner(method: Method, pmp: pmp::Settings, dp: dp::Settings) -> Box<dyn 
         // Kept across calls (the daemon's cycles), its turn table is built
         // once per ship.
         Method::Dp => Box::new(dp::Dp::new(dp)),
+        Method::Penalty => Box::new(penalty::Penalty::default()),
         Method::Hold => Box::new(HoldCourse),
     }
 }
