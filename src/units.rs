@@ -14,6 +14,8 @@ pub const METRES_PER_NM: f64 = 1852.0;
 pub const MPS_PER_KNOT: f64 = 1852.0 / 3600.0;
 /// Metres in one statute mile (TTM unit `S`).
 pub const METRES_PER_STATUTE_MILE: f64 = 1609.344;
+/// Radians in one degree, for the planners' guess lists written in degrees.
+pub const RAD_PER_DEG: f64 = PI / 180.0;
 
 /// A distance in nautical miles, as files and sentences give it.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]

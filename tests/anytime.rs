@@ -41,7 +41,11 @@ fn cut_short_after(p: &Problem, polls: usize) -> (Plan, bool) {
 /// shorter than holding the course.
 fn assert_a_plan_cut_short(p: &Problem, plan: &Plan, name: &str) -> common::Checked {
     let c = common::verify(p, plan);
-    assert_eq!(plan.diagnostics.get("cut_short_by_deadline"), Some(&serde_json::json!(true)), "{name}");
+    assert_eq!(
+        plan.diagnostics.json().get("cut_short_by_deadline"),
+        Some(&serde_json::json!(true)),
+        "{name}"
+    );
     let held = held_shortfall(p);
     assert!(
         c.worst_shortfall <= held.max(0.0) + 1e-6,
@@ -103,7 +107,7 @@ fn a_deadline_that_never_passes_plans_as_no_deadline_does() {
         let a = Pmp::default().plan(&p);
         let b = Pmp::default().plan_within(&p, Deadline::new(&never));
         assert_eq!(a, b);
-        assert_eq!(a.diagnostics.get("cut_short_by_deadline"), None);
+        assert_eq!(a.diagnostics.json().get("cut_short_by_deadline"), None);
     }
 }
 
@@ -119,7 +123,7 @@ fn a_plan_cut_short_is_searched_again_the_next_cycle() {
     let tol = 0.005 * p.safe_distance;
     // The second cycle ran the whole search (its plan was not the cut
     // one's continued), and ranks no worse than either.
-    assert_eq!(second.diagnostics.get("cut_short_by_deadline"), None);
+    assert_eq!(second.diagnostics.json().get("cut_short_by_deadline"), None);
     assert!(c2.worst_shortfall <= c1.worst_shortfall.max(0.0) + tol);
     assert!(c2.worst_shortfall <= cc.worst_shortfall.max(0.0) + tol);
     if cc.worst_shortfall <= tol && c2.worst_shortfall <= tol {

@@ -152,8 +152,8 @@ fn the_second_single_touch_gets_its_arc_too() {
     let pmp = Pmp::default().plan(&p);
     let mine = verify(&p, &pmp);
     assert!(pmp.feasible);
-    let arcs = pmp.diagnostics["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
-    assert!(arcs >= 1, "{}", pmp.diagnostics["layout"]);
+    let arcs = pmp.diagnostics.json()["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
+    assert!(arcs >= 1, "{}", pmp.diagnostics.json()["layout"]);
     let asked = direct::asked_beyond_dreq(&p, 3.0);
     let mut best = f64::INFINITY;
     for start in [pmp.clone(), Dp::default().plan(&p)] {

@@ -169,7 +169,7 @@ fn paper_scenarios_fly_true() {
             assert!(*margin >= -tol, "target {} margin {margin}", tg.id);
         }
     }
-    assert!(plan.diagnostics["unavoidable_shortfall_m"].get("13").is_some(), "{:?}", plan.diagnostics);
+    assert!(plan.diagnostics.json()["unavoidable_shortfall_m"].get("13").is_some(), "{:?}", plan.diagnostics);
 }
 
 #[test]
@@ -203,7 +203,7 @@ fn no_threat_means_no_manoeuvre() {
     still.targets[0].pos.east = 0.0;
     let plan = Dp::default().plan(&still);
     assert!(!plan.is_manoeuvre() && plan.path_loss.is_finite());
-    assert!(plan.diagnostics["reason"].as_str().unwrap().contains("no way on"));
+    assert!(plan.diagnostics.json()["reason"].as_str().unwrap().contains("no way on"));
 }
 
 /// The daemon replans every cycle from own ship as it is: off psi0 on a

@@ -33,13 +33,13 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
     let plan = plan(&p);
     let c = verify(&p, &plan);
     assert!(plan.feasible, "j2 has a feasible plan");
-    assert_eq!(plan.diagnostics["planned_worst_shortfall_m"], serde_json::json!(0.0));
+    assert_eq!(plan.diagnostics.json()["planned_worst_shortfall_m"], serde_json::json!(0.0));
     assert!(plan.is_manoeuvre());
     // Target 1 crosses from port on a collision course: it sets the path.
     assert!(c.min_distance[0] >= 1852.0 * 0.995);
     // The manoeuvre costs far less than a wide detour (about 1.1 km here).
     assert!(c.path_loss > 100.0 && c.path_loss < 1500.0, "path loss {}", c.path_loss);
-    let diag = &plan.diagnostics;
+    let diag = &plan.diagnostics.json();
     assert!(diag["iterations"].as_u64().unwrap_or(0) > 0);
     // One target, no arc: the plan is a KKT point of its structure.
     assert_eq!(diag["converged"], serde_json::json!(true), "{}", diag["stop"]);
@@ -61,7 +61,7 @@ fn paper_j2_is_passed_safely_and_back_on_course() {
 /// differs between the two ends of one. With free final time and no touch
 /// between, the maximum principle has it constant.
 fn hamiltonian_between_touches(plan: &pontus::plan::Plan) -> (usize, f64) {
-    let d = &plan.diagnostics;
+    let d = &plan.diagnostics.json();
     let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
     let touches: Vec<f64> =
         d["constraining_targets"].as_array().into_iter().flatten().map(|c| f(&c["t_s"])).collect();
@@ -105,7 +105,7 @@ fn converged_plans_keep_the_hamiltonian_between_touches() {
     let mut checked = 0;
     for (seed, n) in seeds.chain(family_2000()) {
         let plan = plan(&Problem::from_scenario(&random_scenario(seed, n)));
-        let d = &plan.diagnostics;
+        let d = &plan.diagnostics.json();
         if d["converged"] != serde_json::json!(true) || d["stop"] == "fixed" {
             continue;
         }
@@ -120,7 +120,7 @@ fn converged_plans_keep_the_hamiltonian_between_touches() {
 /// A plan says it converged only where it is stationary: a line search that
 /// stalls far from a KKT point is reported as what it is.
 fn assert_converged_only_where_stationary(seed: u64, plan: &pontus::plan::Plan) {
-    let d = &plan.diagnostics;
+    let d = &plan.diagnostics.json();
     let stops = ["converged", "line_search_stalled", "iteration_limit", "gave_up", "fixed", "continued"];
     assert!(stops.iter().any(|s| d["stop"] == *s), "seed {seed}: stop {}", d["stop"]);
     if d["converged"] == serde_json::json!(true) && d["stop"] != "fixed" {
@@ -141,9 +141,14 @@ fn boundary_arcs_ride_targets_13_and_4_on_j34() {
     let p = Problem::from_scenario(&scenario("lisowski2024-j34.toml"));
     let plan = Pmp::default().plan(&p);
     let c = verify(&p, &plan);
-    let arcs = &plan.diagnostics["layout"]["boundary_arcs"];
+    let arcs = &plan.diagnostics.json()["layout"]["boundary_arcs"];
     let ridden: Vec<_> = arcs.as_array().into_iter().flatten().map(|a| a["target"].clone()).collect();
-    assert_eq!(ridden, [serde_json::json!(13), serde_json::json!(4)], "{}", plan.diagnostics["layout"]);
+    assert_eq!(
+        ridden,
+        [serde_json::json!(13), serde_json::json!(4)],
+        "{}",
+        plan.diagnostics.json()["layout"]
+    );
     assert!(arcs[0]["duration_s"].as_f64().unwrap_or(0.0) > 300.0, "{arcs}");
     assert!(arcs[1]["duration_s"].as_f64().unwrap_or(0.0) > 10.0, "{arcs}");
     let legs_only = Settings { max_legs: MAX_LEGS, boundary_arcs: false, ..Settings::default() };
@@ -163,7 +168,7 @@ fn boundary_arcs_ride_targets_13_and_4_on_j34() {
         let floor = if t.id == 13 { seven.min_distance[j] - 1.0 } else { 0.995 * dreq };
         assert!(c.min_distance[j] >= floor, "target {} at {:.1} m", t.id, c.min_distance[j]);
     }
-    for a in plan.diagnostics["boundary_arcs"].as_array().into_iter().flatten() {
+    for a in plan.diagnostics.json()["boundary_arcs"].as_array().into_iter().flatten() {
         assert!(a["largest_rudder_deg"].as_f64().unwrap_or(99.0) < 35.0, "{a}");
     }
 }
@@ -179,7 +184,7 @@ fn a_single_touch_is_ridden_where_no_domain_is_met_twice() {
     let legs_plan = Pmp::new(Settings { boundary_arcs: false, ..Settings::default() }).plan(&p);
     // The premise: the legs meet no domain twice on the manoeuvre.
     let mut touches = std::collections::BTreeMap::new();
-    for c in legs_plan.diagnostics["constraining_targets"].as_array().into_iter().flatten() {
+    for c in legs_plan.diagnostics.json()["constraining_targets"].as_array().into_iter().flatten() {
         if c["part"] == "manoeuvre" {
             *touches.entry(c["target"].as_u64()).or_insert(0) += 1;
         }
@@ -188,8 +193,8 @@ fn a_single_touch_is_ridden_where_no_domain_is_met_twice() {
     let legs = verify(&p, &legs_plan);
     let plan = Pmp::default().plan(&p);
     let c = verify(&p, &plan);
-    let arcs = plan.diagnostics["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
-    assert!(arcs >= 1, "{}", plan.diagnostics["layout"]);
+    let arcs = plan.diagnostics.json()["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
+    assert!(arcs >= 1, "{}", plan.diagnostics.json()["layout"]);
     assert!(c.path_loss < 0.98 * legs.path_loss, "arc {} m, legs {} m", c.path_loss, legs.path_loss);
     assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{} m short", c.worst_shortfall);
 }
@@ -207,9 +212,9 @@ fn more_legs_follow_a_moving_domain_closer() {
     let five_plan = Pmp::new(legs(5)).plan(&p);
     let five = verify(&p, &five_plan);
     assert!(
-        five_plan.diagnostics["layout"]["legs"].as_u64().unwrap_or(0) > 3,
+        five_plan.diagnostics.json()["layout"]["legs"].as_u64().unwrap_or(0) > 3,
         "{}",
-        five_plan.diagnostics["layout"]
+        five_plan.diagnostics.json()["layout"]
     );
     assert!(
         five.path_loss < 0.95 * three.path_loss,
@@ -245,7 +250,7 @@ fn boxed_in_the_planner_adds_legs_until_only_target_13_falls_short() {
         let plan = plan(&p);
         let c = verify(&p, &plan);
         let dp = verify(&p, &Dp::default().plan(&p));
-        let legs = plan.diagnostics["layout"]["legs"].as_u64().unwrap_or(0);
+        let legs = plan.diagnostics.json()["layout"]["legs"].as_u64().unwrap_or(0);
         assert!(legs > 3, "{n} targets: {legs} legs");
         assert!(
             c.worst_shortfall <= dp.worst_shortfall + 0.005 * p.safe_distance,
@@ -298,7 +303,7 @@ fn paper_j34_is_best_effort_and_says_so() {
     }
     // And the plan says how short it falls: its own figure is the one
     // re-flown here, to the planner's scan of its rows (a few decimetres).
-    let planned = plan.diagnostics["planned_worst_shortfall_m"].as_f64().unwrap_or(f64::NAN);
+    let planned = plan.diagnostics.json()["planned_worst_shortfall_m"].as_f64().unwrap_or(f64::NAN);
     assert!(
         (planned - c.worst_shortfall).abs() < 1.0,
         "planned {planned} m short, re-flown {}",
@@ -584,8 +589,8 @@ fn boxed_in_the_arcs_start_from_a_plan_with_room_for_them() {
     let c = verify(&p, &arced);
     assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{:.1} m short", c.worst_shortfall);
     assert!(arced.feasible);
-    let arcs = arced.diagnostics["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
-    assert!(arcs >= 1, "no boundary arc: {}", arced.diagnostics["layout"]);
+    let arcs = arced.diagnostics.json()["layout"]["boundary_arcs"].as_array().map_or(0, |a| a.len());
+    assert!(arcs >= 1, "no boundary arc: {}", arced.diagnostics.json()["layout"]);
     let seeded = verify(&p, &plan(&p));
     assert!(
         seeded.worst_shortfall <= 0.005 * p.safe_distance,
@@ -1006,7 +1011,7 @@ fn a_plan_short_one_way_is_searched_in_the_mirror_image() {
     let c = verify(&p, &plan);
     assert!(c.worst_shortfall <= tolerance, "9022: {:.1} m short", c.worst_shortfall);
     assert!(plan.feasible);
-    assert_eq!(plan.diagnostics["mirror_image"], serde_json::json!(true));
+    assert_eq!(plan.diagnostics.json()["mirror_image"], serde_json::json!(true));
     let one_way =
         Pmp::new(pontus::plan::pmp::Settings { mirror_when_short: false, ..Default::default() }).plan(&p);
     let c1 = verify(&p, &one_way);
@@ -1036,7 +1041,7 @@ fn replan_every_cycle(
     for _ in 0..cycles {
         let plan = pmp.plan(&p);
         check(&p, &plan, t);
-        if plan.diagnostics.get("warm_start") == Some(&serde_json::json!(true)) {
+        if plan.diagnostics.json().get("warm_start") == Some(&serde_json::json!(true)) {
             warm_used += 1;
         }
         // Fly one cycle of the plan and move the world on.
@@ -1100,7 +1105,7 @@ fn replanning_through_an_unavoidable_shortfall_matches_a_cold_plan() {
             30,
             |tg| tg.id != 13,
             |p, plan, t| {
-                let d = &plan.diagnostics;
+                let d = &plan.diagnostics.json();
                 if d["warm_start"] == serde_json::json!(true)
                     && d["layout"]["boundary_arcs"].as_array().is_some_and(|a| !a.is_empty())
                 {
@@ -1208,7 +1213,7 @@ fn replanning_every_second_along_a_domain_loses_no_clearance() {
             .collect();
         plan = pmp.plan(&p);
         let now = passing(&plan);
-        warm += (plan.diagnostics.get("warm_start") == Some(&serde_json::json!(true))) as usize;
+        warm += (plan.diagnostics.json().get("warm_start") == Some(&serde_json::json!(true))) as usize;
         assert!(
             now >= bar - 0.002 * s.safe_distance,
             "t = {t} s: replan passes target 13 at {now:.1} m, the first plan at {bar:.1} m"
@@ -1238,7 +1243,7 @@ fn the_tail_leg_loses_less_path_at_no_distance_s_price() {
         with.path_loss,
         without.path_loss
     );
-    let legs = |plan: &pontus::plan::Plan| plan.diagnostics["layout"]["legs"].as_u64();
+    let legs = |plan: &pontus::plan::Plan| plan.diagnostics.json()["layout"]["legs"].as_u64();
     assert_eq!(legs(&plan), legs(&without_plan).map(|l| l + 1));
     let tol = 0.005 * p.safe_distance;
     for (j, t) in p.targets.iter().enumerate() {
@@ -1491,7 +1496,8 @@ fn an_elliptic_domain_is_asked_the_tolerance_in_metres() {
     let p = Problem::from_scenario(&s);
     let a = plan(&p);
     let measured = (-a.smallest_margin()).max(0.0);
-    let planned = a.diagnostics["planned_worst_shortfall_m"].as_f64().expect("planned shortfall reported");
+    let planned =
+        a.diagnostics.json()["planned_worst_shortfall_m"].as_f64().expect("planned shortfall reported");
     assert!(a.feasible, "{measured:.1} m short as measured");
     assert!((planned - measured).abs() < 1.0, "planned {planned:.2} m short, measured {measured:.2} m");
 }

@@ -288,7 +288,7 @@ pub fn finish(
     method: Method,
     speed: f64,
     arcs: &[RudderArc],
-    diagnostics: serde_json::Map<String, serde_json::Value>,
+    diagnostics: crate::plan::diagnostics::Diagnostics,
 ) -> Plan {
     let rows = fly_schedule(&problem.ship, problem.start, speed, arcs, ROW_STEP_S);
     let passings = passings(problem, &rows);

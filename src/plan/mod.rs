@@ -9,6 +9,7 @@
 pub mod colregs;
 pub mod compare;
 pub mod deadline;
+pub mod diagnostics;
 pub mod dp;
 pub mod flown;
 pub mod output;
@@ -114,7 +115,7 @@ pub struct Plan {
     pub final_deviation: f64,
     pub passings: Vec<Passing>,
     /// Planner-specific figures (iterations, residuals, Hamiltonian, ...).
-    pub diagnostics: serde_json::Map<String, serde_json::Value>,
+    pub diagnostics: diagnostics::Diagnostics,
     /// Wall time of the solve, milliseconds, written by the caller.
     pub solve_ms: f64,
 }

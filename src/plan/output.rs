@@ -54,7 +54,7 @@ pub fn json(plan: &Plan) -> Value {
         "required_distance_m": required,
         "closest_approach_at_s": closest_at,
         "smallest_margin_m": if margin.is_finite() { json!(round(margin, 3)) } else { Value::Null },
-        "diagnostics": Value::Object(plan.diagnostics.clone()),
+        "diagnostics": Value::Object(plan.diagnostics.json()),
     })
 }
 

@@ -234,5 +234,5 @@ pub fn objective(problem: &Problem, pieces: &[f64], mu: f64) -> (f64, Vec<f64>) 
 /// `pieces` as a plan (rows flown and measured as any planner's).
 pub fn plan_of(problem: &Problem, pieces: &[f64]) -> Plan {
     let arcs: Vec<RudderArc> = pieces.iter().map(|&rudder| RudderArc { duration: PIECE_S, rudder }).collect();
-    flown::finish(problem, Method::Dp, problem.speed, &arcs, serde_json::Map::new())
+    flown::finish(problem, Method::Dp, problem.speed, &arcs, Default::default())
 }

@@ -23,6 +23,7 @@ pub mod fly;
 pub mod lattice;
 pub mod turn;
 
+use super::diagnostics::Diagnostics;
 use super::flown::FEASIBILITY_TOLERANCE;
 use super::{Method, Plan, Planner, Problem, ROW_STEP_S, finish};
 use crate::model::RudderArc;
@@ -188,7 +189,7 @@ impl Dp {
             d.insert("lattice_shortfall_m".into(), json!(round(path.shortfall, 3)));
             d.insert("buffer_m".into(), json!(round(buffer, 3)));
             d.insert("attempts".into(), json!(attempt + 1));
-            let plan = finish(problem, Method::Dp, setup.speed, &arcs, d);
+            let plan = finish(problem, Method::Dp, setup.speed, &arcs, Diagnostics::Dp(d));
             // How much closer the flown path comes than the lattice allowed.
             let allowed_short = if soft { path.shortfall } else { 0.0 };
             let excess = plan
@@ -255,7 +256,7 @@ impl Planner for Dp {
             .into_iter()
             .map(|d| RudderArc { duration: ROW_STEP_S, rudder: d })
             .collect();
-        let hold = finish(problem, Method::Dp, problem.speed, &back, diag.clone());
+        let hold = finish(problem, Method::Dp, problem.speed, &back, Diagnostics::Dp(diag.clone()));
         let held = if back.is_empty() { "the course held" } else { "back to the course at once" };
         if hold.feasible {
             let mut hold = hold;
@@ -264,13 +265,13 @@ impl Planner for Dp {
             } else {
                 format!("no target threatens: {held}")
             };
-            hold.diagnostics.insert("reason".into(), json!(reason));
+            hold.diagnostics.insert("reason", json!(reason));
             return hold;
         }
         // A lattice needs way on the ship: without it, the course held.
         if !(problem.speed.is_finite() && problem.speed > 0.01) {
             let mut hold = hold;
-            hold.diagnostics.insert("reason".into(), json!(format!("own ship has no way on: {held}")));
+            hold.diagnostics.insert("reason", json!(format!("own ship has no way on: {held}")));
             return hold;
         }
         let max_heading = c.max_heading_deg.clamp(1.0, 89.0).to_radians();
@@ -371,14 +372,14 @@ impl Planner for Dp {
         });
         match best {
             Some(mut b) => {
-                b.plan.diagnostics.insert("search".into(), stats_json);
-                b.plan.diagnostics.insert("lattice_nodes".into(), json!(b.path.nodes.len()));
+                b.plan.diagnostics.insert("search", stats_json);
+                b.plan.diagnostics.insert("lattice_nodes", json!(b.path.nodes.len()));
                 b.plan
             }
             None => {
                 let mut hold = hold;
-                hold.diagnostics.insert("search".into(), stats_json);
-                hold.diagnostics.insert("reason".into(), json!(format!("the lattice found no path: {held}")));
+                hold.diagnostics.insert("search", stats_json);
+                hold.diagnostics.insert("reason", json!(format!("the lattice found no path: {held}")));
                 hold
             }
         }

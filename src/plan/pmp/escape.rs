@@ -6,13 +6,29 @@
 use super::manoeuvre::{Layout, STEADY_RATE};
 use super::shooting::{self, Outcome, SETTING_BAND, Spec};
 use super::{RESTARTS, Search, Settings, better};
-use crate::geo::Vec2;
 use crate::plan::Problem;
 
 /// Targets within this many seconds of closing (at both speeds) of their
 /// required distance at t = 0 may lie beyond any escape: their own
 /// unavoidable shortfall is measured first.
 const ESCAPE_HORIZON_S: f64 = 300.0;
+/// The hard turn tried before any escape is searched, rad (90 deg: as far
+/// away as a turn goes before it gives back what it gained), and how long
+/// it is held, hold units (1000 s: past any near target's approach).
+const HARD_TURN: f64 = std::f64::consts::FRAC_PI_2;
+const HARD_TURN_HOLD: f64 = 10.0;
+/// Room above the shortfall the best effort allows a target, normalised
+/// (1e-4 Ds): ten times a solve's convergence on an active touch, so that a
+/// target held at the allowance does not count as short of it.
+const ALLOWANCE_ROOM: f64 = 1e-4;
+/// Targets short by more than this share of the largest shortfall are
+/// allowed it in the path-loss phase: they share the encounter that sets
+/// it, and asked their Dreq they would pull the plan back.
+const SHARES_THE_SHORTFALL: f64 = 0.5;
+/// How far beyond what a best effort keeps of the targets that set its
+/// shortfall another search asks them, normalised (1e-3 Ds): a little, as
+/// the search asks its planning margin on top.
+const ANOTHER_WAY_ROOM: f64 = 1e-3;
 
 impl<'a> Search<'a> {
     /// Each target's unavoidable shortfall at `speed`, normalised: what the
@@ -53,8 +69,8 @@ impl<'a> Search<'a> {
         }
         // An escape is one leg, turned away and run: back to the course at
         // its end, not to the route (one leg cannot cross back; asked to,
-        // it found no leg at all, and the hold's shortfall was taken as
-        // the target's unavoidable one).
+        // the search finds no leg at all, and the hold's shortfall would
+        // pass for the target's unavoidable one).
         let single = self.escape_problem(j);
         // Most near targets are escaped by a hard turn either way.
         if self.turned_away(&single, j, speed) {
@@ -84,28 +100,8 @@ impl<'a> Search<'a> {
         Problem { mode: crate::plan::TerminalMode::ReturnToCourse, ..self.problem.only(j) }
     }
 
-    /// When the encounter would end with the heading held at `speed`: the
-    /// last time a target that would come within what is asked of it is out
-    /// of it again, seconds; 0 where none would come within.
-    pub(super) fn encounter_end(&self, speed: f64) -> f64 {
-        let p = self.problem;
-        let own = Vec2::velocity(speed, p.start.psi);
-        let radius = p.domain.nominal_radius();
-        p.targets
-            .iter()
-            .zip(&self.required)
-            .filter_map(|(tg, req)| {
-                let (d, w) = (tg.pos - p.start.pos, tg.vel - own);
-                let tcpa = -d.dot(w) / w.dot(w);
-                let (miss, r) = ((d + w * tcpa).norm(), req * radius);
-                let out = tcpa + (r * r - miss * miss).max(0.0).sqrt() / w.norm();
-                // (A target keeping pace has no closest approach: NaN here.)
-                (out > 0.0 && miss < r).then_some(out)
-            })
-            .fold(0.0, f64::max)
-    }
-
-    /// Whether a hard turn either way (90 deg at once, held 1000 s) keeps
+    /// Whether a hard turn either way ([`HARD_TURN`] at once, held
+    /// [`HARD_TURN_HOLD`]) keeps
     /// target `j` alone (`single`, the problem of it alone) at what is
     /// asked of it, at `speed`.
     fn turned_away(&self, single: &Problem, j: usize, speed: f64) -> bool {
@@ -114,57 +110,56 @@ impl<'a> Search<'a> {
         escape.required = vec![self.required[j]];
         [1.0, -1.0].iter().any(|side| {
             let mut z = if steady { vec![0.0] } else { Vec::new() };
-            z.extend([side * std::f64::consts::FRAC_PI_2, 10.0]);
+            z.extend([side * HARD_TURN, HARD_TURN_HOLD]);
             escape.score(&z).0 <= 0.0
         })
-    }
-
-    /// Asks `bounds[j]` less of each target (and the planning margin less
-    /// of those with a bound: their limit is what their best escape reaches).
-    pub(super) fn relax(&mut self, bounds: &[f64]) {
-        for (j, b) in bounds.iter().enumerate() {
-            if *b > 0.0 {
-                self.required[j] = self.problem.required(j) - b - self.margin;
-            } else {
-                self.required[j] = self.problem.required(j);
-            }
-        }
-    }
-
-    /// Whether some target is asked less than its Dreq (beyond escape).
-    pub(super) fn escaping(&self) -> bool {
-        self.relaxed().next().is_some()
-    }
-
-    /// Each target asked less than its Dreq, with what it is asked.
-    fn relaxed(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
-        self.required
-            .iter()
-            .enumerate()
-            .filter(|(j, r)| **r < self.problem.required(*j) - 1e-12)
-            .map(|(j, r)| (j, *r))
-    }
-
-    /// The most that some target is asked less than its Dreq (beyond
-    /// escape), normalised, the planning margin aside; 0 when none is.
-    pub(super) fn escape_shortfall(&self) -> f64 {
-        self.relaxed().map(|(j, r)| self.problem.required(j) - r - self.margin).fold(0.0, f64::max)
     }
 
     /// No plan keeps every distance: the largest shortfall first, then the
     /// path loss with only the targets that set it allowed that shortfall.
     pub(super) fn best_effort(&mut self, o: Outcome) -> Outcome {
+        let base = self.largest_shortfall_first(o);
+        let (base, relaxed) = self.against_dreq(base);
+        let mut best = self.path_loss_second(base);
+        // Still: a plan that keeps them, if one is found, however short of
+        // the rest (PROBLEM.md).
+        if !best.keeps_the_rest()
+            && let Some(o) = self.keeping_the_rest(&best)
+        {
+            best = o;
+        }
+        // Reported as the search asks: what the escapes leave is what a
+        // replan holds its shortfall to.
+        match relaxed {
+            Some(asked) => {
+                self.required = asked;
+                let Outcome { worst, others, .. } = scored(&self.spec(best.layout, best.speed), &best);
+                Outcome { worst, others, ..best }
+            }
+            None => best,
+        }
+    }
+
+    /// The best effort's first phase: `o`'s largest shortfall least (the
+    /// elastic form from `o`), where it is worth gaining.
+    fn largest_shortfall_first(&mut self, o: Outcome) -> Outcome {
         // Within the ranking tolerance of the distances asked already, the
         // largest shortfall has nothing left worth gaining.
-        let mut base = if o.worst <= self.tol {
-            o
-        } else {
-            let mut spec = self.spec(o.layout, o.speed);
-            spec.shortfall_first = true;
-            spec.restarts = RESTARTS;
-            let phase1 = self.solve_one(&spec, &o.z);
-            if better(&phase1, &o, self.tol) { phase1 } else { o }
-        };
+        if o.worst <= self.tol {
+            return o;
+        }
+        let mut spec = self.spec(o.layout, o.speed);
+        spec.shortfall_first = true;
+        spec.restarts = RESTARTS;
+        let phase1 = self.solve_one(&spec, &o.z);
+        if better(&phase1, &o, self.tol) { phase1 } else { o }
+    }
+
+    /// `base` still short while targets are asked what their escapes leave:
+    /// the largest shortfall against Dreq itself, where that ranks better;
+    /// with what was asked before (to restore once the best effort is
+    /// done) when the search now asks Dreq.
+    fn against_dreq(&mut self, base: Outcome) -> (Outcome, Option<Vec<f64>>) {
         // Short of what the escapes leave too, the shortfalls interact, and
         // a target's unavoidable part is no longer apart from the rest: the
         // largest shortfall against Dreq itself is what PROBLEM.md ranks
@@ -172,39 +167,48 @@ impl<'a> Search<'a> {
         // fall a little short of that, and one of them further short of its
         // Dreq than a plan asked Dreq of all would leave any).
         // What the escapes leave, while the best effort asks Dreq instead.
-        let mut relaxed = None;
-        if base.worst > self.tol && self.escaping() {
-            let asked = self.required.clone();
-            self.relax(&vec![0.0; self.problem.targets.len()]);
-            let mut spec = self.spec(base.layout, base.speed);
-            let absolute = scored(&spec, &base);
-            spec.shortfall_first = true;
-            spec.restarts = RESTARTS;
-            let mut a = self.solve_one(&spec, &base.z);
-            // dp's paths too, read as legs and solved against Dreq: the
-            // lattice seed ranked them against what the escapes leave, where
-            // a plan boxed in by a little beyond them ranks first, however
-            // far beyond Dreq its other targets fall, and a lattice path
-            // that is less short against Dreq itself was passed over.
-            for o in self.lattice_against_dreq() {
-                if better(&o, &a, self.tol) {
-                    a = o;
-                }
-            }
-            if better(&a, &absolute, self.tol) {
-                base = a;
-                relaxed = Some(asked);
-            } else {
-                self.required = asked;
+        if !(base.worst > self.tol && self.escaping()) {
+            return (base, None);
+        }
+        let asked = self.required.clone();
+        self.relax(&vec![0.0; self.problem.targets.len()]);
+        let mut spec = self.spec(base.layout, base.speed);
+        let absolute = scored(&spec, &base);
+        spec.shortfall_first = true;
+        spec.restarts = RESTARTS;
+        let mut a = self.solve_one(&spec, &base.z);
+        // dp's paths too, read as legs and solved against Dreq: the
+        // lattice seed ranked them against what the escapes leave, where
+        // a plan boxed in by a little beyond them ranks first, however
+        // far beyond Dreq its other targets fall, and a lattice path
+        // that is less short against Dreq itself is passed over.
+        for o in self.lattice_against_dreq() {
+            if better(&o, &a, self.tol) {
+                a = o;
             }
         }
-        let shortfall = base.worst.max(0.0) + 1e-4;
+        if better(&a, &absolute, self.tol) {
+            (a, Some(asked))
+        } else {
+            self.required = asked;
+            (base, None)
+        }
+    }
+
+    /// The best effort's second phase from `base`: the path loss with the
+    /// targets short by more than half its largest shortfall allowed it;
+    /// where others are still short, only those that set it allowed it.
+    fn path_loss_second(&mut self, base: Outcome) -> Outcome {
+        let shortfall = base.worst.max(0.0) + ALLOWANCE_ROOM;
         let mut spec2 = self.spec(base.layout, base.speed);
         let short = spec2.searched_shortfalls(&base.z);
         spec2.restarts = RESTARTS;
-        spec2.allowance = short.iter().map(|s| if *s > 0.5 * shortfall { shortfall } else { 0.0 }).collect();
+        spec2.allowance = short
+            .iter()
+            .map(|s| if *s > SHARES_THE_SHORTFALL * shortfall { shortfall } else { 0.0 })
+            .collect();
         let phase2 = self.solve_one(&spec2, &base.z);
-        let mut best = if (phase2.worst <= base.worst + 1e-4
+        let mut best = if (phase2.worst <= base.worst + ALLOWANCE_ROOM
             && phase2.path_loss < base.path_loss
             && (phase2.keeps_the_rest() || !base.keeps_the_rest()))
             || better(&phase2, &base, self.tol)
@@ -223,23 +227,7 @@ impl<'a> Search<'a> {
                 best = strict;
             }
         }
-        // Still: a plan that keeps them, if one is found, however short of
-        // the rest (PROBLEM.md).
-        if !best.keeps_the_rest()
-            && let Some(o) = self.keeping_the_rest(&best)
-        {
-            best = o;
-        }
-        // Reported as the search asks: what the escapes leave is what a
-        // replan holds its shortfall to.
-        match relaxed {
-            Some(asked) => {
-                self.required = asked;
-                let Outcome { worst, others, .. } = scored(&self.spec(best.layout, best.speed), &best);
-                Outcome { worst, others, ..best }
-            }
-            None => best,
-        }
+        best
     }
 
     /// A plan as PROBLEM.md's best effort has it, from `o`, which leaves
@@ -289,8 +277,10 @@ impl<'a> Search<'a> {
             (z, worst) = (b.z, b.worst);
             let mut strict = self.spec(o.layout, o.speed);
             strict.restarts = RESTARTS;
-            strict.allowance =
-                short.iter().map(|s| if *s >= worst - SETTING_BAND { worst + 1e-4 } else { 0.0 }).collect();
+            strict.allowance = short
+                .iter()
+                .map(|s| if *s >= worst - SETTING_BAND { worst + ALLOWANCE_ROOM } else { 0.0 })
+                .collect();
             if consider(&self.solve_one(&strict, &z)) {
                 break;
             }
@@ -319,8 +309,10 @@ impl Search<'_> {
         let short = Spec::new(self.problem, best.layout, best.speed).searched_shortfalls(&best.z);
         let worst = short.iter().copied().fold(0.0, f64::max);
         // (A little beyond what `best` keeps: the search asks a margin.)
-        let bounds: Vec<f64> =
-            short.iter().map(|s| if *s >= worst - SETTING_BAND { s + 1e-3 } else { 0.0 }).collect();
+        let bounds: Vec<f64> = short
+            .iter()
+            .map(|s| if *s >= worst - SETTING_BAND { s + ANOTHER_WAY_ROOM } else { 0.0 })
+            .collect();
         let mut other = Search::of(self.problem, self.settings);
         other.deadline = self.deadline;
         other.relax(&bounds);

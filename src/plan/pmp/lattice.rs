@@ -21,6 +21,10 @@ use crate::units::wrap_pi;
 /// A steady stretch within this of the heading before it goes on with it
 /// (the lattice pulled straight wanders by less).
 const SAME_HEADING: f64 = 0.5 * std::f64::consts::PI / 180.0;
+/// Fewest rows a track is read from: a start, a turn and an end.
+const FEWEST_ROWS: usize = 3;
+/// Two rows closer than this, metres, are one point: no chord between.
+const SAME_POINT_M: f64 = 1e-9;
 /// On the course within this, a stretch is the return.
 const ON_COURSE: f64 = 1.0 * std::f64::consts::PI / 180.0;
 /// Seconds of a stretch taken as the turn onto it rather than its hold.
@@ -133,7 +137,7 @@ pub fn track_legs_of(
     speed: f64,
     most_legs: usize,
 ) -> Option<(Layout, Vec<f64>)> {
-    if rows.len() < 3 || most_legs == 0 || speed.is_nan() || speed <= 0.0 {
+    if rows.len() < FEWEST_ROWS || most_legs == 0 || speed.is_nan() || speed <= 0.0 {
         return None;
     }
     let steady = problem.start.r.abs() <= STEADY_RATE;
@@ -162,7 +166,7 @@ pub fn track_legs_of(
         (i0 + 1..i1)
             .map(|i| {
                 let q = pos(i) - p0;
-                let off = if len > 1e-9 { (q.cross(d) / len).abs() } else { q.norm() };
+                let off = if len > SAME_POINT_M { (q.cross(d) / len).abs() } else { q.norm() };
                 (off, i)
             })
             .fold((0.0, i0), |m, x| if x.0 > m.0 { x } else { m })

@@ -29,6 +29,25 @@ pub const HOLD_UNIT: f64 = 100.0;
 /// is smooth in `z`), and the longest step on a long one.
 const TURN_STEPS: usize = 6;
 const MAX_TURN_STEP_S: f64 = 3.0;
+/// Arcs of one leg in a schedule: the turn's two full-rudder arcs and the
+/// hold.
+const ARCS_PER_LEG: usize = 3;
+/// Within this of the course, rad, own ship needs no turn back to it.
+const ON_THE_COURSE: f64 = 1e-9;
+/// Most pieces of one boundary arc: a bound on a wild guess's ride (1e5
+/// pieces of 5 s is six days), not on any plan.
+const MAX_RIDE_PIECES: f64 = 1e5;
+/// A row's time within this of the arc's end, s, is its end: no piece of
+/// rounding's length.
+const ROW_CUT_S: f64 = 1e-9;
+/// Where the ride's law has no control over the distance's third
+/// derivative (under this), full rudder toward the wanted sign.
+const NO_CONTROL: f64 = 1e-12;
+/// RK4 steps of one arc at most (a bound on a wild guess's arcs), and the
+/// longest step on a straight leg that starts with a small rate, s: short
+/// against T, so RK4 stays stable.
+const MAX_ARC_STEPS: usize = 1000;
+const DRIFT_STEP_S: f64 = 5.0;
 /// Below this rate of turn (rad/s) own ship counts as steady at t = 0.
 pub const STEADY_RATE: f64 = 1e-4;
 /// Off the course by more than this (rad), a steady own ship is on a leg
@@ -64,7 +83,7 @@ fn first_legs<S: Scalar>(
     count: usize,
     back: Option<bool>,
 ) -> Vec<Arc<S>> {
-    let mut out = Vec::with_capacity(3 * layout.legs + 8);
+    let mut out = Vec::with_capacity(ARCS_PER_LEG * layout.legs + 8);
     if let Some(i) = layout.initial_hold_index() {
         out.push(hold(z[i]));
     }
@@ -126,7 +145,10 @@ fn push_legs<S: Scalar>(
         rate = S::constant(0.0);
     }
     let Some(always) = back else { return };
-    if always || rate.value().abs() > STEADY_RATE || wrap_pi(heading.value() - problem.course).abs() > 1e-9 {
+    if always
+        || rate.value().abs() > STEADY_RATE
+        || wrap_pi(heading.value() - problem.course).abs() > ON_THE_COURSE
+    {
         push_turn(out, heading, rate, S::constant(problem.course));
     }
 }
@@ -175,9 +197,11 @@ pub fn flight_in<S: Scalar>(
     // Room for every point at once: a ride's points are large in `Dual`,
     // and growing the vector would copy them.
     let pieces: usize = (0..layout.rides.len())
-        .map(|i| (z[layout.ride_index(i)].value() * HOLD_UNIT / piece_s).clamp(0.0, 1e5) as usize + 2)
+        .map(|i| {
+            (z[layout.ride_index(i)].value() * HOLD_UNIT / piece_s).clamp(0.0, MAX_RIDE_PIECES) as usize + 2
+        })
         .sum();
-    let mut pts = Vec::with_capacity(pieces + (3 * layout.legs + 4) * TURN_STEPS);
+    let mut pts = Vec::with_capacity(pieces + (ARCS_PER_LEG * layout.legs + 4) * TURN_STEPS);
     fly_into(problem, speed, &sched, &mut pts);
     let n = layout.rides.len();
     for (i, ride) in layout.rides.iter().enumerate() {
@@ -187,7 +211,7 @@ pub fn flight_in<S: Scalar>(
         // The legs up to the next arc, or to the end (then the turn back).
         let until = layout.rides.get(i + 1).map_or(layout.legs, |r| r.legs_before);
         let legs = until.saturating_sub(ride.legs_before);
-        sched.reserve(pieces.len() + 3 * legs + 2);
+        sched.reserve(pieces.len() + ARCS_PER_LEG * legs + 2);
         // The law's rudder is taken at each piece's start and held over it
         // (a smooth function of z over `Dual`): in the search's pieces, and
         // in the rows', as the rows hold it.
@@ -227,7 +251,7 @@ fn ride_pieces<S: Scalar>(t: S, tau: S, piece_s: f64) -> Vec<S> {
         let (start, end) = (t.value(), t.value() + tau.value().max(0.0));
         let mut cuts = vec![start];
         let mut c = (start / piece_s).floor() * piece_s + piece_s;
-        while c < end - 1e-9 {
+        while c < end - ROW_CUT_S {
             cuts.push(c);
             c += piece_s;
         }
@@ -240,7 +264,7 @@ fn ride_pieces<S: Scalar>(t: S, tau: S, piece_s: f64) -> Vec<S> {
     // Whole pieces, then what is left: the flight is continuous in `tau`
     // (equal pieces would jump where their count changes, the law's rudder
     // held from other states).
-    let whole = (tau.value().max(0.0) / piece_s).floor().min(100_000.0) as usize;
+    let whole = (tau.value().max(0.0) / piece_s).floor().min(MAX_RIDE_PIECES) as usize;
     let mut out = vec![S::constant(piece_s); whole];
     out.push(tau + (-(whole as f64 * piece_s)));
     out
@@ -284,7 +308,7 @@ pub fn ride_rudder<S: Scalar>(
     let b = dot(q, qb) * 2.0;
     let w = RIDE_BANDWIDTH;
     let want = -(a + h2 * (3.0 * w) + h1 * (3.0 * w * w) + h * (w * w * w));
-    if b.value().abs() < 1e-12 {
+    if b.value().abs() < NO_CONTROL {
         return S::constant(p.max_rudder.copysign(want.value() * b.value().signum()));
     }
     want / b
@@ -443,10 +467,10 @@ pub fn timeline(layout: &Layout, sched: &[Arc<f64>]) -> Option<Timeline> {
         if k == layout.legs {
             break;
         }
-        let leg = sched.get(at..at + 3)?;
+        let leg = sched.get(at..at + ARCS_PER_LEG)?;
         let hold_start = t + leg[0].duration + leg[1].duration;
         legs.push([t, hold_start, hold_start + leg[2].duration]);
-        (at, t) = (at + 3, hold_start + leg[2].duration);
+        (at, t) = (at + ARCS_PER_LEG, hold_start + leg[2].duration);
     }
     // Every arc placed: none rides after more legs than the layout has.
     (ride_ends.len() == layout.rides.len()).then_some(Timeline { hold_end, legs, ride_ends })
@@ -471,11 +495,11 @@ pub fn arc_steps<S: Scalar>(a: &Arc<S>, r: f64) -> usize {
     if !a.straight {
         // A long turn (most of 180 deg) needs shorter steps: RK4 over 9 s
         // of full rudder misses the closed form's heading by 2 deg.
-        TURN_STEPS.max((a.duration.value() / MAX_TURN_STEP_S).ceil() as usize).min(1000)
+        TURN_STEPS.max((a.duration.value() / MAX_TURN_STEP_S).ceil() as usize).min(MAX_ARC_STEPS)
     } else if r == 0.0 {
         1
     } else {
-        (a.duration.value() / 5.0).ceil().clamp(1.0, 1000.0) as usize
+        (a.duration.value() / DRIFT_STEP_S).ceil().clamp(1.0, MAX_ARC_STEPS as f64) as usize
     }
 }
 

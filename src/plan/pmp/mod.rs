@@ -47,6 +47,7 @@ pub mod touch;
 pub mod turn;
 
 mod escape;
+mod numeric;
 mod polish;
 mod rank;
 pub mod report;
@@ -63,7 +64,6 @@ use manoeuvre::{Layout, rudder_arcs};
 use rank::{ROUTE_SLACK_M, better, lead, ranks_first, shaped_by};
 use report::{Diagnostics, Shape};
 use search::{Flight, GRADED_ITERATIONS, RESTARTS, Read, Search, THREADING_TARGETS};
-use serde_json::Map;
 use shooting::{Outcome, SETTING_BAND, Spec};
 
 /// Most legs a manoeuvre of the search may have (an initial hold and seven
@@ -76,6 +76,19 @@ pub const MAX_LEGS: usize = (shooting::MAX_UNKNOWNS - 1) / 2;
 /// stall a little short. (The ten-leg plan gets no boundary arc or tail: no
 /// room is left among the unknowns.)
 pub const SEED_LEGS: usize = (shooting::MAX_SEED_UNKNOWNS - 1) / 2;
+
+/// Most legs by default: the paper's plans take up to four, and each more
+/// costs a stage of solves for little path.
+const DEFAULT_MAX_LEGS: usize = 4;
+/// Speeds tried by default, fractions of V0: full, the paper's steps down,
+/// and dp's slowest (1/4).
+const DEFAULT_SPEED_FACTORS: [f64; 5] = [1.0, 0.75, 0.5, 0.3, 0.25];
+/// The planning margin by default, metres: the plan files' rows, rudder
+/// held a second each, stray from the search's flight by decimetres.
+const DEFAULT_MARGIN_M: f64 = 2.0;
+/// Guesses sampled per stage by default while no plan keeps every
+/// distance: enough to find a basin that keeps them among a crowd.
+const DEFAULT_SAMPLES: usize = 100;
 
 /// Tuning of the maximum-principle planner. Read from a configuration's
 /// `[pmp]` table, the keys left out take [`Settings::daemon`]'s values.
@@ -94,7 +107,7 @@ pub struct Settings {
     pub max_iterations: usize,
     /// Speeds tried, as fractions of V0, when no course alteration is
     /// feasible (the paper's "change of speed"). The slowest is dp's
-    /// slowest: a target stopped 726 m ahead is escaped 10 m better at 1/4
+    /// slowest: a target stopped close ahead is escaped further at 1/4
     /// than at 0.3 of V0.
     pub speed_factors: Vec<f64>,
     /// Extra clearance planned for, metres, so the plan-file rows (rudder
@@ -127,13 +140,13 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            max_legs: 4,
+            max_legs: DEFAULT_MAX_LEGS,
             max_legs_while_short: MAX_LEGS,
-            max_iterations: 40,
-            speed_factors: vec![1.0, 0.75, 0.5, 0.3, 0.25],
-            margin_m: 2.0,
+            max_iterations: shooting::SOLVE_ITERATIONS,
+            speed_factors: DEFAULT_SPEED_FACTORS.to_vec(),
+            margin_m: DEFAULT_MARGIN_M,
             starts_per_side: 1,
-            samples: 100,
+            samples: DEFAULT_SAMPLES,
             boundary_arcs: true,
             max_boundary_arcs: manoeuvre::MAX_RIDES,
             tail_leg: true,
@@ -155,12 +168,6 @@ impl Settings {
     pub fn daemon() -> Settings {
         Settings { margin_m: DAEMON_MARGIN_M, tail_leg: false, ..Settings::default() }
     }
-}
-
-/// Whether `problem` asks the plan to end on the route, not only on the
-/// course (the one place the search reads the terminal mode).
-fn to_the_route(problem: &Problem) -> bool {
-    problem.mode == crate::plan::TerminalMode::ReturnToRoute
 }
 
 /// The maximum-principle planner, with the previous cycle's solution kept
@@ -256,7 +263,7 @@ impl Planner for Pmp {
         let (chosen, warm_used) = warm_or_cold(self.warm.as_ref(), &mut self.lattice, &mut search);
         let mut best = match chosen {
             Some(o) => o,
-            None => return finish(problem, Method::Pmp, problem.speed, &[], Map::new()),
+            None => return finish(problem, Method::Pmp, problem.speed, &[], Default::default()),
         };
         // (A warm start already carries last cycle's best effort.)
         if best.worst > 0.0 && !warm_used && !search.out_of_time() {
@@ -282,7 +289,9 @@ impl Planner for Pmp {
         let (warm, planned_worst) = remembered(problem, &best, &flight, complete);
         self.warm = warm;
         let shape = Shape { warm_used, mirror_image, complete, planned_worst };
-        let diag = Diagnostics::of(problem, &search, &best, &shape).into_json();
+        let diag = crate::plan::diagnostics::Diagnostics::Pmp(Box::new(Diagnostics::of(
+            problem, &search, &best, &shape,
+        )));
         finish(problem, Method::Pmp, best.speed, &rudder_arcs(&flight.0), diag)
     }
 }

@@ -1,9 +1,9 @@
 //! The chosen plan polished: boundary arcs where its legs meet one domain
 //! again and again, and the last leg searched again as a tail of its own.
 
-use super::manoeuvre::{self, Layout, STEADY_RATE};
+use super::manoeuvre::{self, Layout, Point, STEADY_RATE};
 use super::shooting::{self, Outcome};
-use super::to_the_route;
+use super::touch::to_the_route;
 use super::{Search, Settings, THREADING_TARGETS, better};
 use crate::geo::Vec2;
 
@@ -17,8 +17,8 @@ const RIDE_CLEARANCE: f64 = 1e-4;
 pub(super) const RIDE_ITERATIONS: usize = 3;
 /// Boundary arcs are tried among this many targets or more: against one or
 /// two the legs come within 0.1 % of the direct optimum (tests/direct.rs),
-/// and the refinement would cost j = 2 as much as its plan again (an arc
-/// about its two touches of target 1, 0.09 % less path).
+/// and an arc's refinement costs about as much again as the plan it
+/// refines, for less than that in path.
 const ARC_TARGETS: usize = 3;
 /// Shortest boundary arc guessed, seconds: one about a single touch.
 const RIDE_GUESS_S: f64 = 60.0;
@@ -38,6 +38,22 @@ const TAIL_SLACK: f64 = 1e-5;
 /// best alone (greedy), the first arc taken can lead the second round
 /// away from a better pair.
 const RIDE_BEAM: usize = 2;
+/// The tail's guesses: its first hold as shares of the last hold (none,
+/// or part of it), its alteration as shares of the last leg's (a smaller
+/// one held longer), and its second hold as multiples of the last hold
+/// (as long, or long enough for a target passing after the return).
+const TAIL_HOLD_SHARES: [f64; 2] = [0.0, 0.4];
+const TAIL_ALTERATION_SHARES: [f64; 2] = [0.25, 0.5];
+const TAIL_HOLD_FACTORS: [f64; 2] = [1.0, 3.0];
+/// Shortest second hold of a tail guess, hold units (30 s): long enough
+/// that the solve sees the hold's gradient.
+const TAIL_SHORTEST_HOLD: f64 = 0.3;
+/// Path loss a joined tail must save, metres: a millimetre, so rounding
+/// cannot make a tail look better than the plan.
+const TAIL_PAYS_M: f64 = 1e-6;
+/// Closer than this in time, s, a step point is the one at the start of
+/// the last hold.
+const STEP_POINT_S: f64 = 1e-6;
 
 impl<'a> Search<'a> {
     /// Boundary arcs: where the best plan meets one target's domain at
@@ -102,35 +118,47 @@ impl<'a> Search<'a> {
     /// arcs costs many times as much for the same plan. (Against one or two
     /// targets the legs are within 1 % of the direct optimum already.)
     pub(super) fn tail(&mut self, speed: f64, best: &mut Option<Outcome>) {
-        let p = self.problem;
         // Only a plan that keeps every distance asked: a best effort's
         // shortfalls are the search's to trade (`best_effort`), not the
         // tail's.
         let Some(b) = best.clone().filter(|b| b.worst <= 0.0) else { return };
-        let l = b.layout;
-        let route = to_the_route(p);
+        if !self.tail_fits(&b.layout) {
+            return;
+        }
+        let Some((o, pts)) = self.tail_search(speed, &b) else { return };
+        if let Some(joined) = self.tail_joined(speed, &b, &o, &pts) {
+            *best = Some(joined);
+        }
+    }
+
+    /// Whether a plan of `l` has a tail to search.
+    fn tail_fits(&self, l: &Layout) -> bool {
+        let p = self.problem;
         // (Escapes, planned with one leg, have no tail; an arc after the
         // last leg leaves none to search.)
         let ends_on_arc = l.rides.last().is_some_and(|r| r.legs_before >= l.legs);
-        if !self.settings.tail_leg
+        !(!self.settings.tail_leg
             || self.out_of_time()
             || l.legs == 0
-            || route
+            || to_the_route(p)
             || ends_on_arc
             || self.settings.max_legs < 2
             || p.targets.len() < THREADING_TARGETS
-            || l.len() + 2 > shooting::MAX_UNKNOWNS
-        {
-            return;
-        }
+            || l.len() + 2 > shooting::MAX_UNKNOWNS)
+    }
+
+    /// The tail of `b` searched as a problem of its own from the start of
+    /// its last hold: the tail's best, and `b` as the search flies it.
+    fn tail_search(&mut self, speed: f64, b: &Outcome) -> Option<(Outcome, Vec<Point<f64>>)> {
+        let (p, l) = (self.problem, b.layout);
         let (sched, pts) = manoeuvre::flight(p, speed, &l, &b.z);
-        let Some(tl) = manoeuvre::timeline(&l, &sched) else { return };
+        let tl = manoeuvre::timeline(&l, &sched)?;
         let last = l.legs - 1;
         let hold_start = tl.legs[last][1];
         // The turn onto the last leg ends at rest on a step point.
-        let Some(at) = pts.iter().find(|q| (q.t - hold_start).abs() < 1e-6) else { return };
+        let at = pts.iter().find(|q| (q.t - hold_start).abs() < STEP_POINT_S)?;
         if at.x.r.abs() > STEADY_RATE {
-            return;
+            return None;
         }
         let own = crate::model::ShipState { pos: Vec2::new(at.x.east, at.x.north), psi: at.x.psi, r: at.x.r };
         let sub = p.later(hold_start, own, &self.required);
@@ -142,10 +170,10 @@ impl<'a> Search<'a> {
         // leg's alteration, hold about as long as it did or longer.
         let (a, h) = l.leg(&b.z, last);
         let mut guesses = Vec::new();
-        for h0 in [0.0, 0.4] {
-            for f in [0.25, 0.5] {
-                for h1 in [1.0, 3.0] {
-                    guesses.push(vec![h0 * h, f * a, (h1 * h).max(0.3)]);
+        for h0 in TAIL_HOLD_SHARES {
+            for f in TAIL_ALTERATION_SHARES {
+                for h1 in TAIL_HOLD_FACTORS {
+                    guesses.push(vec![h0 * h, f * a, (h1 * h).max(TAIL_SHORTEST_HOLD)]);
                 }
             }
         }
@@ -153,10 +181,15 @@ impl<'a> Search<'a> {
         search.refine(Layout::legs(true, 1), speed, guesses, 1, &mut found);
         self.solves += search.solves;
         self.iterations += search.iterations;
-        let Some(o) = found else { return };
-        // The plan with its last hold cut where the tail's starts, the
-        // tail's leg after it (the arcs' durations stay last).
-        let hi = l.hold_index(last);
+        Some((found?, pts))
+    }
+
+    /// `b` with its last hold cut where the tail `o` starts and the tail's
+    /// leg after it (the arcs' durations stay last), where that loses less
+    /// path at no distance's price; `pts` is `b` as the search flies it.
+    fn tail_joined(&self, speed: f64, b: &Outcome, o: &Outcome, pts: &[Point<f64>]) -> Option<Outcome> {
+        let l = b.layout;
+        let hi = l.hold_index(l.legs - 1);
         let mut z = b.z.clone();
         z[hi] = o.z[0];
         z.splice(hi + 1..hi + 1, o.z[1..].iter().copied());
@@ -168,38 +201,39 @@ impl<'a> Search<'a> {
         // (Measured against what the search asks, the planning margin
         // with it: the margin is what keeps the rows' distances; and both
         // as the search flies them, as it found them.)
-        let before = self.spec(l, speed).shortfalls_of(&pts);
+        let before = self.spec(l, speed).shortfalls_of(pts);
         let kept = spec.searched_shortfalls(&z).iter().zip(&before).enumerate().all(|(j, (c, s))| {
             let extra = spec.wanted(j) - self.required[j];
             c + extra <= (s + extra).max(0.0) + TAIL_SLACK
         });
         if !kept {
-            return;
+            return None;
         }
         // Ranked as its rows fly it, as every candidate is.
         let shooting::Scored { worst, others, path_loss, route_miss } = spec.score_rows(&z);
-        if path_loss < b.path_loss - 1e-6 && worst <= 0.0 {
-            // Each part solved on its own: whether the joined plan is a KKT
-            // point of its structure, and its costate jumps, are checked on
-            // it (the plan's first part was optimal with the jumps of
-            // touches that the tail may no longer meet).
-            let (multipliers, stationarity, converged) = spec.kkt_at(&z);
-            *best = Some(Outcome {
-                layout,
-                route_miss,
-                z,
-                speed: b.speed,
-                path_loss,
-                worst,
-                others,
-                multipliers,
-                iterations: b.iterations + o.iterations,
-                stationarity,
-                converged,
-                // Why the part that did not converge stopped, if one did not.
-                stop: if b.converged { o.stop } else { b.stop },
-            });
+        if !(path_loss < b.path_loss - TAIL_PAYS_M && worst <= 0.0) {
+            return None;
         }
+        // Each part solved on its own: whether the joined plan is a KKT
+        // point of its structure, and its costate jumps, are checked on
+        // it (the plan's first part was optimal with the jumps of
+        // touches that the tail may no longer meet).
+        let (multipliers, stationarity, converged) = spec.kkt_at(&z);
+        Some(Outcome {
+            layout,
+            route_miss,
+            z,
+            speed: b.speed,
+            path_loss,
+            worst,
+            others,
+            multipliers,
+            iterations: b.iterations + o.iterations,
+            stationarity,
+            converged,
+            // Why the part that did not converge stopped, if one did not.
+            stop: if b.converged { o.stop } else { b.stop },
+        })
     }
 
     /// [`Self::ride_along`]'s guesses from `b`: per target touched on the

@@ -15,6 +15,12 @@ pub(super) const RANKING_TOLERANCE: f64 = 5e-4;
 /// PROBLEM.md's tolerance on every distance, as a fraction of Ds (the
 /// search asks it in its domain's unit: [`Search::feasibility`]).
 pub(super) const FEASIBILITY_TOLERANCE: f64 = 0.005;
+/// Two plans that keep every distance and lose path within this of each
+/// other, metres, are tied (a millimetre: the solves' own rounding).
+const PATH_LOSS_TIE_M: f64 = 1e-6;
+/// Two largest shortfalls within this of each other, normalised, are tied
+/// and the path loss decides.
+const SHORTFALL_TIE: f64 = 1e-9;
 
 /// The largest of the escapes' shortfalls `bounds` (normalised): what the
 /// best effort falls short by at least.
@@ -37,7 +43,7 @@ pub(super) fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
     match (fa, fb) {
         (true, false) => true,
         (false, true) => false,
-        (true, true) => a.path_loss < b.path_loss - 1e-6,
+        (true, true) => a.path_loss < b.path_loss - PATH_LOSS_TIE_M,
         (false, false) => {
             // Largest shortfalls within PROBLEM.md's tolerance of each other
             // are one largest shortfall: then a plan whose other targets
@@ -52,7 +58,8 @@ pub(super) fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
             if ka != kb && (a.worst - b.worst).abs() <= SETTING_BAND {
                 return ka;
             }
-            a.worst < b.worst - 1e-9 || (a.worst <= b.worst + 1e-9 && a.path_loss < b.path_loss)
+            a.worst < b.worst - SHORTFALL_TIE
+                || (a.worst <= b.worst + SHORTFALL_TIE && a.path_loss < b.path_loss)
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The plan's diagnostics, typed: its layout, how the search found it, and
 //! the maximum principle's conditions checked on it ([`costate::report`]).
-//! Turned into JSON once, where the plan leaves the planner
-//! ([`Diagnostics::into_json`]).
+//! Carried typed in the plan ([`crate::plan::diagnostics::Diagnostics`]);
+//! JSON only where the plan leaves pontus.
 
 use super::costate::{self, Conditions};
 use super::manoeuvre;
@@ -10,7 +10,6 @@ use super::shooting::Outcome;
 use super::touch::Part;
 use crate::plan::Problem;
 use serde::Serialize;
-use serde_json::{Map, Value};
 
 /// How the plan chosen came about.
 pub(super) struct Shape {
@@ -25,7 +24,7 @@ pub(super) struct Shape {
 }
 
 /// A plan's diagnostics (keys as in the plan's JSON).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Diagnostics {
     pub layout: LayoutReport,
     /// Solves (Newton runs) the search took, and their iterations.
@@ -52,7 +51,7 @@ pub struct Diagnostics {
 }
 
 /// The plan's arc structure.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LayoutReport {
     pub initial_hold: bool,
     pub legs: usize,
@@ -61,7 +60,7 @@ pub struct LayoutReport {
 
 /// A boundary arc of the layout: the target whose domain it rides, after
 /// how many legs, how far off and how long.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RideReport {
     pub target: u32,
     pub legs_before: usize,
@@ -71,7 +70,7 @@ pub struct RideReport {
 
 /// A touch with its multiplier: which target, on the manoeuvre or its
 /// straight continuation, when.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Constraining {
     pub target: u32,
     pub part: &'static str,
@@ -120,14 +119,6 @@ impl Diagnostics {
             planned_worst_shortfall_m: shape.planned_worst.max(0.0) * radius,
             constraining_targets,
             conditions: costate::report(problem, best),
-        }
-    }
-
-    /// As the plan's JSON carries them (an object; non-finite numbers null).
-    pub fn into_json(self) -> Map<String, Value> {
-        match serde_json::to_value(self) {
-            Ok(Value::Object(map)) => map,
-            _ => Map::new(),
         }
     }
 }

@@ -9,6 +9,7 @@ use super::manoeuvre::{self, Layout};
 use super::rank::{FEASIBILITY_TOLERANCE, RANKING_TOLERANCE, better};
 use super::shooting::{self, Outcome, Spec};
 use super::{SETTING_BAND, Settings};
+use crate::geo::Vec2;
 use crate::plan::{Deadline, Plan, Problem, ROW_STEP_S};
 
 /// Which dp path was smoothed, read in how many legs at most
@@ -28,9 +29,9 @@ pub(super) struct Search<'a> {
     /// PROBLEM.md's tolerance (0.5 % of Ds) in the domain's unit, the
     /// unit every shortfall of the search is in: `finish` measures a plan
     /// in metres of the domain's nominal radius, so where that is not Ds
-    /// (an ellipse 1.5 nm along) the fraction 0.005 of it was 13.9 m, and
-    /// plans the search took as within the tolerance were reported
-    /// short of it.
+    /// (an ellipse longer than Ds) the same fraction of it is more metres,
+    /// and a plan the search took as within the tolerance would be
+    /// reported short of it.
     pub(super) feasibility: f64,
     pub(super) margin: f64,
     pub(super) solves: usize,
@@ -110,6 +111,15 @@ pub(super) const GRADED_ITERATIONS: usize = 160;
 /// start moves the stages' candidates, which the stages' thresholds are
 /// set for as they are.
 pub(super) const RESTARTS: usize = 3;
+/// How much less than its Dreq a target must be asked to count as relaxed,
+/// normalised: above rounding, below any bound an escape sets.
+const RELAXED_BY: f64 = 1e-12;
+/// Newton iterations of the elastic phase before a hard solve: it only
+/// has to reach the feasible region (or the least shortfall) roughly.
+pub(super) const ELASTIC_ITERATIONS: usize = 25;
+/// Room above the k-th kept guess's shortfall, normalised, within which a
+/// screened guess is still scored in full: rounding, not a worse guess.
+const SCREEN_ROOM: f64 = 1e-9;
 
 /// A guess kept by [`Search::refine`]'s screening: its rank (largest
 /// shortfall, at least the ranking tolerance, then path loss) and its
@@ -221,7 +231,7 @@ impl<'a> Search<'a> {
             elastic.shortfall_first = true;
             // The elastic phase only has to reach the feasible region (or the
             // least shortfall) roughly: the hard solve after it converges.
-            elastic.max_iterations = elastic.max_iterations.min(25);
+            elastic.max_iterations = elastic.max_iterations.min(ELASTIC_ITERATIONS);
             elastic.restarts = 0;
             // Far behind the best candidate after a few steps: not this one.
             elastic.give_up = self.best_worst.map(|w| (GIVE_UP_AFTER, w.max(0.0) + GIVE_UP_BEHIND));
@@ -266,7 +276,7 @@ impl<'a> Search<'a> {
             }
             let list = &mut kept[(z[layout.alteration_index(0)].signum() < 0.0) as usize];
             let cutoff =
-                if list.len() >= k { list[k - 1].rank.0.max(self.tol) + 1e-9 } else { f64::INFINITY };
+                if list.len() >= k { list[k - 1].rank.0.max(self.tol) + SCREEN_ROOM } else { f64::INFINITY };
             let Some((worst, loss)) = spec.screen(&z, &order, cutoff) else { continue };
             let rank = (worst.max(self.tol), loss);
             let at =
@@ -328,5 +338,62 @@ impl<'a> Search<'a> {
         }
         kept.push(RowFlight { layout: *layout, speed, z: z.to_vec(), flight: flight.clone() });
         flight
+    }
+}
+
+/// What the search asks of each target, and when the encounter ends: the
+/// state every phase reads.
+impl Search<'_> {
+    /// Asks `bounds[j]` less of each target (and the planning margin less
+    /// of those with a bound: their limit is what their best escape reaches).
+    pub(super) fn relax(&mut self, bounds: &[f64]) {
+        for (j, b) in bounds.iter().enumerate() {
+            if *b > 0.0 {
+                self.required[j] = self.problem.required(j) - b - self.margin;
+            } else {
+                self.required[j] = self.problem.required(j);
+            }
+        }
+    }
+
+    /// Whether some target is asked less than its Dreq (beyond escape).
+    pub(super) fn escaping(&self) -> bool {
+        self.relaxed().next().is_some()
+    }
+
+    /// Each target asked less than its Dreq, with what it is asked.
+    fn relaxed(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.required
+            .iter()
+            .enumerate()
+            .filter(|(j, r)| **r < self.problem.required(*j) - RELAXED_BY)
+            .map(|(j, r)| (j, *r))
+    }
+
+    /// The most that some target is asked less than its Dreq (beyond
+    /// escape), normalised, the planning margin aside; 0 when none is.
+    pub(super) fn escape_shortfall(&self) -> f64 {
+        self.relaxed().map(|(j, r)| self.problem.required(j) - r - self.margin).fold(0.0, f64::max)
+    }
+
+    /// When the encounter would end with the heading held at `speed`: the
+    /// last time a target that would come within what is asked of it is out
+    /// of it again, seconds; 0 where none would come within.
+    pub(super) fn encounter_end(&self, speed: f64) -> f64 {
+        let p = self.problem;
+        let own = Vec2::velocity(speed, p.start.psi);
+        let radius = p.domain.nominal_radius();
+        p.targets
+            .iter()
+            .zip(&self.required)
+            .filter_map(|(tg, req)| {
+                let (d, w) = (tg.pos - p.start.pos, tg.vel - own);
+                let tcpa = -d.dot(w) / w.dot(w);
+                let (miss, r) = ((d + w * tcpa).norm(), req * radius);
+                let out = tcpa + (r * r - miss * miss).max(0.0).sqrt() / w.norm();
+                // (A target keeping pace has no closest approach: NaN here.)
+                (out > 0.0 && miss < r).then_some(out)
+            })
+            .fold(0.0, f64::max)
     }
 }

@@ -3,7 +3,7 @@
 
 use super::manoeuvre::Layout;
 use super::shooting::Outcome;
-use super::to_the_route;
+use super::touch::to_the_route;
 use super::{
     GRADED_ITERATIONS, MAX_LEGS, RESTARTS, Read, SEED_LEGS, Search, THREADING_TARGETS, better, lattice,
     smooth,
@@ -16,7 +16,9 @@ use crate::plan::{Plan, Planner};
 const LATTICE_FEW_LEGS: usize = 4;
 /// Against one or two targets, the lattice seed runs where the encounter
 /// on the heading held would end this many seconds on or later
-/// (`Search::encounter_end`, `Search::lattice`): j = 2's ends at 556 s.
+/// (`Search::encounter_end`, `Search::lattice`): shorter encounters are
+/// the branching's own basins, where the lattice costs many times the
+/// search.
 const LONG_ENCOUNTER_S: f64 = 1000.0;
 
 impl<'a> Search<'a> {
@@ -51,6 +53,30 @@ impl<'a> Search<'a> {
     /// replan whose warm start stands. Where it runs it costs more than the
     /// search itself.
     pub(super) fn lattice(&mut self, dp: &mut Dp, best: Outcome) -> Outcome {
+        if !self.lattice_runs(&best) {
+            return best;
+        }
+        let paths = self.dp_paths(dp, &best);
+        let mut best = best;
+        let mut seeded = false;
+        for path in &paths {
+            seeded |= self.seed_from(path, &mut best);
+        }
+        // The seed's plan refined as the stages' is: boundary arcs, then
+        // the tail.
+        if seeded {
+            let speed = best.speed;
+            let mut refined = Some(best.clone());
+            self.ride_along(speed, &mut refined, None);
+            self.tail(speed, &mut refined);
+            return refined.unwrap_or(best);
+        }
+        best
+    }
+
+    /// Whether the lattice seed runs after the search's `best` (see
+    /// [`Self::lattice`]).
+    fn lattice_runs(&self, best: &Outcome) -> bool {
         let short = best.worst > self.tol;
         let crowd = self.problem.targets.len() >= THREADING_TARGETS;
         // In return-to-route mode against one or two targets, every cold
@@ -64,9 +90,12 @@ impl<'a> Search<'a> {
         // return-to-route mode, where the stages branch from fewer guesses
         // and the seed finds shorter ways round at the same shortfall.
         let escape = self.escape_shortfall() > self.feasibility && !route;
-        if !self.settings.lattice_seed || self.out_of_time() || !(short || ((crowd || long) && !escape)) {
-            return best;
-        }
+        !(!self.settings.lattice_seed || self.out_of_time() || !(short || ((crowd || long) && !escape)))
+    }
+
+    /// dp's paths that seed solves after the search's `best`.
+    fn dp_paths(&mut self, dp: &mut Dp, best: &Outcome) -> Vec<Plan> {
+        let short = best.worst > self.tol;
         // dp's lattice at full speed first; where its path there falls
         // short (or the search's plan does), at its slower speeds too: each
         // path seeds a solve. (Left to choose its speed alone, dp trades a
@@ -89,48 +118,41 @@ impl<'a> Search<'a> {
                 paths.push(path.clone());
             }
         }
-        let mut best = best;
+        paths
+    }
+
+    /// dp's `path` read as legs and solved; `best` replaced by any solve
+    /// that ranks better. Whether one did.
+    fn seed_from(&mut self, path: &Plan, best: &mut Outcome) -> bool {
         let mut seeded = false;
-        for path in &paths {
-            let most_legs = self.seed_legs();
-            for (layout, z) in self.lattice_reads(path, most_legs) {
-                let o = self.solve_read(layout, path.speed, &z);
-                if better(&o, &best, self.tol) {
-                    best = o;
-                    seeded = true;
-                }
-            }
-            // Still behind dp's own path (short, or losing more path than
-            // it), its track read as straight legs too: a lattice path
-            // zigzags between its grid's directions, and read by heading the
-            // zigzag joins into headings the track does not go. (Only while
-            // behind: where the read by heading already matches dp, the
-            // track's read finds the same plan at the cost of another solve.)
-            // Behind it still, where dp's path is short: smoothed first.
-            let track = |s: &mut Self| -> Read {
-                lattice::track_legs_of(s.problem, &path.rows, path.speed, most_legs)
-            };
-            let smoothed = |s: &mut Self| -> Read { s.smoothed_read(path, most_legs) };
-            for read in [&track as &dyn Fn(&mut Self) -> Read, &smoothed] {
-                let behind = best.worst > self.tol || best.path_loss > path.path_loss;
-                let Some((layout, z)) = behind.then(|| read(self)).flatten() else { continue };
-                let o = self.solve_read(layout, path.speed, &z);
-                if better(&o, &best, self.tol) {
-                    best = o;
-                    seeded = true;
-                }
+        let most_legs = self.seed_legs();
+        for (layout, z) in self.lattice_reads(path, most_legs) {
+            let o = self.solve_read(layout, path.speed, &z);
+            if better(&o, best, self.tol) {
+                *best = o;
+                seeded = true;
             }
         }
-        // The seed's plan refined as the stages' is: boundary arcs, then
-        // the tail.
-        if seeded {
-            let speed = best.speed;
-            let mut refined = Some(best.clone());
-            self.ride_along(speed, &mut refined, None);
-            self.tail(speed, &mut refined);
-            return refined.unwrap_or(best);
+        // Still behind dp's own path (short, or losing more path than
+        // it), its track read as straight legs too: a lattice path
+        // zigzags between its grid's directions, and read by heading the
+        // zigzag joins into headings the track does not go. (Only while
+        // behind: where the read by heading already matches dp, the
+        // track's read finds the same plan at the cost of another solve.)
+        // Behind it still, where dp's path is short: smoothed first.
+        let track =
+            |s: &mut Self| -> Read { lattice::track_legs_of(s.problem, &path.rows, path.speed, most_legs) };
+        let smoothed = |s: &mut Self| -> Read { s.smoothed_read(path, most_legs) };
+        for read in [&track as &dyn Fn(&mut Self) -> Read, &smoothed] {
+            let behind = best.worst > self.tol || best.path_loss > path.path_loss;
+            let Some((layout, z)) = behind.then(|| read(self)).flatten() else { continue };
+            let o = self.solve_read(layout, path.speed, &z);
+            if better(&o, best, self.tol) {
+                *best = o;
+                seeded = true;
+            }
         }
-        best
+        seeded
     }
 
     /// A read of dp's path (`layout`, `z`, at `speed`) solved with many

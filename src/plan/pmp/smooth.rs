@@ -15,6 +15,7 @@
 //! ([`super::lattice::track_legs_of`]).
 
 use super::manoeuvre::domain_map;
+use super::numeric::dot;
 use crate::geo::Vec2;
 use crate::model::{Sample, ShipState};
 use crate::plan::Problem;
@@ -34,6 +35,20 @@ const STAGES: [f64; 2] = [1e4, 1e6];
 /// L-BFGS steps of one stage at most, and the pairs it remembers.
 const MAX_STEPS: usize = 300;
 const MEMORY: usize = 8;
+/// The minimiser stops after this many steps in a row that each gain
+/// under [`CALM_GAIN`] of the objective: it has settled.
+const CALM_STEPS: usize = 3;
+const CALM_GAIN: f64 = 1e-7;
+/// The first step's length along the gradient, rad (a hundredth: small
+/// against any heading the domains ask).
+const FIRST_STEP_RAD: f64 = 0.01;
+/// A gradient norm or a curvature `s'y` under this is flat: no step is
+/// scaled or pair kept by it.
+const FLAT: f64 = 1e-12;
+/// The line search's sufficient decrease (Armijo's constant, the usual
+/// 1e-4) and its halvings before it gives up.
+const ARMIJO: f64 = 1e-4;
+const LINE_SEARCH_HALVINGS: usize = 30;
 
 /// One target's domain as a linear map from own ship's position relative
 /// to it (m) to the domain's unit coordinates: `n = offset + east e + north
@@ -147,10 +162,6 @@ impl Pieces<'_> {
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 /// L-BFGS with a backtracking (Armijo) line search, from `x`, until a few
 /// steps in a row gain next to nothing or no step gains.
 fn minimise(pieces: &Pieces, x: &mut [f64]) {
@@ -161,7 +172,7 @@ fn minimise(pieces: &Pieces, x: &mut [f64]) {
     let (mut trial, mut g_trial) = (vec![0.0; n], vec![0.0; n]);
     let mut calm = 0;
     for _ in 0..MAX_STEPS {
-        if calm >= 3 {
+        if calm >= CALM_STEPS {
             return;
         }
         // The two-loop recursion: d = H g.
@@ -175,7 +186,7 @@ fn minimise(pieces: &Pieces, x: &mut [f64]) {
         let scale = match pairs.back() {
             Some((s, y, _)) => dot(s, y) / dot(y, y),
             // The first step: a hundredth of a radian along the gradient.
-            None => 0.01 / dot(&g, &g).sqrt().max(1e-12),
+            None => FIRST_STEP_RAD / dot(&g, &g).sqrt().max(FLAT),
         };
         d.iter_mut().for_each(|di| *di *= scale);
         for ((s, y, rho), a) in pairs.iter().zip(alphas.iter().rev()) {
@@ -192,20 +203,20 @@ fn minimise(pieces: &Pieces, x: &mut [f64]) {
         }
         let mut t = 1.0;
         let mut stepped = false;
-        for _ in 0..30 {
+        for _ in 0..LINE_SEARCH_HALVINGS {
             trial.iter_mut().zip(x.iter().zip(&d)).for_each(|(ti, (xi, di))| *ti = xi - t * di);
             let f_trial = pieces.eval(&trial, &mut g_trial);
-            if f_trial <= f + 1e-4 * t * slope {
+            if f_trial <= f + ARMIJO * t * slope {
                 let s: Vec<f64> = trial.iter().zip(x.iter()).map(|(a, b)| a - b).collect();
                 let y: Vec<f64> = g_trial.iter().zip(&g).map(|(a, b)| a - b).collect();
                 let sy = dot(&s, &y);
-                if sy > 1e-12 {
+                if sy > FLAT {
                     pairs.push_back((s, y, 1.0 / sy));
                     if pairs.len() > MEMORY {
                         pairs.pop_front();
                     }
                 }
-                calm = if f - f_trial < 1e-7 * f.abs().max(1.0) { calm + 1 } else { 0 };
+                calm = if f - f_trial < CALM_GAIN * f.abs().max(1.0) { calm + 1 } else { 0 };
                 x.copy_from_slice(&trial);
                 g.copy_from_slice(&g_trial);
                 f = f_trial;

@@ -5,9 +5,15 @@
 
 use super::manoeuvre::{self, Layout, STEADY_RATE};
 use super::shooting::{Outcome, Spec};
-use super::to_the_route;
+use super::touch::to_the_route;
 use super::{Search, better, lead};
 use crate::plan::dp::Dp;
+use crate::units::RAD_PER_DEG;
+/// The slower one-leg search's guesses: alterations, deg (moderate to a
+/// right angle: slower, a wider turn costs less path), each held so many
+/// hold units (a short and a long leg).
+const SLOWER_ALTERATIONS_DEG: [f64; 3] = [30.0, 60.0, 90.0];
+const SLOWER_HOLDS: [f64; 2] = [1.0, 4.0];
 
 impl<'a> Search<'a> {
     /// The whole search: course alteration first; a lower speed only when
@@ -133,11 +139,11 @@ impl<'a> Search<'a> {
             legs: if to_the_route(self.problem) { 2 } else { 1 },
             rides: manoeuvre::Rides::NONE,
         };
-        let deg = std::f64::consts::PI / 180.0;
+        let deg = RAD_PER_DEG;
         let mut guesses = Vec::new();
         for side in [1.0, -1.0] {
-            for a in [30.0, 60.0, 90.0] {
-                for h in [1.0, 4.0] {
+            for a in SLOWER_ALTERATIONS_DEG {
+                for h in SLOWER_HOLDS {
                     let mut z: Vec<f64> = if steady { vec![0.0] } else { Vec::new() };
                     z.extend([side * a * deg, h]);
                     if layout.legs == 2 {

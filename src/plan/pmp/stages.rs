@@ -5,10 +5,10 @@
 
 use super::manoeuvre::{self, Layout, OFF_COURSE, STEADY_RATE};
 use super::shooting::{self, Outcome};
-use super::to_the_route;
+use super::touch::to_the_route;
 use super::{GRADED_ITERATIONS, MAX_LEGS, RESTARTS, Search, THREADING_TARGETS, better, shaped_by};
 use crate::geo::Vec2;
-use crate::units::wrap_pi;
+use crate::units::{RAD_PER_DEG, wrap_pi};
 
 /// Sampled guesses refined per side (more than one: the sampled landscape
 /// has several basins near the best).
@@ -79,6 +79,9 @@ const ON_THE_ROUTE_M: f64 = 1.0;
 /// A further stage pays where it cuts the path loss below this fraction of
 /// the stage before's (1 % less: less is within the solves' own spread).
 const STAGE_PAYS: f64 = 0.99;
+/// A stage that lessens the largest shortfall by more than this,
+/// normalised, pays off whatever its path loss.
+const STAGE_GAINS: f64 = 1e-6;
 /// The beam: the best of a stage on each side branch into the next.
 const STAGE_BEAM: usize = 2;
 
@@ -86,7 +89,7 @@ impl<'a> Search<'a> {
     /// The first stage's guesses: one leg (out and across and back for
     /// return-to-route) on either side.
     fn first_guesses(&self, layout: Layout, route: bool) -> Vec<Vec<f64>> {
-        let deg = std::f64::consts::PI / 180.0;
+        let deg = RAD_PER_DEG;
         let mut guesses = Vec::new();
         // Already steady on a heading of its own (a manoeuvre picked up on
         // its leg): the leg it is on, trimmed, is a guess too. The
@@ -210,7 +213,7 @@ impl<'a> Search<'a> {
         h1s: &[f64],
         h2s: &[f64],
     ) -> Vec<Vec<f64>> {
-        let deg = std::f64::consts::PI / 180.0;
+        let deg = RAD_PER_DEG;
         let mut guesses = Vec::new();
         if layout.legs != 2 {
             return guesses;
@@ -265,7 +268,7 @@ impl<'a> Search<'a> {
     /// (the plan is the escape and what the rest leave: a long leg there
     /// only leads the later stages away from the escape).
     fn next_guesses(base: &Outcome, long: bool) -> Vec<Vec<f64>> {
-        let deg = std::f64::consts::PI / 180.0;
+        let deg = RAD_PER_DEG;
         let l = base.layout;
         let mut guesses = Vec::new();
         for leg in 0..l.legs - 1 {
@@ -293,7 +296,7 @@ impl<'a> Search<'a> {
                 guesses.push(z);
             }
             // The new leg held long as well (`long`), by an alteration of
-            // 40 deg or less: a fraction of the last hold is short where
+            // [`LONG_LEG_ALTERATION_DEG`] or less: a fraction of the last hold is short where
             // the leg that passes the rest of the targets is long.
             if !long || da.abs() > LONG_LEG_ALTERATION_DEG {
                 continue;
@@ -364,7 +367,8 @@ impl<'a> Search<'a> {
             }
             // Another stage only while it helps: a target still violated, or
             // the new leg paid off by more than 1 %.
-            let improved = before.is_none_or(|(w, l)| b.worst < w - 1e-6 || b.path_loss < STAGE_PAYS * l);
+            let improved =
+                before.is_none_or(|(w, l)| b.worst < w - STAGE_GAINS || b.path_loss < STAGE_PAYS * l);
             if b.worst <= self.tol && !improved && legs > first_legs {
                 break;
             }

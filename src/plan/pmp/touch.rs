@@ -425,6 +425,12 @@ pub fn final_deviation<S: Scalar>(problem: &Problem, points: &[Point<S>]) -> S {
     (last.x.east + (-s.east)) * problem.course.cos() - (last.x.north + (-s.north)) * problem.course.sin()
 }
 
+/// Whether `problem` asks the plan to end on the route, not only on the
+/// course (the one place the search reads the terminal mode).
+pub(super) fn to_the_route(problem: &Problem) -> bool {
+    problem.mode == crate::plan::TerminalMode::ReturnToRoute
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -148,6 +148,17 @@ fn change_for_peak(p: &ShipParams, rs: f64, r1: f64) -> (f64, f64) {
 /// How far under the steady rate of full rudder a turn may start, as a
 /// fraction of it.
 const STEADY_RATE_ROOM: f64 = 1e-3;
+/// The peak's first guess is kept between these shares of its bracket
+/// (lo, r_inf), clear of the ends where the heading change is flat or
+/// without bound.
+const PEAK_GUESS_LOW: f64 = 0.05;
+const PEAK_GUESS_HIGH: f64 = 0.95;
+/// The peak's safeguarded Newton: at most this many steps, done when the
+/// heading change is within the tolerance, rad (the step in the scalar
+/// type after it squares the error), or the bracket narrower, rad/s.
+const PEAK_ITERATIONS: usize = 100;
+const PEAK_TOLERANCE: f64 = 1e-8;
+const PEAK_BRACKET: f64 = 1e-15;
 
 /// The peak rate `r1` of a starboard turn from rate `rs` that changes the
 /// heading by `want`, with the heading change at `r1` and its derivative.
@@ -161,12 +172,12 @@ fn newton_peak(p: &ShipParams, rs: f64, want: f64) -> (f64, f64, f64) {
     // First guess from the small-turn limit, where each arc changes the
     // heading by about T r1^2 / (2 k delta_max).
     let small = (p.gain * m * want.max(0.0) / p.time_constant).sqrt();
-    let mut r1 = small.clamp(lo + 0.05 * (r_inf - lo), lo + 0.95 * (r_inf - lo));
+    let mut r1 = small.clamp(lo + PEAK_GUESS_LOW * (r_inf - lo), lo + PEAK_GUESS_HIGH * (r_inf - lo));
     let (mut h, mut dh) = change_for_peak(p, rs, r1);
-    for _ in 0..100 {
+    for _ in 0..PEAK_ITERATIONS {
         let f = h - want;
         // The Newton step in the scalar type after this squares the error.
-        if f.abs() < 1e-8 {
+        if f.abs() < PEAK_TOLERANCE {
             break;
         }
         if f > 0.0 {
@@ -176,7 +187,7 @@ fn newton_peak(p: &ShipParams, rs: f64, want: f64) -> (f64, f64, f64) {
         }
         let newton = r1 - f / dh;
         r1 = if dh > 0.0 && newton > a && newton < b { newton } else { 0.5 * (a + b) };
-        if b - a < 1e-15 {
+        if b - a < PEAK_BRACKET {
             break;
         }
         (h, dh) = change_for_peak(p, rs, r1);
@@ -220,7 +231,7 @@ pub fn turn<S: Scalar>(p: &ShipParams, rate: S, change: S) -> Turn<S> {
     let (_, h_first) = arc_any(p, m, rs, S::constant(r1));
     let (_, h_second) = arc(p, -m, r1, 0.0);
     let h = h_first + (h_second + (h - h_first.value() - h_second));
-    let peak = S::constant(r1) + (want - h) * (1.0 / dh.max(1e-300));
+    let peak = S::constant(r1) + (want - h) * (1.0 / dh.max(super::numeric::TINY_DIVISOR));
     let (first, _) = arc_any(p, m, rs, peak);
     let (second, _) = arc(p, -m, peak, S::constant(0.0));
     Turn { sign, first, second, peak_rate: r1 * sign }
@@ -260,6 +271,9 @@ fn starboard_arcs(p: &ShipParams) -> [Quadratic; 2] {
 /// the table to keep 1e-9 rad.
 const REST_TABLE_MAX_CHANGE: f64 = 3.0;
 const REST_TABLE_POINTS: usize = 1024;
+/// A table lookup missing the heading change by more than this, rad, takes
+/// a plain Newton step before the one in the scalar type.
+const TABLE_MISS: f64 = 1e-7;
 
 impl RestTurns {
     fn new(p: &ShipParams) -> RestTurns {
@@ -327,7 +341,7 @@ fn from_rest<S: Scalar>(
     };
     let (mut t1, mut t2, mut h, mut q1, mut q2, mut dh) = at(r1);
     // Near the steady rate the table is coarser: a plain step there first.
-    if (want.value() - h).abs() > 1e-7 {
+    if (want.value() - h).abs() > TABLE_MISS {
         r1 += (want.value() - h) / dh;
         (t1, t2, h, q1, q2, dh) = at(r1);
     }
@@ -358,10 +372,10 @@ mod tests {
     }
 
     /// A ship in a steady hard turn whose rate sensor reads a little above
-    /// the model's steady rate (seen in the closed loop: 0.0552100 against
-    /// 0.0551997 rad/s) used to panic in the peak's search; or a ship that
-    /// turns faster than its model. Each turn is finite, and from just
-    /// above the steady rate it still ends near the heading asked.
+    /// the model's steady rate (the rate's rounding), or a ship that turns
+    /// faster than its model, has no peak above its rate for the peak's
+    /// search. Each turn is finite, and from just above the steady rate it
+    /// still ends near the heading asked.
     #[test]
     fn turns_from_beyond_the_steady_rate_are_planned() {
         let p = ShipParams::DEFAULT;

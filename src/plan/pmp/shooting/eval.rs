@@ -2,7 +2,7 @@
 //! binding with their exact gradients, and the merit the line search reads.
 
 use super::super::manoeuvre::{Point, flight};
-use super::super::to_the_route;
+use super::super::touch::to_the_route;
 use super::super::touch::{PROMINENCE, Touch, final_deviation, path_loss, touch_points, touch_rho};
 use super::Spec;
 use crate::model::sensitivity::Dual;
@@ -45,6 +45,9 @@ const WATCH: f64 = 0.35;
 pub(super) const ACTIVE: f64 = 1e-5;
 /// Weight of the shortfall variable against path loss (per Ds of path loss).
 const SHORTFALL_WEIGHT: f64 = 1e3;
+/// A touch whose gradient is under this in every unknown is moved by none
+/// (normalised clearance per unit of an unknown).
+const UNMOVED: f64 = 1e-12;
 
 impl Spec<'_> {
     /// Flies `z` in Dual numbers: objective, watched constraints and their
@@ -126,7 +129,7 @@ impl Spec<'_> {
                 if self.shortfall_first {
                     g[nl] = self.slack(t.target, 1.0);
                 }
-                if g.iter().all(|x| x.abs() < 1e-12) {
+                if g.iter().all(|x| x.abs() < UNMOVED) {
                     continue;
                 }
                 cons.push(Constraint { key: Key::Touch(t.target, *key), c, grad: g, equality: false });
@@ -195,8 +198,4 @@ fn value_point<const N: usize>(p: &Point<Dual<N>>) -> Point<f64> {
         t: p.t.v,
         x: crate::model::StateOf { east: p.x.east.v, north: p.x.north.v, psi: p.x.psi.v, r: p.x.r.v },
     }
-}
-
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

@@ -6,6 +6,31 @@ use super::eval::{ACTIVE, Constraint, Eval, Key};
 use super::{STATIONARY, Spec};
 use nalgebra::{DMatrix, DVector};
 
+/// Sum of violations, normalised (1 mm at Ds = 1 km), under which every
+/// constraint of a KKT point holds.
+const KKT_VIOLATION: f64 = 1e-6;
+/// The SVD's convergence, in machine epsilons (nalgebra's own tolerance:
+/// at one epsilon its factors can be off by 2 % on a rank-deficient
+/// matrix), and its iteration bound (without one it need not end on a
+/// non-finite entry).
+const SVD_EPS_FACTOR: f64 = 5.0;
+const SVD_MAX_ITERATIONS: usize = 500;
+/// Singular values under this share of the largest are taken as zero: the
+/// least-norm split of dependent touches.
+const SVD_RANK_CUTOFF: f64 = 1e-10;
+/// The normal equations' Cholesky factor is used where its diagonal's
+/// smallest entry is over this share of its largest (columns far from
+/// dependent); otherwise the SVD.
+const CHOLESKY_CONDITIONED: f64 = 1e-4;
+/// A column whose gain in the fit is under this (relative to `1 + |g|`)
+/// does not enter: rounding, not a better fit.
+const NNLS_GAIN: f64 = 1e-12;
+/// Times each column may enter, bounding Lawson and Hanson's loop
+/// against cycling.
+const NNLS_ENTRIES: usize = 3;
+/// A constrained jump at or under this is zero and leaves the passive set.
+const NNLS_ZERO: f64 = 1e-14;
+
 impl Spec<'_> {
     /// The KKT check (`kkt_check`) of `z`, a plan not solved as a whole
     /// (joined from two solves): the multipliers of the touches that bind
@@ -69,7 +94,7 @@ pub(super) fn checked(e: &Eval, working: &[Key]) -> (Vec<(Touch, f64)>, f64, boo
             _ => None,
         })
         .collect();
-    (touches, residual, e.violation < 1e-6 && residual <= STATIONARY)
+    (touches, residual, e.violation < KKT_VIOLATION && residual <= STATIONARY)
 }
 
 /// `min |A x - g|` with `x_i >= 0` where not `free[i]` (Lawson and Hanson's
@@ -88,10 +113,12 @@ fn nnls(a: &DMatrix<f64>, g: &DVector<f64>, free: &[bool]) -> DVector<f64> {
         // (Bounded: an SVD without a limit need not end on a non-finite
         // entry. At nalgebra's own tolerance: at f64::EPSILON its
         // factors can be off by 2 % on a rank-deficient matrix.)
-        let Some(svd) = a.select_columns(&idx).try_svd(true, true, 5.0 * f64::EPSILON, 500) else {
+        let Some(svd) =
+            a.select_columns(&idx).try_svd(true, true, SVD_EPS_FACTOR * f64::EPSILON, SVD_MAX_ITERATIONS)
+        else {
             return out;
         };
-        let eps = 1e-10 * svd.singular_values.max();
+        let eps = SVD_RANK_CUTOFF * svd.singular_values.max();
         if let Ok(x) = svd.solve(g, eps) {
             for (k, &i) in idx.iter().enumerate() {
                 out[i] = x[k];
@@ -104,7 +131,7 @@ fn nnls(a: &DMatrix<f64>, g: &DVector<f64>, free: &[bool]) -> DVector<f64> {
     // are far from dependent, the cheap common case.
     let conditioned = |c: &nalgebra::Cholesky<f64, nalgebra::Dyn>| {
         let d = c.l_dirty().diagonal();
-        d.min() > 1e-4 * d.max()
+        d.min() > CHOLESKY_CONDITIONED * d.max()
     };
     let all = match (a.transpose() * a).cholesky().filter(conditioned) {
         Some(c) => c.solve(&(a.transpose() * g)),
@@ -115,9 +142,9 @@ fn nnls(a: &DMatrix<f64>, g: &DVector<f64>, free: &[bool]) -> DVector<f64> {
     }
     let mut passive = free.to_vec();
     let mut x = solve_on(&passive);
-    let tol = 1e-12 * (1.0 + g.norm());
+    let tol = NNLS_GAIN * (1.0 + g.norm());
     // Each column enters at most a few times; bounded against cycling.
-    for _ in 0..3 * m + 3 {
+    for _ in 0..NNLS_ENTRIES * m + NNLS_ENTRIES {
         let w = a.transpose() * (g - a * &x);
         let Some(j) = (0..m).filter(|&j| !passive[j] && w[j] > tol).max_by(|&i, &j| w[i].total_cmp(&w[j]))
         else {
@@ -135,7 +162,7 @@ fn nnls(a: &DMatrix<f64>, g: &DVector<f64>, free: &[bool]) -> DVector<f64> {
             let alpha = bad.iter().map(|&i| x[i] / (x[i] - z[i])).fold(1.0, f64::min);
             x += (z - &x) * alpha;
             for i in 0..m {
-                if passive[i] && !free[i] && x[i] <= 1e-14 {
+                if passive[i] && !free[i] && x[i] <= NNLS_ZERO {
                     passive[i] = false;
                     x[i] = 0.0;
                 }

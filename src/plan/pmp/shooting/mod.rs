@@ -31,6 +31,12 @@ pub const MAX_UNKNOWNS: usize = 15;
 /// Most unknowns the sensitivities carry: a lattice path read as legs
 /// may have more than the search builds ([`super::SEED_LEGS`]).
 pub const MAX_SEED_UNKNOWNS: usize = 21;
+/// Newton iterations of a solve unless asked otherwise: a hard solve from
+/// a guess in its basin converges in a few tens.
+pub const SOLVE_ITERATIONS: usize = 40;
+/// The elastic form's shortfall variable is at most this, normalised (ten
+/// times Ds): beyond any shortfall a plan can have.
+const MAX_SHORTFALL: f64 = 10.0;
 
 /// Calls `$self.$f::<N>(args)` with N the fewest derivatives that carry
 /// the layout's unknowns.
@@ -209,7 +215,7 @@ impl<'a> Spec<'a> {
             held: Vec::new(),
             margin: 0.0,
             start: Vec::new(),
-            max_iterations: 40,
+            max_iterations: SOLVE_ITERATIONS,
             give_up: None,
             restarts: 0,
             required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
@@ -223,7 +229,7 @@ impl<'a> Spec<'a> {
 
     fn bounds(&self, i: usize) -> (f64, f64) {
         if i >= self.layout.len() {
-            (0.0, 10.0)
+            (0.0, MAX_SHORTFALL)
         } else if self.layout.is_hold(i) {
             (0.0, MAX_HOLD)
         } else {

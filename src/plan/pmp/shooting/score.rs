@@ -2,7 +2,7 @@
 //! route miss, as the search or as the plan's rows fly it.
 
 use super::super::manoeuvre::{Point, flight, flight_in};
-use super::super::to_the_route;
+use super::super::touch::to_the_route;
 use super::super::touch::{final_deviation, path_loss, touches};
 use super::{Scored, Spec, others_short};
 

@@ -2,8 +2,9 @@
 //! the KKT system, a damped BFGS curvature, a trust region and a line
 //! search on an exact-penalty merit.
 
-use super::super::to_the_route;
-use super::eval::{ACTIVE, Constraint, Eval, Key, dot};
+use super::super::numeric::{TINY_DIVISOR, dot};
+use super::super::touch::to_the_route;
+use super::eval::{ACTIVE, Constraint, Eval, Key};
 use super::kkt::{checked, kkt_check, lagrangian_gradient};
 use super::{MAX_SEED_UNKNOWNS, Outcome, SETTING_BAND, STATIONARY, Spec, Stop, others_short};
 use nalgebra::{DMatrix, DVector};
@@ -20,6 +21,41 @@ const LINE_SEARCH_HALVINGS: usize = 12;
 /// near a kink of the merit the slope promises more than any step gives).
 const ARMIJO: f64 = 1e-4;
 const SHORT_STEP: f64 = 1e-2;
+/// Changes of the working set per row it may hold (unknowns and two
+/// more) before a step is taken as it stands: a degenerate set cannot cycle.
+const WORKING_SET_CHANGES: usize = 4;
+/// An inequality's multiplier below minus this leaves the working set:
+/// beneath it is the KKT solve's rounding.
+const NEGATIVE_MULTIPLIER: f64 = 1e-12;
+/// A linearised constraint below minus this after the step (normalised)
+/// enters the working set: beneath it is rounding.
+const VIOLATED_LINEARISATION: f64 = 1e-9;
+/// The exact-penalty merit's first weight (per Ds of path loss per unit
+/// of violation), and the factor over the largest multiplier it is raised
+/// to: an exact penalty needs a weight above every multiplier.
+const MERIT_WEIGHT: f64 = 10.0;
+const MERIT_OVER_MULTIPLIERS: f64 = 2.0;
+/// A step whose largest move is under this (rad or hold units) from a point
+/// whose violations sum under the second (normalised) has converged.
+const CONVERGED_STEP: f64 = 1e-7;
+const CONVERGED_VIOLATION: f64 = 1e-7;
+/// The KKT system's diagonal on the constraints' rows: small enough not to
+/// move an independent step, large enough to solve dependent touches.
+const DEPENDENT_ROWS: f64 = 1e-10;
+/// Where the KKT system has no finite solution: this share of the
+/// gradient downhill, a small step the line search can shorten.
+const FALLBACK_STEP: f64 = 0.1;
+/// Powell's damping: where `s'y` falls under this share of `s'Bs`, `y` is
+/// blended toward `Bs` with weight `theta = 0.8 s'Bs / (s'Bs - s'y)`, so
+/// that `s'y` is 0.2 of `s'Bs` and the update stays positive definite.
+const POWELL_THRESHOLD: f64 = 0.2;
+const POWELL_THETA: f64 = 0.8;
+/// Curvatures (`s'Bs`, `s'y`) under this skip the update: it would divide
+/// by rounding.
+const CURVATURE_FLOOR: f64 = 1e-16;
+/// Least diagonal entry of the quasi-Newton matrix, so that no direction
+/// loses all curvature.
+const DIAGONAL_FLOOR: f64 = 1e-8;
 
 /// The working set at `ev` and the QP step with its multipliers: starting
 /// from what binds now, what bound before (`working`) and what is
@@ -41,11 +77,11 @@ fn active_set_step(
     loop {
         let (p, lam) = kkt_step(b, &ev.grad, &ev.cons, &w);
         changes += 1;
-        if changes > 4 * (n + 2) {
+        if changes > WORKING_SET_CHANGES * (n + 2) {
             return (w, p, lam);
         }
         if let Some((k, _)) = (w.iter().zip(&lam).enumerate())
-            .filter(|(_, (ci, l))| !ev.cons[**ci].equality && **l < -1e-12)
+            .filter(|(_, (ci, l))| !ev.cons[**ci].equality && **l < -NEGATIVE_MULTIPLIER)
             .min_by(|a, b| a.1.1.total_cmp(b.1.1))
         {
             w.remove(k);
@@ -54,7 +90,7 @@ fn active_set_step(
         let worst = (ev.cons.iter().enumerate())
             .filter(|(i, _)| !w.contains(i))
             .map(|(i, c)| (i, c.c + dot(&c.grad, &p)))
-            .filter(|&(_, v)| v < -1e-9)
+            .filter(|&(_, v)| v < -VIOLATED_LINEARISATION)
             .min_by(|a, b| a.1.total_cmp(&b.1));
         match worst {
             Some((i, _)) if w.len() < n + 2 => w.push(i),
@@ -78,7 +114,7 @@ impl Spec<'_> {
             self.eval(&z)
         };
         let mut b = DMatrix::<f64>::identity(n, n);
-        let mut mu: f64 = 10.0;
+        let mut mu: f64 = MERIT_WEIGHT;
         let mut working: Vec<Key> = Vec::new();
         let mut iterations = 0;
         // Nothing to choose: the structure alone fixes the path.
@@ -95,7 +131,7 @@ impl Spec<'_> {
             working = w.iter().map(|&i| ev.cons[i].key).collect();
             let lambdas: Vec<(Key, f64)> = w.iter().zip(&lam).map(|(&i, &l)| (ev.cons[i].key, l)).collect();
             let step = p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            if step < 1e-7 && ev.violation < 1e-7 {
+            if step < CONVERGED_STEP && ev.violation < CONVERGED_VIOLATION {
                 stop = Stop::Converged;
                 break;
             }
@@ -103,7 +139,7 @@ impl Spec<'_> {
                 stop = Stop::GaveUp;
                 break;
             }
-            mu = mu.max(2.0 * lam.iter().fold(0.0f64, |m, l| m.max(l.abs())));
+            mu = mu.max(MERIT_OVER_MULTIPLIERS * lam.iter().fold(0.0f64, |m, l| m.max(l.abs())));
             let accepted = self.line_search(&z, &p, &ev, mu);
             if accepted.is_none() && restarts > 0 && kkt_check(&ev, &working).1 > STATIONARY {
                 // (The iteration is spent on it: the cap counts steps tried.)
@@ -133,7 +169,7 @@ impl Spec<'_> {
     /// `mu`) that decreases it enough; None where none does.
     fn line_search(&self, z: &[f64], p: &[f64], ev: &Eval, mu: f64) -> Option<(Vec<f64>, Eval)> {
         // Trust region: no unknown moves by more than TRUST_STEP per step.
-        let scale = p.iter().fold(1.0f64, |s, x| s.min(TRUST_STEP / x.abs().max(1e-300)));
+        let scale = p.iter().fold(1.0f64, |s, x| s.min(TRUST_STEP / x.abs().max(TINY_DIVISOR)));
         let merit0 = ev.f + mu * ev.violation;
         let slope = dot(&ev.grad, p) - mu * ev.violation;
         let mut alpha = scale.min(1.0);
@@ -174,9 +210,10 @@ impl Spec<'_> {
                 0.0
             },
             // A boundary arc's law in the search's longer pieces may end a
-            // long plan far from where its rows do (a ride at half speed:
-            // 23 m off the route there, 255 m in the rows): the terminal
-            // condition is measured as the rows fly.
+            // long plan far from where its rows do (the law's rudder held
+            // longer drifts: tens of metres in the search, hundreds in the rows at
+            // a low speed): the terminal condition is measured as the rows
+            // fly.
             route_miss: if self.layout.rides.is_empty() || !to_the_route(self.problem) {
                 ev.route_miss
             } else {
@@ -212,13 +249,13 @@ fn kkt_step(b: &DMatrix<f64>, g: &[f64], cons: &[Constraint], w: &[usize]) -> (V
         }
         rhs[n + r] = -cons[ci].c;
         // A tiny regularisation keeps dependent touches solvable.
-        k[(n + r, n + r)] = -1e-10;
+        k[(n + r, n + r)] = -DEPENDENT_ROWS;
     }
     match k.lu().solve(&rhs) {
         Some(x) if x.iter().all(|v| v.is_finite()) => {
             (x.rows(0, n).iter().copied().collect(), x.rows(n, m).iter().copied().collect())
         }
-        _ => (g.iter().map(|x| -x * 0.1).collect(), vec![0.0; m]),
+        _ => (g.iter().map(|x| -x * FALLBACK_STEP).collect(), vec![0.0; m]),
     }
 }
 
@@ -229,21 +266,21 @@ fn bfgs_update(b: &mut DMatrix<f64>, s: &[f64], y: &[f64]) {
     let mut yv = DVector::from_column_slice(y);
     let bs = &*b * &sv;
     let sbs = sv.dot(&bs);
-    if sbs <= 1e-16 {
+    if sbs <= CURVATURE_FLOOR {
         return;
     }
     let sy = sv.dot(&yv);
-    if sy < 0.2 * sbs {
-        let theta = 0.8 * sbs / (sbs - sy);
+    if sy < POWELL_THRESHOLD * sbs {
+        let theta = POWELL_THETA * sbs / (sbs - sy);
         yv = &yv * theta + &bs * (1.0 - theta);
     }
     let sy = sv.dot(&yv);
-    if sy <= 1e-16 {
+    if sy <= CURVATURE_FLOOR {
         return;
     }
     let upd = -(&bs * bs.transpose()) / sbs + (&yv * yv.transpose()) / sy;
     *b += upd;
     for i in 0..n {
-        b[(i, i)] = b[(i, i)].max(1e-8);
+        b[(i, i)] = b[(i, i)].max(DIAGONAL_FLOOR);
     }
 }
