@@ -1,6 +1,5 @@
 //! The shape `plan/pmp` keeps (issue 37): no file over 600 lines, no
-//! function over 80, no comment that justifies code by a seeded case, and
-//! no phase that calls back into a phase that runs before it.
+//! function over 80, no comment that justifies code by a seeded case.
 //!
 //! Functions are measured from the line of their `fn` to the line of their
 //! closing brace, on the source with comments, strings and character
