@@ -15,6 +15,8 @@ pub enum Diagnostics {
     Pmp(Box<super::pmp::report::Diagnostics>),
     /// dp's, as keys and values.
     Dp(Map<String, Value>),
+    /// The penalty-function planner's, typed.
+    Penalty(super::penalty::Report),
 }
 
 impl Diagnostics {
@@ -28,6 +30,10 @@ impl Diagnostics {
                 _ => Map::new(),
             },
             Diagnostics::Dp(map) => map.clone(),
+            Diagnostics::Penalty(r) => match serde_json::to_value(r) {
+                Ok(Value::Object(map)) => map,
+                _ => Map::new(),
+            },
         }
     }
 
@@ -39,7 +45,7 @@ impl Diagnostics {
                 map.insert(key.into(), value);
             }
             Diagnostics::None => *self = Diagnostics::Dp(Map::from_iter([(key.to_string(), value)])),
-            Diagnostics::Pmp(_) => {}
+            Diagnostics::Pmp(_) | Diagnostics::Penalty(_) => {}
         }
     }
 }

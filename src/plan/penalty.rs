@@ -19,6 +19,7 @@
 //! contact structure to guess, so any number of targets costs the same per
 //! iteration.
 
+use super::diagnostics::Diagnostics;
 use super::{Deadline, Method, Plan, Planner, Problem, TerminalMode, finish};
 use crate::geo::Vec2;
 use crate::model::{RudderArc, ShipState, rk4_step};
@@ -148,13 +149,20 @@ impl Planner for Penalty {
     }
 }
 
-/// What the descent did, for the plan's diagnostics.
-#[derive(Debug, Clone, Copy, Default)]
-struct Report {
-    steps: usize,
-    rounds: usize,
-    penalty: f64,
-    cost: f64,
+/// What the descent did: the plan's diagnostics.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Report {
+    /// L-BFGS steps taken, in all rounds.
+    pub steps: usize,
+    /// Rounds of growing penalty run.
+    pub rounds: usize,
+    /// The last round's penalty weight rho.
+    pub penalty: f64,
+    /// The penalised cost at the end, metres.
+    #[serde(rename = "penalised_cost_m")]
+    pub cost: f64,
+    /// The schedule's horizon, seconds.
+    pub horizon_s: f64,
 }
 
 impl Penalty {
@@ -181,13 +189,8 @@ impl Penalty {
         if settle > 0.0 {
             arcs.push(RudderArc { rudder: 0.0, duration: settle });
         }
-        let mut diagnostics = serde_json::Map::new();
-        diagnostics.insert("steps".into(), report.steps.into());
-        diagnostics.insert("rounds".into(), report.rounds.into());
-        diagnostics.insert("penalty".into(), report.penalty.into());
-        diagnostics.insert("penalised_cost_m".into(), report.cost.into());
-        diagnostics.insert("horizon_s".into(), (cost.pieces as f64 * cost.piece_s).into());
-        finish(problem, Method::Penalty, problem.speed, &arcs, diagnostics)
+        let report = Report { horizon_s: cost.pieces as f64 * cost.piece_s, ..report };
+        finish(problem, Method::Penalty, problem.speed, &arcs, Diagnostics::Penalty(report))
     }
 }
 
