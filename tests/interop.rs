@@ -36,7 +36,7 @@ fn scratch(name: &str) -> PathBuf {
 fn replay_j2(edits: &[(&str, &str)], dir: &Path) -> Vec<String> {
     let config = dir.join("pontus.toml");
     let mut text = std::fs::read_to_string(Path::new(ROOT).join("config/pontus.toml")).unwrap();
-    for (from, to) in [("planner = \"monitor\"", "planner = \"pmp\"")].iter().chain(edits) {
+    for (from, to) in [("planner = \"hold\"", "planner = \"pmp\"")].iter().chain(edits) {
         assert!(text.contains(from), "the shipped config has no {from:?}");
         text = text.replace(from, to);
     }
@@ -108,16 +108,29 @@ fn signal_k_and_pynmea2_read_a_replay_of_j2() {
         cmd.arg(Path::new(ROOT).join("tests/tools/pynmea2-parse.py"));
         summary(cmd, &lines)
     };
-    assert_eq!(py["kinds"]["APB"]["refused"].as_u64(), Some(0), "{}", py["kinds"]["APB"]);
+    // Every steering, text and alarm line, each field as pynmea2 types it
+    // (ALR through pynmea2's extension point: pynmea2 has no ALR type).
+    assert_eq!(py["declared_here"], serde_json::json!(["ALR"]));
+    for kind in ["APB", "RMB", "XTE", "HSC", "TXT", "ALR"] {
+        let sent = lines.iter().filter(|l| l.get(3..7) == Some(&format!("{kind},"))).count() as u64;
+        let k = &py["kinds"][kind];
+        assert!(sent > 0, "no {kind} in the replay");
+        assert_eq!((k["parsed"].as_u64(), k["refused"].as_u64()), (Some(sent), Some(0)), "{kind}: {k}");
+    }
     assert_eq!(py["kinds"]["APB"]["parsed"].as_u64(), Some(apb_lines));
+    for a in py["alr"].as_array().unwrap() {
+        assert!(a["condition"] == "A" || a["condition"] == "V", "{a}");
+        assert!(a["ack"] == "A" || a["ack"] == "V", "{a}");
+        assert!(a["alarm"].as_u64().is_some_and(|n| n < 1000) && a["time"].is_string(), "{a}");
+    }
     let first = &py["apb"][0];
     assert_eq!((first["status"].as_str(), first["reference"].as_str()), (Some("A"), Some("T")), "{first}");
     let py_heading: f64 = first["heading"].as_str().unwrap().parse().unwrap();
     assert!((py_heading.to_radians() - apb[0]).abs() < 1e-3, "{py_heading} vs {}", apb[0]);
 
-    // ALR per alarm: on change, then every 30 s of the log's time (the
-    // replay's cycles are 1 s: at most one ALR of an alarm in 30 cycles
-    // unless it changed in between).
+    // ALR per alarm: on change, then every 30 s of the log's time while
+    // active (the replay's cycles are 1 s: one ALR of an alarm in 30 cycles
+    // unless it changed in between, and the next 30 or 31 cycles on).
     let mut per_alarm: BTreeMap<String, Vec<(usize, String)>> = BTreeMap::new();
     let mut cycle = 0usize;
     for l in &lines {
@@ -131,13 +144,14 @@ fn signal_k_and_pynmea2_read_a_replay_of_j2() {
     }
     assert!(!per_alarm.is_empty());
     for (n, sent) in &per_alarm {
+        let (last, state) = sent.last().unwrap();
+        assert!(!state.starts_with('A') || cycle - last <= 31, "active alarm {n} silent at the end: {sent:?}");
+    }
+    for (n, sent) in &per_alarm {
         for w in sent.windows(2) {
             let changed = w[0].1 != w[1].1;
-            assert!(
-                changed || w[1].0 - w[0].0 >= 30,
-                "alarm {n} repeated after {} cycles: {sent:?}",
-                w[1].0 - w[0].0
-            );
+            let gap = w[1].0 - w[0].0;
+            assert!(changed || (30..=31).contains(&gap), "alarm {n} repeated after {gap} cycles: {sent:?}");
         }
     }
     let alr = lines.iter().filter(|l| l.starts_with("$IIALR")).count();
