@@ -233,6 +233,7 @@ fn nm(m: f64) -> f64 {
 }
 
 pub mod alerts;
+pub mod identity;
 pub mod signalk;
 pub mod track;
 
@@ -248,6 +249,8 @@ struct AlarmState {
     /// UTC of the last change of condition.
     changed: f64,
     text: String,
+    /// ALF's description of it ([`Condition::brief`]).
+    brief: String,
     /// A cleared alarm is sent once as not exceeded, then forgotten.
     announce_clear: bool,
     /// The target the alarm is about (its ALF instance).
@@ -283,7 +286,11 @@ impl AlarmState {
 pub struct Condition {
     pub alarm: u16,
     pub target: Option<u32>,
+    /// ALR's text (at most [`alr::MAX_TEXT_LEN`](crate::nmea::alr::MAX_TEXT_LEN)).
     pub text: String,
+    /// ALF's shorter description: the text where it fits, else what tells
+    /// the target apart ([`identity::Identity::brief`]).
+    pub brief: String,
 }
 
 /// An alarm that changed this cycle, for the log.
@@ -392,6 +399,7 @@ impl Alarms {
                 transferred: false,
                 changed: utc,
                 text: String::new(),
+                brief: String::new(),
                 announce_clear: false,
                 target: c.target,
                 revision: 0,
@@ -408,6 +416,7 @@ impl Alarms {
             }
             a.target = c.target;
             a.text.clone_from(&c.text);
+            a.brief.clone_from(&c.brief);
         }
         let (mut alr, mut alf) = (Vec::new(), Vec::new());
         for (n, a) in self.book.iter_mut() {
@@ -434,7 +443,7 @@ impl Alarms {
                     utc_time(a.changed),
                     a.revision.max(1),
                     self.sequence,
-                    &a.text,
+                    &a.brief,
                 ));
             }
             if !a.active {
@@ -737,24 +746,18 @@ impl Orders {
         }
         for t in s.world.targets.iter().filter(|t| is_threat(t, &self.limits)) {
             let n = self.alarms.target_number(t.key);
-            let text = match t.cpa {
-                Some(c) if c.tcpa >= 0.0 => {
-                    format!("{} CPA {:.2}NM TCPA {:.1}MIN", target_words(t), nm(c.distance), c.tcpa / 60.0)
-                }
-                _ => format!("{} INSIDE SAFE DISTANCE {:.2}NM", target_words(t), nm(t.range())),
+            let rest = match t.cpa {
+                Some(c) if c.tcpa >= 0.0 => format!("CPA {:.2}NM TCPA {:.1}MIN", nm(c.distance), c.tcpa / 60.0),
+                _ => format!("INSIDE SAFE DISTANCE {:.2}NM", nm(t.range())),
             };
-            v.push(Condition { alarm: n, target: Some(t.id), text });
+            v.push(target_condition(n, t, &rest));
         }
         // A target alarmed on that cannot be judged now (no CPA: own ship's
         // motion or the target's vector stale or invalid) keeps its alarm:
         // the threat is unknown, not gone.
         for t in s.world.targets.iter().filter(|t| t.cpa.is_none() && !is_threat(t, &self.limits)) {
             if let Some(n) = self.alarms.active_target(t.key) {
-                v.push(Condition {
-                    alarm: n,
-                    target: Some(t.id),
-                    text: format!("TGT {} CPA UNKNOWN: DATA STALE", t.id),
-                });
+                v.push(target_condition(n, t, "CPA UNKNOWN: DATA STALE"));
             }
         }
         v.sort_by_key(|c| c.alarm);
@@ -774,7 +777,7 @@ impl Orders {
         });
         let Some(f) = s.plan else {
             return match worst {
-                Some(t) => format!("NO PLAN; {}", threat_words(t)),
+                Some(t) => threat_words("NO PLAN; ", t),
                 None => "NO PLAN".to_string(),
             };
         };
@@ -797,7 +800,7 @@ impl Orders {
         }
         let hold = course3(f.reference_course);
         match worst {
-            Some(t) => format!("HOLD {hold}; {}", threat_words(t)),
+            Some(t) => threat_words(&format!("HOLD {hold}; "), t),
             None => {
                 let n = s.world.targets.len();
                 format!("CLEAR; HOLD {hold}; {n} TGT{}", if n == 1 { "" } else { "S" })
@@ -823,21 +826,18 @@ fn speed_named(mut text: String, s: &Situation) -> String {
 
 /// A condition with no target.
 fn plain(alarm: u16, text: String) -> Condition {
-    Condition { alarm, target: None, text }
+    Condition { alarm, target: None, brief: text.clone(), text }
 }
 
-/// The longest target name put in a text (AIS names are 20 characters).
-const MAX_NAME_IN_TEXT: usize = 12;
-
-/// A target as a watch officer names it: `TGT 7`, with its name where one
-/// is known (reserved characters are replaced when written).
-pub fn target_words(t: &TargetView) -> String {
-    match t.name.as_deref().map(str::trim).filter(|n| !n.is_empty()) {
-        Some(name) => {
-            let name: String = name.chars().filter(char::is_ascii).take(MAX_NAME_IN_TEXT).collect();
-            format!("TGT {} {}", t.id, name.trim_end())
-        }
-        None => format!("TGT {}", t.id),
+/// A target's condition: the target named ([`identity`]) before `rest`,
+/// within ALR's and ALF's lengths.
+fn target_condition(alarm: u16, t: &TargetView, rest: &str) -> Condition {
+    let id = identity::Identity::of(t);
+    Condition {
+        alarm,
+        target: Some(t.id),
+        text: id.with(rest, crate::nmea::alr::MAX_TEXT_LEN),
+        brief: id.brief(rest, crate::nmea::alf::MAX_DESCRIPTION_LEN),
     }
 }
 
@@ -858,13 +858,14 @@ fn plan_offset(plan: &Plan, elapsed: f64) -> crate::geo::Vec2 {
     plan.rows.get(i).or(plan.rows.last()).map_or(crate::geo::Vec2::ZERO, |r| r.state.pos)
 }
 
-fn threat_words(t: &TargetView) -> String {
-    match t.cpa {
-        Some(c) if c.tcpa >= 0.0 => {
-            format!("{} CPA {:.2}NM IN {:.0}MIN", target_words(t), nm(c.distance), (c.tcpa / 60.0).ceil())
-        }
-        _ => format!("{} AT {:.2}NM", target_words(t), nm(t.range())),
-    }
+/// The advisory's `prefix` and the worst target in TXT's length.
+fn threat_words(prefix: &str, t: &TargetView) -> String {
+    let rest = match t.cpa {
+        Some(c) if c.tcpa >= 0.0 => format!("CPA {:.2}NM IN {:.0}MIN", nm(c.distance), (c.tcpa / 60.0).ceil()),
+        _ => format!("AT {:.2}NM", nm(t.range())),
+    };
+    let room = crate::nmea::txt::MAX_TEXT_LEN.saturating_sub(prefix.len());
+    format!("{prefix}{}", identity::Identity::of(t).with(&rest, room))
 }
 
 /// The plan detail of the plan in force, times counted from now.

@@ -136,16 +136,21 @@ pub struct Stats {
 }
 
 /// A new manoeuvre in a watch officer's words: `ALTER 035 STBD for TGT 1
-/// CPA 0.4NM` (the target the plan passes closest, at that distance).
-pub fn manoeuvre_words(plan: &Plan, reference: f64) -> String {
+/// CPA 0.4NM` (the target the plan passes closest, at that distance), the
+/// target named as the alarms name it among `targets` (`TGT 3 / MMSI
+/// 230123456 "NORDIC STAR"` where AIS gives them).
+pub fn manoeuvre_words(plan: &Plan, reference: f64, targets: &[crate::state::TargetView]) -> String {
     let alt = crate::orders::alteration(plan, reference);
     let side = if alt >= 0.0 { "STBD" } else { "PORT" };
     let deg = crate::units::Degrees::from_radians(alt.abs()).0.round();
     let closest = plan.passings.iter().min_by(|a, b| a.min_distance.total_cmp(&b.min_distance));
     match closest {
         Some(p) => format!(
-            "ALTER {deg:03.0} {side} for TGT {} CPA {:.1}NM",
-            p.target_id,
+            "ALTER {deg:03.0} {side} for {} CPA {:.1}NM",
+            targets
+                .iter()
+                .find(|t| t.id == p.target_id)
+                .map_or_else(|| format!("TGT {}", p.target_id), |t| crate::orders::identity::Identity::of(t).full()),
             crate::units::NauticalMiles::from_metres(p.min_distance).0
         ),
         None => format!("ALTER {deg:03.0} {side}"),
@@ -507,7 +512,9 @@ impl Gateway {
             .steering
             .in_force(t0)
             .is_some_and(|f| f.plan.is_manoeuvre() && f.elapsed < f.plan.return_time);
-        let words = (!was_manoeuvring && plan.is_manoeuvre()).then(|| manoeuvre_words(&plan, reference));
+        // The snapshot only for a new manoeuvre: the targets' names.
+        let words = (!was_manoeuvring && plan.is_manoeuvre())
+            .then(|| manoeuvre_words(&plan, reference, &self.tracker.snapshot(t0).targets));
         if self.steering.accept(plan, t0, reference) {
             self.stats.plans += 1;
             if let Some(w) = words {

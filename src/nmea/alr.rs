@@ -31,6 +31,10 @@ impl AlarmCondition {
     }
 }
 
+/// The longest description that fits on one line whatever the time field
+/// holds (`hhmmss.sss` at most as written).
+pub const MAX_TEXT_LEN: usize = MAX_SENTENCE_LEN - "$IIALR,hhmmss.sss,xxx,A,A,".len() - "*hh\r\n".len();
+
 /// `$--ALR,hhmmss.ss,xxx,A,A,c--c*hh`
 ///
 /// ```text
