@@ -11,7 +11,8 @@
 //! Raymarine or B&G pilot in track mode follows.
 
 use super::fields::{FieldCursor, FieldWriter};
-use super::xte::{ModeIndicator, SteerDirection};
+use super::FaaMode;
+use super::xte::SteerDirection;
 use super::{DecodeError, DecodeOptions, EncodeError, Validity};
 use crate::units::{Degrees, NauticalMiles};
 
@@ -75,7 +76,7 @@ fn reference(c: u8) -> Option<bool> {
 /// 12 reference                T or M
 /// 13 heading to steer to the destination        degrees
 /// 14 reference                T or M
-/// 15 mode indicator           A D E M S N (NMEA 2.3; absent before)
+/// 15 mode indicator           FAA mode (NMEA 2.3; absent before)
 /// ```
 /// Written with 15 fields, one decimal for angles, two for nautical miles.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -90,7 +91,7 @@ pub struct Apb {
     pub destination: String,
     pub bearing_to_destination: Option<Bearing>,
     pub heading_to_steer: Option<Bearing>,
-    pub mode: Option<ModeIndicator>,
+    pub mode: Option<FaaMode>,
 }
 
 fn flag(c: u8) -> Option<bool> {
@@ -114,7 +115,7 @@ impl Apb {
         let destination = c.text("destination waypoint")?.unwrap_or_default();
         let bearing_to_destination = Bearing::decode(c, "bearing to destination")?;
         let heading_to_steer = Bearing::decode(c, "heading to steer")?;
-        let mode = c.letter("mode indicator", ModeIndicator::from_letter, "A, D, E, M, S or N")?;
+        let mode = c.letter("mode indicator", FaaMode::from_letter, FaaMode::EXPECTED)?;
         Ok(Apb {
             status,
             cycle_lock,
@@ -143,7 +144,7 @@ impl Apb {
         w.text("destination waypoint", Some(&self.destination), MAX_WAYPOINT_ID)?;
         Bearing::encode(self.bearing_to_destination, w, "bearing to destination")?;
         Bearing::encode(self.heading_to_steer, w, "heading to steer")?;
-        w.letter(self.mode.map(ModeIndicator::letter));
+        w.letter(self.mode.map(FaaMode::letter));
         Ok(())
     }
 }

@@ -1,5 +1,6 @@
 //! The FAA mode indicator (NMEA 2.3 and later) that RMC, GLL and VTG carry
-//! as their last field: how the position or velocity was obtained. `N`
+//! as their last field, and APB, RMB and XTE after them: how the position
+//! or velocity (and so the cross-track error) was obtained. `N`
 //! says the data are not valid whatever the status field says; a receiver
 //! that sends `A` in the status and `N` here has no fix.
 

@@ -96,7 +96,7 @@ pub use txt::Txt;
 pub use vdm::Vdm;
 pub use vhw::Vhw;
 pub use vtg::Vtg;
-pub use xte::{ModeIndicator, SteerDirection, Xte};
+pub use xte::{SteerDirection, Xte};
 
 use std::fmt;
 

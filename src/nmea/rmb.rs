@@ -5,7 +5,8 @@
 
 use super::apb::MAX_WAYPOINT_ID;
 use super::fields::{FieldCursor, FieldWriter};
-use super::xte::{ModeIndicator, SteerDirection};
+use super::FaaMode;
+use super::xte::SteerDirection;
 use super::{DecodeError, DecodeOptions, EncodeError, Validity};
 use crate::units::{Degrees, Knots, NauticalMiles};
 
@@ -23,7 +24,7 @@ use crate::units::{Degrees, Knots, NauticalMiles};
 /// 11 bearing to destination    degrees true
 /// 12 destination closing velocity   knots
 /// 13 arrival status            A arrival circle entered or perpendicular passed, V not
-/// 14 mode indicator            A D E M S N (NMEA 2.3; absent before)
+/// 14 mode indicator            FAA mode (NMEA 2.3; absent before)
 /// ```
 /// Written with 14 fields.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -39,7 +40,7 @@ pub struct Rmb {
     pub bearing: Option<Degrees>,
     pub closing: Option<Knots>,
     pub arrived: Option<bool>,
-    pub mode: Option<ModeIndicator>,
+    pub mode: Option<FaaMode>,
 }
 
 impl Rmb {
@@ -61,7 +62,7 @@ impl Rmb {
             bearing: c.angle("bearing to destination")?,
             closing: c.f64("closing velocity")?.map(Knots),
             arrived: c.letter("arrival status", flag, "A or V")?,
-            mode: c.letter("mode indicator", ModeIndicator::from_letter, "A, D, E, M, S or N")?,
+            mode: c.letter("mode indicator", FaaMode::from_letter, FaaMode::EXPECTED)?,
         })
     }
 
@@ -77,7 +78,7 @@ impl Rmb {
         w.angle("bearing to destination", self.bearing)?;
         w.f64("closing velocity", self.closing.map(|k| k.0), 1)?;
         w.letter(self.arrived.map(|a| if a { b'A' } else { b'V' }));
-        w.letter(self.mode.map(ModeIndicator::letter));
+        w.letter(self.mode.map(FaaMode::letter));
         Ok(())
     }
 }

@@ -5,7 +5,7 @@
 //! line a manoeuvre started on).
 
 use super::fields::{FieldCursor, FieldWriter};
-use super::{DecodeError, DecodeOptions, EncodeError, Validity};
+use super::{DecodeError, DecodeOptions, EncodeError, FaaMode, Validity};
 use crate::units::NauticalMiles;
 
 /// The direction to steer to get back to the track (XTE field 4, APB field
@@ -30,48 +30,6 @@ impl SteerDirection {
         match self {
             SteerDirection::Left => b'L',
             SteerDirection::Right => b'R',
-        }
-    }
-}
-
-/// The positioning mode indicator of NMEA 0183 2.3 and later (the last
-/// field of APB, RMB and XTE).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ModeIndicator {
-    /// `A` autonomous.
-    Autonomous,
-    /// `D` differential.
-    Differential,
-    /// `E` estimated (dead reckoning).
-    Estimated,
-    /// `M` manual input.
-    Manual,
-    /// `S` simulator.
-    Simulator,
-    /// `N` data not valid.
-    NotValid,
-}
-
-impl ModeIndicator {
-    pub fn from_letter(c: u8) -> Option<ModeIndicator> {
-        Some(match c {
-            b'A' => ModeIndicator::Autonomous,
-            b'D' => ModeIndicator::Differential,
-            b'E' => ModeIndicator::Estimated,
-            b'M' => ModeIndicator::Manual,
-            b'S' => ModeIndicator::Simulator,
-            b'N' | b'V' => ModeIndicator::NotValid,
-            _ => return None,
-        })
-    }
-    pub fn letter(self) -> u8 {
-        match self {
-            ModeIndicator::Autonomous => b'A',
-            ModeIndicator::Differential => b'D',
-            ModeIndicator::Estimated => b'E',
-            ModeIndicator::Manual => b'M',
-            ModeIndicator::Simulator => b'S',
-            ModeIndicator::NotValid => b'N',
         }
     }
 }
@@ -101,7 +59,7 @@ pub fn join_xte(magnitude: NauticalMiles, d: Option<SteerDirection>) -> Nautical
 /// 3 cross-track error magnitude
 /// 4 direction to steer L or R
 /// 5 units             N nautical miles
-/// 6 mode indicator    A D E M S N (NMEA 2.3; absent before)
+/// 6 mode indicator    FAA mode A D E F M N P R S (NMEA 2.3; absent before)
 /// ```
 /// Written with 6 fields and two decimals of a nautical mile.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -110,7 +68,7 @@ pub struct Xte {
     pub cycle_lock: Option<Validity>,
     pub magnitude: Option<NauticalMiles>,
     pub steer: Option<SteerDirection>,
-    pub mode: Option<ModeIndicator>,
+    pub mode: Option<FaaMode>,
 }
 
 impl Xte {
@@ -120,7 +78,7 @@ impl Xte {
         let magnitude = c.unsigned("cross-track error")?.map(NauticalMiles);
         let steer = c.letter("direction to steer", SteerDirection::from_letter, "L or R")?;
         c.literal("units", b'N', "N")?;
-        let mode = c.letter("mode indicator", ModeIndicator::from_letter, "A, D, E, M, S or N")?;
+        let mode = c.letter("mode indicator", FaaMode::from_letter, FaaMode::EXPECTED)?;
         Ok(Xte { status, cycle_lock, magnitude, steer, mode })
     }
 
@@ -130,7 +88,7 @@ impl Xte {
         w.unsigned("cross-track error", self.magnitude.map(|d| d.0), 2)?;
         w.letter(self.steer.map(SteerDirection::letter));
         w.letter(Some(b'N'));
-        w.letter(self.mode.map(ModeIndicator::letter));
+        w.letter(self.mode.map(FaaMode::letter));
         Ok(())
     }
 }
@@ -153,7 +111,7 @@ mod tests {
             cycle_lock: Some(Validity::Valid),
             magnitude: Some(m),
             steer: Some(d),
-            mode: Some(ModeIndicator::Autonomous),
+            mode: Some(FaaMode::Autonomous),
         };
         let s = encode(&Sentence::Xte(out.clone()), &Talker::new("II").unwrap()).unwrap();
         assert!(s.starts_with("$IIXTE,A,A,0.25,R,N,A*"), "{s}");

@@ -22,7 +22,7 @@
 //!   along the course held.
 
 use crate::geo::{LocalFrame, Vec2};
-use crate::nmea::{Apb, Bearing, ModeIndicator, Rmb, Validity, Xte, xte::split_xte};
+use crate::nmea::{Apb, Bearing, FaaMode, Rmb, Validity, Xte, xte::split_xte};
 use crate::state::{OwnState, World};
 use crate::units::{Degrees, Knots, NauticalMiles, wrap_course, wrap_pi};
 
@@ -158,7 +158,7 @@ pub fn apb(leg: &Leg, magnetic: Option<f64>) -> Apb {
         destination: leg.waypoint.to_string(),
         bearing_to_destination: Some(degrees(leg.bearing, magnetic)),
         heading_to_steer: Some(degrees(leg.heading_to_steer, magnetic)),
-        mode: Some(ModeIndicator::Autonomous),
+        mode: Some(FaaMode::Autonomous),
     }
 }
 
@@ -179,7 +179,7 @@ pub fn rmb(leg: &Leg, frame: Option<&LocalFrame>) -> Rmb {
         bearing: Some(Degrees::course_from_radians(leg.bearing)),
         closing: Some(Knots::from_mps(leg.closing)),
         arrived: Some(false),
-        mode: Some(ModeIndicator::Autonomous),
+        mode: Some(FaaMode::Autonomous),
     }
 }
 
@@ -190,7 +190,7 @@ pub fn xte(leg: &Leg) -> Xte {
         cycle_lock: Some(Validity::Valid),
         magnitude: Some(m),
         steer: Some(steer),
-        mode: Some(ModeIndicator::Autonomous),
+        mode: Some(FaaMode::Autonomous),
     }
 }
 
@@ -211,19 +211,19 @@ pub fn apb_withdrawn(world: &World) -> Apb {
         destination: String::new(),
         bearing_to_destination: None,
         heading_to_steer: own,
-        mode: Some(ModeIndicator::NotValid),
+        mode: Some(FaaMode::NotValid),
     }
 }
 
 pub fn rmb_withdrawn() -> Rmb {
-    Rmb { status: Some(Validity::Invalid), mode: Some(ModeIndicator::NotValid), ..Rmb::default() }
+    Rmb { status: Some(Validity::Invalid), mode: Some(FaaMode::NotValid), ..Rmb::default() }
 }
 
 pub fn xte_withdrawn() -> Xte {
     Xte {
         status: Some(Validity::Invalid),
         cycle_lock: Some(Validity::Invalid),
-        mode: Some(ModeIndicator::NotValid),
+        mode: Some(FaaMode::NotValid),
         ..Xte::default()
     }
 }
