@@ -148,18 +148,14 @@ fn is_cycle_end(l: &str) -> bool {
     l.contains("TXT,")
 }
 
-/// An order: an HTC that is not withdrawn (mode S, the controller steering
-/// on by itself), or a ROR or HSC that carries a value.
+/// An order: an HTC or ROR that is one (`is_order`: not withdrawn), or an
+/// HSC that carries a heading to steer.
 fn is_rudder(l: &str) -> bool {
-    let body = l.split('*').next().unwrap_or("");
-    let f: Vec<&str> = body.split(',').collect();
-    let field = |i: usize| f.get(i).copied().unwrap_or("");
-    if l.contains("HTC,") {
-        field(4) != "S"
-    } else if l.contains("ROR,") || l.contains("HSC,") {
-        !field(1).is_empty()
-    } else {
-        false
+    match nmea::decode_line(l, &FramerOptions::default(), &DecodeOptions::default()) {
+        Ok(Sentence::Htc(h)) => h.is_order(),
+        Ok(Sentence::Ror(r)) => r.is_order(),
+        Ok(Sentence::Hsc(h)) => h.heading_true.is_some() || h.heading_magnetic.is_some(),
+        _ => false,
     }
 }
 
@@ -248,6 +244,7 @@ async fn serial_pty_collision_alarm_stale_own_ship_and_reconnect() {
     let cycles = got.iter().filter(|l| is_cycle_end(l)).count();
     assert!(cycles <= 2, "ALR 107 came after {cycles} cycle ends: {got:?}");
     assert!(got.last().is_some_and(|l| l.contains(",107,A,V,TGT 7 CPA 0.00NM")), "{got:?}");
+    assert!(got.iter().any(|l| is_rudder(l)), "no order while own ship is fresh: {got:?}");
 
     // Heading stops: once the daemon says so, no rudder order in the
     // cycles that follow.

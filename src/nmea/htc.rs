@@ -249,6 +249,13 @@ impl Htc {
         }
     }
 
+    /// Whether this commands the steering: a steering mode other than
+    /// stand-alone (a [`Htc::withdrawn`] order is none), and not a report.
+    pub fn is_order(&self) -> bool {
+        self.control.steering_mode.is_some_and(|m| m != SteeringMode::StandAlone)
+            && self.status != Some(HtcStatus::Report)
+    }
+
     pub fn decode(c: &mut FieldCursor<'_>, _: &DecodeOptions) -> Result<Htc, DecodeError> {
         let control = HeadingControl::decode(c)?;
         let status = c.letter("sentence status", HtcStatus::from_letter, "R or C")?;
@@ -267,6 +274,17 @@ mod tests {
     use super::*;
     use crate::nmea::tests_support::{line, rejected};
     use crate::nmea::{Sentence, Talker, encode};
+
+    #[test]
+    fn withdrawn_and_reports_are_no_order() {
+        assert!(Htc::rudder_order(Degrees(-5.0), Degrees(35.0)).is_order());
+        assert!(Htc::heading_order(Degrees(35.0), Degrees(35.0)).is_order());
+        assert!(!Htc::withdrawn(Degrees(35.0)).is_order());
+        let mut report = Htc::heading_order(Degrees(35.0), Degrees(35.0));
+        report.status = Some(HtcStatus::Report);
+        assert!(!report.is_order());
+        assert!(!Htc::default().is_order());
+    }
 
     #[test]
     fn rudder_order_round_trip() {

@@ -89,6 +89,15 @@ impl Ror {
         }
     }
 
+    /// Whether this orders a rudder: an angle not marked invalid (a
+    /// [`Ror::withdrawn`] order is none).
+    pub fn is_order(&self) -> bool {
+        let valid = |angle: Option<Degrees>, status: Option<Validity>| {
+            angle.is_some() && status != Some(Validity::Invalid)
+        };
+        valid(self.starboard, self.starboard_status) || valid(self.port, self.port_status)
+    }
+
     pub fn decode(c: &mut FieldCursor<'_>, _: &DecodeOptions) -> Result<Ror, DecodeError> {
         let starboard = c.f64_in("starboard rudder order", -90.0, 90.0, "degrees -90..90")?.map(Degrees);
         let starboard_status = c.letter("starboard status", Validity::from_letter, "A or V")?;
@@ -112,6 +121,15 @@ impl Ror {
 mod tests {
     use super::*;
     use crate::nmea::{Sentence, Talker, encode, tests_support::line};
+
+    #[test]
+    fn withdrawn_is_no_order() {
+        assert!(Ror::single(Degrees(-5.0)).is_order());
+        assert!(!Ror::withdrawn().is_order());
+        let invalid = Ror { starboard_status: Some(Validity::Invalid), ..Ror::single(Degrees(3.0)) };
+        assert!(!invalid.is_order());
+        assert!(Ror { port: Some(Degrees(2.0)), port_status: None, ..Ror::withdrawn() }.is_order());
+    }
 
     #[test]
     fn single_rudder() {

@@ -64,12 +64,9 @@ impl Bridge {
                     self.planned_heading = Some(Degrees(d.0).radians());
                 }
             }
-            // A withdrawn order (stand-alone mode: the controller steers on
-            // by itself) is no order.
-            Sentence::Htc(h) if h.control.steering_mode == Some(crate::nmea::SteeringMode::StandAlone) => {}
-            Sentence::Htc(h) => self.orders.push((t, h.control.rudder().map(|d| d.radians()))),
-            Sentence::Ror(r) if r.starboard.is_none() && r.port.is_none() => {}
-            Sentence::Ror(r) => self.orders.push((t, r.starboard.map(|d| d.radians()))),
+            // A withdrawn order (stand-alone mode, statuses V) is no order.
+            Sentence::Htc(h) if h.is_order() => self.orders.push((t, h.control.rudder().map(|d| d.radians()))),
+            Sentence::Ror(r) if r.is_order() => self.orders.push((t, r.starboard.map(|d| d.radians()))),
             _ => {}
         }
     }
