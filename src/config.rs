@@ -242,8 +242,9 @@ pub struct AutopilotConfig {
     /// Magnetic variation, radians, east positive; None: unknown (HSC then
     /// carries only the true pair, APB true bearings).
     pub variation: Option<f64>,
-    /// APB's bearings magnetic (pypilot's compass mode) when the
-    /// variation is known.
+    /// APB's bearings magnetic when the variation is known, for receivers
+    /// that want them (pypilot steers by APB only with true ones:
+    /// docs/outputs.md).
     pub magnetic: bool,
 }
 

@@ -747,7 +747,9 @@ impl Orders {
         for t in s.world.targets.iter().filter(|t| is_threat(t, &self.limits)) {
             let n = self.alarms.target_number(t.key);
             let rest = match t.cpa {
-                Some(c) if c.tcpa >= 0.0 => format!("CPA {:.2}NM TCPA {:.1}MIN", nm(c.distance), c.tcpa / 60.0),
+                Some(c) if c.tcpa >= 0.0 => {
+                    format!("CPA {:.2}NM TCPA {:.1}MIN", nm(c.distance), c.tcpa / 60.0)
+                }
                 _ => format!("INSIDE SAFE DISTANCE {:.2}NM", nm(t.range())),
             };
             v.push(target_condition(n, t, &rest));
@@ -861,7 +863,9 @@ fn plan_offset(plan: &Plan, elapsed: f64) -> crate::geo::Vec2 {
 /// The advisory's `prefix` and the worst target in TXT's length.
 fn threat_words(prefix: &str, t: &TargetView) -> String {
     let rest = match t.cpa {
-        Some(c) if c.tcpa >= 0.0 => format!("CPA {:.2}NM IN {:.0}MIN", nm(c.distance), (c.tcpa / 60.0).ceil()),
+        Some(c) if c.tcpa >= 0.0 => {
+            format!("CPA {:.2}NM IN {:.0}MIN", nm(c.distance), (c.tcpa / 60.0).ceil())
+        }
         _ => format!("AT {:.2}NM", nm(t.range())),
     };
     let room = crate::nmea::txt::MAX_TEXT_LEN.saturating_sub(prefix.len());

@@ -220,4 +220,29 @@ fn every_example_config_passes_check_config() {
         }
     }
     assert!(n >= 5, "{n} examples");
+    // One for each receiver docs/outputs.md tells users how to connect.
+    for name in ["pypilot", "nmea2000-gateway", "iec-heading-controller", "opencpn", "signalk"] {
+        assert!(
+            std::path::Path::new(dir).join(format!("{name}.toml")).is_file(),
+            "config/examples/{name}.toml"
+        );
+    }
+}
+
+/// Every TOML snippet in docs/outputs.md is a verbatim part of a file in
+/// config/examples, so what users copy is what CI checks.
+#[test]
+fn every_output_snippet_in_the_docs_is_an_example() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let doc = std::fs::read_to_string(format!("{root}/docs/outputs.md")).unwrap();
+    let examples: Vec<String> = std::fs::read_dir(format!("{root}/config/examples"))
+        .unwrap()
+        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+        .collect();
+    let snippets: Vec<&str> =
+        doc.split("```toml\n").skip(1).map(|rest| rest.split("```").next().unwrap_or("")).collect();
+    assert!(snippets.len() >= 5, "{} snippets", snippets.len());
+    for snippet in snippets {
+        assert!(examples.iter().any(|e| e.contains(snippet)), "not in config/examples: {snippet}");
+    }
 }

@@ -145,7 +145,10 @@ fn signal_k_and_pynmea2_read_a_replay_of_j2() {
     assert!(!per_alarm.is_empty());
     for (n, sent) in &per_alarm {
         let (last, state) = sent.last().unwrap();
-        assert!(!state.starts_with('A') || cycle - last <= 31, "active alarm {n} silent at the end: {sent:?}");
+        assert!(
+            !state.starts_with('A') || cycle - last <= 31,
+            "active alarm {n} silent at the end: {sent:?}"
+        );
     }
     for (n, sent) in &per_alarm {
         for w in sent.windows(2) {

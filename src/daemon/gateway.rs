@@ -147,10 +147,10 @@ pub fn manoeuvre_words(plan: &Plan, reference: f64, targets: &[crate::state::Tar
     match closest {
         Some(p) => format!(
             "ALTER {deg:03.0} {side} for {} CPA {:.1}NM",
-            targets
-                .iter()
-                .find(|t| t.id == p.target_id)
-                .map_or_else(|| format!("TGT {}", p.target_id), |t| crate::orders::identity::Identity::of(t).full()),
+            targets.iter().find(|t| t.id == p.target_id).map_or_else(
+                || format!("TGT {}", p.target_id),
+                |t| crate::orders::identity::Identity::of(t).full()
+            ),
             crate::units::NauticalMiles::from_metres(p.min_distance).0
         ),
         None => format!("ALTER {deg:03.0} {side}"),

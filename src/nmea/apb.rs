@@ -10,8 +10,8 @@
 //! PGN 129284 (navigation data) and 129283 (cross-track error), the PGNs a
 //! Raymarine or B&G pilot in track mode follows.
 
-use super::fields::{FieldCursor, FieldWriter};
 use super::FaaMode;
+use super::fields::{FieldCursor, FieldWriter};
 use super::xte::SteerDirection;
 use super::{DecodeError, DecodeOptions, EncodeError, Validity};
 use crate::units::{Degrees, NauticalMiles};

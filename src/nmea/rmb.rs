@@ -3,9 +3,9 @@
 //! want the waypoint's position and range (OpenCPN writes RMB/APB/XTE to
 //! an autopilot connection; NMEA 2000 gateways map RMB to PGN 129284).
 
+use super::FaaMode;
 use super::apb::MAX_WAYPOINT_ID;
 use super::fields::{FieldCursor, FieldWriter};
-use super::FaaMode;
 use super::xte::SteerDirection;
 use super::{DecodeError, DecodeOptions, EncodeError, Validity};
 use crate::units::{Degrees, Knots, NauticalMiles};

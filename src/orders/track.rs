@@ -4,11 +4,13 @@
 //! - **While a manoeuvre is in force** the leg starts at own ship and runs
 //!   [`LOOKAHEAD_M`] along the heading to steer to the waypoint `AVOID`:
 //!   the cross-track error is 0 and the bearing to the waypoint is the
-//!   heading to steer. pypilot adds 300 degrees per nautical mile of
-//!   cross-track error to the heading to steer (`nmea.py`, `receive_apb`),
-//!   and a pilot in track mode steers the error to zero: an error measured
-//!   from the course line now would pull the ship back across the target's
-//!   domain.
+//!   heading to steer. pypilot steers APB's field 13 plus `xte.gain`
+//!   (default 300 degrees per nautical mile) times the cross-track error of
+//!   fields 3 and 4, capped at 0.15 nm, and only with `T` in field 14, in
+//!   its `nav` mode (github.com/pypilot/pypilot: `pypilot/nmea.py`,
+//!   `parse_nmea_apb`; `pypilot/sensors.py`, class `APB`); a pilot in
+//!   track mode steers the error to zero: an error measured from the
+//!   course line now would pull the ship back across the target's domain.
 //! - **After it** (and whenever a course line is remembered) the leg is
 //!   the course line the manoeuvre left: through own ship's position when
 //!   the manoeuvre started, along the reference course. The waypoint
@@ -16,6 +18,11 @@
 //!   it, the cross-track error is own ship's offset from it, the heading to
 //!   steer the line's course: a pilot in track mode (or pypilot's
 //!   correction) brings the ship back onto the original course line.
+//! - **NMEA 2000 gateways** (Yacht Devices YDNG-03, Actisense NGW-1) turn
+//!   APB, RMB and XTE into PGNs 129283 (cross-track error) and 129284
+//!   (navigation data) that Raymarine, B&G, Garmin and Simrad pilots follow
+//!   in track mode (YDNG-03 user manual, YDNG03-003, Appendix D and section
+//!   IX "Autopilot Control and Settings"): the same leg serves them.
 //! - The line is forgotten once own ship is back on it ([`ON_LINE_M`]) or
 //!   the watch has taken another course ([`NEW_COURSE`]) while no
 //!   manoeuvre is in force; without a line the leg runs from own ship
@@ -196,8 +203,10 @@ pub fn xte(leg: &Leg) -> Xte {
 
 /// The order withdrawn, in APB's terms: status V (Signal K and the NMEA
 /// 2000 gateways drop the sentence). pypilot reads field 13 whatever the
-/// status, so it carries own heading when known: pypilot holds the heading
-/// it is on rather than the last order.
+/// status (`parse_nmea_apb` reads no status field), so it carries own
+/// heading when known: pypilot holds the heading it is on rather than the
+/// last order; with no heading known the field is empty and pypilot, which
+/// cannot parse it, keeps its last command.
 pub fn apb_withdrawn(world: &World) -> Apb {
     let own = world.own.heading.fresh().map(|h| Bearing::true_(Degrees::course_from_radians(h)));
     Apb {

@@ -65,7 +65,9 @@ impl Bridge {
                 }
             }
             // A withdrawn order (stand-alone mode, statuses V) is no order.
-            Sentence::Htc(h) if h.is_order() => self.orders.push((t, h.control.rudder().map(|d| d.radians()))),
+            Sentence::Htc(h) if h.is_order() => {
+                self.orders.push((t, h.control.rudder().map(|d| d.radians())))
+            }
             Sentence::Ror(r) if r.is_order() => self.orders.push((t, r.starboard.map(|d| d.radians()))),
             _ => {}
         }
