@@ -92,6 +92,22 @@ mod tests {
     use crate::nmea::{Sentence, Talker, encode};
 
     #[test]
+    fn the_longest_text_fits_beside_the_longest_time() {
+        let a = Alr {
+            time: UtcTime::from_seconds_of_day(86_399.123),
+            alarm: 999,
+            condition: AlarmCondition::Exceeded,
+            acknowledged: true,
+            text: "X".repeat(MAX_TEXT_LEN),
+        };
+        let s = encode(&Sentence::Alr(a.clone()), &Talker::new("II").unwrap()).unwrap();
+        assert!(s.starts_with("$IIALR,235959.123,999,A,A,X") && s.len() == MAX_SENTENCE_LEN, "{s}");
+        assert_eq!(line(&s), Sentence::Alr(a.clone()));
+        let longer = Alr { text: "X".repeat(MAX_TEXT_LEN + 1), ..a };
+        assert!(encode(&Sentence::Alr(longer), &Talker::new("II").unwrap()).is_err());
+    }
+
+    #[test]
     fn decodes_and_encodes() {
         let a = Alr {
             time: None,
