@@ -31,6 +31,10 @@ impl AlarmCondition {
     }
 }
 
+/// The longest description that fits on one line whatever the time field
+/// holds (`hhmmss.sss` at most as written).
+pub const MAX_TEXT_LEN: usize = MAX_SENTENCE_LEN - "$IIALR,hhmmss.sss,xxx,A,A,".len() - "*hh\r\n".len();
+
 /// `$--ALR,hhmmss.ss,xxx,A,A,c--c*hh`
 ///
 /// ```text
@@ -86,6 +90,22 @@ mod tests {
     use super::*;
     use crate::nmea::tests_support::{line, rejected};
     use crate::nmea::{Sentence, Talker, encode};
+
+    #[test]
+    fn the_longest_text_fits_beside_the_longest_time() {
+        let a = Alr {
+            time: UtcTime::from_seconds_of_day(86_399.123),
+            alarm: 999,
+            condition: AlarmCondition::Exceeded,
+            acknowledged: true,
+            text: "X".repeat(MAX_TEXT_LEN),
+        };
+        let s = encode(&Sentence::Alr(a.clone()), &Talker::new("II").unwrap()).unwrap();
+        assert!(s.starts_with("$IIALR,235959.123,999,A,A,X") && s.len() == MAX_SENTENCE_LEN, "{s}");
+        assert_eq!(line(&s), Sentence::Alr(a.clone()));
+        let longer = Alr { text: "X".repeat(MAX_TEXT_LEN + 1), ..a };
+        assert!(encode(&Sentence::Alr(longer), &Talker::new("II").unwrap()).is_err());
+    }
 
     #[test]
     fn decodes_and_encodes() {
