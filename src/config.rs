@@ -255,6 +255,8 @@ pub struct Freshness {
     pub rate_s: f64,
     pub speed_s: f64,
     pub target_s: f64,
+    /// How long a variation read from HDG or RMC serves.
+    pub variation_s: f64,
 }
 
 /// Which GGA fix qualities besides 1-5 count as a valid position.
@@ -442,6 +444,7 @@ struct RawFreshness {
     rate_s: Option<S<Num>>,
     speed_s: Option<S<Num>>,
     target_s: Option<S<Num>>,
+    variation_s: Option<S<Num>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -805,6 +808,13 @@ impl Config {
             rate_s: c.num("freshness.rate_s", &f.rate_s, 2.0, 0.1, 3600.0)?,
             speed_s: c.num("freshness.speed_s", &f.speed_s, 10.0, 0.1, 3600.0)?,
             target_s: c.num("freshness.target_s", &f.target_s, 30.0, 0.1, 3600.0)?,
+            variation_s: c.num(
+                "freshness.variation_s",
+                &f.variation_s,
+                crate::state::sensors::VARIATION_MAX_AGE_S,
+                1.0,
+                7.0 * 86400.0,
+            )?,
         };
         let gga = GgaPolicy {
             allow_dead_reckoning: raw.gga.allow_dead_reckoning.unwrap_or(false),
@@ -849,7 +859,7 @@ impl Config {
             )?)
             .metres(),
         };
-        let sensors = c.sensors(&raw.sensors)?;
+        let mut sensors = c.sensors(&raw.sensors)?;
         let ais = c.ais(&raw.ais)?;
         let fusion = c.fusion(&raw.fusion)?;
 
@@ -913,6 +923,9 @@ impl Config {
                 &[("true", false), ("magnetic", true)],
             )?,
         };
+        // One variation for headings and outputs: the autopilot's value is
+        // the state's fallback when `[sensors]` names none.
+        sensors.variation = sensors.variation.or(autopilot.variation);
 
         Ok(Config {
             cycle_s,
@@ -1289,6 +1302,7 @@ struct RawSensors {
     heading_sources: Option<S<Vec<String>>>,
     speed_sources: Option<S<Vec<String>>>,
     variation_deg: Option<S<Num>>,
+    variation_sources: Option<S<Vec<String>>>,
     derive_rate: Option<bool>,
     rate_time_constant_s: Option<S<Num>>,
 }
@@ -1321,7 +1335,8 @@ impl Checker<'_> {
     }
 
     fn sensors(&self, r: &RawSensors) -> Result<crate::state::Sensors, ConfigError> {
-        use crate::state::{HeadingSource, SpeedSource, sensors::DERIVED_RATE_TIME_CONSTANT_S};
+        use crate::state::sensors::{DERIVED_RATE_TIME_CONSTANT_S, VariationSource};
+        use crate::state::{HeadingSource, SpeedSource};
         Ok(crate::state::Sensors {
             heading_sources: self.sources(
                 "sensors.heading_sources",
@@ -1339,6 +1354,12 @@ impl Checker<'_> {
                 None => None,
                 v => Some(Degrees(self.num("sensors.variation_deg", v, 0.0, -180.0, 180.0)?).radians()),
             },
+            variation_sources: self.sources(
+                "sensors.variation_sources",
+                &r.variation_sources,
+                &VariationSource::ALL,
+                VariationSource::as_str,
+            )?,
             derive_rate: r.derive_rate.unwrap_or(true),
             rate_time_constant_s: self.num(
                 "sensors.rate_time_constant_s",

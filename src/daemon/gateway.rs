@@ -171,8 +171,6 @@ pub struct Gateway {
     talker: Talker,
     record: bool,
     stats: Stats,
-    /// Magnetic variation, radians east (the configured one).
-    variation: Option<f64>,
     /// Some output takes Signal K deltas.
     signalk: bool,
     recording_down: bool,
@@ -196,7 +194,6 @@ impl Gateway {
                 heartbeat_s: config.alerts.heartbeat_s,
                 apb_magnetic: config.autopilot.magnetic,
             }),
-            variation: config.autopilot.variation,
             signalk: config.outputs.iter().any(|o| o.format == crate::config::OutputFormat::SignalK),
             steering: Steering::new(PlanSettings::from_config(config)),
             feed,
@@ -546,7 +543,8 @@ impl Gateway {
             utc,
             inputs_lost: &lost,
             inputs_distrusted: &distrusted,
-            variation: self.variation,
+            // Own ship's: from HDG, RMC or the configuration.
+            variation: world.own.variation.fresh(),
             recording_down: self.recording_down,
         };
         let sentences = self.orders.cycle(&situation);

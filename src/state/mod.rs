@@ -19,7 +19,7 @@ pub mod targets;
 pub use freshness::{Reading, Timed};
 pub use own_ship::{Fix, OwnShip, OwnState, Quantity};
 pub use plausibility::Implausible;
-pub use sensors::{HeadingSource, RateSource, Sensors, SpeedSource};
+pub use sensors::{HeadingSource, RateSource, Sensors, SpeedSource, VariationSource};
 pub use targets::{TargetKey, Tracking};
 
 use crate::config::{AisConfig, Freshness, FusionConfig, GgaPolicy, PlausibleLimits, Preferred};

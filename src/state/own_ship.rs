@@ -16,7 +16,7 @@
 //! stale: a second GPS that has no fix does not blank the one that has.
 
 use super::freshness::{Latest, Reading, Timed, read};
-use super::sensors::{DerivedRate, HeadingSource, RateSource, Sensors, SpeedSource, VARIATION_MAX_AGE_S};
+use super::sensors::{DerivedRate, HeadingSource, RateSource, Sensors, SpeedSource, VariationSource};
 use super::{Ignored, SourceId};
 use crate::config::{Freshness, GgaPolicy};
 use crate::geo::{LatLon, LocalFrame, Vec2};
@@ -47,8 +47,9 @@ pub struct OwnTrack {
     speeds: [Option<Latest<f64>>; 3],
     /// Course over ground, radians.
     cog: Option<Latest<f64>>,
-    /// The latest variation a sentence gave, radians east, and its time.
-    variation: Option<(f64, f64)>,
+    /// The latest variation each sentence kind gave (HDG, RMC), radians
+    /// east.
+    variations: [Option<Latest<f64>>; 2],
     sensors: Sensors,
 }
 
@@ -69,6 +70,11 @@ pub struct OwnShip {
     pub rate_source: Option<RateSource>,
     /// Where the speed in use comes from: through the water or over ground.
     pub speed_source: Option<SpeedSource>,
+    /// Magnetic variation, radians, east positive: what makes magnetic
+    /// headings true and true orders magnetic.
+    pub variation: Reading<f64>,
+    /// Where the variation in use comes from (None: none is fresh).
+    pub variation_source: Option<VariationSource>,
 }
 
 /// Own ship's state when every quantity is fresh: what a plan starts from.
@@ -272,9 +278,7 @@ impl OwnTrack {
         policy: &GgaPolicy,
         f: &Freshness,
     ) -> Result<(), Ignored> {
-        if let Some(v) = r.variation.map(|d| d.0).and_then(finite) {
-            self.variation = Some((v.to_radians(), now));
-        }
+        self.variation_report(VariationSource::Rmc, r.variation, src, now);
         let ok = r.status == Some(Validity::Valid) && faa_ok(r.mode, policy);
         // The position's answer is RMC's: speed and course follow it.
         let _ =
@@ -355,18 +359,36 @@ impl OwnTrack {
         r
     }
 
-    /// The variation for a magnetic heading received at `now`, degrees east:
-    /// the sentence's own, else the latest RMC's or HDG's, else the
-    /// configuration's.
-    fn variation_deg(&self, own: Option<Degrees>, now: f64) -> Option<f64> {
-        own.map(|d| d.0)
-            .and_then(finite)
-            .or_else(|| {
-                self.variation
-                    .filter(|(_, at)| (now - at).abs() <= VARIATION_MAX_AGE_S)
-                    .map(|(v, _)| v.to_degrees())
-            })
-            .or(self.sensors.variation.map(f64::to_degrees))
+    /// Keeps a sentence's variation (degrees east). An empty field leaves
+    /// the last one to go stale: many receivers never fill it.
+    fn variation_report(&mut self, kind: VariationSource, v: Option<Degrees>, src: SourceId, now: f64) {
+        let slot = match kind {
+            VariationSource::Hdg => 0,
+            VariationSource::Rmc => 1,
+            VariationSource::Config => return,
+        };
+        if let Some(v) = v.map(|d| d.0).and_then(finite).filter(|d| d.abs() <= 180.0) {
+            self.variations[slot] =
+                Some(Latest::Value(Timed { value: v.to_radians(), at: now, source: src }));
+        }
+    }
+
+    /// The variation at `now`: the first source in `[sensors]
+    /// variation_sources` that is fresh.
+    fn variation_at(&self, now: f64, f: &Freshness) -> (Reading<f64>, Option<VariationSource>) {
+        pick(&self.sensors.variation_sources, |k| match k {
+            VariationSource::Hdg => read(self.variations[0].as_ref(), now, f.variation_s),
+            VariationSource::Rmc => read(self.variations[1].as_ref(), now, f.variation_s),
+            VariationSource::Config => match self.sensors.variation {
+                Some(value) => Reading::Fresh { value, age: 0.0 },
+                None => Reading::Missing,
+            },
+        })
+    }
+
+    /// The variation for a magnetic heading received at `now`, degrees east.
+    fn variation_deg(&self, now: f64, f: &Freshness) -> Option<f64> {
+        self.variation_at(now, f).0.fresh().map(f64::to_degrees)
     }
 
     pub fn apply_hdt(&mut self, h: &Hdt, src: SourceId, now: f64, f: &Freshness) -> Result<(), Ignored> {
@@ -383,24 +405,22 @@ impl OwnTrack {
     /// variation. Without a variation from anywhere it is not used (and
     /// not taken for invalid either: the compass is fine).
     pub fn apply_hdg(&mut self, h: &Hdg, src: SourceId, now: f64, f: &Freshness) -> Result<(), Ignored> {
-        if let Some(v) = h.variation.map(|d| d.0).and_then(finite) {
-            self.variation = Some((v.to_radians(), now));
-        }
+        self.variation_report(VariationSource::Hdg, h.variation, src, now);
         let Some(mag) = h.heading.map(|d| d.0) else {
             return self.heading_report(HeadingSource::Hdg, None, src, now, f);
         };
-        let Some(var) = self.variation_deg(h.variation, now) else { return Err(Ignored::NoVariation) };
+        let Some(var) = self.variation_deg(now, f) else { return Err(Ignored::NoVariation) };
         let dev = h.deviation.map_or(0.0, |d| d.0);
         self.heading_report(HeadingSource::Hdg, Some(mag + dev + var), src, now, f)
     }
 
-    /// HDM: true = magnetic heading + variation (from HDG, RMC or the
-    /// configuration).
+    /// HDM: true = magnetic heading + own ship's variation (from HDG, RMC
+    /// or the configuration, in `variation_sources` order).
     pub fn apply_hdm(&mut self, h: &Hdm, src: SourceId, now: f64, f: &Freshness) -> Result<(), Ignored> {
         let Some(mag) = h.heading.map(|d| d.0) else {
             return self.heading_report(HeadingSource::Hdm, None, src, now, f);
         };
-        let Some(var) = self.variation_deg(None, now) else { return Err(Ignored::NoVariation) };
+        let Some(var) = self.variation_deg(now, f) else { return Err(Ignored::NoVariation) };
         self.heading_report(HeadingSource::Hdm, Some(mag + var), src, now, f)
     }
 
@@ -451,6 +471,7 @@ impl OwnTrack {
                 value.latlon = frame.to_latlon(value.pos);
             }
         }
+        let (variation, variation_source) = self.variation_at(now, f);
         OwnShip {
             position,
             heading,
@@ -460,6 +481,8 @@ impl OwnTrack {
             heading_source,
             rate_source,
             speed_source,
+            variation,
+            variation_source,
         }
     }
 }

@@ -4,9 +4,11 @@
 //! **Heading:** every heading sentence is kept apart by kind (HDT, THS,
 //! HDG, HDM), turned true on arrival (HDG: magnetic + deviation +
 //! variation; HDM: + variation), and the snapshot takes the first kind in
-//! the configured order that is fresh. The variation comes from the HDG
-//! itself, else the latest RMC or HDG that had one, else the
-//! configuration; without any, a magnetic heading is not used.
+//! the configured order that is fresh. The variation is own ship's state
+//! too: the first fresh one in `variation_sources` (by default the HDG's
+//! own field, else RMC's magnetic variation, else the configured value),
+//! each sentence's value fresh for `[freshness] variation_s`; without any,
+//! a magnetic heading is not used and the magnetic outputs are left out.
 //!
 //! **Speed:** through the water (VHW) first, else over the ground (RMC,
 //! VTG), in the configured order. The snapshot says which it used, and so
@@ -98,6 +100,30 @@ impl SpeedSource {
     }
 }
 
+/// Where the magnetic variation comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VariationSource {
+    /// HDG's variation field.
+    Hdg,
+    /// RMC's magnetic variation field.
+    Rmc,
+    /// The configured fixed value (`[sensors] variation_deg`, else
+    /// `[autopilot] variation_deg`).
+    Config,
+}
+
+impl VariationSource {
+    pub const ALL: [VariationSource; 3] =
+        [VariationSource::Hdg, VariationSource::Rmc, VariationSource::Config];
+    pub fn as_str(self) -> &'static str {
+        match self {
+            VariationSource::Hdg => "HDG",
+            VariationSource::Rmc => "RMC",
+            VariationSource::Config => "config",
+        }
+    }
+}
+
 /// Where the rate of turn in use comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum RateSource {
@@ -116,6 +142,9 @@ pub struct Sensors {
     pub speed_sources: Vec<SpeedSource>,
     /// Magnetic variation when no sentence gives one, radians, east positive.
     pub variation: Option<f64>,
+    /// Where the variation is taken from, in order of preference; sources
+    /// not listed are not used.
+    pub variation_sources: Vec<VariationSource>,
     /// Derive the rate of turn from headings while no ROT is fresh.
     pub derive_rate: bool,
     /// The derived rate's time constant, seconds.
@@ -128,6 +157,7 @@ impl Default for Sensors {
             heading_sources: HeadingSource::ALL.to_vec(),
             speed_sources: SpeedSource::ALL.to_vec(),
             variation: None,
+            variation_sources: VariationSource::ALL.to_vec(),
             derive_rate: true,
             rate_time_constant_s: DERIVED_RATE_TIME_CONSTANT_S,
         }
