@@ -103,3 +103,87 @@ fn lost_reports_from_the_allowed_address_would_steer_the_ship_inside_ds() {
     assert!(closest < 0.95 * s.safe_distance, "closest {closest:.0} m");
     eprintln!("lost reports believed: closest {closest:.0} m");
 }
+
+/// Own ship from a yacht's RMC and HDG (no ROT: the rate is derived) and
+/// one AIS target closing head-on, through the gateway the daemon runs,
+/// with the pmp planner: the heading order of the cycle at `t = 1`, and
+/// what was not believed, by reason. `forged`: each input's implausible
+/// lines, sent last before that cycle.
+fn yacht_order(forged: &[(usize, String)]) -> (String, std::collections::HashMap<&'static str, u64>) {
+    use pontus::daemon::gateway::Gateway;
+    let toml = "planner = \"pmp\"\n\
+        [[input]]\nname = \"nav\"\nkind = \"udp\"\nbind = \"127.0.0.1:10110\"\n\
+        [[input]]\nname = \"ais\"\nkind = \"udp\"\nbind = \"127.0.0.1:10111\"\n";
+    let config = Config::from_toml(toml).unwrap();
+    let (mut planner, steering) = pontus::daemon::planner_for(&config).unwrap();
+    let mut gw = Gateway::new(&config, pontus::orders::Feed::Live, steering);
+    let rmc = line("GPRMC,120000.00,A,5430.0000,N,01840.0000,E,10.0,0.0,150324,3.0,W,A");
+    // 3 nm north of own ship, 10 kn on 180.
+    let target = ais_line(230_123_456, 54.5 + 3.0 / 60.0, 18.0 + 40.0 / 60.0, 10.0, 180.0);
+    for now in [0.0, 0.5, 1.0] {
+        gw.line(0, rmc.as_bytes(), now);
+        gw.line(0, line("HCHDG,3.0,,,,").as_bytes(), now);
+        gw.line(1, target.as_bytes(), now);
+    }
+    for (input, l) in forged {
+        gw.line(*input, l.as_bytes(), 1.0);
+    }
+    let world = gw.snapshot(1.0);
+    let problem = gw.problem(&world).expect("own ship valid");
+    gw.plan_done(planner.plan(&problem), 1.0, problem.course, true);
+    let htc = gw.outputs(&world, 1.0, 0.0).into_iter().map(|o| o.line).find(|l| l.contains("HTC,"));
+    (htc.expect("a heading order"), gw.stats().ignored.clone())
+}
+
+/// One AIS class A position report as a VDM line.
+fn ais_line(mmsi: u32, lat: f64, lon: f64, kn: f64, cog: f64) -> String {
+    use pontus::nmea::ais::{AisMessage, ClassAPosition, NavStatus};
+    use pontus::units::{Degrees, Knots};
+    let m = AisMessage::ClassA(ClassAPosition {
+        message_type: 1,
+        repeat: 0,
+        mmsi,
+        status: NavStatus(0),
+        turn: Some(0),
+        sog: Some(Knots(kn)),
+        accuracy: true,
+        lon: Some(Degrees(lon)),
+        lat: Some(Degrees(lat)),
+        cog: Some(Degrees(cog)),
+        heading: None,
+        second: 0,
+    });
+    let (payload, fill_bits) = m.encode().unwrap().to_armour();
+    let v = pontus::nmea::Vdm {
+        fragments: 1,
+        fragment: 1,
+        sequence: None,
+        channel: Some(b'A'),
+        payload,
+        fill_bits,
+    };
+    pontus::nmea::encode(&pontus::nmea::Sentence::Vdm(v), &pontus::nmea::Talker::new("AI").unwrap()).unwrap()
+}
+
+/// RMC's 500 kn, an RMC 5 nm off, an HDG 60 deg off and an AIS target 20
+/// nm from where it was a second ago are each rejected by its reason, and
+/// the heading order is the one made without them.
+#[test]
+fn implausible_rmc_hdg_and_ais_do_not_move_the_heading_order() {
+    let (clean, none) = yacht_order(&[]);
+    assert!(none.keys().all(|k| !k.contains("implausible") && !k.contains("jump")), "{none:?}");
+    let forged = [
+        (0, line("GPRMC,120001.00,A,5430.0000,N,01840.0000,E,500.0,0.0,150324,3.0,W,A")),
+        (0, line("GPRMC,120001.00,A,5435.0000,N,01840.0000,E,10.0,0.0,150324,3.0,W,A")),
+        (0, line("HCHDG,63.0,,,,")),
+        (1, ais_line(230_123_456, 54.5 + 23.0 / 60.0, 18.0 + 40.0 / 60.0, 10.0, 180.0)),
+    ];
+    let (order, ignored) = yacht_order(&forged);
+    assert_eq!(order, clean, "the heading order moved");
+    for (why, n) in
+        [("implausible own speed", 1), ("position jump", 1), ("heading jump", 1), ("target jump", 1)]
+    {
+        assert_eq!(ignored.get(why), Some(&n), "{why}: {ignored:?}");
+    }
+    eprintln!("order {order}");
+}

@@ -302,6 +302,15 @@ impl Tracker {
         };
         let Ok(message) = AisMessage::decode(&bits) else { return Changed::Ignored(Ignored::AisPayload) };
         self.ais.expire(now, &self.ais_config);
+        let last = self
+            .ais
+            .get(message.mmsi())
+            .filter(|s| !AisTargets::is_stale(s, now, &self.ais_config))
+            .and_then(|s| s.position.map(|(at, heard)| (at, s.velocity(), heard)));
+        // Own ship's VDO is never a target: nothing to judge it against.
+        if !own && let Err(why) = self.gates.check_ais(&message, last, now) {
+            return Changed::Ignored(Ignored::Implausible(why));
+        }
         match self.ais.apply(&message, src, own, now) {
             Ok(AisChange::Position(mmsi)) => {
                 self.fuse(now);

@@ -24,8 +24,9 @@ use super::targets::{TargetKey, Targets};
 use super::{Reading, SourceId};
 use crate::config::PlausibleLimits;
 use crate::geo::{LatLon, LocalFrame, Vec2};
+use crate::nmea::ais::AisMessage;
 use crate::nmea::{AngleReference, FixQuality, Sentence, TargetStatus, Validity};
-use crate::units::{wrap_course, wrap_pi};
+use crate::units::{Degrees, wrap_course, wrap_pi};
 use std::collections::{BTreeMap, VecDeque};
 
 /// A fix may lie this far from the dead-reckoned position however short
@@ -40,6 +41,9 @@ pub const TARGET_SLACK_M: f64 = 100.0;
 /// ...plus this fraction of its range: 1 deg of bearing error each way and
 /// 1 % of range.
 pub const TARGET_SLACK_OF_RANGE: f64 = 0.05;
+/// An AIS long-range report (type 27) gives its position to a tenth of a
+/// minute, metres: about 185 m of rounding, on top of [`TARGET_SLACK_M`].
+pub const AIS_LONG_RANGE_SLACK_M: f64 = 200.0;
 /// Failures of one input within [`DISTRUST_WINDOW_S`] after which nothing
 /// it sends is believed: one bad sentence is noise, five in ten seconds are
 /// a faulty or hostile source.
@@ -177,6 +181,44 @@ impl Gates {
             .collect()
     }
 
+    /// Whether an AIS position report is believed: its speed within a
+    /// target's maximum, and its position no farther from where the ship's
+    /// last current report (`last`: its position, velocity and time) puts
+    /// it than a target's maximum speed can have gone since. A ship whose
+    /// last report is stale is no reference. Not counted against the
+    /// input's trust: an AIS receiver relays every ship in radio range, and
+    /// one ship's bad reports (or a spoofer on the channel) must not silence
+    /// the others.
+    pub fn check_ais(
+        &self,
+        m: &AisMessage,
+        last: Option<(LatLon, Option<Vec2>, f64)>,
+        now: f64,
+    ) -> Result<(), Implausible> {
+        let l = &self.limits;
+        let (lat, lon, sog, slack) = match m {
+            AisMessage::ClassA(p) => (p.lat, p.lon, p.sog, TARGET_SLACK_M),
+            AisMessage::ClassB(p) | AisMessage::ClassBExtended(p, _) => (p.lat, p.lon, p.sog, TARGET_SLACK_M),
+            AisMessage::LongRange(r) => (r.lat, r.lon, r.sog, TARGET_SLACK_M + AIS_LONG_RANGE_SLACK_M),
+            _ => return Ok(()),
+        };
+        if let Some(s) = sog.map(|k| k.mps())
+            && !is_within(s, l.target_max_speed)
+        {
+            return Err(Implausible::TargetSpeed);
+        }
+        let (Some(lat), Some(lon), Some((at, vel, heard))) = (lat, lon, last) else { return Ok(()) };
+        if !(lat.0.is_finite() && lon.0.is_finite() && lat.0.abs() <= 90.0 && lon.0.abs() <= 180.0) {
+            return Ok(());
+        }
+        let dt = (now - heard).max(0.0);
+        let frame = LocalFrame::new(at);
+        let predicted = vel.unwrap_or(Vec2::ZERO) * dt;
+        let new = frame.to_local(LatLon { lat_deg: lat.0, lon_deg: lon.0 });
+        let allowed = slack + l.target_max_speed * dt;
+        if (new - predicted).norm() <= allowed { Ok(()) } else { Err(Implausible::TargetJump) }
+    }
+
     fn judge(&self, sentence: &Sentence, src: SourceId, now: f64, b: &Believed) -> Result<(), Implausible> {
         let l = &self.limits;
         let within = |x: f64, max: f64, why| if x.abs() <= max { Ok(()) } else { Err(why) };
@@ -194,23 +236,49 @@ impl Gates {
             }
             Sentence::Hdt(h) => self.heading(h.heading.map(|d| d.radians()), b),
             Sentence::Ths(t) => self.heading(t.heading.map(|d| d.radians()), b),
+            // A magnetic heading is judged true, with the variation the
+            // own-ship layer will use: without one it is not a heading yet.
+            Sentence::Hdg(h) => {
+                let var = h.variation.map(|d| d.radians()).or(b.own.variation.fresh());
+                let dev = h.deviation.map_or(0.0, |d| d.radians());
+                self.heading(h.heading.zip(var).map(|(m, v)| m.radians() + dev + v), b)
+            }
+            Sentence::Hdm(h) => {
+                self.heading(h.heading.zip(b.own.variation.fresh()).map(|(m, v)| m.radians() + v), b)
+            }
             // A report that says it has no fix is the own-ship layer's to
             // handle: its figures are not a position.
             Sentence::Gga(g) if matches!(g.quality, None | Some(FixQuality::Invalid)) => Ok(()),
-            Sentence::Gga(g) => match (g.latitude, g.longitude, b.own.position, b.frame) {
-                (Some(lat), Some(lon), Reading::Fresh { value: fix, age }, Some(frame))
-                    if lat.0.is_finite()
-                        && lon.0.is_finite()
-                        && lat.0.abs() <= 90.0
-                        && lon.0.abs() <= 180.0 =>
-                {
-                    let pos = frame.to_local(LatLon { lat_deg: lat.0, lon_deg: lon.0 });
-                    let allowed = POSITION_SLACK_M + l.max_speed * age;
-                    within((pos - fix.pos).norm(), allowed, Implausible::PositionJump)
+            Sentence::Gga(g) => self.position(g.latitude, g.longitude, b),
+            Sentence::Rmc(r) if r.status != Some(Validity::Valid) => Ok(()),
+            Sentence::Rmc(r) => {
+                if let Some(s) = r.sog.map(|k| k.mps()) {
+                    within(s, l.max_speed, Implausible::OwnSpeed)?;
                 }
-                _ => Ok(()),
+                self.position(r.latitude, r.longitude, b)
+            }
+            Sentence::Gll(g) if g.status != Some(Validity::Valid) => Ok(()),
+            Sentence::Gll(g) => self.position(g.latitude, g.longitude, b),
+            Sentence::Vtg(v) => match v.sog.map(|k| k.mps()).or(v.sog_kmh.map(|k| k.mps())) {
+                Some(s) => within(s, l.max_speed, Implausible::OwnSpeed),
+                None => Ok(()),
             },
             Sentence::Ttm(t) => self.target(t, src, now, b),
+            _ => Ok(()),
+        }
+    }
+
+    /// A fix against the dead-reckoned position: no farther than own ship's
+    /// maximum speed can have taken it since the last fix, plus the slack.
+    fn position(&self, lat: Option<Degrees>, lon: Option<Degrees>, b: &Believed) -> Result<(), Implausible> {
+        match (lat, lon, b.own.position, b.frame) {
+            (Some(lat), Some(lon), Reading::Fresh { value: fix, age }, Some(frame))
+                if lat.0.is_finite() && lon.0.is_finite() && lat.0.abs() <= 90.0 && lon.0.abs() <= 180.0 =>
+            {
+                let pos = frame.to_local(LatLon { lat_deg: lat.0, lon_deg: lon.0 });
+                let allowed = POSITION_SLACK_M + self.limits.max_speed * age;
+                if (pos - fix.pos).norm() <= allowed { Ok(()) } else { Err(Implausible::PositionJump) }
+            }
             _ => Ok(()),
         }
     }
@@ -410,5 +478,139 @@ mod tests {
         }
         assert!(t.distrusted(24.0).is_empty());
         assert!(matches!(apply(&mut t, "TIROT,5.0,A", 0, 24.0), Changed::OwnShip(_)));
+    }
+
+    /// A yacht's own ship: RMC (variation 3 W), HDG, no ROT.
+    fn yacht(t: &mut Tracker, now: f64) {
+        for l in ["GPRMC,120000.00,A,5430.0000,N,01840.0000,E,6.0,100.0,150324,3.0,W,A", "HCHDG,100.0,,,,"] {
+            assert!(matches!(apply(t, l, 0, now), Changed::OwnShip(_)), "{l}");
+        }
+    }
+
+    /// RMC, GLL and VTG go through the same gates as GGA and VHW: a speed
+    /// over ground of 500 kn, and fixes 5 nm from where the last fix and
+    /// the speed put own ship a second later, are rejected by reason and
+    /// the believed values stay.
+    #[test]
+    fn rmc_gll_and_vtg_are_gated_as_gga_and_vhw_are() {
+        let mut t = tracker();
+        yacht(&mut t, 0.0);
+        let fast = "GPRMC,120001.00,A,5430.0000,N,01840.0000,E,500.0,100.0,150324,3.0,W,A";
+        assert_eq!(apply(&mut t, fast, 0, 1.0), rejected(Implausible::OwnSpeed));
+        // (From two inputs, so that neither fails often enough to be distrusted.)
+        assert_eq!(apply(&mut t, "GPVTG,100.0,T,,M,500.0,N,,K,A", 1, 1.0), rejected(Implausible::OwnSpeed));
+        assert_eq!(apply(&mut t, "GPVTG,100.0,T,,M,,N,926.0,K,A", 1, 1.0), rejected(Implausible::OwnSpeed));
+        let jump = "GPRMC,120001.00,A,5435.0000,N,01840.0000,E,6.0,100.0,150324,3.0,W,A";
+        assert_eq!(apply(&mut t, jump, 0, 1.0), rejected(Implausible::PositionJump));
+        let gll = "GPGLL,5435.0000,N,01840.0000,E,120001.00,A,A";
+        assert_eq!(apply(&mut t, gll, 1, 1.0), rejected(Implausible::PositionJump));
+        let o = t.snapshot(1.0).own;
+        assert!((o.speed.fresh().unwrap() - crate::units::Knots(6.0).mps()).abs() < 1e-12);
+        assert!(o.position.fresh().unwrap().pos.norm() < 10.0, "the fix of 0 s, dead-reckoned 1 s");
+        // Plausible ones pass; a report that says it has no fix is no jump.
+        let near = "GPRMC,120001.00,A,5430.0010,N,01840.0000,E,6.5,100.0,150324,3.0,W,A";
+        assert!(matches!(apply(&mut t, near, 0, 1.0), Changed::OwnShip(_)));
+        assert!(matches!(apply(&mut t, "GPVTG,100.0,T,,M,6.4,N,,K,A", 0, 1.0), Changed::OwnShip(_)));
+        let void = "GPRMC,120002.00,V,5435.0000,N,01840.0000,E,500.0,100.0,150324,,,N";
+        assert_eq!(apply(&mut t, void, 0, 2.0), Changed::Ignored(Ignored::FixQuality));
+    }
+
+    /// HDG and HDM are judged as true headings (with the variation they
+    /// will be made true with): 60 deg off the believed one a second later
+    /// is a heading jump.
+    #[test]
+    fn magnetic_heading_jumps_are_rejected() {
+        let mut t = tracker();
+        yacht(&mut t, 0.0);
+        assert!((t.snapshot(0.0).own.heading.fresh().unwrap().to_degrees() - 97.0).abs() < 1e-9);
+        assert_eq!(apply(&mut t, "HCHDG,160.0,,,,", 0, 1.0), rejected(Implausible::HeadingJump));
+        assert_eq!(apply(&mut t, "HCHDG,160.0,,,3.0,W", 0, 1.0), rejected(Implausible::HeadingJump));
+        assert_eq!(apply(&mut t, "APHDM,40.0,M", 1, 1.0), rejected(Implausible::HeadingJump));
+        assert_eq!(apply(&mut t, "GNTHS,157.0,A", 1, 1.0), rejected(Implausible::HeadingJump));
+        assert!((t.snapshot(1.0).own.heading.fresh().unwrap().to_degrees() - 97.0).abs() < 1e-9);
+        // A turn the ship can make passes: 105 magnetic is 102 true.
+        assert!(matches!(apply(&mut t, "HCHDG,105.0,,,,", 0, 1.0), Changed::OwnShip(_)));
+        assert!(matches!(apply(&mut t, "APHDM,104.0,M", 1, 1.0), Changed::OwnShip(_)));
+    }
+
+    fn ais(t: &mut Tracker, m: crate::nmea::ais::AisMessage, now: f64) -> Changed {
+        let (payload, fill) = m.encode().unwrap().to_armour();
+        let v = crate::nmea::Vdm {
+            fragments: 1,
+            fragment: 1,
+            sequence: None,
+            channel: Some(b'A'),
+            payload,
+            fill_bits: fill,
+        };
+        let l = crate::nmea::encode(&Sentence::Vdm(v), &crate::nmea::Talker::new("AI").unwrap()).unwrap();
+        t.apply(&line(l.trim_end()), SourceId(2), now)
+    }
+
+    fn class_a(lat: f64, kn: f64) -> crate::nmea::ais::AisMessage {
+        crate::nmea::ais::AisMessage::ClassA(crate::nmea::ais::ClassAPosition {
+            message_type: 1,
+            repeat: 0,
+            mmsi: 230_123_456,
+            status: crate::nmea::ais::NavStatus(0),
+            turn: Some(0),
+            sog: Some(crate::units::Knots(kn)),
+            accuracy: true,
+            lon: Some(crate::units::Degrees(18.7)),
+            lat: Some(crate::units::Degrees(lat)),
+            cog: Some(crate::units::Degrees(0.0)),
+            heading: None,
+            second: 0,
+        })
+    }
+
+    fn class_b(lat: f64, kn: f64) -> crate::nmea::ais::AisMessage {
+        crate::nmea::ais::AisMessage::ClassB(crate::nmea::ais::ClassBPosition {
+            repeat: 0,
+            mmsi: 261_000_123,
+            sog: Some(crate::units::Knots(kn)),
+            accuracy: false,
+            lon: Some(crate::units::Degrees(18.6)),
+            lat: Some(crate::units::Degrees(lat)),
+            cog: Some(crate::units::Degrees(0.0)),
+            heading: None,
+            second: 0,
+            carrier_sense: true,
+        })
+    }
+
+    /// An AIS target that jumps 20 nm in 10 s, or reports 300 kn, is not
+    /// believed (counted by reason) and stays where its last report puts
+    /// it; one moving as it said it would is; once its last report is
+    /// stale, a new position is believed wherever it is. The AIS input is
+    /// not distrusted for one ship's reports.
+    #[test]
+    fn ais_targets_that_jump_or_fly_are_rejected() {
+        let mut t = tracker();
+        own(&mut t, 0.0);
+        let mmsi = 230_123_456;
+        assert_eq!(ais(&mut t, class_a(54.6, 12.0), 0.0), Changed::AisTarget(mmsi));
+        own(&mut t, 10.0);
+        let before = t.snapshot(10.0).targets[0].rel;
+        for k in 0..DISTRUST_FAILURES + 2 {
+            let now = 10.0 + 0.1 * k as f64;
+            assert_eq!(
+                ais(&mut t, class_a(54.6 + 20.0 / 60.0, 12.0), now),
+                rejected(Implausible::TargetJump)
+            );
+        }
+        assert_eq!(ais(&mut t, class_a(54.6, 300.0), 10.0), rejected(Implausible::TargetSpeed));
+        let w = t.snapshot(10.0);
+        assert_eq!(w.targets.len(), 1);
+        assert!((w.targets[0].rel - before).norm() < 1e-6, "{:?}", w.targets[0].rel);
+        // 12 kn north for 10 s is 62 m.
+        let on = 54.6 + 62.0 / 1852.0 / 60.0;
+        assert_eq!(ais(&mut t, class_a(on, 12.0), 10.0), Changed::AisTarget(mmsi));
+        assert!(t.distrusted(11.0).is_empty());
+        // Stale after 3 intervals of 10 s: the far position is believed.
+        assert_eq!(ais(&mut t, class_a(54.6 + 20.0 / 60.0, 12.0), 41.0), Changed::AisTarget(mmsi));
+        // Class B the same.
+        assert_eq!(ais(&mut t, class_b(54.4, 6.0), 50.0), Changed::AisTarget(261_000_123));
+        assert_eq!(ais(&mut t, class_b(54.2, 6.0), 60.0), rejected(Implausible::TargetJump));
     }
 }
