@@ -12,17 +12,24 @@ use loop_support as closed;
 use pontus::config::{ChecksumPolicy, Config, InputConfig, InputKind, RotUnit, default_input_sentences};
 use pontus::daemon::gateway::Gateway;
 use pontus::orders::Feed;
-use pontus::sim::ais::{TARGET_MMSI_BASE, TargetWire};
+use pontus::sim::ais::{AisUnit, TARGET_MMSI_BASE, TargetWire};
 use pontus::sim::record::{TICK_S, lines_due};
 use pontus::sim::{SimOptions, Simulation};
 
 fn run_j2(targets: TargetWire) {
+    run_j2_with(SimOptions { targets, ..SimOptions::default() });
+}
+
+fn run_j2_with(sim: SimOptions) {
     let s = closed::scenario("lisowski2024-j2");
     let plan = closed::offline_plan(&s);
-    let sim = SimOptions { targets, ..SimOptions::default() };
+    let (targets, class) = (sim.targets, sim.ais_class);
     let out = closed::pmp_lockstep(&s, sim, 600.0, 0.0, Config::default_config().unwrap());
     let o = closed::verdict(&s, &out, &plan, 0.02);
-    eprintln!("j2, targets as {targets:?}: {o:?}\noffline plan: path loss {:.0} m", plan.path_loss);
+    eprintln!(
+        "j2, targets as {targets:?} class {class:?}: {o:?}\noffline plan: path loss {:.0} m",
+        plan.path_loss
+    );
     closed::assert_back_on_course(&o, 60.0);
     closed::assert_path_loss_near(&o, &plan, 0.15);
     assert!(out.stats.orders_applied > 500 && out.stats.orders_refused == 0, "{:?}", out.stats);
@@ -34,6 +41,14 @@ fn run_j2(targets: TargetWire) {
 #[test]
 fn j2_from_ais_alone_keeps_ds_and_returns_to_course() {
     run_j2(TargetWire::Ais);
+}
+
+/// j = 2 from class B CS transponders alone (types 18 and 24, a position
+/// every 30 s): the same verdicts, the targets dead-reckoned between
+/// reports.
+#[test]
+fn j2_from_class_b_ais_keeps_ds_and_returns_to_course() {
+    run_j2_with(SimOptions { targets: TargetWire::Ais, ais_class: AisUnit::B, ..SimOptions::default() });
 }
 
 /// j = 2 from AIS and TTM for the same ships: the same verdicts.

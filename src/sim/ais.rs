@@ -1,7 +1,9 @@
 //! The simulated ships' AIS transponders: each target sends its class A
 //! position (type 1) at the reporting interval its speed calls for and its
-//! static data (type 5, two fragments) every 6 minutes, and own ship's
-//! transponder its own position as VDO. What goes out instead of, or
+//! static data (type 5, two fragments) every 6 minutes, or as a class B CS
+//! unit ([`AisUnit::B`]) its position (type 18) every 30 s under way and
+//! its static data (type 24, parts A and B) every 6 minutes; own ship's
+//! transponder (class A) its own position as VDO. What goes out instead of, or
 //! beside, the ARPA's TTM is [`TargetWire`].
 //!
 //! Positions are the true ones (AIS reports GNSS positions; the ARPA's
@@ -9,7 +11,9 @@
 //! 0.1 kn, 0.1 degree.
 
 use super::simulation::Simulation;
-use crate::nmea::ais::{self, AisMessage, ClassAPosition, Dimensions, NavStatus, StaticVoyage};
+use crate::nmea::ais::{
+    self, AisMessage, ClassAPosition, ClassBPosition, Dimensions, NavStatus, StaticB, StaticVoyage,
+};
 use crate::nmea::{Sentence, Talker, Vdm};
 use crate::state::ais::{AisClass, expected_interval};
 use crate::units::{Degrees, Knots};
@@ -33,6 +37,16 @@ impl TargetWire {
     pub fn sends_ais(self) -> bool {
         self != TargetWire::Ttm
     }
+}
+
+/// The class of the targets' AIS transponders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum AisUnit {
+    /// Class A: types 1 and 5, at class A's intervals.
+    #[default]
+    A,
+    /// Class B CS: types 18 and 24, at class B's intervals.
+    B,
 }
 
 /// The talker of an AIS transponder (mobile station).
@@ -86,6 +100,64 @@ fn class_a(mmsi: u32, lat_lon: crate::geo::LatLon, speed: f64, course: f64) -> A
     })
 }
 
+/// A class B CS unit's type 18 position report.
+fn class_b(mmsi: u32, lat_lon: crate::geo::LatLon, speed: f64, course: f64) -> AisMessage {
+    let cog = Degrees::course_from_radians(course);
+    AisMessage::ClassB(ClassBPosition {
+        repeat: 0,
+        mmsi,
+        sog: Some(Knots::from_mps(speed)),
+        accuracy: true,
+        lon: Some(Degrees(lat_lon.lon_deg)),
+        lat: Some(Degrees(lat_lon.lat_deg)),
+        cog: Some(cog),
+        heading: Some(Degrees(cog.0.round() % 360.0)),
+        second: 60,
+        carrier_sense: true,
+    })
+}
+
+/// Target `id`'s static data, call sign and dimensions as its class sends
+/// them: one type 5, or type 24's parts A and B.
+fn static_data(unit: AisUnit, mmsi: u32, id: u32) -> Vec<AisMessage> {
+    let call_sign = Some(format!("OZ{:04}", id % 10_000));
+    let name = Some(format!("TARGET {id}"));
+    let dimensions = Some(Dimensions { to_bow: 120, to_stern: 30, to_port: 12, to_starboard: 12 });
+    match unit {
+        AisUnit::A => vec![AisMessage::StaticVoyage(StaticVoyage {
+            repeat: 0,
+            mmsi,
+            imo: None,
+            call_sign,
+            name,
+            ship_type: Some(70),
+            dimensions,
+            draught: Some(8.0),
+            destination: None,
+        })],
+        AisUnit::B => vec![
+            AisMessage::StaticB(StaticB {
+                repeat: 0,
+                mmsi,
+                part: Some(0),
+                name,
+                ship_type: None,
+                call_sign: None,
+                dimensions: None,
+            }),
+            AisMessage::StaticB(StaticB {
+                repeat: 0,
+                mmsi,
+                part: Some(1),
+                name: None,
+                ship_type: Some(37),
+                call_sign,
+                dimensions,
+            }),
+        ],
+    }
+}
+
 impl Transponders {
     /// The VDM (or VDO) sentences of one message.
     fn sentences(&mut self, m: &AisMessage, own: bool) -> Vec<(Talker, Sentence)> {
@@ -125,6 +197,7 @@ impl Simulation {
         let velocities = self.target_velocities();
         let frame = *self.frame();
         let (own_pos, own_speed, own_psi) = (self.own_position(), self.own_speed(), self.own().psi);
+        let unit = self.options().ais_class;
         let mut tx = std::mem::take(&mut self.transponders);
         if tx.next.len() != ids.len() {
             tx.next = (0..ids.len()).map(|i| (i as f64 * STAGGER_S, i as f64 * STAGGER_S)).collect();
@@ -136,27 +209,25 @@ impl Simulation {
             let mmsi = target_mmsi(*id);
             let (next_pos, next_static) = tx.next[i];
             if due(next_pos) {
-                let m = class_a(mmsi, frame.to_latlon(pos.1), vel.norm(), vel.bearing());
+                let (m, class) = match unit {
+                    AisUnit::A => {
+                        (class_a(mmsi, frame.to_latlon(pos.1), vel.norm(), vel.bearing()), AisClass::A)
+                    }
+                    AisUnit::B => {
+                        (class_b(mmsi, frame.to_latlon(pos.1), vel.norm(), vel.bearing()), AisClass::BCs)
+                    }
+                };
                 out.extend(tx.sentences(&m, false));
                 let kn = Knots::from_mps(vel.norm()).0;
                 let interval =
-                    expected_interval(AisClass::A, Some(kn), Some(NavStatus::UNDER_WAY_USING_ENGINE), false);
+                    expected_interval(class, Some(kn), Some(NavStatus::UNDER_WAY_USING_ENGINE), false);
                 tx.next[i].0 =
                     next_pos + interval * ((now - next_pos) / interval).floor().max(0.0) + interval;
             }
             if due(next_static) {
-                let m = AisMessage::StaticVoyage(StaticVoyage {
-                    repeat: 0,
-                    mmsi,
-                    imo: None,
-                    call_sign: Some(format!("OZ{:04}", id % 10_000)),
-                    name: Some(format!("TARGET {id}")),
-                    ship_type: Some(70),
-                    dimensions: Some(Dimensions { to_bow: 120, to_stern: 30, to_port: 12, to_starboard: 12 }),
-                    draught: Some(8.0),
-                    destination: None,
-                });
-                out.extend(tx.sentences(&m, false));
+                for m in static_data(unit, mmsi, *id) {
+                    out.extend(tx.sentences(&m, false));
+                }
                 tx.next[i].1 = next_static
                     + STATIC_INTERVAL_S * (((now - next_static) / STATIC_INTERVAL_S).floor().max(0.0) + 1.0);
             }
@@ -264,6 +335,52 @@ mod tests {
                 assert!((w[1] - w[0] - want).abs() < 1e-6, "target {id} at {kn} kn: {w:?}");
             }
             assert_eq!(times.len() as f64, (600.0 / want).ceil(), "target {id}");
+        }
+    }
+
+    /// Class B CS: type 18 every 30 s (the j = 2 ships are all above 2 kn),
+    /// type 24 parts A and B at 0 and 360 s, which the state takes as a
+    /// class B CS ship with its name, call sign and dimensions.
+    #[test]
+    fn class_b_targets_send_types_18_and_24() {
+        let options = SimOptions { targets: TargetWire::Ais, ais_class: AisUnit::B, ..SimOptions::default() };
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/scenarios/lisowski2024-j2.toml");
+        let mut sim = Simulation::new(&Scenario::load(std::path::Path::new(path)).unwrap(), options);
+        let mut f = Fragments::default();
+        let mut ships = crate::state::ais::AisTargets::new(Some(OWN_MMSI));
+        let (mut t18, mut a24, mut b24) = (0, 0, 0);
+        for k in 0..6000 {
+            if k > 0 {
+                sim.step(TICK_S);
+            }
+            let now = sim.time();
+            for (talker, s) in sim.sensor_sentences(now) {
+                let line = encode(&s, &talker).unwrap();
+                let back = decode_line(line.trim_end(), &FramerOptions::default(), &DecodeOptions::default())
+                    .unwrap();
+                let Sentence::Vdm(v) = back else { continue };
+                let Ok(bits) = f.push(&v, SourceId(0), false, now) else { continue };
+                let m = AisMessage::decode(&bits).unwrap();
+                match &m {
+                    AisMessage::ClassB(p) => {
+                        assert!(p.carrier_sense);
+                        t18 += 1;
+                    }
+                    AisMessage::StaticB(s) if s.part == Some(0) => a24 += 1,
+                    AisMessage::StaticB(_) => b24 += 1,
+                    other => panic!("{other:?}"),
+                }
+                ships.apply(&m, SourceId(0), false, now).unwrap();
+            }
+        }
+        let n = sim.target_ids().len();
+        assert_eq!((t18, a24, b24), (20 * n, 2 * n, 2 * n));
+        for id in sim.target_ids() {
+            let s = ships.get(target_mmsi(id)).unwrap();
+            assert_eq!(s.identity.class, AisClass::BCs);
+            assert_eq!(s.interval(), 30.0);
+            assert_eq!(s.identity.name, Some(format!("TARGET {id}")));
+            assert!(s.identity.call_sign.is_some() && s.identity.dimensions.is_some());
         }
     }
 

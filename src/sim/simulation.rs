@@ -52,6 +52,8 @@ pub struct SimOptions {
     pub events: Vec<Scheduled>,
     /// The targets as ARPA TTM (the default), AIS, or both.
     pub targets: super::ais::TargetWire,
+    /// The targets' AIS transponders: class A (the default) or class B.
+    pub ais_class: super::ais::AisUnit,
     /// Which sentences own ship's sensors send (default GGA, HDT, ROT, VHW).
     pub own_ship_form: super::sensors::OwnShipForm,
 }
@@ -69,6 +71,7 @@ impl Default for SimOptions {
             order_timeout: None,
             events: Vec::new(),
             targets: super::ais::TargetWire::Ttm,
+            ais_class: super::ais::AisUnit::A,
             own_ship_form: super::sensors::OwnShipForm::Bridge,
         }
     }

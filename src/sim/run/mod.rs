@@ -425,6 +425,10 @@ pub struct SimArgs {
     /// ship's reporting interval, own ship as VDO), or both for the same ships.
     #[arg(long, value_enum, default_value_t = crate::sim::ais::TargetWire::Ttm)]
     pub targets: crate::sim::ais::TargetWire,
+    /// The targets' AIS transponders: class A (types 1 and 5) or class B
+    /// CS (types 18 and 24, every 30 s under way), with `--targets ais|both`.
+    #[arg(long, value_enum, value_name = "CLASS", default_value_t = crate::sim::ais::AisUnit::A)]
+    pub ais_class: crate::sim::ais::AisUnit,
     /// A scripted fault, repeatable, at T seconds of simulated time:
     /// `outage@T:SECONDS` (every sensor silent), `lost@T:ID` (the ARPA loses
     /// target ID), `reacquired@T:ID:NUMBER`, `manoeuvre@T:ID:COURSE_DEG:SPEED_KN`.
@@ -500,6 +504,7 @@ impl SimArgs {
         }
         o.rates = o.rates.with_heading_hz(self.heading_hz);
         o.targets = self.targets;
+        o.ais_class = self.ais_class;
         // Up to 1000 deg/s: a gear that follows its order within a tick.
         if !(self.rudder_rate > 0.0 && self.rudder_rate <= 1000.0) {
             return Err(SimError::Usage(format!(
