@@ -38,9 +38,10 @@ fn signalk_and_vdr_csv_logs_replay_as_the_raw_log_on_its_clock() {
     assert!((raw.duration_s - 60.0).abs() < 1e-9, "{}", raw.duration_s);
     assert_eq!(raw.stats.sentences, 224);
     assert_eq!(raw.stats.rejects.total(), 0);
-    // The sources are the formats' own: Signal K's stream, VDR's ids.
+    // The sources are the formats' own: Signal K's stream; VDR's rows name
+    // none (the plugin leaves the id empty), so all are one.
     assert_eq!(sk.sources, ["N"]);
-    assert_eq!(vdr.sources, ["gps", "compass", "radar"]);
+    assert_eq!(vdr.sources, ["vdr"]);
     // Own ship whole from RMC and HDG (no ROT, no log): no own-ship alarm
     // (010-013) after the first cycle, and the CPA alarm on target 1.
     for s in [&raw, &sk] {

@@ -6,10 +6,17 @@
 //!   time in milliseconds, a short code for the stream the line came from,
 //!   and the line as received. Lines whose data is not NMEA 0183 (NMEA 2000
 //!   as Actisense or canboat text, Signal K JSON) are skipped, counted.
-//! - **OpenCPN's VDR plugin in its CSV form**: a header `timestamp,type,id,
-//!   message`, then rows of an ISO 8601 UTC time, the message type, the
-//!   source's id and the sentence (quoted when it holds commas, `""` for a
-//!   quote). The plugin's default form is raw NMEA, which needs nothing here.
+//! - **OpenCPN's VDR plugin in its CSV form** (vdr_pi `src/record_play_mgr.cpp`,
+//!   `FormatNmea0183AsCsv` and `StartRecording`): a header
+//!   `timestamp,type,id,message`, then one row per line received:
+//!   `2024-03-15T10:00:00.123Z,NMEA0183,,"$GPRMC,...*3C"`, the UTC time to
+//!   the millisecond, `NMEA0183` (or `AIS` for a `!` line), an empty id,
+//!   and the sentence quoted (`""` for a quote); NMEA 2000 rows
+//!   (`...,NMEA2000,<pgn>,<hex payload>`) are skipped, counted. As the
+//!   plugin's own reader (`ParseCSVHeader`) does, the columns are found by
+//!   name: a header field holding `timestamp` and one holding `message`.
+//!   The rows name no source: all are the one input `vdr`. The plugin's
+//!   default form is raw NMEA, which needs nothing here.
 //!
 //! Pure: no file is read here (the caller passes the lines).
 
@@ -34,6 +41,27 @@ pub enum LogFormat {
     SignalK,
     /// OpenCPN VDR CSV: `timestamp,type,id,message`.
     VdrCsv,
+}
+
+// As written by https://github.com/rgleason/vdr_pi/blob/master/src/record_play_mgr.cpp (commit 3f90b02).
+/// Where a VDR CSV header puts the time and the sentence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct VdrColumns {
+    timestamp: usize,
+    message: usize,
+    count: usize,
+}
+
+/// A VDR CSV header: a line that is not a sentence, with a field holding
+/// `timestamp` and one holding `message` (case aside), as vdr_pi reads it.
+fn vdr_header(line: &[u8]) -> Option<VdrColumns> {
+    if is_0183(line) {
+        return None;
+    }
+    let text = std::str::from_utf8(line).ok()?.trim_end_matches(['\r', '\n']).to_ascii_lowercase();
+    let fields = csv_fields(&text);
+    let find = |name: &str| fields.iter().position(|f| f.trim().contains(name));
+    Some(VdrColumns { timestamp: find("timestamp")?, message: find("message")?, count: fields.len() })
 }
 
 /// Whether a line's data is NMEA 0183: a sentence (`$`, `!`) or a TAG block.
@@ -114,7 +142,7 @@ pub fn detect(lines: &[Vec<u8>]) -> LogFormat {
     let Some(first) = lines.iter().find(|l| !l.iter().all(u8::is_ascii_whitespace)) else {
         return LogFormat::Raw;
     };
-    if first.to_ascii_lowercase().starts_with(b"timestamp,type,id,message") {
+    if vdr_header(first).is_some() {
         return LogFormat::VdrCsv;
     }
     if lines.iter().take(10).any(|l| signalk(l).is_some()) {
@@ -128,7 +156,8 @@ pub fn detect(lines: &[Vec<u8>]) -> LogFormat {
 pub fn unwrap(format: LogFormat, lines: Vec<Vec<u8>>) -> (Vec<Unwrapped>, usize) {
     let mut skipped = 0;
     let mut out = Vec::with_capacity(lines.len());
-    for (i, line) in lines.into_iter().enumerate() {
+    let mut columns: Option<VdrColumns> = None;
+    for line in lines {
         match format {
             LogFormat::Raw => out.push(Unwrapped { t: None, source: None, bytes: line }),
             LogFormat::SignalK => match signalk(&line) {
@@ -139,16 +168,23 @@ pub fn unwrap(format: LogFormat, lines: Vec<Vec<u8>>) -> (Vec<Unwrapped>, usize)
                 }),
                 _ => skipped += 1,
             },
-            LogFormat::VdrCsv if i == 0 => {}
+            LogFormat::VdrCsv if line.iter().all(u8::is_ascii_whitespace) => {}
             LogFormat::VdrCsv => {
+                let Some(c) = columns else {
+                    columns = vdr_header(&line);
+                    skipped += usize::from(columns.is_none());
+                    continue;
+                };
                 let text = String::from_utf8_lossy(&line);
-                let f = csv_fields(text.trim_end_matches('\r'));
-                match (f.first().and_then(|t| iso8601_utc(t)), f.get(3)) {
-                    (Some(t), Some(msg)) if f.len() == 4 && is_0183(msg.as_bytes()) => out.push(Unwrapped {
-                        t: Some(t),
-                        source: Some(source_name(f[2].as_bytes(), "vdr")),
-                        bytes: msg.clone().into_bytes(),
-                    }),
+                let f = csv_fields(text.trim_end_matches(['\r', '\n']));
+                match (f.get(c.timestamp).and_then(|t| iso8601_utc(t)), f.get(c.message)) {
+                    (Some(t), Some(msg)) if f.len() == c.count && is_0183(msg.as_bytes()) => {
+                        out.push(Unwrapped {
+                            t: Some(t),
+                            source: Some("vdr".into()),
+                            bytes: msg.clone().into_bytes(),
+                        })
+                    }
                     _ => skipped += 1,
                 }
             }
@@ -183,21 +219,31 @@ mod tests {
         assert!(u[1].bytes.starts_with(b"\\s:gps"));
     }
 
+    /// Rows as vdr_pi's `FormatNmea0183AsCsv` and its NMEA 2000 recorder
+    /// write them, and a header in another order (the plugin's reader finds
+    /// the columns by name).
     #[test]
-    fn vdr_csv_rows_keep_their_time_and_source() {
+    fn vdr_csv_rows_keep_their_time() {
         let log = lines(
             "timestamp,type,id,message\n\
-             2024-03-15T10:00:00.000Z,NMEA0183,gps,\"$GPRMC,100000,A,5533.0000,N,01057.0000,E,6.0,10.0,150324,,,A*44\"\n\
-             2024-03-15T10:00:00.500Z,NMEA0183,compass,\"$HCHDG,101.1,,,7.1,W*3C\"\n\
-             2024-03-15T10:00:00.600Z,NMEA2000,x,\"pgn 127250\"\n\
+             2024-03-15T10:00:00.000Z,NMEA0183,,\"$GPRMC,100000,A,5533.0000,N,01057.0000,E,6.0,10.0,150324,,,A*44\"\n\
+             2024-03-15T10:00:00.500Z,NMEA0183,,\"$HCHDG,101.1,,,7.1,W*3C\"\n\
+             2024-03-15T10:00:00.600Z,NMEA2000,127250,FF5474FF7FFF7FFD\n\
+             2024-03-15T10:00:00.700Z,AIS,,\"!AIVDM,1,1,,A,13u?etPv2;0n:dDPwUM1U1Cb069D,0*24\"\n\
              not a row\n",
         );
         assert_eq!(detect(&log), LogFormat::VdrCsv);
         let (u, skipped) = unwrap(LogFormat::VdrCsv, log);
-        assert_eq!((u.len(), skipped), (2, 2));
+        assert_eq!((u.len(), skipped), (3, 2));
         assert_eq!(u[1].t, Some(1_710_496_800.5));
-        assert_eq!(u[1].source.as_deref(), Some("compass"));
+        assert_eq!(u[1].source.as_deref(), Some("vdr"));
         assert_eq!(u[1].bytes, b"$HCHDG,101.1,,,7.1,W*3C");
+        assert_eq!((u[2].t, &u[2].bytes[..6]), (Some(1_710_496_800.7), &b"!AIVDM"[..]));
+        let moved = lines("Message,Timestamp\n\"$HCHDG,101.1,,,7.1,W*3C\",2024-03-15T10:00:01.250Z\r\n");
+        assert_eq!(detect(&moved), LogFormat::VdrCsv);
+        let (u, skipped) = unwrap(LogFormat::VdrCsv, moved);
+        assert_eq!((u.len(), skipped, u[0].t), (1, 0, Some(1_710_496_801.25)));
+        assert_eq!(detect(&lines("$GPHDT,1.0,T*34,timestamp,message\n")), LogFormat::Raw);
         assert_eq!(csv_fields("a,\"b,\"\"c\"\"\",d"), ["a", "b,\"c\"", "d"]);
     }
 
