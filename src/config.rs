@@ -354,6 +354,16 @@ pub struct Config {
     pub record: Option<RecordConfig>,
     /// Lines per second when a replayed log carries no time at all.
     pub replay_line_rate: f64,
+    /// `[log]`: what the daemon logs while running.
+    pub log: LogConfig,
+}
+
+/// `[log]`: what the daemon logs while running.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogConfig {
+    /// Wall-clock seconds between the counters' lines (received, rejected
+    /// and dropped lines, late cycles).
+    pub counters_every_s: f64,
 }
 
 /// What was wrong with a configuration.
@@ -402,6 +412,8 @@ struct RawConfig {
     alerts: RawAlerts,
     #[serde(default)]
     autopilot: RawAutopilot,
+    #[serde(default)]
+    log: RawLog,
 }
 
 #[derive(Deserialize, Default)]
@@ -502,6 +514,12 @@ struct RawRecord {
 #[serde(deny_unknown_fields)]
 struct RawReplay {
     line_rate: Option<S<Num>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawLog {
+    counters_every_s: Option<S<Num>>,
 }
 
 impl Checker<'_> {
@@ -898,6 +916,17 @@ impl Config {
             }
         };
         let replay_line_rate = c.num("replay.line_rate", &raw.replay.line_rate, 10.0, 0.001, 1e6)?;
+        // Once a minute by default; down to a tenth of a second for tests
+        // and a bench, up to a day.
+        let log = LogConfig {
+            counters_every_s: c.num(
+                "log.counters_every_s",
+                &raw.log.counters_every_s,
+                crate::daemon::COUNTERS_EVERY_S as f64,
+                0.1,
+                86_400.0,
+            )?,
+        };
         let alerts = AlertsConfig {
             repeat_s: c.num("alerts.repeat_s", &raw.alerts.repeat_s, 30.0, 1.0, 3600.0)?,
             heartbeat_s: c.num("alerts.heartbeat_s", &raw.alerts.heartbeat_s, 30.0, 1.0, 3600.0)?,
@@ -954,6 +983,7 @@ impl Config {
             autopilot,
             record,
             replay_line_rate,
+            log,
         })
     }
 

@@ -1172,6 +1172,22 @@ mod tests {
         let w = world(&[COLLISION], 0.0);
         let out = wire(&Orders::new(LIMITS).cycle(&live(&w, &plan, false)));
         assert!(!out.iter().any(|l| l.contains("SOG")), "{out:?}");
+        // VTG's speed over ground, position from GGA: the same mark.
+        let mut t = Tracker::new(c.freshness, c.gga);
+        for b in [
+            "GPGGA,120000.00,5430.0000,N,01840.0000,E,1,08,0.9,10.0,M,30.0,M,,",
+            "GPVTG,0.0,T,,M,10.0,N,,K,A",
+            "HEHDT,0.0,T",
+            "TIROT,0.0,A",
+            COLLISION,
+        ] {
+            t.apply(&sentence(b), SourceId(0), 0.0);
+        }
+        let w = t.snapshot(0.0);
+        assert_eq!(w.own.speed_source, Some(crate::state::SpeedSource::Vtg));
+        let out = wire(&Orders::new(LIMITS).cycle(&live(&w, &plan, false)));
+        let txt = out.iter().find(|l| l.contains("TXT")).unwrap();
+        assert!(txt.contains("; SOG*"), "{txt}");
     }
 
     // Outside a manoeuvre the order is a heading to steer (mode H), never a

@@ -112,6 +112,8 @@ impl Input {
 /// Counters the daemon logs and reports.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Stats {
+    /// Lines received: framed, or rejected by the framer.
+    pub lines: u64,
     pub frames: u64,
     pub sentences: u64,
     pub rejects: RejectCounts,
@@ -362,6 +364,7 @@ impl Gateway {
         utc: f64,
     ) -> Vec<String> {
         let mut recorded = Vec::new();
+        self.stats.lines += results.len() as u64;
         for r in results {
             match r {
                 Ok(frame) => {

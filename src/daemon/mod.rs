@@ -97,7 +97,9 @@ pub const INPUT_BATCH: usize = 64;
 /// counted): half a cycle of the default 1 s.
 pub const LATE_CYCLE_S: f64 = 0.5;
 
-/// Seconds between the counters in the log while running.
+/// Seconds between the counters in the log while running, by default
+/// (`[log] counters_every_s`): once a minute shows a rate without filling
+/// the journal.
 pub const COUNTERS_EVERY_S: u64 = 60;
 
 /// The counters' line: received, rejected and refused by reason, dropped
@@ -112,7 +114,7 @@ pub fn counters_line(s: &gateway::Stats) -> String {
     format!(
         "received {} lines ({} sentences); rejected {}; refused {}; not believed or not used {}; \
          dropped {} by the kernel, {} by the recording; {} cycles, {} late (worst {:.3} s), {} overruns",
-        s.frames + s.rejects.total(),
+        s.lines,
         s.sentences,
         s.rejects,
         by(&s.refused),
@@ -319,10 +321,8 @@ pub async fn run_accelerated(
     ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let watchdog = systemd::watchdog_period();
     let mut dog = tokio::time::interval(watchdog.unwrap_or(Duration::from_secs(3600)));
-    let mut counters = tokio::time::interval_at(
-        Instant::now() + Duration::from_secs(COUNTERS_EVERY_S),
-        Duration::from_secs(COUNTERS_EVERY_S),
-    );
+    let counters_every = Duration::from_secs_f64(config.log.counters_every_s);
+    let mut counters = tokio::time::interval_at(Instant::now() + counters_every, counters_every);
     // SIGHUP reopens the recording and changes nothing else.
     let mut hangup = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::hangup())
         .map_err(|e| tracing::warn!("no SIGHUP handler: {e}"))
