@@ -13,6 +13,12 @@
 //!   `freshness` seconds of rejects the new value is believed, so a real
 //!   jump (a GPS that was wrong before) is not refused for ever.
 //!
+//! Every sentence that carries a quantity goes through the same gate:
+//! positions from GGA, RMC and GLL; own speed from VHW, RMC and VTG;
+//! headings from HDT, THS, HDG and HDM (a magnetic one as the true heading
+//! it becomes, with the variation the own-ship layer will use); targets from
+//! TTM and AIS position reports ([`Gates::check_ais`]).
+//!
 //! A value that fails is rejected with its [`Implausible`] reason (counted
 //! by the gateway). An input that keeps failing ([`DISTRUST_FAILURES`] in
 //! [`DISTRUST_WINDOW_S`]) is distrusted: nothing it sends is believed, and
