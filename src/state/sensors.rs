@@ -36,8 +36,8 @@ use crate::units::wrap_pi;
 /// heading sent with one decimal below 0.02 deg/s at 1 to 10 Hz.
 pub const DERIVED_RATE_TIME_CONSTANT_S: f64 = 2.0;
 
-/// How long a variation read from RMC or HDG serves other headings,
-/// seconds: variation changes by tenths of a degree over tens of miles,
+/// How long a variation read from RMC or HDG serves, seconds, by default
+/// (`[freshness] variation_s`): variation changes by tenths of a degree over tens of miles,
 /// and an hour bounds how long a source that has stopped sending it is
 /// trusted.
 pub const VARIATION_MAX_AGE_S: f64 = 3600.0;
