@@ -256,6 +256,8 @@ pub struct Freshness {
     pub rate_s: f64,
     pub speed_s: f64,
     pub target_s: f64,
+    /// How long a variation read from HDG or RMC serves.
+    pub variation_s: f64,
 }
 
 /// Which GGA fix qualities besides 1-5 count as a valid position.
@@ -353,6 +355,16 @@ pub struct Config {
     pub record: Option<RecordConfig>,
     /// Lines per second when a replayed log carries no time at all.
     pub replay_line_rate: f64,
+    /// `[log]`: what the daemon logs while running.
+    pub log: LogConfig,
+}
+
+/// `[log]`: what the daemon logs while running.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogConfig {
+    /// Wall-clock seconds between the counters' lines (received, rejected
+    /// and dropped lines, late cycles).
+    pub counters_every_s: f64,
 }
 
 /// What was wrong with a configuration.
@@ -401,6 +413,8 @@ struct RawConfig {
     alerts: RawAlerts,
     #[serde(default)]
     autopilot: RawAutopilot,
+    #[serde(default)]
+    log: RawLog,
 }
 
 #[derive(Deserialize, Default)]
@@ -443,6 +457,7 @@ struct RawFreshness {
     rate_s: Option<S<Num>>,
     speed_s: Option<S<Num>>,
     target_s: Option<S<Num>>,
+    variation_s: Option<S<Num>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -500,6 +515,12 @@ struct RawRecord {
 #[serde(deny_unknown_fields)]
 struct RawReplay {
     line_rate: Option<S<Num>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawLog {
+    counters_every_s: Option<S<Num>>,
 }
 
 impl Checker<'_> {
@@ -806,6 +827,13 @@ impl Config {
             rate_s: c.num("freshness.rate_s", &f.rate_s, 2.0, 0.1, 3600.0)?,
             speed_s: c.num("freshness.speed_s", &f.speed_s, 10.0, 0.1, 3600.0)?,
             target_s: c.num("freshness.target_s", &f.target_s, 30.0, 0.1, 3600.0)?,
+            variation_s: c.num(
+                "freshness.variation_s",
+                &f.variation_s,
+                crate::state::sensors::VARIATION_MAX_AGE_S,
+                1.0,
+                7.0 * 86400.0,
+            )?,
         };
         let gga = GgaPolicy {
             allow_dead_reckoning: raw.gga.allow_dead_reckoning.unwrap_or(false),
@@ -850,7 +878,7 @@ impl Config {
             )?)
             .metres(),
         };
-        let sensors = c.sensors(&raw.sensors)?;
+        let mut sensors = c.sensors(&raw.sensors)?;
         let ais = c.ais(&raw.ais)?;
         let fusion = c.fusion(&raw.fusion)?;
 
@@ -889,6 +917,17 @@ impl Config {
             }
         };
         let replay_line_rate = c.num("replay.line_rate", &raw.replay.line_rate, 10.0, 0.001, 1e6)?;
+        // Once a minute by default; down to a tenth of a second for tests
+        // and a bench, up to a day.
+        let log = LogConfig {
+            counters_every_s: c.num(
+                "log.counters_every_s",
+                &raw.log.counters_every_s,
+                crate::daemon::COUNTERS_EVERY_S as f64,
+                0.1,
+                86_400.0,
+            )?,
+        };
         let alerts = AlertsConfig {
             repeat_s: c.num("alerts.repeat_s", &raw.alerts.repeat_s, 30.0, 1.0, 3600.0)?,
             heartbeat_s: c.num("alerts.heartbeat_s", &raw.alerts.heartbeat_s, 30.0, 1.0, 3600.0)?,
@@ -914,6 +953,9 @@ impl Config {
                 &[("true", false), ("magnetic", true)],
             )?,
         };
+        // One variation for headings and outputs: the autopilot's value is
+        // the state's fallback when `[sensors]` names none.
+        sensors.variation = sensors.variation.or(autopilot.variation);
 
         Ok(Config {
             cycle_s,
@@ -942,6 +984,7 @@ impl Config {
             autopilot,
             record,
             replay_line_rate,
+            log,
         })
     }
 
@@ -1290,6 +1333,7 @@ struct RawSensors {
     heading_sources: Option<S<Vec<String>>>,
     speed_sources: Option<S<Vec<String>>>,
     variation_deg: Option<S<Num>>,
+    variation_sources: Option<S<Vec<String>>>,
     derive_rate: Option<bool>,
     rate_time_constant_s: Option<S<Num>>,
 }
@@ -1322,7 +1366,8 @@ impl Checker<'_> {
     }
 
     fn sensors(&self, r: &RawSensors) -> Result<crate::state::Sensors, ConfigError> {
-        use crate::state::{HeadingSource, SpeedSource, sensors::DERIVED_RATE_TIME_CONSTANT_S};
+        use crate::state::sensors::{DERIVED_RATE_TIME_CONSTANT_S, VariationSource};
+        use crate::state::{HeadingSource, SpeedSource};
         Ok(crate::state::Sensors {
             heading_sources: self.sources(
                 "sensors.heading_sources",
@@ -1340,6 +1385,12 @@ impl Checker<'_> {
                 None => None,
                 v => Some(Degrees(self.num("sensors.variation_deg", v, 0.0, -180.0, 180.0)?).radians()),
             },
+            variation_sources: self.sources(
+                "sensors.variation_sources",
+                &r.variation_sources,
+                &VariationSource::ALL,
+                VariationSource::as_str,
+            )?,
             derive_rate: r.derive_rate.unwrap_or(true),
             rate_time_constant_s: self.num(
                 "sensors.rate_time_constant_s",

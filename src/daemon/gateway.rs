@@ -112,6 +112,8 @@ impl Input {
 /// Counters the daemon logs and reports.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Stats {
+    /// Lines received: framed, or rejected by the framer.
+    pub lines: u64,
     pub frames: u64,
     pub sentences: u64,
     pub rejects: RejectCounts,
@@ -176,8 +178,6 @@ pub struct Gateway {
     talker: Talker,
     record: bool,
     stats: Stats,
-    /// Magnetic variation, radians east (the configured one).
-    variation: Option<f64>,
     /// Some output takes Signal K deltas.
     signalk: bool,
     recording_down: bool,
@@ -201,7 +201,6 @@ impl Gateway {
                 heartbeat_s: config.alerts.heartbeat_s,
                 apb_magnetic: config.autopilot.magnetic,
             }),
-            variation: config.autopilot.variation,
             signalk: config.outputs.iter().any(|o| o.format == crate::config::OutputFormat::SignalK),
             steering: Steering::new(PlanSettings::from_config(config)),
             feed,
@@ -370,6 +369,7 @@ impl Gateway {
         utc: f64,
     ) -> Vec<String> {
         let mut recorded = Vec::new();
+        self.stats.lines += results.len() as u64;
         for r in results {
             match r {
                 Ok(frame) => {
@@ -553,7 +553,8 @@ impl Gateway {
             utc,
             inputs_lost: &lost,
             inputs_distrusted: &distrusted,
-            variation: self.variation,
+            // Own ship's: from HDG, RMC or the configuration.
+            variation: world.own.variation.fresh(),
             recording_down: self.recording_down,
         };
         let sentences = self.orders.cycle(&situation);
