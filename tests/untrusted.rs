@@ -137,21 +137,11 @@ fn yacht_order(forged: &[(usize, String)]) -> (String, std::collections::HashMap
 
 /// One AIS class A position report as a VDM line.
 fn ais_line(mmsi: u32, lat: f64, lon: f64, kn: f64, cog: f64) -> String {
-    use pontus::nmea::ais::{AisMessage, ClassAPosition, NavStatus};
+    use pontus::nmea::ais::{AisMessage, ClassAPosition};
     use pontus::units::{Degrees, Knots};
     let m = AisMessage::ClassA(ClassAPosition {
-        message_type: 1,
-        repeat: 0,
-        mmsi,
-        status: NavStatus(0),
-        turn: Some(0),
-        sog: Some(Knots(kn)),
-        accuracy: true,
-        lon: Some(Degrees(lon)),
-        lat: Some(Degrees(lat)),
-        cog: Some(Degrees(cog)),
-        heading: None,
         second: 0,
+        ..ClassAPosition::under_way(mmsi, Degrees(lat), Degrees(lon), Knots(kn), Degrees(cog))
     });
     let (payload, fill_bits) = m.encode().unwrap().to_armour();
     let v = pontus::nmea::Vdm {

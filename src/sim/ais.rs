@@ -84,19 +84,10 @@ pub struct Transponders {
 
 fn class_a(mmsi: u32, lat_lon: crate::geo::LatLon, speed: f64, course: f64) -> AisMessage {
     let cog = Degrees::course_from_radians(course);
+    let (lat, lon) = (Degrees(lat_lon.lat_deg), Degrees(lat_lon.lon_deg));
     AisMessage::ClassA(ClassAPosition {
-        message_type: 1,
-        repeat: 0,
-        mmsi,
-        status: NavStatus::UNDER_WAY_USING_ENGINE,
-        turn: Some(0),
-        sog: Some(Knots::from_mps(speed)),
-        accuracy: true,
-        lon: Some(Degrees(lat_lon.lon_deg)),
-        lat: Some(Degrees(lat_lon.lat_deg)),
-        cog: Some(cog),
         heading: Some(Degrees(cog.0.round() % 360.0)),
-        second: 60,
+        ..ClassAPosition::under_way(mmsi, lat, lon, Knots::from_mps(speed), cog)
     })
 }
 

@@ -585,18 +585,11 @@ mod tests {
 
     fn class_a(mmsi: u32, kn: Option<f64>, status: u8) -> AisMessage {
         AisMessage::ClassA(ClassAPosition {
-            message_type: 1,
-            repeat: 0,
-            mmsi,
             status: NavStatus(status),
-            turn: Some(0),
             sog: kn.map(Knots),
             accuracy: false,
-            lon: Some(Degrees(10.95)),
-            lat: Some(Degrees(55.6)),
-            cog: Some(Degrees(90.0)),
-            heading: None,
             second: 10,
+            ..ClassAPosition::under_way(mmsi, Degrees(55.6), Degrees(10.95), Knots(0.0), Degrees(90.0))
         })
     }
 

@@ -743,19 +743,16 @@ pub(crate) mod tests {
     }
 
     fn class_a(mmsi: u32, lat: f64, lon: f64, kn: f64, cog: f64) -> AisMessage {
+        use crate::units::Degrees;
         AisMessage::ClassA(crate::nmea::ais::ClassAPosition {
-            message_type: 1,
-            repeat: 0,
-            mmsi,
-            status: crate::nmea::ais::NavStatus(0),
-            turn: Some(0),
-            sog: Some(Knots(kn)),
-            accuracy: true,
-            lon: Some(crate::units::Degrees(lon)),
-            lat: Some(crate::units::Degrees(lat)),
-            cog: Some(crate::units::Degrees(cog)),
-            heading: None,
             second: 0,
+            ..crate::nmea::ais::ClassAPosition::under_way(
+                mmsi,
+                Degrees(lat),
+                Degrees(lon),
+                Knots(kn),
+                Degrees(cog),
+            )
         })
     }
 

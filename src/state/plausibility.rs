@@ -554,19 +554,11 @@ mod tests {
     }
 
     fn class_a(lat: f64, kn: f64) -> crate::nmea::ais::AisMessage {
-        crate::nmea::ais::AisMessage::ClassA(crate::nmea::ais::ClassAPosition {
-            message_type: 1,
-            repeat: 0,
-            mmsi: 230_123_456,
-            status: crate::nmea::ais::NavStatus(0),
-            turn: Some(0),
-            sog: Some(crate::units::Knots(kn)),
-            accuracy: true,
-            lon: Some(crate::units::Degrees(18.7)),
-            lat: Some(crate::units::Degrees(lat)),
-            cog: Some(crate::units::Degrees(0.0)),
-            heading: None,
+        use crate::nmea::ais::{AisMessage, ClassAPosition};
+        use crate::units::{Degrees, Knots};
+        AisMessage::ClassA(ClassAPosition {
             second: 0,
+            ..ClassAPosition::under_way(230_123_456, Degrees(lat), Degrees(18.7), Knots(kn), Degrees(0.0))
         })
     }
 

@@ -143,6 +143,26 @@ pub struct ClassAPosition {
 impl ClassAPosition {
     pub const BITS: usize = 168;
 
+    /// A scheduled report (type 1) of a ship under way using her engine,
+    /// accurate fix, not turning, no heading and no time stamp (second 60):
+    /// what the simulator sends and the tests start from.
+    pub fn under_way(mmsi: u32, lat: Degrees, lon: Degrees, sog: Knots, cog: Degrees) -> ClassAPosition {
+        ClassAPosition {
+            message_type: 1,
+            repeat: 0,
+            mmsi,
+            status: NavStatus::UNDER_WAY_USING_ENGINE,
+            turn: Some(0),
+            sog: Some(sog),
+            accuracy: true,
+            lon: Some(lon),
+            lat: Some(lat),
+            cog: Some(cog),
+            heading: None,
+            second: 60,
+        }
+    }
+
     pub fn decode(b: &Bits) -> Result<ClassAPosition, PayloadError> {
         let message_type = b.uint(0, 6) as u8;
         b.need(message_type, Self::BITS)?;
