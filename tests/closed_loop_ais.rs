@@ -9,9 +9,7 @@ mod common;
 mod loop_support;
 
 use loop_support as closed;
-use pontus::config::{ChecksumPolicy, Config, InputConfig, InputKind, RotUnit, default_input_sentences};
-use pontus::daemon::gateway::Gateway;
-use pontus::orders::Feed;
+use pontus::config::Config;
 use pontus::sim::ais::{AisUnit, TARGET_MMSI_BASE, TargetWire};
 use pontus::sim::record::{TICK_S, lines_due};
 use pontus::sim::{SimOptions, Simulation};
@@ -64,17 +62,7 @@ fn j2_from_ais_and_ttm_keeps_ds_and_returns_to_course() {
 #[test]
 fn ais_and_ttm_of_one_ship_are_one_target() {
     let s = closed::scenario("lisowski2024-j2");
-    let mut config = Config::default_config().unwrap();
-    config.inputs = vec![InputConfig {
-        name: "sim".into(),
-        kind: InputKind::Stdin,
-        checksum: ChecksumPolicy::Required,
-        rot_unit: RotUnit::DegPerMin,
-        silence_s: 30.0,
-        sentences: default_input_sentences(),
-    }];
-    let mut gw = Gateway::new(&config, Feed::Live, false);
-    gw.input_up(0, 0.0);
+    let mut gw = closed::stdin_gateway();
     let mut sim = Simulation::new(&s, SimOptions { targets: TargetWire::Both, ..SimOptions::default() });
     let n = s.targets.len();
     let mut checked = 0;

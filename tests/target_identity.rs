@@ -5,10 +5,11 @@
 //! the info log line of a new manoeuvre. The simulated j = 2 sends its
 //! ships as AIS and ARPA TTM at once.
 
-use pontus::config::{ChecksumPolicy, Config, InputConfig, InputKind, RotUnit, default_input_sentences};
-use pontus::daemon::gateway::{Gateway, manoeuvre_words};
+mod loop_support;
+
+use pontus::config::Config;
+use pontus::daemon::gateway::manoeuvre_words;
 use pontus::nmea::{self, DecodeOptions, FramerOptions, Sentence};
-use pontus::orders::Feed;
 use pontus::plan::Planner;
 use pontus::scenario::Scenario;
 use pontus::sim::ais::{TARGET_MMSI_BASE, TargetWire};
@@ -19,23 +20,13 @@ use pontus::sim::{SimOptions, Simulation};
 fn alerts_advisories_and_the_manoeuvre_log_name_a_fused_target() {
     let path = format!("{}/fixtures/scenarios/lisowski2024-j2.toml", env!("CARGO_MANIFEST_DIR"));
     let s = Scenario::load(std::path::Path::new(&path)).unwrap();
-    let mut config = Config::default_config().unwrap();
-    config.inputs = vec![InputConfig {
-        name: "sim".into(),
-        kind: InputKind::Stdin,
-        checksum: ChecksumPolicy::Required,
-        rot_unit: RotUnit::DegPerMin,
-        silence_s: 30.0,
-        sentences: default_input_sentences(),
-    }];
-    let mut gw = Gateway::new(&config, Feed::Live, false);
-    gw.input_up(0, 0.0);
+    let mut gw = loop_support::stdin_gateway();
     let mut sim = Simulation::new(&s, SimOptions { targets: TargetWire::Both, ..SimOptions::default() });
     let mmsi = TARGET_MMSI_BASE + 1;
     let fused = format!("TGT 1 / MMSI {mmsi} \"TARGET 1\"");
     let (mut alr, mut alf, mut txt) = (Vec::new(), Vec::new(), Vec::new());
     let mut log_line = None;
-    let ticks_per_cycle = (config.cycle_s / TICK_S).round() as usize;
+    let ticks_per_cycle = (Config::default_config().unwrap().cycle_s / TICK_S).round() as usize;
     for k in 0..60 * ticks_per_cycle {
         if k > 0 {
             sim.step(TICK_S);

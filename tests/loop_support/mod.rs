@@ -15,6 +15,24 @@ use pontus::sim::outcome::Outcome;
 use pontus::sim::run::closed_loop::{self, ClosedLoop, LoopOutcome};
 use std::sync::{Mutex, MutexGuard};
 
+/// The shipped configuration's gateway reading one stdin input that may
+/// send every input sentence (the simulator's lines fed by hand), up at 0.
+pub fn stdin_gateway() -> pontus::daemon::gateway::Gateway {
+    use pontus::config::{ChecksumPolicy, InputConfig, InputKind, RotUnit, default_input_sentences};
+    let mut config = Config::default_config().unwrap();
+    config.inputs = vec![InputConfig {
+        name: "sim".into(),
+        kind: InputKind::Stdin,
+        checksum: ChecksumPolicy::Required,
+        rot_unit: RotUnit::DegPerMin,
+        silence_s: 30.0,
+        sentences: default_input_sentences(),
+    }];
+    let mut gw = pontus::daemon::gateway::Gateway::new(&config, pontus::orders::Feed::Live, false);
+    gw.input_up(0, 0.0);
+    gw
+}
+
 /// A steering gear that follows its order at once (no rate limit).
 pub const FAST_GEAR: f64 = f64::INFINITY;
 
