@@ -481,8 +481,9 @@ impl<'a> Cost<'a> {
     fn value_of(&self, nodes: &[Node], rudder: &[f64], rho: f64) -> f64 {
         let (w, dt) = (self.weight(rho), self.dt());
         let eps = self.settings.rudder_cost * self.problem.speed;
-        let running: f64 =
-            nodes.windows(2).map(|n| 0.5 * dt * (self.running(&n[0], w) + self.running(&n[1], w))).sum();
+        // Each node's running cost once; the trapezoid then pairs them.
+        let at: Vec<f64> = nodes.iter().map(|n| self.running(n, w)).collect();
+        let running: f64 = at.windows(2).map(|r| 0.5 * dt * (r[0] + r[1])).sum();
         let rudder_cost: f64 = rudder.iter().map(|d| eps * d * d * self.piece_s).sum();
         let Some(end) = nodes.last() else { return f64::INFINITY };
         running
