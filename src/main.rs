@@ -46,6 +46,10 @@ enum Command {
         /// domain closer, at more planning time; the tail leg may add one).
         #[arg(long, value_name = "N", default_value_t = default_legs(), value_parser = legs_parser())]
         max_legs: u8,
+        /// Holds the plan to the COLREGs duties of each target (Rules 8,
+        /// 13-17; the plan JSON says how it complies).
+        #[arg(long)]
+        colregs: bool,
     },
     /// Runs several planners on a scenario: one table, one plot (Figure 6).
     Compare {
@@ -61,6 +65,9 @@ enum Command {
         /// one).
         #[arg(long, value_name = "N", default_value_t = default_legs(), value_parser = legs_parser())]
         max_legs: u8,
+        /// Holds every plan to the COLREGs duties of each target.
+        #[arg(long)]
+        colregs: bool,
     },
     /// Plans on noisy ARPA pictures (IMO accuracy) and flies each plan against the true targets.
     Sensitivity(pontus::sim::sensitivity::SensitivityArgs),
@@ -126,6 +133,13 @@ fn planner(method: Method, max_legs: u8) -> Box<dyn pontus::plan::Planner + Send
     pontus::plan::planner(method, pmp, dp::Settings::default())
 }
 
+/// `problem` held to the COLREGs (`--colregs`, the default settings).
+fn with_rules(problem: pontus::plan::Problem, colregs: bool) -> pontus::plan::Problem {
+    use pontus::plan::colregs::{Settings, rules::Rules};
+    let rules = colregs.then(|| Rules::of_problem(&problem, Settings::default()));
+    pontus::plan::Problem { rules, ..problem }
+}
+
 fn main() -> std::process::ExitCode {
     match run(Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -156,9 +170,9 @@ fn run(cli: Cli) -> Result<()> {
             print!("{}", pontus::sim::sensitivity::run(&args).map_err(anyhow::Error::msg)?);
             Ok(())
         }
-        Command::Plan { scenario, method, csv, json, svg, max_legs } => {
+        Command::Plan { scenario, method, csv, json, svg, max_legs, colregs } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;
-            let problem = pontus::plan::Problem::from_scenario(&s);
+            let problem = with_rules(pontus::plan::Problem::from_scenario(&s), colregs);
             let mut planner = planner(method, max_legs);
             let started = std::time::Instant::now();
             let mut plan = planner.plan(&problem);
@@ -180,9 +194,9 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Compare { scenario, methods, svg, max_legs } => {
+        Command::Compare { scenario, methods, svg, max_legs, colregs } => {
             let s = pontus::scenario::Scenario::load(&scenario)?;
-            let problem = pontus::plan::Problem::from_scenario(&s);
+            let problem = with_rules(pontus::plan::Problem::from_scenario(&s), colregs);
             let mut plans = Vec::new();
             let bar = commands::progress(methods.len() as u64, "compare");
             for method in methods {

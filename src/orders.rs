@@ -972,6 +972,7 @@ mod tests {
                 .collect(),
             remembered: Vec::new(),
             time: 0.0,
+            rules: None,
         }
     }
 

@@ -288,6 +288,7 @@ impl Problem {
             targets: s.targets.clone(),
             remembered: Vec::new(),
             time: 0.0,
+            rules: None,
         }
     }
 }

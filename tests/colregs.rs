@@ -147,6 +147,7 @@ fn plan_from_files(csv: &str, json: &serde_json::Value) -> Plan {
         passings,
         diagnostics: Default::default(),
         solve_ms: f("solve_ms"),
+        colregs: Vec::new(),
     }
 }
 

@@ -122,6 +122,7 @@ impl Steering {
             targets,
             remembered,
             time: world.now,
+            rules: None,
         })
     }
 
@@ -201,6 +202,7 @@ mod tests {
             targets: vec![],
             remembered: Vec::new(),
             time: 0.0,
+            rules: None,
         }
     }
 

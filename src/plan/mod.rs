@@ -123,6 +123,9 @@ pub struct Plan {
     pub diagnostics: diagnostics::Diagnostics,
     /// Wall time of the solve, milliseconds, written by the caller.
     pub solve_ms: f64,
+    /// Each target with a COLREGs duty and how the plan stands to it (empty
+    /// where the problem carries no rules).
+    pub colregs: Vec<colregs::judge::Compliance>,
 }
 
 impl Plan {

@@ -42,7 +42,7 @@ pub fn json(plan: &Plan) -> Value {
     let closest_at: Map<String, Value> =
         plan.passings.iter().map(|p| (p.target_id.to_string(), json!(round(p.at, 1)))).collect();
     let margin = plan.smallest_margin();
-    json!({
+    let mut out = json!({
         "method": plan.method.as_str(),
         "feasible": plan.feasible,
         "speed_kn": round(Knots::from_mps(plan.speed).0, 4),
@@ -55,7 +55,37 @@ pub fn json(plan: &Plan) -> Value {
         "closest_approach_at_s": closest_at,
         "smallest_margin_m": if margin.is_finite() { json!(round(margin, 3)) } else { Value::Null },
         "diagnostics": Value::Object(plan.diagnostics.json()),
-    })
+    });
+    // Only a plan held to the rules has the key: one without is as
+    // PROBLEM.md gives it.
+    if !plan.colregs.is_empty() {
+        out["colregs"] = colregs(plan);
+    }
+    out
+}
+
+/// Each target with a duty: its encounter class, the rule, whether the
+/// plan complies and each breach with the rule it breaks.
+fn colregs(plan: &Plan) -> Value {
+    let per: Map<String, Value> = plan
+        .colregs
+        .iter()
+        .map(|c| {
+            let breaches: Vec<Value> = c
+                .breaches
+                .iter()
+                .map(|b| json!({ "rule": b.rule(c.rule), "what": b.as_str() }))
+                .collect();
+            let v = json!({
+                "class": c.encounter.as_str(),
+                "rule": c.rule.as_str(),
+                "complies": c.complies(),
+                "breaches": breaches,
+            });
+            (c.target_id.to_string(), v)
+        })
+        .collect();
+    Value::Object(per)
 }
 
 fn round(x: f64, places: i32) -> f64 {

@@ -61,6 +61,9 @@ pub struct Problem {
     /// The clock at t = 0, seconds (the daemon's snapshot time; 0 for a
     /// scenario): how far a warm start's plan has run since it was made.
     pub time: f64,
+    /// The COLREGs duties a plan is held to, per target (None: no rules,
+    /// the plan PROBLEM.md asks).
+    pub rules: Option<crate::plan::colregs::rules::Rules>,
 }
 
 impl Problem {
@@ -99,6 +102,7 @@ impl Problem {
         Problem {
             targets: vec![self.targets[j]],
             remembered: vec![self.remembered.get(j).copied().flatten()],
+            rules: self.rules.as_ref().map(|r| r.only(j)),
             ..self.clone()
         }
     }
@@ -137,7 +141,8 @@ impl Problem {
             })
             .collect();
         let start = ShipState { psi: self.reflect_heading(self.start.psi), r: -self.start.r, ..self.start };
-        Problem { start, targets, ..self.clone() }
+        // (Each duty's side is own ship's: the mirror image has none.)
+        Problem { start, targets, rules: None, ..self.clone() }
     }
 
     /// A position reflected about the original track.
@@ -190,6 +195,7 @@ impl Problem {
             targets,
             remembered: Vec::new(),
             time: 0.0,
+            rules: None,
         }
     }
 }

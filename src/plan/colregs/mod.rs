@@ -14,6 +14,8 @@
 //! target must not change which rule that target falls under.
 
 pub mod duty;
+pub mod judge;
+pub mod rules;
 
 pub use duty::{Act, Duty, Rule, Side, Turn};
 

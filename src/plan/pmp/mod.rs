@@ -51,6 +51,7 @@ mod numeric;
 mod polish;
 mod rank;
 pub mod report;
+mod rules;
 mod search;
 mod seed;
 mod speed;
@@ -258,8 +259,21 @@ impl Planner for Pmp {
     /// then the least path loss). A plan cut short leaves its warm start
     /// marked so: the next cycle searches again and keeps the better.
     fn plan_within(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
+        match problem.rules.as_ref().filter(|r| r.any()) {
+            Some(rules) => self.plan_by_the_rules(problem, rules, deadline),
+            None => self.plan_searched(problem, deadline, None),
+        }
+    }
+}
+
+impl Pmp {
+    /// [`Planner::plan_within`]'s search, every solve held to `limits`
+    /// (the COLREGs duties as bounds, `rules.rs`; the mirror image, whose
+    /// sides are the other way round, only without them).
+    fn plan_searched(&mut self, problem: &Problem, deadline: Deadline<'_>, limits: Option<rules::Limits>) -> Plan {
         let mut search = Search::of(problem, &self.settings);
         search.deadline = deadline;
+        search.limits = limits;
         let (chosen, warm_used) = warm_or_cold(self.warm.as_ref(), &mut self.lattice, &mut search);
         let mut best = match chosen {
             Some(o) => o,
@@ -273,6 +287,7 @@ impl Planner for Pmp {
         if best.worst > search.feasibility
             && !search.replanning
             && self.settings.mirror_when_short
+            && search.limits.is_none()
             && !search.out_of_time()
         {
             let m = in_the_mirror_image(problem, &self.settings, &mut self.lattice, deadline);

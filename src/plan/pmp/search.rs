@@ -56,6 +56,9 @@ pub(super) struct Search<'a> {
     /// solved its candidates (or a warm start has been refined), so that
     /// however early it passes the plan is a solved manoeuvre, not a guess.
     pub(super) armed: bool,
+    /// The COLREGs duties as bounds on the unknowns (`rules.rs`): every
+    /// spec of the search carries them; None without rules.
+    pub(super) limits: Option<super::rules::Limits>,
 }
 
 /// What a search computes once and asks again: none of it changes what the
@@ -158,6 +161,7 @@ impl<'a> Search<'a> {
             cache: Caches::default(),
             deadline: Deadline::NONE,
             armed: false,
+            limits: None,
         }
     }
 
@@ -196,6 +200,7 @@ impl<'a> Search<'a> {
             give_up: None,
             restarts: 0,
             deadline: if self.armed { self.deadline } else { Deadline::NONE },
+            limits: self.limits.as_ref().map_or_else(Vec::new, |l| l.of_layout(&layout)),
         }
     }
 
@@ -268,7 +273,12 @@ impl<'a> Search<'a> {
         // Targets visited most dangerous first, so that a hopeless guess is
         // dropped after a target or two.
         let mut order: Vec<usize> = Vec::new();
-        for z in guesses {
+        for mut z in guesses {
+            // A guess outside the duties' bounds is screened where its
+            // solve starts: on them.
+            if !spec.limits.is_empty() {
+                spec.project(&mut z);
+            }
             if order.is_empty() {
                 let short = spec.shortfalls(&z);
                 order = (0..short.len()).collect();

@@ -141,7 +141,7 @@ impl<'a> Search<'a> {
         };
         let deg = RAD_PER_DEG;
         let mut guesses = Vec::new();
-        for side in [1.0, -1.0] {
+        for &side in self.sides() {
             for a in SLOWER_ALTERATIONS_DEG {
                 for h in SLOWER_HOLDS {
                     let mut z: Vec<f64> = if steady { vec![0.0] } else { Vec::new() };

@@ -103,7 +103,7 @@ impl<'a> Search<'a> {
                 guesses.push(z);
             }
         }
-        for side in [1.0, -1.0] {
+        for &side in self.sides() {
             for a in FIRST_ALTERATIONS_DEG {
                 for h in FIRST_HOLDS {
                     let mut z = if layout.initial_hold { vec![0.0] } else { Vec::new() };

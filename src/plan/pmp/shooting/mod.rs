@@ -102,6 +102,10 @@ pub struct Spec<'a> {
     /// Once it passes, the solve stops where it is (its point is still a
     /// plan, flown and scored like any).
     pub deadline: Deadline<'a>,
+    /// Bounds of the unknowns narrower than their own, by index (a COLREGs
+    /// duty's side and size of the first alteration, the stand-on hold);
+    /// empty: none.
+    pub limits: Vec<(usize, f64, f64)>,
 }
 
 /// Shortfalls within this of the largest (normalised) set it with that
@@ -220,6 +224,7 @@ impl<'a> Spec<'a> {
             restarts: 0,
             required: (0..problem.targets.len()).map(|j| problem.required(j)).collect(),
             deadline: Deadline::NONE,
+            limits: Vec::new(),
         }
     }
 
@@ -227,7 +232,7 @@ impl<'a> Spec<'a> {
         self.layout.len() + self.shortfall_first as usize
     }
 
-    fn bounds(&self, i: usize) -> (f64, f64) {
+    fn own_bounds(&self, i: usize) -> (f64, f64) {
         if i >= self.layout.len() {
             (0.0, MAX_SHORTFALL)
         } else if self.layout.is_hold(i) {
@@ -237,7 +242,17 @@ impl<'a> Spec<'a> {
         }
     }
 
-    fn project(&self, z: &mut [f64]) {
+    /// [`Self::own_bounds`] narrowed by [`Self::limits`].
+    fn bounds(&self, i: usize) -> (f64, f64) {
+        let (mut lo, mut hi) = self.own_bounds(i);
+        for l in self.limits.iter().filter(|l| l.0 == i) {
+            lo = lo.max(l.1);
+            hi = hi.min(l.2).max(lo);
+        }
+        (lo, hi)
+    }
+
+    pub(super) fn project(&self, z: &mut [f64]) {
         for (i, x) in z.iter_mut().enumerate() {
             let (lo, hi) = self.bounds(i);
             *x = x.clamp(lo, hi);

@@ -1,0 +1,200 @@
+//! The duties of a problem's targets as a planner holds its plan to them:
+//! each target's class and duty at t = 0 ([`Rules`], carried by
+//! [`crate::plan::Problem::rules`]), and what they ask of the manoeuvre's
+//! first alteration and of its start ([`Rules::first_turn`],
+//! [`Rules::stand_on_until`]).
+
+use super::{Classified, Encounter, OwnShip, Settings, Side, Turn, classify};
+use crate::model::Target;
+
+/// How long before a stand-on target's CPA on the courses held own ship
+/// keeps her course and speed, seconds: Rule 17(a)(ii) lets her act once
+/// it is apparent the give-way vessel is not acting, and a give-way vessel
+/// acting in ample time (Rule 16) has turned 12 min before the CPA (4.8 nm
+/// at a 24 kn closing speed); until then her course and speed are the
+/// give-way vessel's to count on.
+pub const STAND_ON_HOLD_S: f64 = 720.0;
+
+/// Each target's class and duty, once, at the start of the plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rules {
+    pub settings: Settings,
+    /// Per target of the problem, in its order: its class and duty, None
+    /// where there is no risk of collision with it.
+    pub duties: Vec<Option<Classified>>,
+}
+
+impl Rules {
+    /// The duties of `targets` seen from `own` with no memory (a scenario
+    /// file, a plan on the command line).
+    pub fn classified(own: &OwnShip, targets: &[Target], settings: Settings) -> Rules {
+        let duties = targets
+            .iter()
+            .map(|tg| {
+                classify(own, tg, &settings).map(|encounter| Classified {
+                    target_id: tg.id,
+                    encounter,
+                    duty: encounter.duty(&settings),
+                    geometry: super::Geometry::of(own, tg),
+                })
+            })
+            .collect();
+        Rules { settings, duties }
+    }
+
+    /// The duties of `targets` from a classifier's answer (the daemon's,
+    /// with its memory): by target id, None for a target it left out.
+    pub fn from_classified(targets: &[Target], classified: &[Classified], settings: Settings) -> Rules {
+        let duties =
+            targets.iter().map(|tg| classified.iter().find(|c| c.target_id == tg.id).copied()).collect();
+        Rules { settings, duties }
+    }
+
+    /// The duties of `problem`'s targets at t = 0 with no memory, own ship
+    /// on the course she returns to, a risk of collision judged against
+    /// the problem's Ds.
+    pub fn of_problem(problem: &crate::plan::Problem, settings: Settings) -> Rules {
+        let own = OwnShip { pos: problem.start.pos, course: problem.course, speed: problem.speed };
+        let settings = Settings { safe_distance: problem.safe_distance, ..settings };
+        Rules::classified(&own, &problem.targets, settings)
+    }
+
+    /// The rules of target `j` alone.
+    pub fn only(&self, j: usize) -> Rules {
+        Rules { settings: self.settings, duties: vec![self.duties.get(j).copied().flatten()] }
+    }
+
+    /// Whether any target carries a duty.
+    pub fn any(&self) -> bool {
+        self.duties.iter().any(Option::is_some)
+    }
+
+    fn each(&self) -> impl Iterator<Item = &Classified> {
+        self.duties.iter().flatten()
+    }
+
+    /// The side the first alteration must take to honour every duty's
+    /// turn: None where every side will do, or where the duties ask both
+    /// (a conflict no side honours: the ranking then counts the breach).
+    pub fn first_turn(&self) -> Option<Side> {
+        let (mut port, mut starboard) = (true, true);
+        for c in self.each() {
+            port &= c.duty.turn.allows(Side::Port);
+            starboard &= c.duty.turn.allows(Side::Starboard);
+        }
+        match (port, starboard) {
+            (false, true) => Some(Side::Starboard),
+            (true, false) => Some(Side::Port),
+            _ => None,
+        }
+    }
+
+    /// Until when own ship keeps course and speed for her stand-on targets,
+    /// seconds from t = 0: the earliest of their CPAs less
+    /// [`STAND_ON_HOLD_S`], 0 with none (or one already that near).
+    pub fn stand_on_until(&self) -> f64 {
+        self.each()
+            .filter(|c| c.duty.stands_on())
+            .map(|c| c.geometry.cpa.tcpa - STAND_ON_HOLD_S)
+            .reduce(f64::min)
+            .map_or(0.0, |t| t.max(0.0))
+    }
+
+    /// Whether the duties themselves ask both sides of the first
+    /// alteration (every plan breaks one).
+    pub fn sides_conflict(&self) -> bool {
+        let restricts = |s: Side| self.each().any(|c| !c.duty.turn.allows(s));
+        restricts(Side::Port) && restricts(Side::Starboard)
+    }
+}
+
+/// The turn restriction of an encounter as words for an advisory: the
+/// side own ship alters to, where the rule names one.
+pub fn side_words(turn: Turn) -> Option<&'static str> {
+    match turn {
+        Turn::Starboard | Turn::NotToPort => Some("STBD"),
+        Turn::NotTowards(Side::Starboard) => Some("PORT"),
+        Turn::NotTowards(Side::Port) => Some("STBD"),
+        Turn::Either => None,
+    }
+}
+
+/// The advisory's verb for an encounter: what own ship is to do.
+pub fn duty_words(encounter: Encounter) -> &'static str {
+    match encounter {
+        Encounter::HeadOn => "HEAD ON",
+        Encounter::CrossingGiveWay | Encounter::Overtaking => "GIVE WAY",
+        Encounter::CrossingStandOn | Encounter::Overtaken => "STAND ON",
+        Encounter::RestrictedForward | Encounter::RestrictedAbaft(_) | Encounter::RestrictedOvertaking => {
+            "AVOID"
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geo::Vec2;
+    use crate::units::Knots;
+    use std::f64::consts::PI;
+
+    /// Own ship north at 12 kn; targets meeting her 5 nm ahead in 25 min
+    /// from the directions the Imazu situations use.
+    fn picture(courses: &[f64]) -> (OwnShip, Vec<Target>) {
+        let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: Knots(12.0).mps() };
+        let meet = Vec2::new(0.0, own.speed * 1500.0);
+        let targets = courses
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let vel = Vec2::velocity(own.speed, c.to_radians());
+                Target { id: i as u32 + 1, pos: meet - vel * 1500.0, vel, course: c.to_radians() }
+            })
+            .collect();
+        (own, targets)
+    }
+
+    #[test]
+    fn give_way_asks_starboard_and_stand_on_asks_a_hold() {
+        let s = Settings::default();
+        // Crossing from starboard (course 270): starboard, no hold.
+        let (own, tg) = picture(&[270.0]);
+        let r = Rules::classified(&own, &tg, s);
+        assert_eq!(r.first_turn(), Some(Side::Starboard));
+        assert_eq!(r.stand_on_until(), 0.0);
+        // Crossing from port (course 090): hold until 12 min before the
+        // CPA at 25 min, then not to port.
+        let (own, tg) = picture(&[90.0]);
+        let r = Rules::classified(&own, &tg, s);
+        assert!((r.stand_on_until() - (1500.0 - STAND_ON_HOLD_S)).abs() < 1e-6, "{}", r.stand_on_until());
+        assert_eq!(r.first_turn(), Some(Side::Starboard));
+        // Overtaking (course 000 at 5 kn ahead): either side.
+        let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: Knots(12.0).mps() };
+        let slow = Target::new(1, Vec2::new(0.0, 3000.0), Knots(5.0).mps(), 0.0);
+        let r = Rules::classified(&own, &[slow], s);
+        assert_eq!(r.first_turn(), None);
+        assert!(!r.sides_conflict());
+        // Nothing at risk: no duty at all.
+        let clear = Target::new(2, Vec2::new(20000.0, 0.0), 1.0, PI);
+        assert!(!Rules::classified(&own, &[clear], s).any());
+    }
+
+    #[test]
+    fn restricted_visibility_can_ask_both_sides() {
+        let s = Settings { restricted_visibility: true, ..Settings::default() };
+        let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: 6.0 };
+        // Abaft the starboard beam, closing (not towards it: port); and
+        // ahead (not to port): no side honours both.
+        let abaft = Target::new(1, Vec2::new(2000.0, -2000.0), 9.0, -PI / 4.0);
+        let ahead = Target::new(2, Vec2::new(0.0, 8000.0), 6.0, PI);
+        let r = Rules::classified(&own, &[abaft, ahead], s);
+        assert!(r.duties.iter().all(Option::is_some), "{r:?}");
+        assert!(r.sides_conflict());
+        assert_eq!(r.first_turn(), None);
+        // The daemon's answer maps by id, in the problem's order.
+        let c: Vec<Classified> = r.duties.iter().rev().flatten().copied().collect();
+        let back = Rules::from_classified(&[abaft, ahead], &c, s);
+        assert_eq!(back, r);
+        assert_eq!(back.only(1).duties, vec![r.duties[1]]);
+    }
+}

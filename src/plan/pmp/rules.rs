@@ -1,0 +1,252 @@
+//! The COLREGs duties inside the search: as bounds on the manoeuvre's
+//! unknowns, so that every solve of the search honours them ([`Limits`]):
+//! the first alteration to the side the duties ask and at least Rule 8's
+//! size, and the stand-on vessel's initial hold on her course until she may
+//! act. The pass astern of a crossing give-way target is judged on the
+//! flown plan (`plan::colregs::judge`), with every other duty.
+//!
+//! Ds comes first: where the duties as bounds leave no plan that keeps
+//! every distance, the search runs again with fewer of them
+//! ([`Limits::tried`]): the stand-on vessel acting at once, the side
+//! alone, then no bound at all. The plan is
+//! the one that keeps every distance (or, where none does, falls least
+//! short), then breaks the fewest and least severe duties, then loses the
+//! least path ([`ranks_before`]).
+
+use super::manoeuvre::{HOLD_UNIT, Layout};
+use super::shooting::MAX_ALTERATION;
+use super::{Pmp, Search};
+use crate::plan::colregs::Side;
+use crate::plan::colregs::judge::weight;
+use crate::plan::colregs::rules::Rules;
+use crate::plan::{Deadline, Plan, Problem};
+
+/// Shortfalls of two plans, both short of a distance, within this of each
+/// other are one shortfall and the duties decide, metres: a tenth of
+/// PROBLEM.md's 0.5 % tolerance of a 1 nm Ds, rounding of the solves.
+const SHORTFALL_TIE_M: f64 = 1.0;
+
+/// The least first alteration of a plan held to a side without Rule 8's
+/// size, radians: enough that the turn shows its side (a few times the
+/// judge's onset), where a larger one leaves a distance short.
+const SIDE_SHOWN: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// The duties as bounds on a layout's unknowns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Limits {
+    /// The first alteration's sign: +1 starboard, -1 port, None either.
+    side: Option<f64>,
+    /// Its least size, radians (with a side).
+    min_alteration: f64,
+    /// The least initial hold, in hold units.
+    hold: f64,
+}
+
+impl Limits {
+    /// The bounds the search tries for `rules`, most duties first: the
+    /// side, Rule 8's size and the stand-on hold; then without the hold
+    /// (the stand-on vessel acting at once); then the side alone; then
+    /// none (None: the plan PROBLEM.md asks, judged against the duties).
+    /// Where the duties leave the side free, each side in turn.
+    pub(super) fn tried(rules: &Rules) -> Vec<Option<Limits>> {
+        let sides: &[f64] = match rules.first_turn() {
+            Some(Side::Starboard) => &[1.0],
+            Some(Side::Port) => &[-1.0],
+            None if rules.sides_conflict() => &[],
+            None => &[1.0, -1.0],
+        };
+        let hold = rules.stand_on_until() / HOLD_UNIT;
+        let m = rules.settings.min_alteration.clamp(SIDE_SHOWN, MAX_ALTERATION);
+        let mut out = Vec::new();
+        let mut push = |min_alteration: f64, hold: f64| {
+            for &s in sides {
+                let l = Some(Limits { side: Some(s), min_alteration, hold });
+                if !out.contains(&l) {
+                    out.push(l);
+                }
+            }
+        };
+        push(m, hold);
+        push(m, 0.0);
+        push(SIDE_SHOWN, 0.0);
+        out.push(None);
+        out
+    }
+
+    /// The bounds on `layout`'s unknowns: (index, lower, upper).
+    pub(super) fn of_layout(&self, layout: &Layout) -> Vec<(usize, f64, f64)> {
+        let mut out = Vec::new();
+        if layout.legs > 0
+            && let Some(s) = self.side
+        {
+            let i = layout.alteration_index(0);
+            out.push(if s > 0.0 {
+                (i, self.min_alteration, MAX_ALTERATION)
+            } else {
+                (i, -MAX_ALTERATION, -self.min_alteration)
+            });
+        }
+        if self.hold > 0.0
+            && let Some(i) = layout.initial_hold_index()
+        {
+            out.push((i, self.hold, f64::INFINITY));
+        }
+        out
+    }
+
+    /// The sides a first alteration is seeded on.
+    fn sides(&self) -> &'static [f64] {
+        match self.side {
+            Some(s) if s > 0.0 => &[1.0],
+            Some(_) => &[-1.0],
+            None => &[1.0, -1.0],
+        }
+    }
+}
+
+impl Search<'_> {
+    /// The sides the stages seed a first alteration on: both, or the one
+    /// the duties ask.
+    pub(super) fn sides(&self) -> &'static [f64] {
+        self.limits.as_ref().map_or(&[1.0, -1.0], Limits::sides)
+    }
+}
+
+/// Whether plan `a` ranks before `b` by the rules: every distance kept
+/// first (or the smaller shortfall where both fall short), then the fewer
+/// and less severe breaches, then the less path loss.
+pub(super) fn ranks_before(a: &Plan, b: &Plan) -> bool {
+    if a.feasible != b.feasible {
+        return a.feasible;
+    }
+    let (ma, mb) = (a.smallest_margin(), b.smallest_margin());
+    if !a.feasible && (ma - mb).abs() > SHORTFALL_TIE_M {
+        return ma > mb;
+    }
+    let (wa, wb) = (weight(&a.colregs), weight(&b.colregs));
+    if wa != wb {
+        return (wa.1, wa.0) < (wb.1, wb.0);
+    }
+    a.path_loss < b.path_loss
+}
+
+impl Pmp {
+    /// The plan of `problem` held to `rules`: the search with the duties as
+    /// bounds, again with fewer of them while its plan leaves a distance
+    /// short or breaks a duty, and the best by [`ranks_before`]. The warm
+    /// start kept is the chosen plan's.
+    pub(super) fn plan_by_the_rules(&mut self, problem: &Problem, rules: &Rules, deadline: Deadline<'_>) -> Plan {
+        let before = self.warm.clone();
+        let mut chosen: Option<(Plan, Option<super::Warm>)> = None;
+        for limits in Limits::tried(rules) {
+            if chosen.is_some() && deadline.passed() {
+                break;
+            }
+            self.warm = before.clone();
+            let plan = self.plan_searched(problem, deadline, limits);
+            let warm = self.warm.take();
+            let done = plan.feasible && plan.colregs.iter().all(|c| c.complies());
+            if std::env::var_os("PONTUS_DEBUG_RULES").is_some() {
+                eprintln!("{limits:?}: feasible {} margin {:.1} loss {:.0} {:?}", plan.feasible, plan.smallest_margin(), plan.path_loss, plan.colregs.iter().map(|c| (c.target_id, c.breaches.clone())).collect::<Vec<_>>());
+            }
+            if chosen.as_ref().is_none_or(|(c, _)| ranks_before(&plan, c)) {
+                chosen = Some((plan, warm));
+            }
+            if done {
+                break;
+            }
+        }
+        match chosen {
+            Some((plan, warm)) => {
+                self.warm = warm;
+                plan
+            }
+            None => self.plan_searched(problem, deadline, None),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geo::Vec2;
+    use crate::model::Target;
+    use crate::plan::colregs::{OwnShip, Settings};
+    use crate::plan::{Planner, ROW_STEP_S};
+
+    /// Own ship north at 6 m/s, one target meeting her 9 km ahead in 25 min.
+    fn problem(course_deg: f64) -> Problem {
+        let v = 6.0;
+        let vel = Vec2::velocity(v, course_deg.to_radians());
+        let tg = Target { id: 1, pos: Vec2::new(0.0, 9000.0) - vel * 1500.0, vel, course: course_deg.to_radians() };
+        let mut p = Problem::north_at_10(vec![tg], 1852.0);
+        p.speed = v;
+        let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: v };
+        p.rules = Some(Rules::classified(&own, &p.targets, Settings::default()));
+        p
+    }
+
+    #[test]
+    fn the_bounds_are_of_the_first_alteration_and_the_initial_hold() {
+        let layout = Layout::legs(true, 2);
+        let min = Settings::default().min_alteration;
+        let give_way = Limits::tried(problem(270.0).rules.as_ref().unwrap());
+        assert_eq!(give_way.len(), 3, "{give_way:?}");
+        assert_eq!(give_way[0].unwrap().of_layout(&layout), vec![(1, min, MAX_ALTERATION)]);
+        assert_eq!(give_way[0].unwrap().sides(), &[1.0]);
+        assert_eq!(give_way[1].unwrap().of_layout(&layout), vec![(1, SIDE_SHOWN, MAX_ALTERATION)]);
+        assert_eq!(give_way[2], None);
+        // Stand-on: the hold first, then acting at once.
+        let stand_on = Limits::tried(problem(90.0).rules.as_ref().unwrap());
+        let hold = (1500.0 - crate::plan::colregs::rules::STAND_ON_HOLD_S) / HOLD_UNIT;
+        assert_eq!(stand_on.len(), 4, "{stand_on:?}");
+        assert!(stand_on[0].unwrap().of_layout(&layout).contains(&(0, hold, f64::INFINITY)));
+        assert!(stand_on[1].unwrap().of_layout(&layout).iter().all(|b| b.0 != 0));
+        // No unknowns, no bounds.
+        assert!(stand_on[0].unwrap().of_layout(&Layout::legs(false, 0)).is_empty());
+        // Overtaking: either side, each tried.
+        let mut p = problem(0.0);
+        p.targets[0] = Target::new(1, Vec2::new(0.0, 3000.0), 2.5, 0.0);
+        let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: p.speed };
+        let r = Rules::classified(&own, &p.targets, Settings::default());
+        let overtaking = Limits::tried(&r);
+        assert_eq!(overtaking[0].unwrap().of_layout(&layout), vec![(1, min, MAX_ALTERATION)]);
+        assert_eq!(overtaking[1].unwrap().of_layout(&layout), vec![(1, -MAX_ALTERATION, -min)]);
+    }
+
+    /// The search held to the duties: the give-way plan turns to starboard
+    /// by Rule 8's 30 deg at least and passes astern; the stand-on plan
+    /// holds her course to 12 min before the CPA, then turns to starboard.
+    /// Every distance kept, each complies.
+    #[test]
+    fn the_plans_honour_the_duties_and_keep_every_distance() {
+        for course in [270.0, 90.0, 180.0] {
+            let p = problem(course);
+            let plan = Pmp::default().plan(&p);
+            assert!(plan.feasible, "course {course}: {:?}", plan.passings);
+            assert_eq!(plan.colregs.len(), 1);
+            assert!(plan.colregs[0].complies(), "course {course}: {:?}", plan.colregs);
+            let first = plan.rows.iter().find(|s| s.rudder != 0.0).expect("a manoeuvre");
+            assert!(first.rudder > 0.0, "course {course}: first rudder {}", first.rudder);
+            if course == 90.0 {
+                assert!(first.t >= 1500.0 - 720.0 - ROW_STEP_S, "acts at {} s", first.t);
+            }
+        }
+    }
+
+    #[test]
+    fn a_safe_plan_ranks_before_any_that_complies() {
+        let p = problem(270.0);
+        let mut safe = Pmp::default().plan(&p);
+        let mut short = safe.clone();
+        short.feasible = false;
+        assert!(ranks_before(&safe, &short) && !ranks_before(&short, &safe));
+        // Both safe: the breach decides, before path loss.
+        short.feasible = true;
+        short.path_loss = safe.path_loss - 100.0;
+        short.colregs[0].breaches.push(crate::plan::colregs::judge::Breach::TooSmall);
+        assert!(ranks_before(&safe, &short));
+        safe.colregs[0].breaches.push(crate::plan::colregs::judge::Breach::CrossesAhead);
+        assert!(ranks_before(&short, &safe));
+    }
+}
