@@ -31,6 +31,11 @@ const SHORTFALL_TIE_M: f64 = 1.0;
 /// judge's onset), where a larger one leaves a distance short.
 const SIDE_SHOWN: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
+/// Wider least first alterations tried where the plan must pass astern
+/// of a crossing target, radians: 60 and 90 deg, the wide turns that run
+/// own ship along or behind a crosser's track.
+const WIDE_ALTERATIONS: [f64; 2] = [60.0 * std::f64::consts::PI / 180.0, 90.0 * std::f64::consts::PI / 180.0];
+
 /// The duties as bounds on a layout's unknowns.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Limits {
@@ -67,6 +72,13 @@ impl Limits {
             }
         };
         push(m, hold);
+        // Passing astern of a crossing target may take a wider turn than
+        // the least the path asks (the search's own basin crosses ahead).
+        if rules.duties.iter().flatten().any(|c| c.duty.pass_astern) {
+            for wide in WIDE_ALTERATIONS {
+                push(wide.max(m), hold);
+            }
+        }
         push(m, 0.0);
         push(SIDE_SHOWN, 0.0);
         out.push(None);
@@ -191,11 +203,13 @@ mod tests {
         let layout = Layout::legs(true, 2);
         let min = Settings::default().min_alteration;
         let give_way = Limits::tried(problem(270.0).rules.as_ref().unwrap());
-        assert_eq!(give_way.len(), 3, "{give_way:?}");
+        assert_eq!(give_way.len(), 5, "{give_way:?}");
         assert_eq!(give_way[0].unwrap().of_layout(&layout), vec![(1, min, MAX_ALTERATION)]);
         assert_eq!(give_way[0].unwrap().sides(), &[1.0]);
-        assert_eq!(give_way[1].unwrap().of_layout(&layout), vec![(1, SIDE_SHOWN, MAX_ALTERATION)]);
-        assert_eq!(give_way[2], None);
+        // Wider turns to pass astern, then the side alone, then none.
+        assert_eq!(give_way[2].unwrap().of_layout(&layout), vec![(1, WIDE_ALTERATIONS[1], MAX_ALTERATION)]);
+        assert_eq!(give_way[3].unwrap().of_layout(&layout), vec![(1, SIDE_SHOWN, MAX_ALTERATION)]);
+        assert_eq!(give_way[4], None);
         // Stand-on: the hold first, then acting at once.
         let stand_on = Limits::tried(problem(90.0).rules.as_ref().unwrap());
         let hold = (1500.0 - crate::plan::colregs::rules::STAND_ON_HOLD_S) / HOLD_UNIT;
