@@ -357,6 +357,8 @@ pub struct Config {
     pub replay_line_rate: f64,
     /// `[log]`: what the daemon logs while running.
     pub log: LogConfig,
+    /// `[colregs]`: the duties every plan is held to; None: off.
+    pub colregs: Option<crate::plan::colregs::Settings>,
 }
 
 /// `[log]`: what the daemon logs while running.
@@ -415,7 +417,21 @@ struct RawConfig {
     autopilot: RawAutopilot,
     #[serde(default)]
     log: RawLog,
+    #[serde(default)]
+    colregs: RawColregs,
 }
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawColregs {
+    enabled: Option<bool>,
+    min_alteration_deg: Option<S<Num>>,
+    restricted_visibility: Option<bool>,
+}
+
+/// Rule 8's least alteration a configuration may ask, degrees: below 5 an
+/// alteration is not apparent at all; above 90 a give-way plan has no room.
+const MIN_ALTERATION_RANGE_DEG: (f64, f64) = (5.0, 90.0);
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -928,6 +944,18 @@ impl Config {
                 86_400.0,
             )?,
         };
+        let colregs = {
+            let r = &raw.colregs;
+            let (lo, hi) = MIN_ALTERATION_RANGE_DEG;
+            let default_deg = crate::plan::colregs::MIN_ALTERATION.to_degrees();
+            let min_deg = c.num("colregs.min_alteration_deg", &r.min_alteration_deg, default_deg, lo, hi)?;
+            r.enabled.unwrap_or(true).then(|| crate::plan::colregs::Settings {
+                safe_distance,
+                min_alteration: Degrees(min_deg).radians(),
+                restricted_visibility: r.restricted_visibility.unwrap_or(false),
+                ..crate::plan::colregs::Settings::default()
+            })
+        };
         let alerts = AlertsConfig {
             repeat_s: c.num("alerts.repeat_s", &raw.alerts.repeat_s, 30.0, 1.0, 3600.0)?,
             heartbeat_s: c.num("alerts.heartbeat_s", &raw.alerts.heartbeat_s, 30.0, 1.0, 3600.0)?,
@@ -958,6 +986,7 @@ impl Config {
         sensors.variation = sensors.variation.or(autopilot.variation);
 
         Ok(Config {
+            colregs,
             cycle_s,
             planner,
             steer,
@@ -1537,6 +1566,34 @@ mod tests {
         assert_eq!(err(&text), "`input`: at most 80 inputs (each has an alarm number), found 81");
     }
 
+    /// `[colregs]`: on by default with Rule 8's 30 deg; off, or its
+    /// values, as set; a bad value named with its table and line.
+    #[test]
+    fn the_colregs_table_reads_and_names_its_errors() {
+        let on = Config::from_toml("").unwrap().colregs.expect("on by default");
+        assert!((on.min_alteration - 30f64.to_radians()).abs() < 1e-12);
+        assert!(!on.restricted_visibility);
+        assert_eq!(on.safe_distance, 1852.0);
+        assert_eq!(Config::from_toml("[colregs]\nenabled = false\n").unwrap().colregs, None);
+        let set = Config::from_toml(
+            "[safety]\nsafe_distance_nm = 0.5\n[colregs]\nmin_alteration_deg = 45\nrestricted_visibility = true\n",
+        )
+        .unwrap()
+        .colregs
+        .unwrap();
+        assert!((set.min_alteration - 45f64.to_radians()).abs() < 1e-12);
+        assert!(set.restricted_visibility && set.safe_distance == 926.0);
+        for (text, key) in [
+            ("[colregs]\nmin_alteration_deg = 2.0\n", "colregs.min_alteration_deg"),
+            ("[colregs]\nmin_alteration_deg = 120.0\n", "colregs.min_alteration_deg"),
+            ("[colregs]\nenabled = \"yes\"\n", "enabled"),
+            ("[colregs]\nrule_8 = 30.0\n", "rule_8"),
+        ] {
+            let e = err(text);
+            assert!(e.contains(key) && e.contains("line 2"), "{text}: {e}");
+        }
+    }
+
     #[test]
     fn integers_serve_as_numbers() {
         assert_eq!(Config::from_toml("cycle_s = 2\n").unwrap().cycle_s, 2.0);
@@ -1554,6 +1611,8 @@ mod tests {
         assert_eq!(c.planner, Method::Hold);
         assert_eq!(c.pmp, empty.pmp);
         assert_eq!(c.dp, empty.dp);
+        assert_eq!(c.colregs, empty.colregs);
+        assert!(c.colregs.is_some());
         assert_eq!(c.steer, empty.steer);
         assert_eq!(c.steer, SteerBy::Heading);
         assert_eq!(c.planner_budget_s, empty.planner_budget_s);

@@ -233,6 +233,7 @@ fn nm(m: f64) -> f64 {
 }
 
 pub mod alerts;
+pub mod duty;
 pub mod identity;
 pub mod signalk;
 pub mod track;
@@ -788,6 +789,14 @@ impl Orders {
             let alt = alteration(f.plan, f.reference_course);
             let side = if alt >= 0.0 { "STBD" } else { "PORT" };
             let back = s.utc - f.elapsed + f.plan.return_time;
+            if let Some(prefix) = duty::prefix(f.plan, &s.world.targets) {
+                let head = format!("{prefix}ALTER {:03.0} {side}", Degrees::from_radians(alt.abs()).0.round());
+                let rest = [
+                    format!("BACK ON {} AT {}", course3(f.reference_course), hhmm(back)),
+                    format!("DEV {:.1}NM", nm(f.plan.final_deviation.abs())),
+                ];
+                return duty::advisory(f.plan, head, &rest, crate::nmea::txt::MAX_TEXT_LEN);
+            }
             let mut text = format!(
                 "ALTER {:03.0} {side}; BACK ON {} AT {}; DEV {:.1}NM",
                 Degrees::from_radians(alt.abs()).0.round(),

@@ -19,6 +19,7 @@ use crate::geo::Vec2;
 use crate::model::{Shape, ShipParams, ShipState, Target};
 use crate::orders::InForce;
 use crate::plan::TerminalMode;
+use crate::plan::colregs::{Classifier, OwnShip, rules::Rules};
 use crate::plan::{Plan, Problem};
 use crate::state::World;
 use std::collections::BTreeMap;
@@ -50,6 +51,8 @@ pub struct PlanSettings {
     pub fixed_course: Option<f64>,
     /// Seconds a plan stays in force without a newer one.
     pub valid_s: f64,
+    /// The COLREGs duties every problem carries (`[colregs]`); None: off.
+    pub colregs: Option<crate::plan::colregs::Settings>,
 }
 
 impl PlanSettings {
@@ -61,6 +64,7 @@ impl PlanSettings {
             shape: c.domain,
             fixed_course: c.course,
             valid_s: c.plan_valid_s,
+            colregs: c.colregs,
         }
     }
 }
@@ -73,11 +77,15 @@ pub struct Steering {
     /// The normalised clearance asked of each target (by id) for the rest
     /// of the manoeuvre in force.
     remembered: BTreeMap<u32, f64>,
+    /// The COLREGs classes with their memory across cycles (hysteresis):
+    /// updated where a problem is built, which only reads the world.
+    classifier: std::cell::RefCell<Classifier>,
 }
 
 impl Steering {
     pub fn new(settings: PlanSettings) -> Steering {
-        Steering { settings, last: None, remembered: BTreeMap::new() }
+        let classifier = Classifier::new(settings.colregs.unwrap_or_default());
+        Steering { settings, last: None, remembered: BTreeMap::new(), classifier: classifier.into() }
     }
 
     fn manoeuvring(&self, now: f64) -> bool {
@@ -110,11 +118,19 @@ impl Steering {
             })
             .collect();
         let remembered = self.remembered_for(&targets, world.now);
+        let course = self.reference(own.heading, world.now);
+        // Classified from the course to return to (an alteration made for
+        // a target does not change its class), with last cycle's classes.
+        let rules = s.colregs.map(|settings| {
+            let me = OwnShip { pos: Vec2::ZERO, course, speed: own.speed };
+            let classified = self.classifier.borrow_mut().classify(world.now, &me, &targets);
+            Rules::from_classified(&targets, &classified, settings)
+        });
         Some(Problem {
             ship: s.ship,
             start: ShipState { pos: Vec2::ZERO, psi: own.heading, r: own.rate },
             speed: own.speed,
-            course: self.reference(own.heading, world.now),
+            course,
             mode: s.mode,
             safe_distance: s.safe_distance,
             domain: s.shape.envelope(),
@@ -122,7 +138,7 @@ impl Steering {
             targets,
             remembered,
             time: world.now,
-            rules: None,
+            rules,
         })
     }
 

@@ -51,6 +51,12 @@ impl Identity {
         Identity { number, short, name }
     }
 
+    /// The shortest form that tells the target apart: `TGT 3`, or the
+    /// MMSI of an AIS-only target.
+    pub fn shortest(&self) -> &str {
+        &self.short
+    }
+
     /// The whole identity ([`TargetView::label`]'s form).
     pub fn full(&self) -> String {
         match &self.name {

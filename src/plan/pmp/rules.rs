@@ -17,7 +17,7 @@ use super::manoeuvre::{HOLD_UNIT, Layout};
 use super::shooting::MAX_ALTERATION;
 use super::{Pmp, Search};
 use crate::plan::colregs::Side;
-use crate::plan::colregs::judge::weight;
+use crate::plan::colregs::judge::{Breach, weight};
 use crate::plan::colregs::rules::Rules;
 use crate::plan::{Deadline, Plan, Problem};
 
@@ -153,6 +153,12 @@ impl Pmp {
         for limits in Limits::tried(rules) {
             if chosen.is_some() && deadline.passed() {
                 break;
+            }
+            // A wider turn only where the plan so far crosses ahead.
+            let wide = limits.is_some_and(|l| l.min_alteration > rules.settings.min_alteration);
+            let crosses = |p: &Plan| p.colregs.iter().any(|c| c.breaches.contains(&Breach::CrossesAhead));
+            if wide && !chosen.as_ref().is_some_and(|(p, _)| crosses(p)) {
+                continue;
             }
             self.warm = before.clone();
             let plan = self.plan_searched(problem, deadline, limits);
