@@ -90,7 +90,8 @@ mod tests {
         assert!(text.len() <= 61);
         let ok = plan(vec![c(1, Encounter::HeadOn, Rule::R14, vec![])], false);
         let head = format!("{}ALTER 035 STBD", prefix(&ok, &[]).unwrap());
-        assert_eq!(advisory(&ok, head, &rest, 61), "HEAD ON TGT 1 (R14): ALTER 035 STBD; UNSAFE; BACK ON 000 AT 12:45");
+        // UNSAFE first; the time back does not fit after it, the deviation does.
+        assert_eq!(advisory(&ok, head, &rest, 61), "HEAD ON TGT 1 (R14): ALTER 035 STBD; UNSAFE; DEV 0.3NM");
         assert_eq!(prefix(&plan(Vec::new(), true), &[]), None);
         // Rule 8's breach is named as Rule 8's.
         let small = plan(vec![c(3, Encounter::Overtaking, Rule::R13, vec![Breach::TooSmall])], true);

@@ -185,7 +185,7 @@ mod tests {
         let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: 6.0 };
         // Abaft the starboard beam, closing (not towards it: port); and
         // ahead (not to port): no side honours both.
-        let abaft = Target::new(1, Vec2::new(2000.0, -2000.0), 9.0, -PI / 4.0);
+        let abaft = Target::new(1, Vec2::new(3000.0, -1000.0), 10.0, 300f64.to_radians());
         let ahead = Target::new(2, Vec2::new(0.0, 8000.0), 6.0, PI);
         let r = Rules::classified(&own, &[abaft, ahead], s);
         assert!(r.duties.iter().all(Option::is_some), "{r:?}");
