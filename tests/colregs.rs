@@ -2,7 +2,8 @@
 //! the paper's three, every plan re-flown by tests/common's independent
 //! check, and each target that carries a rule judged by the independent
 //! checker of tests/colregs_check from the plan's CSV track. The compliance
-//! per rule is printed; what is asserted is only what holds today.
+//! per rule is printed; what is asserted is what holds: without the rules
+//! (the plans PROBLEM.md asks) and with them (`pontus plan --colregs`).
 
 mod colregs_check;
 mod common;
@@ -227,4 +228,144 @@ fn todays_plans_verify_and_their_compliance_is_measured() {
     assert!(t1.checks.iter().any(|c| c.what.starts_with("not to port") && !c.ok), "{t1:?}");
     // Every Imazu target carries a rule; the count is what it judged.
     assert_eq!(imazu_tally.targets.1, (1..=22).map(|k| imazu(k).targets.len()).sum::<usize>());
+}
+
+/// `pontus plan SCENARIO` (with `--colregs` where asked) into `dir`: the
+/// plan's CSV text and JSON.
+fn planned(path: &Path, dir: &Path, colregs: bool) -> (String, serde_json::Value) {
+    let stem = path.file_stem().and_then(|s| s.to_str()).expect("a file name");
+    let tag = if colregs { "rules" } else { "plain" };
+    let (csv_path, json_path) = (dir.join(format!("{stem}-{tag}.csv")), dir.join(format!("{stem}-{tag}.json")));
+    let mut cmd = Command::new(BIN);
+    cmd.arg("plan").arg(path).arg("--csv").arg(&csv_path).arg("--json").arg(&json_path);
+    if colregs {
+        cmd.arg("--colregs");
+    }
+    let out = cmd.output().expect("runs pontus plan");
+    assert!(out.status.success(), "{stem}: {}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(&csv_path).expect("the plan CSV");
+    let json = serde_json::from_str(&std::fs::read_to_string(&json_path).expect("the plan JSON")).expect("JSON");
+    (csv, json)
+}
+
+/// The plan JSON's name of the checker's class.
+fn class_name(c: Class) -> &'static str {
+    match c {
+        Class::HeadOn => "head-on",
+        Class::GiveWay => "crossing-give-way",
+        Class::StandOn => "crossing-stand-on",
+        Class::Overtaking => "overtaking",
+        Class::Overtaken => "overtaken",
+    }
+}
+
+/// With `--colregs` every plan verifies (re-flown by tests/common) and
+/// keeps every target at its Dreq (or, where no plan can, falls no
+/// shorter than the plan without the rules: Ds is not traded for a rule);
+/// the plan JSON names each target's class as the independent checker
+/// classifies it and owns up to every breach the checker finds of a
+/// planner-side duty; and the checker's compliance is at least what it is.
+#[test]
+fn plans_held_to_the_rules_verify_and_comply() {
+    let dir = std::env::temp_dir().join(format!("pontus-colregs-rules-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary directory");
+    let mut tally = Tally::default();
+    for path in yardstick() {
+        let stem = path.file_stem().and_then(|s| s.to_str()).expect("a file name").to_string();
+        let (csv, json) = planned(&path, &dir, true);
+        let scenario = pontus::scenario::Scenario::load(&path).expect("the scenario loads");
+        let problem = Problem::from_scenario(&scenario);
+        let checked = common::verify(&problem, &plan_from_files(&csv, &json));
+        let tolerance = 0.005 * problem.safe_distance;
+        if checked.worst_shortfall > tolerance {
+            // Short of a distance: the plan without the rules is no less so.
+            let (plain_csv, plain_json) = planned(&path, &dir, false);
+            let plain = common::verify(&problem, &plan_from_files(&plain_csv, &plain_json));
+            assert!(
+                checked.worst_shortfall <= plain.worst_shortfall + 1.0,
+                "{stem}: {:.1} m short with the rules, {:.1} m without",
+                checked.worst_shortfall,
+                plain.worst_shortfall
+            );
+        }
+        let s = load(&path);
+        let v = judge(&s, &Track::parse(&csv));
+        let rules = json["colregs"].as_object().unwrap_or_else(|| panic!("{stem}: colregs in the plan JSON"));
+        assert_eq!(rules.len(), v.len(), "{stem}: {rules:?}");
+        for x in &v {
+            let mine = &rules[&x.id.to_string()];
+            assert_eq!(mine["class"], class_name(x.class), "{stem} target {}", x.id);
+            let broken: Vec<String> =
+                x.checks.iter().filter(|c| !c.ok).map(|c| format!("{} {}", c.rule, c.what)).collect();
+            // What the checker finds broken the plan says too.
+            if !x.complies() {
+                assert_eq!(mine["complies"], false, "{stem} target {}: {broken:?} against {mine}", x.id);
+            }
+            println!(
+                "{stem} target {}: {:?} -> {} (plan says {})",
+                x.id,
+                x.class,
+                if broken.is_empty() { "ok".into() } else { broken.join("; ") },
+                mine["breaches"]
+            );
+        }
+        tally.add(&v);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    println!("With --colregs, Imazu 22 and the paper's 3:\n{}", tally.report());
+    let rule = |r: &str| tally.per_rule.get(r).copied().unwrap_or_default();
+    // Head-on and overtaking are kept throughout; the give-way duties and
+    // Rule 8 nearly so; every breach left is of a stand-on duty that Ds
+    // overrides or of a target no plan keeps at Ds (see the report).
+    assert_eq!(rule("R14").0, rule("R14").1);
+    assert_eq!(rule("R13").0, rule("R13").1);
+    assert!(tally.targets.0 >= MIN_COMPLYING, "{}", tally.report());
+}
+
+/// Targets that comply with every check under `--colregs`, of the 58 that
+/// carry a rule: what the planner reaches (printed by the test above).
+const MIN_COMPLYING: usize = 40;
+
+/// The path loss the rules cost on the seeded random family of
+/// tests/pmp.rs (situations of up to 8 targets: the larger ones take
+/// minutes each in a debug build), printed as a table: without and with
+/// the rules, each plan re-flown. Run by hand:
+/// `cargo test --test colregs the_cost -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn the_cost_of_the_rules_on_the_seeded_family() {
+    use pontus::plan::Planner;
+    use pontus::plan::colregs::{Settings, rules::Rules};
+    println!("| seed | targets | with a rule | path loss without, m | with, m | complying without | with |");
+    println!("|---|---|---|---|---|---|---|");
+    let (mut sum_plain, mut sum_rules) = (0.0, 0.0);
+    for (i, &n) in common::SEEDED_TARGETS.iter().enumerate().filter(|(_, n)| **n <= 8) {
+        let seed = 1000 + i as u64;
+        let s = common::random_scenario(seed, n);
+        let plain_problem = Problem::from_scenario(&s);
+        let rules = Rules::of_problem(&plain_problem, Settings::default());
+        let carried = rules.duties.iter().flatten().count();
+        let ruled = Problem { rules: Some(rules), ..plain_problem.clone() };
+        let plain = pontus::plan::pmp::Pmp::default().plan(&plain_problem);
+        let held = pontus::plan::pmp::Pmp::default().plan(&ruled);
+        let (a, b) = (common::verify(&plain_problem, &plain), common::verify(&plain_problem, &held));
+        assert!(b.worst_shortfall <= a.worst_shortfall.max(0.005 * s.safe_distance) + 1.0, "seed {seed}");
+        let complying = |p: &Plan| p.colregs.iter().filter(|c| c.complies()).count();
+        let judged = pontus::plan::colregs::judge::judge(
+            &ruled,
+            ruled.rules.as_ref().expect("rules"),
+            &plain.rows,
+            plain.speed,
+        );
+        let plain_ok = judged.iter().filter(|c| c.complies()).count();
+        sum_plain += plain.path_loss;
+        sum_rules += held.path_loss;
+        println!(
+            "| {seed} | {n} | {carried} | {:.0} | {:.0} | {plain_ok} | {} |",
+            plain.path_loss,
+            held.path_loss,
+            complying(&held)
+        );
+    }
+    println!("total path loss without {sum_plain:.0} m, with {sum_rules:.0} m");
 }
