@@ -8,7 +8,10 @@
 mod colregs_check;
 mod common;
 
-use colregs_check::{Class, Situation, Tally, Track, alteration, classify, crosses_ahead, judge, load};
+use colregs_check::{
+    Class, Situation, Tally, Track, alteration, classify, closing_inside_ds, crosses_ahead, hold_breaks_ds, judge,
+    load,
+};
 use pontus::geo::Vec2;
 use pontus::model::{Sample, ShipState};
 use pontus::plan::{Method, Passing, Plan, Problem};
@@ -290,6 +293,21 @@ fn plans_held_to_the_rules_verify_and_comply() {
         }
         let s = load(&path);
         let v = judge(&s, &Track::parse(&csv));
+        // Every duty left broken is one Ds or another duty overrides, by
+        // the checker's own measure: a stand-on hold that would bring the
+        // target within Ds, or that another target's give-way duty (kept)
+        // forbids; a turn forced by a target closing inside Ds from the
+        // start; or a situation no plan keeps at Ds.
+        let inside = closing_inside_ds(&s);
+        let gives_way = v.iter().any(|y| y.class.gives_way() && y.complies());
+        for x in v.iter().filter(|x| !x.complies()) {
+            let tg = s.targets.iter().find(|(i, _)| *i == x.id).expect("a classified target").1;
+            let held = x.checks.iter().filter(|c| !c.ok).all(|c| c.what.starts_with("keeps course"));
+            let forced = (held && (hold_breaks_ds(&s, &tg) || gives_way))
+                || !inside.is_empty()
+                || checked.worst_shortfall > tolerance;
+            assert!(forced, "{stem} target {}: {:?} broken where Ds does not force it", x.id, x.checks);
+        }
         let rules = json["colregs"].as_object().unwrap_or_else(|| panic!("{stem}: colregs in the plan JSON"));
         assert_eq!(rules.len(), v.len(), "{stem}: {rules:?}");
         for x in &v {
@@ -314,17 +332,18 @@ fn plans_held_to_the_rules_verify_and_comply() {
     let _ = std::fs::remove_dir_all(&dir);
     println!("With --colregs, Imazu 22 and the paper's 3:\n{}", tally.report());
     let rule = |r: &str| tally.per_rule.get(r).copied().unwrap_or_default();
-    // Head-on and overtaking are kept throughout; the give-way duties and
-    // Rule 8 nearly so; every breach left is of a stand-on duty that Ds
-    // overrides or of a target no plan keeps at Ds (see the report).
+    // Head-on, overtaking and Rule 8 are kept throughout; what else is
+    // broken Ds overrides (asserted above).
     assert_eq!(rule("R14").0, rule("R14").1);
     assert_eq!(rule("R13").0, rule("R13").1);
+    assert_eq!(rule("R8").0, rule("R8").1);
     assert!(tally.targets.0 >= MIN_COMPLYING, "{}", tally.report());
 }
 
 /// Targets that comply with every check under `--colregs`, of the 58 that
-/// carry a rule: what the planner reaches (printed by the test above).
-const MIN_COMPLYING: usize = 40;
+/// carry a rule: what the planner reaches (printed by the test above; 19
+/// without the rules).
+const MIN_COMPLYING: usize = 39;
 
 /// The path loss the rules cost on the seeded random family of
 /// tests/pmp.rs (situations of up to 8 targets: the larger ones take

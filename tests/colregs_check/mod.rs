@@ -177,6 +177,43 @@ pub fn classify(s: &Situation) -> Vec<(u32, Class)> {
     out
 }
 
+/// Whether holding course and speed until the stand-on vessel may act
+/// ([`STAND_ON_HOLD_MIN`] before the CPA) would bring `target` within Ds
+/// (or closer than it starts, inside Ds): on the courses held, the least
+/// distance up to then. Where it would, Ds overrides the hold.
+pub fn hold_breaks_ds(s: &Situation, target: &Ship) -> bool {
+    let (_, tcpa) = cpa(&s.own, target);
+    let until = (tcpa - STAND_ON_HOLD_MIN * 60.0).max(0.0);
+    let gap = |t: f64| {
+        let (o, g) = (s.own.at(t), target.at(t));
+        (o.0 - g.0).hypot(o.1 - g.1)
+    };
+    let dreq = s.ds.min(gap(0.0));
+    let mut t = 0.0;
+    while t <= until {
+        if gap(t) < dreq * (1.0 - TOLERANCE) {
+            return true;
+        }
+        t += 1.0;
+    }
+    false
+}
+
+/// The targets inside Ds at the start, each closing: such a target asks
+/// own ship to come no closer from the first second, whichever rule
+/// another target carries.
+pub fn closing_inside_ds(s: &Situation) -> Vec<u32> {
+    s.targets
+        .iter()
+        .filter(|(_, t)| {
+            let (pe, pn) = (t.east - s.own.east, t.north - s.own.north);
+            let ((oe, on), (te, tn)) = (s.own.vel(), t.vel());
+            pe.hypot(pn) < s.ds && pe * (te - oe) + pn * (tn - on) < 0.0
+        })
+        .map(|(id, _)| *id)
+        .collect()
+}
+
 /// A plan's track as the CSV gives it: t, east, north, heading (deg).
 pub struct Track {
     pub rows: Vec<[f64; 4]>,

@@ -145,12 +145,20 @@ pub(super) fn ranks_before(a: &Plan, b: &Plan) -> bool {
 impl Pmp {
     /// The plan of `problem` held to `rules`: the search with the duties as
     /// bounds, again with fewer of them while its plan leaves a distance
-    /// short or breaks a duty, and the best by [`ranks_before`]. The warm
-    /// start kept is the chosen plan's.
+    /// short or breaks a duty, and the best by [`ranks_before`]; against a
+    /// deadline, the search without bounds first. The warm start kept is
+    /// the chosen plan's.
     pub(super) fn plan_by_the_rules(&mut self, problem: &Problem, rules: &Rules, deadline: Deadline<'_>) -> Plan {
         let before = self.warm.clone();
         let mut chosen: Option<(Plan, Option<super::Warm>)> = None;
-        for limits in Limits::tried(rules) {
+        let mut tried = Limits::tried(rules);
+        // Against a deadline the plan without bounds first (the last
+        // tried): whatever the time leaves, a plan that keeps every
+        // distance the search can keep is among those ranked.
+        if deadline.is_set() {
+            tried.rotate_right(1);
+        }
+        for limits in tried {
             if chosen.is_some() && deadline.passed() {
                 break;
             }
