@@ -81,6 +81,9 @@ pub fn pmp_loop_with(
     mut config: Config,
 ) -> LoopOutcome {
     config.planner = Method::Pmp;
+    // The paper's problem, as the offline plan the loops are measured
+    // against: no COLREGs duties.
+    config.colregs = None;
     let (planner, steering) = pontus::daemon::planner_for(&config).unwrap();
     let mut setup = ClosedLoop::new(s.clone(), config, planner, steering);
     setup.sim = sim;
@@ -195,8 +198,23 @@ pub fn pmp_lockstep_phased(
     lockstep(s, sim, duration, latency_s, first_cycle_s, config)
 }
 
-/// The lock-step closed loop on `s` with the planner `config` names.
+/// The lock-step closed loop on `s` with the planner `config` names, on
+/// the paper's problem (no COLREGs duties: the loops are measured against
+/// the offline plan PROBLEM.md asks); [`lockstep_as_configured`] keeps them.
 pub fn lockstep(
+    s: &Scenario,
+    sim: SimOptions,
+    duration: f64,
+    latency_s: f64,
+    first_cycle_s: f64,
+    mut config: Config,
+) -> LoopOutcome {
+    config.colregs = None;
+    lockstep_as_configured(s, sim, duration, latency_s, first_cycle_s, config)
+}
+
+/// [`lockstep`] with the configuration's COLREGs duties as they are.
+pub fn lockstep_as_configured(
     s: &Scenario,
     sim: SimOptions,
     duration: f64,
@@ -241,6 +259,7 @@ pub fn pmp_lockstep_watched(
     watch: impl FnMut(&Problem, &Plan) + Send + 'static,
 ) -> LoopOutcome {
     config.planner = Method::Pmp;
+    config.colregs = None;
     let (inner, steering) = pontus::daemon::planner_for(&config).unwrap();
     let planner = Box::new(Watched { inner, watch });
     let mut setup = pontus::sim::run::lockstep::Lockstep::new(s.clone(), config, planner, steering);
