@@ -790,7 +790,8 @@ impl Orders {
             let side = if alt >= 0.0 { "STBD" } else { "PORT" };
             let back = s.utc - f.elapsed + f.plan.return_time;
             if let Some(prefix) = duty::prefix(f.plan, &s.world.targets) {
-                let head = format!("{prefix}ALTER {:03.0} {side}", Degrees::from_radians(alt.abs()).0.round());
+                let head =
+                    format!("{prefix}ALTER {:03.0} {side}", Degrees::from_radians(alt.abs()).0.round());
                 let rest = [
                     format!("BACK ON {} AT {}", course3(f.reference_course), hhmm(back)),
                     format!("DEV {:.1}NM", nm(f.plan.final_deviation.abs())),

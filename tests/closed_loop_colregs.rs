@@ -26,7 +26,8 @@ fn j2_held_to_the_rules_keeps_ds_and_the_duties_in_the_loop() {
     assert!(plan.feasible && plan.colregs.iter().all(|c| c.complies()), "{:?}", plan.colregs);
     let mut config = config;
     config.planner = pontus::plan::Method::Pmp;
-    let out = closed::lockstep_as_configured(&s, SimOptions::default(), 900.0, 0.0, config.cycle_s, config.clone());
+    let out =
+        closed::lockstep_as_configured(&s, SimOptions::default(), 900.0, 0.0, config.cycle_s, config.clone());
     let o = closed::verdict(&s, &out, &plan, 0.02);
     closed::assert_back_on_course(&o, 60.0);
     closed::assert_path_loss_near(&o, &plan, 0.10);

@@ -9,8 +9,8 @@ mod colregs_check;
 mod common;
 
 use colregs_check::{
-    Class, Situation, Tally, Track, alteration, classify, closing_inside_ds, crosses_ahead, hold_breaks_ds, judge,
-    load,
+    Class, Situation, Tally, Track, alteration, classify, closing_inside_ds, crosses_ahead, hold_breaks_ds,
+    judge, load,
 };
 use pontus::geo::Vec2;
 use pontus::model::{Sample, ShipState};
@@ -238,7 +238,8 @@ fn todays_plans_verify_and_their_compliance_is_measured() {
 fn planned(path: &Path, dir: &Path, colregs: bool) -> (String, serde_json::Value) {
     let stem = path.file_stem().and_then(|s| s.to_str()).expect("a file name");
     let tag = if colregs { "rules" } else { "plain" };
-    let (csv_path, json_path) = (dir.join(format!("{stem}-{tag}.csv")), dir.join(format!("{stem}-{tag}.json")));
+    let (csv_path, json_path) =
+        (dir.join(format!("{stem}-{tag}.csv")), dir.join(format!("{stem}-{tag}.json")));
     let mut cmd = Command::new(BIN);
     cmd.arg("plan").arg(path).arg("--csv").arg(&csv_path).arg("--json").arg(&json_path);
     if colregs {
@@ -247,7 +248,8 @@ fn planned(path: &Path, dir: &Path, colregs: bool) -> (String, serde_json::Value
     let out = cmd.output().expect("runs pontus plan");
     assert!(out.status.success(), "{stem}: {}", String::from_utf8_lossy(&out.stderr));
     let csv = std::fs::read_to_string(&csv_path).expect("the plan CSV");
-    let json = serde_json::from_str(&std::fs::read_to_string(&json_path).expect("the plan JSON")).expect("JSON");
+    let json =
+        serde_json::from_str(&std::fs::read_to_string(&json_path).expect("the plan JSON")).expect("JSON");
     (csv, json)
 }
 
@@ -387,4 +389,27 @@ fn the_cost_of_the_rules_on_the_seeded_family() {
         );
     }
     println!("total path loss without {sum_plain:.0} m, with {sum_rules:.0} m");
+}
+
+/// `--colregs` on `compare` holds every plan to the rules as on `plan`,
+/// and without the flag the plan JSON has no `colregs` key (PROBLEM.md's
+/// file as it was).
+#[test]
+fn compare_takes_the_flag_and_a_plan_without_it_has_no_rules() {
+    let dir = std::env::temp_dir().join(format!("pontus-colregs-flag-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary directory");
+    let path = scenarios_dir().join("imazu/imazu-01.toml");
+    let (_, plain) = planned(&path, &dir, false);
+    assert!(plain.get("colregs").is_none(), "{plain}");
+    let (_, ruled) = planned(&path, &dir, true);
+    assert_eq!(ruled["colregs"]["1"]["class"], "head-on");
+    assert_eq!(ruled["colregs"]["1"]["complies"], true);
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(BIN)
+        .args(["compare", "--colregs", "--methods", "pmp,hold"])
+        .arg(&path)
+        .output()
+        .expect("runs pontus compare");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("pmp"));
 }

@@ -368,9 +368,11 @@ fn steer_j2(cfg: &Config) -> (Summary, Vec<String>, Vec<nmea::Ppnt>, u64) {
     (s, txt, ppnt, htc)
 }
 
-/// The default configuration with `planner` and `extra` keys.
+/// The default configuration with `planner` and `extra` keys, on the
+/// paper's problem (no COLREGs duties: the recording is the paper's j = 2,
+/// its plans the ones PROBLEM.md asks).
 fn config(planner: &str, extra: &str) -> Config {
-    let text = format!("planner = \"{planner}\"\n{extra}");
+    let text = format!("planner = \"{planner}\"\n{extra}\n[colregs]\nenabled = false\n");
     Config::from_toml(&text).unwrap_or_else(|e| panic!("{e}\n{text}"))
 }
 

@@ -295,7 +295,10 @@ pub fn finish(
     let end = rows.last().map_or(problem.start, |s| s.state);
     let tf = rows.last().map_or(0.0, |s| s.t);
     let tolerance = FEASIBILITY_TOLERANCE * problem.safe_distance;
-    let colregs = problem.rules.as_ref().map_or_else(Vec::new, |r| crate::plan::colregs::judge::judge(problem, r, &rows, speed));
+    let colregs = problem
+        .rules
+        .as_ref()
+        .map_or_else(Vec::new, |r| crate::plan::colregs::judge::judge(problem, r, &rows, speed));
     Plan {
         method,
         feasible: passings.iter().all(|p| p.margin >= -tolerance),

@@ -71,11 +71,8 @@ fn colregs(plan: &Plan) -> Value {
         .colregs
         .iter()
         .map(|c| {
-            let breaches: Vec<Value> = c
-                .breaches
-                .iter()
-                .map(|b| json!({ "rule": b.rule(c.rule), "what": b.as_str() }))
-                .collect();
+            let breaches: Vec<Value> =
+                c.breaches.iter().map(|b| json!({ "rule": b.rule(c.rule), "what": b.as_str() })).collect();
             let v = json!({
                 "class": c.encounter.as_str(),
                 "rule": c.rule.as_str(),

@@ -196,7 +196,9 @@ pub fn judge(problem: &Problem, rules: &Rules, rows: &[Sample], speed: f64) -> V
                 if d.pass_astern && crosses_ahead(problem, rows, tg) == Some(true) {
                     breaches.push(Breach::CrossesAhead);
                 }
-                if alt.onset.is_some() && alt.largest < d.min_alteration - ALTERATION_SLACK && !alt.speed_changed
+                if alt.onset.is_some()
+                    && alt.largest < d.min_alteration - ALTERATION_SLACK
+                    && !alt.speed_changed
                 {
                     breaches.push(Breach::TooSmall);
                 }
@@ -246,7 +248,12 @@ mod tests {
     fn problem(course_deg: f64) -> Problem {
         let v = 6.0;
         let vel = Vec2::velocity(v, course_deg.to_radians());
-        let tg = Target { id: 1, pos: Vec2::new(0.0, 9000.0) - vel * 1500.0, vel, course: course_deg.to_radians() };
+        let tg = Target {
+            id: 1,
+            pos: Vec2::new(0.0, 9000.0) - vel * 1500.0,
+            vel,
+            course: course_deg.to_radians(),
+        };
         let mut p = Problem::north_at_10(vec![tg], 1852.0);
         p.speed = v;
         let own = super::super::OwnShip { pos: Vec2::ZERO, course: 0.0, speed: v };

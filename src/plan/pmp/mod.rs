@@ -270,7 +270,12 @@ impl Pmp {
     /// [`Planner::plan_within`]'s search, every solve held to `limits`
     /// (the COLREGs duties as bounds, `rules.rs`; the mirror image, whose
     /// sides are the other way round, only without them).
-    fn plan_searched(&mut self, problem: &Problem, deadline: Deadline<'_>, limits: Option<rules::Limits>) -> Plan {
+    fn plan_searched(
+        &mut self,
+        problem: &Problem,
+        deadline: Deadline<'_>,
+        limits: Option<rules::Limits>,
+    ) -> Plan {
         let mut search = Search::of(problem, &self.settings);
         search.deadline = deadline;
         search.limits = limits;

@@ -148,7 +148,12 @@ impl Pmp {
     /// short or breaks a duty, and the best by [`ranks_before`]; against a
     /// deadline, the search without bounds first. The warm start kept is
     /// the chosen plan's.
-    pub(super) fn plan_by_the_rules(&mut self, problem: &Problem, rules: &Rules, deadline: Deadline<'_>) -> Plan {
+    pub(super) fn plan_by_the_rules(
+        &mut self,
+        problem: &Problem,
+        rules: &Rules,
+        deadline: Deadline<'_>,
+    ) -> Plan {
         let before = self.warm.clone();
         let mut chosen: Option<(Plan, Option<super::Warm>)> = None;
         let mut tried = Limits::tried(rules);
@@ -172,9 +177,6 @@ impl Pmp {
             let plan = self.plan_searched(problem, deadline, limits);
             let warm = self.warm.take();
             let done = plan.feasible && plan.colregs.iter().all(|c| c.complies());
-            if std::env::var_os("PONTUS_DEBUG_RULES").is_some() {
-                eprintln!("{limits:?}: feasible {} margin {:.1} loss {:.0} {:?}", plan.feasible, plan.smallest_margin(), plan.path_loss, plan.colregs.iter().map(|c| (c.target_id, c.breaches.clone())).collect::<Vec<_>>());
-            }
             if chosen.as_ref().is_none_or(|(c, _)| ranks_before(&plan, c)) {
                 chosen = Some((plan, warm));
             }
@@ -204,7 +206,12 @@ mod tests {
     fn problem(course_deg: f64) -> Problem {
         let v = 6.0;
         let vel = Vec2::velocity(v, course_deg.to_radians());
-        let tg = Target { id: 1, pos: Vec2::new(0.0, 9000.0) - vel * 1500.0, vel, course: course_deg.to_radians() };
+        let tg = Target {
+            id: 1,
+            pos: Vec2::new(0.0, 9000.0) - vel * 1500.0,
+            vel,
+            course: course_deg.to_radians(),
+        };
         let mut p = Problem::north_at_10(vec![tg], 1852.0);
         p.speed = v;
         let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: v };
