@@ -44,7 +44,10 @@ fn alerts_advisories_and_the_manoeuvre_log_name_a_fused_target() {
             && w.targets.iter().any(|t| t.label() == fused)
             && let Some(problem) = gw.problem(&w)
         {
-            let plan = pontus::plan::pmp::Pmp::default().plan(&problem);
+            // (The paper's plan, without the COLREGs duties: the one that
+            // turns for target 1.)
+            let paper = pontus::plan::Problem { rules: None, ..problem.clone() };
+            let plan = pontus::plan::pmp::Pmp::default().plan(&paper);
             assert!(plan.is_manoeuvre(), "j = 2 needs one");
             log_line = Some(manoeuvre_words(&plan, problem.course, &w.targets));
         }

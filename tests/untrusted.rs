@@ -48,6 +48,9 @@ fn run(from: SocketAddr, heading: bool) -> pontus::sim::run::closed_loop::LoopOu
     let s = closed::scenario("lisowski2024-j2");
     let mut config = Config::default_config().unwrap();
     config.planner = Method::Pmp;
+    // The paper's j = 2, as the offline plan it is measured against: no
+    // COLREGs duties.
+    config.colregs = None;
     let (planner, steering) = pontus::daemon::planner_for(&config).unwrap();
     let mut setup = Lockstep::new(s.clone(), config, planner, steering);
     setup.sim = SimOptions::default();
