@@ -5,7 +5,7 @@
 //! when that is absent). Every sentence goes through the framer, the VDM
 //! decoder and the fragment joiner, as the daemon reads them.
 
-use pontus::nmea::ais::{AisMessage, Dimensions};
+use pontus::nmea::ais::{AisMessage, Dimensions, Motion};
 use pontus::nmea::{DecodeOptions, FramerOptions, Sentence, decode_line};
 use pontus::state::SourceId;
 use pontus::state::ais::{FragmentCounts, Fragments};
@@ -60,6 +60,16 @@ fn dims(j: &Value) -> Option<Dimensions> {
     (d.length() + d.beam() > 0.0).then_some(d)
 }
 
+/// The position, speed, course and heading both classes report, against
+/// pyais's scaled values (its not-available codes must come out as None).
+fn motion_matches(p: &Motion, j: &Value) -> bool {
+    close(p.lat.map(|d| d.0), unless(num(j, "lat"), 91.0), 1e-5)
+        && close(p.lon.map(|d| d.0), unless(num(j, "lon"), 181.0), 1e-5)
+        && close(p.sog.map(|k| k.0), unless(num(j, "speed"), 102.3), 1e-9)
+        && close(p.cog.map(|d| d.0), unless(num(j, "course"), 360.0), 1e-9)
+        && close(p.heading.map(|d| d.0), unless(num(j, "heading"), 511.0), 0.0)
+}
+
 /// pyais's values are scaled (degrees, knots); its not-available codes
 /// must come out as None.
 fn check_pyais(m: &AisMessage, j: &Value) -> Result<(), String> {
@@ -67,27 +77,18 @@ fn check_pyais(m: &AisMessage, j: &Value) -> Result<(), String> {
     let ok = m.mmsi() == mmsi
         && match m {
             AisMessage::ClassA(p) => {
-                close(p.lat.map(|d| d.0), unless(num(j, "lat"), 91.0), 1e-5)
-                    && close(p.lon.map(|d| d.0), unless(num(j, "lon"), 181.0), 1e-5)
-                    && close(p.sog.map(|k| k.0), unless(num(j, "speed"), 102.3), 1e-9)
-                    && close(p.cog.map(|d| d.0), unless(num(j, "course"), 360.0), 1e-9)
-                    && close(p.heading.map(|d| d.0), unless(num(j, "heading"), 511.0), 0.0)
+                motion_matches(&p.motion, j)
                     && p.turn.is_none() == (num(j, "turn") == -128.0)
                     && p.status.0 == num(j, "status") as u8
-                    && f64::from(p.second) == num(j, "second")
+                    && f64::from(p.motion.second) == num(j, "second")
             }
             AisMessage::ClassB(p) => {
-                close(p.lat.map(|d| d.0), unless(num(j, "lat"), 91.0), 1e-5)
-                    && close(p.lon.map(|d| d.0), unless(num(j, "lon"), 181.0), 1e-5)
-                    && close(p.sog.map(|k| k.0), unless(num(j, "speed"), 102.3), 1e-9)
-                    && close(p.cog.map(|d| d.0), unless(num(j, "course"), 360.0), 1e-9)
-                    && close(p.heading.map(|d| d.0), unless(num(j, "heading"), 511.0), 0.0)
-                    && p.carrier_sense == j["cs"].as_bool().unwrap_or(false)
+                motion_matches(&p.motion, j) && p.carrier_sense == j["cs"].as_bool().unwrap_or(false)
             }
             AisMessage::ClassBExtended(p, s) => {
-                close(p.lat.map(|d| d.0), Some(num(j, "lat")), 1e-5)
-                    && close(p.sog.map(|k| k.0), Some(num(j, "speed")), 1e-9)
-                    && close(p.heading.map(|d| d.0), Some(num(j, "heading")), 0.0)
+                close(p.motion.lat.map(|d| d.0), Some(num(j, "lat")), 1e-5)
+                    && close(p.motion.sog.map(|k| k.0), Some(num(j, "speed")), 1e-9)
+                    && close(p.motion.heading.map(|d| d.0), Some(num(j, "heading")), 0.0)
                     && s.name == text(j, "shipname")
                     && s.ship_type.map(f64::from) == Some(num(j, "ship_type"))
                     && s.dimensions == dims(j)
@@ -152,27 +153,25 @@ fn check_gpsd(m: &AisMessage, j: &Value) -> Result<(), String> {
         raw(lat, 600_000.0, 91.0 * 600_000.0) == num(j, "lat")
             && raw(lon, 600_000.0, 181.0 * 600_000.0) == num(j, "lon")
     };
+    let course = |m: &Motion| {
+        pos(m.lat.map(|d| d.0), m.lon.map(|d| d.0))
+            && raw(m.cog.map(|d| d.0), 10.0, 3600.0) == num(j, "course")
+            && raw(m.heading.map(|d| d.0), 1.0, 511.0) == num(j, "heading")
+    };
+    let speed = |m: &Motion| raw(m.sog.map(|k| k.0), 10.0, 1023.0) == num(j, "speed");
     let ok = m.mmsi() as f64 == num(j, "mmsi")
         && match m {
             AisMessage::ClassA(p) => {
-                pos(p.lat.map(|d| d.0), p.lon.map(|d| d.0))
-                    && raw(p.sog.map(|k| k.0), 10.0, 1023.0) == num(j, "speed")
-                    && raw(p.cog.map(|d| d.0), 10.0, 3600.0) == num(j, "course")
-                    && raw(p.heading.map(|d| d.0), 1.0, 511.0) == num(j, "heading")
+                course(&p.motion)
+                    && speed(&p.motion)
                     && p.turn.map_or(-128.0, f64::from) == num(j, "turn")
                     && f64::from(p.status.0) == num(j, "status")
             }
             AisMessage::ClassB(p) => {
-                pos(p.lat.map(|d| d.0), p.lon.map(|d| d.0))
-                    && raw(p.sog.map(|k| k.0), 10.0, 1023.0) == num(j, "speed")
-                    && raw(p.cog.map(|d| d.0), 10.0, 3600.0) == num(j, "course")
-                    && raw(p.heading.map(|d| d.0), 1.0, 511.0) == num(j, "heading")
-                    && p.carrier_sense == j["cs"].as_bool().unwrap_or(false)
+                course(&p.motion) && speed(&p.motion) && p.carrier_sense == j["cs"].as_bool().unwrap_or(false)
             }
             AisMessage::ClassBExtended(p, s) => {
-                pos(p.lat.map(|d| d.0), p.lon.map(|d| d.0))
-                    && raw(p.cog.map(|d| d.0), 10.0, 3600.0) == num(j, "course")
-                    && raw(p.heading.map(|d| d.0), 1.0, 511.0) == num(j, "heading")
+                course(&p.motion)
                     && s.name == text(j, "shipname")
                     && s.ship_type.map_or(0.0, f64::from) == num(j, "shiptype")
                     && s.dimensions == dims(j)

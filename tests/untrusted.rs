@@ -139,10 +139,9 @@ fn yacht_order(forged: &[(usize, String)]) -> (String, std::collections::HashMap
 fn ais_line(mmsi: u32, lat: f64, lon: f64, kn: f64, cog: f64) -> String {
     use pontus::nmea::ais::{AisMessage, ClassAPosition};
     use pontus::units::{Degrees, Knots};
-    let m = AisMessage::ClassA(ClassAPosition {
-        second: 0,
-        ..ClassAPosition::under_way(mmsi, Degrees(lat), Degrees(lon), Knots(kn), Degrees(cog))
-    });
+    let mut p = ClassAPosition::under_way(mmsi, Degrees(lat), Degrees(lon), Knots(kn), Degrees(cog));
+    p.motion.second = 0;
+    let m = AisMessage::ClassA(p);
     let (payload, fill_bits) = m.encode().unwrap().to_armour();
     let v = pontus::nmea::Vdm {
         fragments: 1,

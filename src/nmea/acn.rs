@@ -2,6 +2,7 @@
 //! bridge display (IEC 62923-1): acknowledge, silence, or take
 //! responsibility for one of pontus's alerts.
 
+use super::bam::AlertName;
 use super::fields::{FieldCursor, FieldWriter, UtcTime};
 use super::{DecodeError, DecodeOptions, EncodeError};
 
@@ -60,25 +61,16 @@ pub struct Acn {
 impl Acn {
     pub fn decode(c: &mut FieldCursor<'_>, _: &DecodeOptions) -> Result<Acn, DecodeError> {
         let time = c.time("time")?;
-        let (_, m) = c.raw();
-        let identifier = c.uint("alert identifier", 9_999_999, "an alert identifier")?;
-        let identifier = c.required(identifier, 3, "alert identifier")?;
-        let instance = c.uint("alert instance", 999_999, "1-999999")?;
+        let AlertName { manufacturer, identifier, instance } = AlertName::decode(c)?;
         let command = c.letter("alert command", AlertCommand::from_letter, "A, Q, O or S")?;
         let command = c.required(command, 5, "alert command")?;
         c.literal("sentence status", b'C', "C")?;
-        Ok(Acn { time, manufacturer: m.trim().to_string(), identifier, instance, command })
+        Ok(Acn { time, manufacturer, identifier, instance, command })
     }
 
     pub fn encode(&self, w: &mut FieldWriter) -> Result<(), EncodeError> {
         w.time(self.time);
-        if self.manufacturer.is_empty() {
-            w.empty();
-        } else {
-            w.code("manufacturer mnemonic", &self.manufacturer)?;
-        }
-        w.uint("alert identifier", Some(self.identifier), 3, 9_999_999)?;
-        w.uint("alert instance", self.instance, 1, 999_999)?;
+        AlertName::encode(&self.manufacturer, self.identifier, self.instance, w)?;
         w.letter(Some(self.command.letter()));
         w.letter(Some(b'C'));
         Ok(())

@@ -2,6 +2,7 @@
 //! active alert of the source, sent cyclically so a central alert
 //! management that missed an ALF learns of it.
 
+use super::bam::AlertName;
 use super::fields::{FieldCursor, FieldWriter};
 use super::{DecodeError, DecodeOptions, EncodeError};
 
@@ -56,12 +57,9 @@ impl Alc {
         }
         let mut entries = Vec::with_capacity(n);
         for _ in 0..n {
-            let (_, m) = c.raw();
-            let identifier = c.uint("alert identifier", 9_999_999, "an alert identifier")?;
-            let identifier = c.required(identifier, c.last_index(), "alert identifier")?;
-            let instance = c.uint("alert instance", 999_999, "1-999999")?;
+            let AlertName { manufacturer, identifier, instance } = AlertName::decode(c)?;
             let revision = c.uint("revision counter", 99, "1-99")?.unwrap_or(1) as u8;
-            entries.push(AlertEntry { manufacturer: m.to_string(), identifier, instance, revision });
+            entries.push(AlertEntry { manufacturer, identifier, instance, revision });
         }
         Ok(Alc { total, number, sequence, entries })
     }
@@ -72,13 +70,7 @@ impl Alc {
         w.uint("sequential message identifier", Some(u32::from(self.sequence)), 2, 99)?;
         w.uint("alert entries", Some(self.entries.len() as u32), 1, ENTRIES_PER_SENTENCE as u32)?;
         for e in &self.entries {
-            if e.manufacturer.is_empty() {
-                w.empty();
-            } else {
-                w.code("manufacturer mnemonic", &e.manufacturer)?;
-            }
-            w.uint("alert identifier", Some(e.identifier), 3, 9_999_999)?;
-            w.uint("alert instance", e.instance, 1, 999_999)?;
+            AlertName::encode(&e.manufacturer, e.identifier, e.instance, w)?;
             w.uint("revision counter", Some(u32::from(e.revision)), 1, 99)?;
         }
         Ok(())

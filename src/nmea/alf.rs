@@ -4,6 +4,7 @@
 //! identifier and instance, revision. Which alerts pontus raises is
 //! `orders::alerts`' table (docs/alerts.md).
 
+use super::bam::AlertName;
 use super::fields::{FieldCursor, FieldWriter, UtcTime};
 use super::{DecodeError, DecodeOptions, EncodeError};
 
@@ -125,13 +126,7 @@ impl Alf {
         let category = c.letter("alert category", AlertCategory::from_letter, "A, B or C")?;
         let priority = c.letter("alert priority", AlertPriority::from_letter, "E, A, W or C")?;
         let state = c.letter("alert state", AlertState::from_letter, "V, S, A, O, U or N")?;
-        let (i, m) = c.raw();
-        if !(m.is_empty() || (m.len() == 3 && m.bytes().all(|b| b.is_ascii_uppercase()))) {
-            return Err(c.bad(i, "manufacturer mnemonic", m, "3 upper-case letters or empty"));
-        }
-        let identifier = c.uint("alert identifier", 9_999_999, "an alert identifier")?;
-        let identifier = c.required(identifier, 9, "alert identifier")?;
-        let instance = c.uint("alert instance", 999_999, "1-999999")?;
+        let alert = AlertName::decode(c)?;
         let revision = c.uint("revision counter", 99, "1-99")?.unwrap_or(1) as u8;
         let escalation = c.uint("escalation counter", 9, "0-9")?.unwrap_or(0) as u8;
         let text = c.text("alert text")?.unwrap_or_default();
@@ -143,9 +138,9 @@ impl Alf {
             category,
             priority,
             state,
-            manufacturer: m.to_string(),
-            identifier,
-            instance,
+            manufacturer: alert.manufacturer,
+            identifier: alert.identifier,
+            instance: alert.instance,
             revision,
             escalation,
             text,
@@ -160,13 +155,7 @@ impl Alf {
         w.letter(self.category.map(AlertCategory::letter));
         w.letter(self.priority.map(AlertPriority::letter));
         w.letter(self.state.map(AlertState::letter));
-        if self.manufacturer.is_empty() {
-            w.empty();
-        } else {
-            w.code("manufacturer mnemonic", &self.manufacturer)?;
-        }
-        w.uint("alert identifier", Some(self.identifier), 3, 9_999_999)?;
-        w.uint("alert instance", self.instance, 1, 999_999)?;
+        AlertName::encode(&self.manufacturer, self.identifier, self.instance, w)?;
         w.uint("revision counter", Some(u32::from(self.revision)), 1, 99)?;
         w.uint("escalation counter", Some(u32::from(self.escalation)), 1, 9)?;
         let max = if self.number == 1 { MAX_TITLE_LEN } else { MAX_DESCRIPTION_LEN };

@@ -14,7 +14,7 @@
 //! infinity are an error, never "NaN" on the wire; `-0.0` is written `0.0`.
 
 use super::{DecodeError, EncodeError};
-use crate::units::Degrees;
+use crate::units::{Degrees, KmPerHour, Knots};
 use std::fmt::Write;
 
 /// A UTC time of day as NMEA writes it (`hhmmss.ss`), to the millisecond.
@@ -213,6 +213,20 @@ impl<'a> FieldCursor<'a> {
     /// A course, heading or bearing: degrees in 0..=360.
     pub fn angle(&mut self, field: &'static str) -> Result<Option<Degrees>, DecodeError> {
         Ok(self.f64_in(field, 0.0, 360.0, "degrees 0-360")?.map(Degrees))
+    }
+
+    /// One speed given twice, `x.x,N,x.x,K` (VTG, VHW): in knots and in
+    /// km/h, each followed by its unit letter.
+    pub fn speed_pair(
+        &mut self,
+        knots: &'static str,
+        kmh: &'static str,
+    ) -> Result<(Option<Knots>, Option<KmPerHour>), DecodeError> {
+        let kn = self.unsigned(knots)?.map(Knots);
+        self.literal("knots unit", b'N', "N")?;
+        let km = self.unsigned(kmh)?.map(KmPerHour);
+        self.literal("km/h unit", b'K', "K")?;
+        Ok((kn, km))
     }
 
     /// A whole number in `0..=max`.
@@ -517,6 +531,21 @@ impl FieldWriter {
         decimals: usize,
     ) -> Result<(), EncodeError> {
         self.f64_in(field, v, decimals, 0.0, f64::MAX, ">= 0")
+    }
+
+    /// One speed given twice, `x.x,N,x.x,K`, one decimal, each unit letter
+    /// only beside its value.
+    pub fn speed_pair(
+        &mut self,
+        (knots, kmh): (&'static str, &'static str),
+        kn: Option<Knots>,
+        km: Option<KmPerHour>,
+    ) -> Result<(), EncodeError> {
+        self.unsigned(knots, kn.map(|v| v.0), 1)?;
+        self.letter(kn.map(|_| b'N'));
+        self.unsigned(kmh, km.map(|v| v.0), 1)?;
+        self.letter(km.map(|_| b'K'));
+        Ok(())
     }
 
     /// A course, heading or bearing in 0..=360 degrees, one decimal.

@@ -35,6 +35,7 @@ pub mod alc;
 pub mod alf;
 pub mod alr;
 pub mod apb;
+mod bam;
 pub mod faa;
 pub mod gga;
 pub mod gll;

@@ -24,16 +24,16 @@ pub struct Vhw {
     pub speed_kmh: Option<KmPerHour>,
 }
 
+/// The names of fields 5 and 7 in errors.
+const SPEED_FIELDS: (&str, &str) = ("speed knots", "speed km/h");
+
 impl Vhw {
     pub fn decode(c: &mut FieldCursor<'_>, _: &DecodeOptions) -> Result<Vhw, DecodeError> {
         let heading_true = c.angle("heading true")?;
         c.literal("heading true reference", b'T', "T")?;
         let heading_magnetic = c.angle("heading magnetic")?;
         c.literal("heading magnetic reference", b'M', "M")?;
-        let speed = c.unsigned("speed knots")?.map(Knots);
-        c.literal("speed knots unit", b'N', "N")?;
-        let speed_kmh = c.unsigned("speed km/h")?.map(KmPerHour);
-        c.literal("speed km/h unit", b'K', "K")?;
+        let (speed, speed_kmh) = c.speed_pair(SPEED_FIELDS.0, SPEED_FIELDS.1)?;
         Ok(Vhw { heading_true, heading_magnetic, speed, speed_kmh })
     }
 
@@ -42,10 +42,7 @@ impl Vhw {
         w.letter(self.heading_true.map(|_| b'T'));
         w.angle("heading magnetic", self.heading_magnetic)?;
         w.letter(self.heading_magnetic.map(|_| b'M'));
-        w.unsigned("speed knots", self.speed.map(|v| v.0), 1)?;
-        w.letter(self.speed.map(|_| b'N'));
-        w.unsigned("speed km/h", self.speed_kmh.map(|v| v.0), 1)?;
-        w.letter(self.speed_kmh.map(|_| b'K'));
+        w.speed_pair(SPEED_FIELDS, self.speed, self.speed_kmh)?;
         Ok(())
     }
 }

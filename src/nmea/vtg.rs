@@ -26,16 +26,16 @@ pub struct Vtg {
     pub mode: Option<FaaMode>,
 }
 
+/// The names of fields 5 and 7 in errors.
+const SPEED_FIELDS: (&str, &str) = ("speed over ground knots", "speed over ground km/h");
+
 impl Vtg {
     pub fn decode(c: &mut FieldCursor<'_>, _: &DecodeOptions) -> Result<Vtg, DecodeError> {
         let cog_true = c.angle("course over ground true")?;
         c.literal("true reference", b'T', "T")?;
         let cog_magnetic = c.angle("course over ground magnetic")?;
         c.literal("magnetic reference", b'M', "M")?;
-        let sog = c.unsigned("speed over ground knots")?.map(Knots);
-        c.literal("knots unit", b'N', "N")?;
-        let sog_kmh = c.unsigned("speed over ground km/h")?.map(KmPerHour);
-        c.literal("km/h unit", b'K', "K")?;
+        let (sog, sog_kmh) = c.speed_pair(SPEED_FIELDS.0, SPEED_FIELDS.1)?;
         let mode = c.letter("FAA mode", FaaMode::from_letter, FaaMode::EXPECTED)?;
         Ok(Vtg { cog_true, cog_magnetic, sog, sog_kmh, mode })
     }
@@ -45,10 +45,7 @@ impl Vtg {
         w.letter(self.cog_true.map(|_| b'T'));
         w.angle("course over ground magnetic", self.cog_magnetic)?;
         w.letter(self.cog_magnetic.map(|_| b'M'));
-        w.unsigned("speed over ground knots", self.sog.map(|v| v.0), 1)?;
-        w.letter(self.sog.map(|_| b'N'));
-        w.unsigned("speed over ground km/h", self.sog_kmh.map(|v| v.0), 1)?;
-        w.letter(self.sog_kmh.map(|_| b'K'));
+        w.speed_pair(SPEED_FIELDS, self.sog, self.sog_kmh)?;
         if let Some(m) = self.mode {
             w.letter(Some(m.letter()));
         }

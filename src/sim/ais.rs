@@ -85,27 +85,18 @@ pub struct Transponders {
 fn class_a(mmsi: u32, lat_lon: crate::geo::LatLon, speed: f64, course: f64) -> AisMessage {
     let cog = Degrees::course_from_radians(course);
     let (lat, lon) = (Degrees(lat_lon.lat_deg), Degrees(lat_lon.lon_deg));
-    AisMessage::ClassA(ClassAPosition {
-        heading: Some(Degrees(cog.0.round() % 360.0)),
-        ..ClassAPosition::under_way(mmsi, lat, lon, Knots::from_mps(speed), cog)
-    })
+    let mut p = ClassAPosition::under_way(mmsi, lat, lon, Knots::from_mps(speed), cog);
+    p.motion.heading = Some(Degrees(cog.0.round() % 360.0));
+    AisMessage::ClassA(p)
 }
 
 /// A class B CS unit's type 18 position report.
 fn class_b(mmsi: u32, lat_lon: crate::geo::LatLon, speed: f64, course: f64) -> AisMessage {
     let cog = Degrees::course_from_radians(course);
-    AisMessage::ClassB(ClassBPosition {
-        repeat: 0,
-        mmsi,
-        sog: Some(Knots::from_mps(speed)),
-        accuracy: true,
-        lon: Some(Degrees(lat_lon.lon_deg)),
-        lat: Some(Degrees(lat_lon.lat_deg)),
-        cog: Some(cog),
-        heading: Some(Degrees(cog.0.round() % 360.0)),
-        second: 60,
-        carrier_sense: true,
-    })
+    let (lat, lon) = (Degrees(lat_lon.lat_deg), Degrees(lat_lon.lon_deg));
+    let mut p = ClassBPosition::under_way(mmsi, lat, lon, Knots::from_mps(speed), cog);
+    p.motion.heading = Some(Degrees(cog.0.round() % 360.0));
+    AisMessage::ClassB(p)
 }
 
 /// Target `id`'s static data, call sign and dimensions as its class sends
@@ -291,8 +282,8 @@ mod tests {
                         let id = p.mmsi - TARGET_MMSI_BASE;
                         let truth = sim.target_positions().into_iter().find(|t| t.0 == id).unwrap().1;
                         let at = sim.frame().to_local(crate::geo::LatLon {
-                            lat_deg: p.lat.unwrap().0,
-                            lon_deg: p.lon.unwrap().0,
+                            lat_deg: p.motion.lat.unwrap().0,
+                            lon_deg: p.motion.lon.unwrap().0,
                         });
                         // 1/10000 minute is 0.19 m of latitude.
                         assert!((at - truth).norm() < 0.5, "{id}: {at:?} {truth:?}");

@@ -334,11 +334,11 @@ impl AisTargets {
         let report = match m {
             AisMessage::ClassA(p) => Some(Report {
                 class: AisClass::A,
-                lat: p.lat,
-                lon: p.lon,
-                sog: p.sog,
-                cog: p.cog,
-                heading: p.heading,
+                lat: p.motion.lat,
+                lon: p.motion.lon,
+                sog: p.motion.sog,
+                cog: p.motion.cog,
+                heading: p.motion.heading,
                 status: Some(p.status),
                 turning: p.is_turning(),
             }),
@@ -348,11 +348,11 @@ impl AisTargets {
                 } else {
                     AisClass::BSotdma
                 },
-                lat: p.lat,
-                lon: p.lon,
-                sog: p.sog,
-                cog: p.cog,
-                heading: p.heading,
+                lat: p.motion.lat,
+                lon: p.motion.lon,
+                sog: p.motion.sog,
+                cog: p.motion.cog,
+                heading: p.motion.heading,
                 status: None,
                 turning: false,
             }),
@@ -495,7 +495,7 @@ impl AisTargets {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nmea::ais::{ClassAPosition, StaticVoyage};
+    use crate::nmea::ais::{ClassAPosition, Motion, StaticVoyage};
 
     fn vdm(fragments: u8, fragment: u8, sequence: Option<u8>, channel: u8, payload: &str, fill: u8) -> Vdm {
         Vdm {
@@ -584,13 +584,9 @@ mod tests {
     }
 
     fn class_a(mmsi: u32, kn: Option<f64>, status: u8) -> AisMessage {
-        AisMessage::ClassA(ClassAPosition {
-            status: NavStatus(status),
-            sog: kn.map(Knots),
-            accuracy: false,
-            second: 10,
-            ..ClassAPosition::under_way(mmsi, Degrees(55.6), Degrees(10.95), Knots(0.0), Degrees(90.0))
-        })
+        let p = ClassAPosition::under_way(mmsi, Degrees(55.6), Degrees(10.95), Knots(0.0), Degrees(90.0));
+        let motion = Motion { sog: kn.map(Knots), accuracy: false, second: 10, ..p.motion };
+        AisMessage::ClassA(ClassAPosition { status: NavStatus(status), motion, ..p })
     }
 
     fn cfg() -> AisConfig {
@@ -643,13 +639,13 @@ mod tests {
         let mut t = AisTargets::default();
         let mut m = class_a(230_123_456, None, 0);
         if let AisMessage::ClassA(p) = &mut m {
-            p.cog = None;
+            p.motion.cog = None;
         }
         t.apply(&m, SourceId(0), false, 0.0).unwrap();
         let s = t.get(230_123_456).unwrap();
         assert_eq!((s.sog, s.cog, s.identity.heading, s.velocity()), (None, None, None, None));
         if let AisMessage::ClassA(p) = &mut m {
-            p.lat = None;
+            p.motion.lat = None;
         }
         assert_eq!(t.apply(&m, SourceId(0), false, 1.0), Err(Ignored::NoValue));
         // Own ship's VDO teaches its MMSI; a VDM with it is refused too.

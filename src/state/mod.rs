@@ -744,16 +744,15 @@ pub(crate) mod tests {
 
     fn class_a(mmsi: u32, lat: f64, lon: f64, kn: f64, cog: f64) -> AisMessage {
         use crate::units::Degrees;
-        AisMessage::ClassA(crate::nmea::ais::ClassAPosition {
-            second: 0,
-            ..crate::nmea::ais::ClassAPosition::under_way(
-                mmsi,
-                Degrees(lat),
-                Degrees(lon),
-                Knots(kn),
-                Degrees(cog),
-            )
-        })
+        let mut p = crate::nmea::ais::ClassAPosition::under_way(
+            mmsi,
+            Degrees(lat),
+            Degrees(lon),
+            Knots(kn),
+            Degrees(cog),
+        );
+        p.motion.second = 0;
+        AisMessage::ClassA(p)
     }
 
     /// A ship 2 nm north of own ship's fix heading south at 12 kn, first by

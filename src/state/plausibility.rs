@@ -203,8 +203,10 @@ impl Gates {
     ) -> Result<(), Implausible> {
         let l = &self.limits;
         let (lat, lon, sog, slack) = match m {
-            AisMessage::ClassA(p) => (p.lat, p.lon, p.sog, TARGET_SLACK_M),
-            AisMessage::ClassB(p) | AisMessage::ClassBExtended(p, _) => (p.lat, p.lon, p.sog, TARGET_SLACK_M),
+            AisMessage::ClassA(p) => (p.motion.lat, p.motion.lon, p.motion.sog, TARGET_SLACK_M),
+            AisMessage::ClassB(p) | AisMessage::ClassBExtended(p, _) => {
+                (p.motion.lat, p.motion.lon, p.motion.sog, TARGET_SLACK_M)
+            }
             AisMessage::LongRange(r) => (r.lat, r.lon, r.sog, TARGET_SLACK_M + AIS_LONG_RANGE_SLACK_M),
             _ => return Ok(()),
         };
@@ -556,25 +558,23 @@ mod tests {
     fn class_a(lat: f64, kn: f64) -> crate::nmea::ais::AisMessage {
         use crate::nmea::ais::{AisMessage, ClassAPosition};
         use crate::units::{Degrees, Knots};
-        AisMessage::ClassA(ClassAPosition {
-            second: 0,
-            ..ClassAPosition::under_way(230_123_456, Degrees(lat), Degrees(18.7), Knots(kn), Degrees(0.0))
-        })
+        let mut p =
+            ClassAPosition::under_way(230_123_456, Degrees(lat), Degrees(18.7), Knots(kn), Degrees(0.0));
+        p.motion.second = 0;
+        AisMessage::ClassA(p)
     }
 
     fn class_b(lat: f64, kn: f64) -> crate::nmea::ais::AisMessage {
-        crate::nmea::ais::AisMessage::ClassB(crate::nmea::ais::ClassBPosition {
-            repeat: 0,
-            mmsi: 261_000_123,
-            sog: Some(crate::units::Knots(kn)),
-            accuracy: false,
-            lon: Some(crate::units::Degrees(18.6)),
-            lat: Some(crate::units::Degrees(lat)),
-            cog: Some(crate::units::Degrees(0.0)),
-            heading: None,
-            second: 0,
-            carrier_sense: true,
-        })
+        use crate::units::{Degrees, Knots};
+        let mut p = crate::nmea::ais::ClassBPosition::under_way(
+            261_000_123,
+            Degrees(lat),
+            Degrees(18.6),
+            Knots(kn),
+            Degrees(0.0),
+        );
+        (p.motion.accuracy, p.motion.second) = (false, 0);
+        crate::nmea::ais::AisMessage::ClassB(p)
     }
 
     /// An AIS target that jumps 20 nm in 10 s, or reports 300 kn, is not

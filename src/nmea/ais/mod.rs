@@ -18,7 +18,7 @@
 pub mod position;
 pub mod statics;
 
-pub use position::{ClassAPosition, ClassBPosition, LongRange, NavStatus};
+pub use position::{ClassAPosition, ClassBPosition, LongRange, Motion, NavStatus};
 pub use statics::{Dimensions, StaticB, StaticVoyage};
 
 use std::fmt;

@@ -84,18 +84,34 @@ fn raw_heading(v: Option<Degrees>) -> u32 {
 
 /// The run both classes send with the same widths, in the same order: SOG,
 /// accuracy, lon, lat, COG, heading and UTC second (93 bits, from bit 50 in
-/// class A and 46 in class B).
-struct Motion {
-    sog: Option<Knots>,
-    accuracy: bool,
-    lon: Option<Degrees>,
-    lat: Option<Degrees>,
-    cog: Option<Degrees>,
-    heading: Option<Degrees>,
-    second: u8,
+/// class A and 46 in class B). Both position types carry one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    pub sog: Option<Knots>,
+    pub accuracy: bool,
+    pub lon: Option<Degrees>,
+    pub lat: Option<Degrees>,
+    pub cog: Option<Degrees>,
+    pub heading: Option<Degrees>,
+    /// UTC second of the report (60 not available, 61-63 special modes).
+    pub second: u8,
 }
 
 impl Motion {
+    /// An accurate fix with course and speed, no heading and no time stamp
+    /// (second 60): what the simulator sends and the tests start from.
+    pub fn fix(lat: Degrees, lon: Degrees, sog: Knots, cog: Degrees) -> Motion {
+        Motion {
+            sog: Some(sog),
+            accuracy: true,
+            lon: Some(lon),
+            lat: Some(lat),
+            cog: Some(cog),
+            heading: None,
+            second: 60,
+        }
+    }
+
     fn decode(b: &Bits, at: usize) -> Motion {
         Motion {
             sog: sog_of(b.uint(at, 10)),
@@ -130,14 +146,7 @@ pub struct ClassAPosition {
     /// The ROT indicator as sent: -127..=127 (±127 turning faster than
     /// 5 deg per 30 s, no value), None for -128 (not available).
     pub turn: Option<i8>,
-    pub sog: Option<Knots>,
-    pub accuracy: bool,
-    pub lon: Option<Degrees>,
-    pub lat: Option<Degrees>,
-    pub cog: Option<Degrees>,
-    pub heading: Option<Degrees>,
-    /// UTC second of the report (60 not available, 61-63 special modes).
-    pub second: u8,
+    pub motion: Motion,
 }
 
 impl ClassAPosition {
@@ -153,13 +162,7 @@ impl ClassAPosition {
             mmsi,
             status: NavStatus::UNDER_WAY_USING_ENGINE,
             turn: Some(0),
-            sog: Some(sog),
-            accuracy: true,
-            lon: Some(lon),
-            lat: Some(lat),
-            cog: Some(cog),
-            heading: None,
-            second: 60,
+            motion: Motion::fix(lat, lon, sog, cog),
         }
     }
 
@@ -167,33 +170,14 @@ impl ClassAPosition {
         let message_type = b.uint(0, 6) as u8;
         b.need(message_type, Self::BITS)?;
         let turn = b.int(42, 8);
-        let Motion { sog, accuracy, lon, lat, cog, heading, second } = Motion::decode(b, 50);
         Ok(ClassAPosition {
             message_type,
             repeat: b.uint(6, 2) as u8,
             mmsi: b.uint(8, 30),
             status: NavStatus(b.uint(38, 4) as u8),
             turn: (turn != ROT_NA).then_some(turn as i8),
-            sog,
-            accuracy,
-            lon,
-            lat,
-            cog,
-            heading,
-            second,
+            motion: Motion::decode(b, 50),
         })
-    }
-
-    fn motion(&self) -> Motion {
-        Motion {
-            sog: self.sog,
-            accuracy: self.accuracy,
-            lon: self.lon,
-            lat: self.lat,
-            cog: self.cog,
-            heading: self.heading,
-            second: self.second,
-        }
     }
 
     /// Whether the ship reports itself turning (the ROT indicator not 0).
@@ -207,7 +191,7 @@ impl ClassAPosition {
         b.push_uint(self.mmsi, 30);
         b.push_uint(u32::from(self.status.0), 4);
         b.push_int(self.turn.map_or(ROT_NA, i32::from), 8);
-        self.motion().encode(b);
+        self.motion.encode(b);
         // Manoeuvre, spare, RAIM, radio status: nothing to say.
         b.push_uint(0, 2 + 3 + 1 + 19);
     }
@@ -218,13 +202,7 @@ impl ClassAPosition {
 pub struct ClassBPosition {
     pub repeat: u8,
     pub mmsi: u32,
-    pub sog: Option<Knots>,
-    pub accuracy: bool,
-    pub lon: Option<Degrees>,
-    pub lat: Option<Degrees>,
-    pub cog: Option<Degrees>,
-    pub heading: Option<Degrees>,
-    pub second: u8,
+    pub motion: Motion,
     /// Type 18's class B unit flag: true for a carrier-sense (CS) unit,
     /// false for a SOTDMA one (which reports more often at speed).
     pub carrier_sense: bool,
@@ -233,19 +211,17 @@ pub struct ClassBPosition {
 impl ClassBPosition {
     pub const BITS: usize = 168;
 
+    /// A carrier-sense unit's report of an accurate fix ([`Motion::fix`]).
+    pub fn under_way(mmsi: u32, lat: Degrees, lon: Degrees, sog: Knots, cog: Degrees) -> ClassBPosition {
+        ClassBPosition { repeat: 0, mmsi, motion: Motion::fix(lat, lon, sog, cog), carrier_sense: true }
+    }
+
     /// The fields types 18 and 19 share, bits 0-138.
     pub(super) fn decode_common(b: &Bits) -> ClassBPosition {
-        let Motion { sog, accuracy, lon, lat, cog, heading, second } = Motion::decode(b, 46);
         ClassBPosition {
             repeat: b.uint(6, 2) as u8,
             mmsi: b.uint(8, 30),
-            sog,
-            accuracy,
-            lon,
-            lat,
-            cog,
-            heading,
-            second,
+            motion: Motion::decode(b, 46),
             carrier_sense: false,
         }
     }
@@ -255,19 +231,7 @@ impl ClassBPosition {
         b.push_uint(u32::from(self.repeat), 2);
         b.push_uint(self.mmsi, 30);
         b.push_uint(0, 8);
-        self.motion().encode(b);
-    }
-
-    fn motion(&self) -> Motion {
-        Motion {
-            sog: self.sog,
-            accuracy: self.accuracy,
-            lon: self.lon,
-            lat: self.lat,
-            cog: self.cog,
-            heading: self.heading,
-            second: self.second,
-        }
+        self.motion.encode(b);
     }
 
     pub fn decode_18(b: &Bits) -> Result<ClassBPosition, PayloadError> {
@@ -356,10 +320,11 @@ mod tests {
         match decode("13aDp<PP000IwSlN?Wm@0?wN2<1T", 0) {
             AisMessage::ClassA(p) => {
                 assert_eq!((p.message_type, p.mmsi, p.status, p.turn), (1, 244_660_274, NavStatus(0), None));
-                assert_eq!((p.sog, p.cog, p.heading), (Some(Knots(0.0)), Some(Degrees(0.0)), None));
-                assert!((p.lon.unwrap().0 - 3_406_970.0 / 600_000.0).abs() < 1e-12);
-                assert!((p.lat.unwrap().0 - 31_713_237.0 / 600_000.0).abs() < 1e-12);
-                assert_eq!(p.second, 47);
+                let m = p.motion;
+                assert_eq!((m.sog, m.cog, m.heading), (Some(Knots(0.0)), Some(Degrees(0.0)), None));
+                assert!((m.lon.unwrap().0 - 3_406_970.0 / 600_000.0).abs() < 1e-12);
+                assert!((m.lat.unwrap().0 - 31_713_237.0 / 600_000.0).abs() < 1e-12);
+                assert_eq!(m.second, 47);
             }
             other => panic!("{other:?}"),
         }
@@ -373,13 +338,15 @@ mod tests {
             mmsi: 230_123_456,
             status: NavStatus::UNDER_WAY_USING_ENGINE,
             turn: None,
-            sog: None,
-            accuracy: false,
-            lon: None,
-            lat: None,
-            cog: None,
-            heading: None,
-            second: 60,
+            motion: Motion {
+                sog: None,
+                accuracy: false,
+                lon: None,
+                lat: None,
+                cog: None,
+                heading: None,
+                second: 60,
+            },
         };
         let mut b = Bits::default();
         p.encode(&mut b);
@@ -391,12 +358,15 @@ mod tests {
         let q = ClassAPosition {
             message_type: 3,
             turn: Some(-12),
-            sog: Some(Knots(12.3)),
-            lon: Some(Degrees(-70.5)),
-            lat: Some(Degrees(-33.25)),
-            cog: Some(Degrees(359.9)),
-            heading: Some(Degrees(7.0)),
-            second: 12,
+            motion: Motion {
+                sog: Some(Knots(12.3)),
+                lon: Some(Degrees(-70.5)),
+                lat: Some(Degrees(-33.25)),
+                cog: Some(Degrees(359.9)),
+                heading: Some(Degrees(7.0)),
+                second: 12,
+                ..p.motion
+            },
             ..p
         };
         let mut b = Bits::default();
@@ -409,14 +379,15 @@ mod tests {
     fn class_b_from_gpsd() {
         match decode("B3`eLE00006R0J7Si`WQ3wP1jDkr", 0) {
             AisMessage::ClassB(p) => {
-                assert_eq!((p.mmsi, p.sog, p.cog, p.heading), (244_014_164, Some(Knots(0.0)), None, None));
-                assert!((p.lon.unwrap().0 - 3_424_308.0 / 600_000.0).abs() < 1e-12);
+                let m = p.motion;
+                assert_eq!((p.mmsi, m.sog, m.cog, m.heading), (244_014_164, Some(Knots(0.0)), None, None));
+                assert!((m.lon.unwrap().0 - 3_424_308.0 / 600_000.0).abs() < 1e-12);
                 assert!(!p.carrier_sense);
             }
             other => panic!("{other:?}"),
         }
         match decode("B3aQ6Wh0086QhpWSk46g?wRUoP06", 0) {
-            AisMessage::ClassB(p) => assert!(p.carrier_sense && p.cog == Some(Degrees(280.3))),
+            AisMessage::ClassB(p) => assert!(p.carrier_sense && p.motion.cog == Some(Degrees(280.3))),
             other => panic!("{other:?}"),
         }
     }

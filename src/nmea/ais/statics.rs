@@ -231,7 +231,7 @@ pub fn encode_19(p: &ClassBPosition, s: &StaticB, b: &mut Bits) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::AisMessage;
+    use super::super::{AisMessage, Motion};
     use super::*;
     use crate::units::{Degrees, Knots};
 
@@ -267,7 +267,7 @@ mod tests {
         {
             AisMessage::ClassBExtended(p, s) => {
                 assert_eq!(
-                    (p.mmsi, p.heading, p.cog),
+                    (p.mmsi, p.motion.heading, p.motion.cog),
                     (413_778_459, Some(Degrees(69.0)), Some(Degrees(69.7)))
                 );
                 assert_eq!((s.name.as_deref(), s.ship_type), (Some("YUXINHUO10388"), Some(70)));
@@ -323,13 +323,15 @@ mod tests {
         let p = ClassBPosition {
             repeat: 0,
             mmsi: 413_778_459,
-            sog: Some(Knots(6.1)),
-            accuracy: true,
-            lon: Some(Degrees(120.18)),
-            lat: Some(Degrees(31.9)),
-            cog: Some(Degrees(69.7)),
-            heading: Some(Degrees(69.0)),
-            second: 60,
+            motion: Motion {
+                sog: Some(Knots(6.1)),
+                accuracy: true,
+                lon: Some(Degrees(120.18)),
+                lat: Some(Degrees(31.9)),
+                cog: Some(Degrees(69.7)),
+                heading: Some(Degrees(69.0)),
+                second: 60,
+            },
             carrier_sense: false,
         };
         let st = StaticB {
