@@ -1,5 +1,6 @@
 //! The shape `plan/pmp` keeps (issue 37): no file over 600 lines, no
-//! function over 80, no comment that justifies code by a seeded case.
+//! function over 80, no comment that justifies code by a seeded case, and
+//! phases that call forward only (no cycle among its modules).
 //!
 //! Functions are measured from the line of their `fn` to the line of their
 //! closing brace, on the source with comments, strings and character
@@ -230,4 +231,235 @@ fn no_pmp_comment_cites_a_seeded_case() {
         }
     }
     assert!(found.is_empty(), "comments citing cases:\n{}", found.join("\n"));
+}
+
+/// A source file's module path under `src/plan/pmp`: `stages.rs` is
+/// `["stages"]`, `shooting/mod.rs` `["shooting"]`, `shooting/eval.rs`
+/// `["shooting", "eval"]`.
+fn module_path(file: &Path) -> Vec<String> {
+    let rel = file.strip_prefix(pmp_dir()).expect("a file under src/plan/pmp");
+    let mut parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().into_owned()).collect();
+    if let Some(last) = parts.pop() {
+        let stem = last.trim_end_matches(".rs");
+        if stem != "mod" {
+            parts.push(stem.to_string());
+        }
+    }
+    parts
+}
+
+/// `src` (blanked) without its `#[cfg(test)]` items: a test module's
+/// `use super::*` is not a call of the code under test.
+fn without_tests(src: &str) -> String {
+    let mut out = src.to_string();
+    while let Some(at) = out.find("#[cfg(test)]") {
+        let Some(open) = out[at..].find('{').map(|k| at + k) else { break };
+        let mut depth = 0;
+        let mut end = out.len();
+        for (k, ch) in out[open..].char_indices() {
+            match ch {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = open + k + 1;
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        out.replace_range(at..end, "");
+    }
+    out
+}
+
+fn ident_at(s: &str) -> &str {
+    let n = s.find(|c: char| !(c.is_alphanumeric() || c == '_')).unwrap_or(s.len());
+    &s[..n]
+}
+
+/// The sibling and cousin modules `src` (of the module at `path`) names
+/// through `super::` (`super::touch::x`, `super::super::numeric::{..}`,
+/// `super::{shooting, touch}`) or `crate::plan::pmp::`. A name that is
+/// not a module (an item of the parent) is no edge.
+fn modules_named(src: &str, path: &[String], modules: &[Vec<String>]) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    let mut push = |base: &[String], name: &str| {
+        let mut m = base.to_vec();
+        m.push(name.to_string());
+        if modules.contains(&m) && m != path && !out.contains(&m) {
+            out.push(m);
+        }
+    };
+    let mut rest = src;
+    while let Some(at) = rest.find("super::") {
+        let before = rest[..at].chars().last();
+        rest = &rest[at..];
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':') {
+            rest = &rest["super::".len()..];
+            continue;
+        }
+        let mut ups = 0;
+        while let Some(r) = rest.strip_prefix("super::") {
+            ups += 1;
+            rest = r;
+        }
+        let base = &path[..path.len().saturating_sub(ups)];
+        if let Some(group) = rest.strip_prefix('{') {
+            let end = group.find('}').unwrap_or(group.len());
+            for item in group[..end].split(',') {
+                push(base, ident_at(item.trim()));
+            }
+        } else {
+            push(base, ident_at(rest));
+        }
+    }
+    let mut rest = src;
+    while let Some(at) = rest.find("crate::plan::pmp::") {
+        rest = &rest[at + "crate::plan::pmp::".len()..];
+        push(&[], ident_at(rest));
+    }
+    out
+}
+
+/// The methods each `impl Search` block of `src` defines.
+fn search_methods(src: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = src;
+    while let Some(at) = rest.find("impl") {
+        rest = &rest[at + 4..];
+        let head_end = rest.find('{').unwrap_or(rest.len());
+        let head = &rest[..head_end];
+        let is_search = head.split(|c: char| !(c.is_alphanumeric() || c == '_')).any(|w| w == "Search")
+            && !head.contains(" for ");
+        if !is_search || head_end == rest.len() {
+            continue;
+        }
+        let body = &rest[head_end..];
+        let mut depth = 0;
+        let mut end = body.len();
+        for (k, ch) in body.char_indices() {
+            match ch {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = k;
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        for (name, _, _) in functions(&body[1..end]) {
+            out.push(name);
+        }
+        rest = &body[end..];
+    }
+    out
+}
+
+/// A cycle in `edges` (node -> nodes it calls), if there is one.
+fn cycle_of(edges: &[(usize, Vec<usize>)]) -> Option<Vec<usize>> {
+    fn visit(
+        u: usize,
+        edges: &[(usize, Vec<usize>)],
+        state: &mut [u8],
+        stack: &mut Vec<usize>,
+    ) -> Option<Vec<usize>> {
+        state[u] = 1;
+        stack.push(u);
+        for &(from, ref to) in edges {
+            if from != u {
+                continue;
+            }
+            for &v in to {
+                if state[v] == 1 {
+                    let at = stack.iter().position(|&w| w == v).unwrap_or(0);
+                    let mut c = stack[at..].to_vec();
+                    c.push(v);
+                    return Some(c);
+                }
+                if state[v] == 0
+                    && let Some(c) = visit(v, edges, state, stack)
+                {
+                    return Some(c);
+                }
+            }
+        }
+        stack.pop();
+        state[u] = 2;
+        None
+    }
+    let n = edges
+        .iter()
+        .flat_map(|(f, t)| std::iter::once(*f).chain(t.iter().copied()))
+        .max()
+        .map_or(0, |m| m + 1);
+    let mut state = vec![0u8; n];
+    (0..n).find_map(|u| if state[u] == 0 { visit(u, edges, &mut state, &mut Vec::new()) } else { None })
+}
+
+/// The search's phases call forward only: no module of `plan/pmp` calls,
+/// directly or through others, back into one that calls it. Edges are a
+/// module's `super::`/`crate::plan::pmp::` paths to its siblings and
+/// cousins, and its `self.method(..)` calls of `Search` methods that
+/// another file's `impl Search` defines.
+#[test]
+fn the_pmp_phases_call_forward_only() {
+    let mut files = Vec::new();
+    rust_files(&pmp_dir(), &mut files);
+    files.retain(|f| f.file_name().is_some_and(|n| n != "tests.rs"));
+    let modules: Vec<Vec<String>> = files.iter().map(|f| module_path(f)).collect();
+    let sources: Vec<String> = files
+        .iter()
+        .map(|f| without_tests(&blank(&std::fs::read_to_string(f).expect("a source file"))))
+        .collect();
+    let methods: Vec<Vec<String>> = sources.iter().map(|s| search_methods(s)).collect();
+    assert!(methods.iter().filter(|m| !m.is_empty()).count() >= 5, "impl Search blocks found: {methods:?}");
+    let mut edges = Vec::new();
+    for (i, src) in sources.iter().enumerate() {
+        let mut to: Vec<usize> = modules_named(src, &modules[i], &modules)
+            .iter()
+            .filter_map(|m| modules.iter().position(|n| n == m))
+            .collect();
+        let mut rest = src.as_str();
+        while let Some(at) = rest.find("self.") {
+            rest = &rest[at + 5..];
+            let name = ident_at(rest);
+            if !rest[name.len()..].starts_with('(') || methods[i].iter().any(|m| m == name) {
+                continue;
+            }
+            for (j, m) in methods.iter().enumerate() {
+                if j != i && m.iter().any(|x| x == name) && !to.contains(&j) {
+                    to.push(j);
+                }
+            }
+        }
+        edges.push((i, to));
+    }
+    assert!(edges.iter().map(|(_, t)| t.len()).sum::<usize>() > 20, "edges found: {edges:?}");
+    if let Some(c) = cycle_of(&edges) {
+        let names: Vec<String> = c.iter().map(|&k| modules[k].join("::")).collect();
+        panic!("a phase calls back into its caller: {}", names.join(" -> "));
+    }
+}
+
+/// The cycle check itself, on a graph with and without a call back.
+#[test]
+fn the_cycle_check_finds_a_call_back() {
+    let forward = [(0, vec![1, 2]), (1, vec![2]), (2, vec![])];
+    assert_eq!(cycle_of(&forward), None);
+    let back = [(0, vec![1]), (1, vec![2]), (2, vec![0])];
+    assert_eq!(cycle_of(&back), Some(vec![0, 1, 2, 0]));
+    let path = vec!["shooting".to_string(), "eval".to_string()];
+    let modules = vec![
+        vec!["shooting".to_string()],
+        path.clone(),
+        vec!["touch".to_string()],
+        vec!["shooting".to_string(), "kkt".to_string()],
+    ];
+    let src = "use super::super::touch::x; use super::{kkt, Thing}; fn f() { super::eval::g(); }";
+    assert_eq!(modules_named(src, &path, &modules), vec![modules[2].clone(), modules[3].clone()]);
 }
