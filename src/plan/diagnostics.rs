@@ -13,8 +13,8 @@ pub enum Diagnostics {
     None,
     /// The maximum-principle planner's, typed.
     Pmp(Box<super::pmp::report::Diagnostics>),
-    /// dp's, as keys and values.
-    Dp(Map<String, Value>),
+    /// dp's, typed.
+    Dp(Box<super::dp::report::Report>),
     /// The penalty-function planner's, typed.
     Penalty(super::penalty::Report),
 }
@@ -25,28 +25,18 @@ impl Diagnostics {
     pub fn json(&self) -> Map<String, Value> {
         match self {
             Diagnostics::None => Map::new(),
-            Diagnostics::Pmp(d) => match serde_json::to_value(d) {
-                Ok(Value::Object(map)) => map,
-                _ => Map::new(),
-            },
-            Diagnostics::Dp(map) => map.clone(),
-            Diagnostics::Penalty(r) => match serde_json::to_value(r) {
-                Ok(Value::Object(map)) => map,
-                _ => Map::new(),
-            },
+            Diagnostics::Pmp(d) => object(d.as_ref()),
+            Diagnostics::Dp(r) => object(r.as_ref()),
+            Diagnostics::Penalty(r) => object(r),
         }
     }
+}
 
-    /// Adds `key` to dp's figures (no figures yet: dp's, with it). The
-    /// maximum principle's are typed and take no keys.
-    pub fn insert(&mut self, key: &str, value: Value) {
-        match self {
-            Diagnostics::Dp(map) => {
-                map.insert(key.into(), value);
-            }
-            Diagnostics::None => *self = Diagnostics::Dp(Map::from_iter([(key.to_string(), value)])),
-            Diagnostics::Pmp(_) | Diagnostics::Penalty(_) => {}
-        }
+/// A report as a JSON object (a struct always serialises to one).
+fn object<T: serde::Serialize>(r: &T) -> Map<String, Value> {
+    match serde_json::to_value(r) {
+        Ok(Value::Object(map)) => map,
+        _ => Map::new(),
     }
 }
 
@@ -54,12 +44,15 @@ impl Diagnostics {
 mod tests {
     use super::*;
 
-    /// dp's keys come out as they went in; no figures are an empty object.
+    /// A planner's report comes out as its keys; no figures are an empty
+    /// object.
     #[test]
     fn the_figures_are_json_only_when_asked() {
-        let mut map = Map::new();
-        map.insert("reason".into(), Value::from("own ship has no way on"));
-        assert_eq!(Diagnostics::Dp(map.clone()).json(), map);
+        let r =
+            super::super::dp::report::Report::of(&Default::default()).with_reason("own ship has no way on");
+        let map = Diagnostics::Dp(Box::new(r)).json();
+        assert_eq!(map.get("reason"), Some(&Value::from("own ship has no way on")));
+        assert!(map.contains_key("lattice"));
         assert!(Diagnostics::None.json().is_empty());
     }
 }

@@ -21,6 +21,7 @@
 
 pub mod fly;
 pub mod lattice;
+pub mod report;
 pub mod turn;
 
 use super::diagnostics::Diagnostics;
@@ -29,7 +30,7 @@ use super::{Method, Plan, Planner, Problem, ROW_STEP_S, finish};
 use crate::model::RudderArc;
 use crate::units::NauticalMiles;
 use lattice::{Limits, Path, Setup, Stats};
-use serde_json::{Map, Value, json};
+use report::{PathReport, Report, Rounded, SearchReport, Unavoidable};
 use turn::TurnTable;
 
 /// The lattice's resolution and the driver's choices. Read from a
@@ -169,7 +170,7 @@ impl Dp {
         allow: &[(f64, f64)],
         soft: bool,
         stats: &mut Stats,
-        diag: &Map<String, Value>,
+        diag: &Report,
     ) -> Option<Candidate> {
         let problem = setup.problem;
         let tol = FEASIBILITY_TOLERANCE * problem.safe_distance;
@@ -185,11 +186,13 @@ impl Dp {
             let arcs: Vec<RudderArc> =
                 rows.iter().map(|&d| RudderArc { duration: ROW_STEP_S, rudder: d }).collect();
             let mut d = diag.clone();
-            d.insert("lattice_path_loss_m".into(), json!(round(path.cost, 3)));
-            d.insert("lattice_shortfall_m".into(), json!(round(path.shortfall, 3)));
-            d.insert("buffer_m".into(), json!(round(buffer, 3)));
-            d.insert("attempts".into(), json!(attempt + 1));
-            let plan = finish(problem, Method::Dp, setup.speed, &arcs, Diagnostics::Dp(d));
+            d.path = Some(PathReport {
+                lattice_path_loss_m: Rounded(path.cost),
+                lattice_shortfall_m: Rounded(path.shortfall),
+                buffer_m: Rounded(buffer),
+                attempts: attempt + 1,
+            });
+            let plan = finish(problem, Method::Dp, setup.speed, &arcs, Diagnostics::Dp(Box::new(d)));
             // How much closer the flown path comes than the lattice allowed.
             let allowed_short = if soft { path.shortfall } else { 0.0 };
             let excess = plan
@@ -223,11 +226,6 @@ impl Dp {
     }
 }
 
-fn round(x: f64, places: i32) -> f64 {
-    let k = 10f64.powi(places);
-    (x * k).round() / k
-}
-
 impl Planner for Dp {
     fn method(&self) -> Method {
         Method::Dp
@@ -237,18 +235,7 @@ impl Planner for Dp {
         let mut c = self.config.clone();
         c.stage_m = c.stage_m.max(c.min_stage_s * problem.speed);
         let table = self.table_for(problem);
-        let mut diag = Map::new();
-        diag.insert(
-            "lattice".into(),
-            json!({
-                "stage_m": round(c.stage_m, 3),
-                "lateral_m": round(c.lateral_m, 3),
-                "refinements": c.refinements,
-                "refine_factor": c.refine_factor,
-                "finest_lateral_m": round(c.lateral_m / (c.refine_factor.max(1) as f64).powi(c.refinements as i32), 3),
-                "max_heading_deg": c.max_heading_deg,
-            }),
-        );
+        let diag = Report::of(&c);
         // No target threatens: the course held is the plan, or, for a ship
         // not steady on psi0 (the daemon replans mid-manoeuvre), the turn
         // straight back to it: holding another heading would never return.
@@ -256,23 +243,28 @@ impl Planner for Dp {
             .into_iter()
             .map(|d| RudderArc { duration: ROW_STEP_S, rudder: d })
             .collect();
-        let hold = finish(problem, Method::Dp, problem.speed, &back, Diagnostics::Dp(diag.clone()));
         let held = if back.is_empty() { "the course held" } else { "back to the course at once" };
-        if hold.feasible {
-            let mut hold = hold;
-            let reason = if back.is_empty() {
-                "no target threatens".to_string()
-            } else {
-                format!("no target threatens: {held}")
-            };
-            hold.diagnostics.insert("reason", json!(reason));
-            return hold;
+        let hold = |reason: String| {
+            finish(
+                problem,
+                Method::Dp,
+                problem.speed,
+                &back,
+                Diagnostics::Dp(Box::new(diag.clone().with_reason(reason))),
+            )
+        };
+        let reason = if back.is_empty() {
+            "no target threatens".to_string()
+        } else {
+            format!("no target threatens: {held}")
+        };
+        let threatened = hold(reason);
+        if threatened.feasible {
+            return threatened;
         }
         // A lattice needs way on the ship: without it, the course held.
         if !(problem.speed.is_finite() && problem.speed > 0.01) {
-            let mut hold = hold;
-            hold.diagnostics.insert("reason", json!(format!("own ship has no way on: {held}")));
-            return hold;
+            return hold(format!("own ship has no way on: {held}"));
         }
         let max_heading = c.max_heading_deg.clamp(1.0, 89.0).to_radians();
         let mut stats = Stats::default();
@@ -309,19 +301,19 @@ impl Planner for Dp {
                 .map(|&(u, until)| if u > tol { (u, until) } else { (0.0, f64::NEG_INFINITY) })
                 .collect();
             let mut d = diag.clone();
-            d.insert("speed_fraction".into(), json!(f));
-            d.insert("max_turn_deg".into(), json!(round(setup.max_turn.to_degrees(), 3)));
-            let unavoidable: Map<String, Value> = problem
+            d.speed_fraction = Some(*f);
+            d.max_turn_deg = Some(Rounded(setup.max_turn.to_degrees()));
+            d.unavoidable_shortfall_m = problem
                 .targets
                 .iter()
                 .zip(&allow)
                 .filter(|(_, u)| u.0 > 0.0)
-                .map(|(t, u)| (t.id.to_string(), json!({"metres": round(u.0, 3), "until_s": if u.1.is_finite() { json!(round(u.1, 1)) } else { Value::Null }})))
+                .map(|(t, u)| {
+                    let until_s = u.1.is_finite().then_some(Rounded(u.1));
+                    (t.id.to_string(), Unavoidable { metres: Rounded(u.0), until_s })
+                })
                 .collect();
-            if !unavoidable.is_empty() {
-                d.insert("unavoidable_shortfall_m".into(), Value::Object(unavoidable));
-            }
-            tried.push(json!(f));
+            tried.push(*f);
             let Some(cand) = self.search_and_fly(&setup, &allow, false, &mut stats, &d) else { continue };
             // Done at once when a course alteration alone does it, or when
             // nothing can be feasible (best effort, fastest first). When the
@@ -340,9 +332,8 @@ impl Planner for Dp {
             // Boxed in beyond the first stage: every target soft, the
             // largest shortfall first, path loss second.
             let setup = Setup::new(problem, &table, problem.speed, c.stage_m, max_heading, c.half_width_m);
-            let mut d = diag.clone();
-            d.insert("speed_fraction".into(), json!(1.0));
-            d.insert("reason".into(), json!("no plan keeps every distance: largest shortfall minimised"));
+            let mut d = diag.clone().with_reason("no plan keeps every distance: largest shortfall minimised");
+            d.speed_fraction = Some(1.0);
             let allow = vec![(0.0, f64::NEG_INFINITY); problem.targets.len()];
             best = self.search_and_fly(&setup, &allow, true, &mut stats, &d);
             // Then only the targets that fell short may, by no more than the
@@ -363,24 +354,21 @@ impl Planner for Dp {
                 }
             }
         }
-        let stats_json = json!({
-            "stages": stats.stages,
-            "states": stats.states,
-            "transitions": stats.transitions,
-            "edge_tests": stats.edge_tests,
-            "speeds_tried": tried,
-        });
+        let search = SearchReport::new(&stats, tried);
         match best {
             Some(mut b) => {
-                b.plan.diagnostics.insert("search", stats_json);
-                b.plan.diagnostics.insert("lattice_nodes", json!(b.path.nodes.len()));
+                if let Diagnostics::Dp(d) = &mut b.plan.diagnostics {
+                    d.search = Some(search);
+                    d.lattice_nodes = Some(b.path.nodes.len());
+                }
                 b.plan
             }
             None => {
-                let mut hold = hold;
-                hold.diagnostics.insert("search", stats_json);
-                hold.diagnostics.insert("reason", json!(format!("the lattice found no path: {held}")));
-                hold
+                let mut plan = hold(format!("the lattice found no path: {held}"));
+                if let Diagnostics::Dp(d) = &mut plan.diagnostics {
+                    d.search = Some(search);
+                }
+                plan
             }
         }
     }
