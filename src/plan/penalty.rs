@@ -426,15 +426,15 @@ impl<'a> Cost<'a> {
         rho * self.problem.speed / self.problem.safe_distance
     }
 
+    /// Target `j`'s shortfall below its requirement (metres, 0 when clear)
+    /// for own ship at `pos` at `t`.
+    fn shortfall(&self, j: usize, pos: Vec2, t: f64) -> f64 {
+        (self.required[j] - self.problem.normalised(j, pos, t).norm()).max(0.0) * self.problem.safe_distance
+    }
+
     /// Sum over targets of the squared shortfall (metres^2) at own `pos`, `t`.
     fn shortfall2(&self, pos: Vec2, t: f64) -> f64 {
-        let ds = self.problem.safe_distance;
-        (0..self.problem.targets.len())
-            .map(|j| {
-                let s = (self.required[j] - self.problem.normalised(j, pos, t).norm()).max(0.0) * ds;
-                s * s
-            })
-            .sum()
+        (0..self.problem.targets.len()).map(|j| self.shortfall(j, pos, t).powi(2)).sum()
     }
 
     /// The straight continuation's shortfall after the horizon: each
@@ -447,9 +447,7 @@ impl<'a> Cost<'a> {
                 let tg = &p.targets[j];
                 let (rel, v) = (pos - tg.at(t), own_vel - tg.vel);
                 let ahead = if v.norm2() > 0.0 { (-rel.dot(v) / v.norm2()).max(0.0) } else { 0.0 };
-                let at = pos + own_vel * ahead;
-                let s = (self.required[j] - p.normalised(j, at, t + ahead).norm()).max(0.0) * p.safe_distance;
-                s * s
+                self.shortfall(j, pos + own_vel * ahead, t + ahead).powi(2)
             })
             .sum()
     }
@@ -527,19 +525,22 @@ impl<'a> Cost<'a> {
         (value, grad)
     }
 
-    /// d(running penalty)/d(east, north) at a node.
+    /// d(running penalty)/d(east, north) at a node: central differences of
+    /// the terms of the targets short there, each alone (a target clear at
+    /// the node adds at most O(h^2) within the step; most nodes have none).
     fn penalty_gradient(&self, n: &Node, w: f64) -> (f64, f64) {
-        let f = |pos: Vec2| w * self.shortfall2(pos, n.t);
-        let base = f(n.x.pos);
-        if base == 0.0 {
-            return (0.0, 0.0);
-        }
         let h = GRADIENT_STEP_M;
-        let e = (f(n.x.pos + Vec2 { east: h, north: 0.0 }) - f(n.x.pos - Vec2 { east: h, north: 0.0 }))
-            / (2.0 * h);
-        let nn = (f(n.x.pos + Vec2 { east: 0.0, north: h }) - f(n.x.pos - Vec2 { east: 0.0, north: h }))
-            / (2.0 * h);
-        (e, nn)
+        let (east, north) = (Vec2 { east: h, north: 0.0 }, Vec2 { east: 0.0, north: h });
+        let term = |j: usize, pos: Vec2| w * self.shortfall(j, pos, n.t).powi(2);
+        (0..self.problem.targets.len()).filter(|&j| self.shortfall(j, n.x.pos, n.t) > 0.0).fold(
+            (0.0, 0.0),
+            |(e, nn), j| {
+                let pos = n.x.pos;
+                let de = (term(j, pos + east) - term(j, pos - east)) / (2.0 * h);
+                let dn = (term(j, pos + north) - term(j, pos - north)) / (2.0 * h);
+                (e + de, nn + dn)
+            },
+        )
     }
 
     /// dJ/dx at the end: the terminal cost's and the continuation's.
