@@ -235,7 +235,7 @@ mod tests {
             let psi = deg.to_radians().rem_euclid(2.0 * PI);
             for _ in 0..dur {
                 rows.push(Sample { t, state: ShipState { pos, psi, r: 0.0 }, rudder: 0.0 });
-                pos = pos + Vec2::velocity(speed, psi);
+                pos += Vec2::velocity(speed, psi);
                 t += 1.0;
             }
         }
