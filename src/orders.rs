@@ -790,8 +790,13 @@ impl Orders {
             let side = if alt >= 0.0 { "STBD" } else { "PORT" };
             let back = s.utc - f.elapsed + f.plan.return_time;
             if let Some(prefix) = duty::prefix(f.plan, &s.world.targets) {
-                let head =
-                    format!("{prefix}ALTER {:03.0} {side}", Degrees::from_radians(alt.abs()).0.round());
+                let alter = format!("ALTER {:03.0} {side}", Degrees::from_radians(alt.abs()).0.round());
+                // A plan that holds on first (the stand-on vessel) says
+                // until when.
+                let start = f.plan.rows.iter().find(|r| r.rudder != 0.0).map_or(0.0, |r| r.t);
+                let hold = (start - f.elapsed > ROW_STEP_S)
+                    .then(|| (course3(f.reference_course), hhmm(s.utc - f.elapsed + start)));
+                let head = duty::head(&prefix, &alter, hold);
                 let rest = [
                     format!("BACK ON {} AT {}", course3(f.reference_course), hhmm(back)),
                     format!("DEV {:.1}NM", nm(f.plan.final_deviation.abs())),

@@ -381,11 +381,20 @@ fn the_cost_of_the_rules_on_the_seeded_family() {
         let plain_ok = judged.iter().filter(|c| c.complies()).count();
         sum_plain += plain.path_loss;
         sum_rules += held.path_loss;
+        let breaches = |c: &[pontus::plan::colregs::judge::Compliance]| {
+            let b: Vec<String> = c
+                .iter()
+                .flat_map(|c| c.breaches.iter().map(move |b| format!("{} {}", b.rule(c.rule), b.as_str())))
+                .collect();
+            b.join(", ")
+        };
         println!(
-            "| {seed} | {n} | {carried} | {:.0} | {:.0} | {plain_ok} | {} |",
+            "| {seed} | {n} | {carried} | {:.0} | {:.0} | {plain_ok} ({}) | {} ({}) |",
             plain.path_loss,
             held.path_loss,
-            complying(&held)
+            breaches(&judged),
+            complying(&held),
+            breaches(&held.colregs)
         );
     }
     println!("total path loss without {sum_plain:.0} m, with {sum_rules:.0} m");

@@ -29,6 +29,16 @@ pub fn prefix(plan: &Plan, targets: &[TargetView]) -> Option<String> {
     Some(format!("{} {name} ({}): ", duty_words(c.encounter), c.rule.as_str()))
 }
 
+/// The advisory's head: the duty's `prefix` and the alteration, after the
+/// course held and until when where the plan holds on first (`HOLD 000 TO
+/// 12:34, ALTER 040 STBD`: the stand-on vessel keeping her course).
+pub fn head(prefix: &str, alter: &str, hold: Option<(String, String)>) -> String {
+    match hold {
+        Some((course, until)) => format!("{prefix}HOLD {course} TO {until}, {alter}"),
+        None => format!("{prefix}{alter}"),
+    }
+}
+
 /// The first rule the plan breaks, as `BREACH R17 TGT 2`.
 fn breach(plan: &Plan) -> Option<String> {
     let c = plan.colregs.iter().find(|c| !c.complies())?;
@@ -93,6 +103,12 @@ mod tests {
         // UNSAFE first; the time back does not fit after it, the deviation does.
         assert_eq!(advisory(&ok, head, &rest, 61), "HEAD ON TGT 1 (R14): ALTER 035 STBD; UNSAFE; DEV 0.3NM");
         assert_eq!(prefix(&plan(Vec::new(), true), &[]), None);
+        // The stand-on vessel holding on first says until when.
+        let stand_on = plan(vec![c(1, Encounter::CrossingStandOn, Rule::R17, vec![])], true);
+        let p = prefix(&stand_on, &[]).unwrap();
+        let held = head(&p, "ALTER 045 STBD", Some(("000".into(), "12:31".into())));
+        assert_eq!(held, "STAND ON TGT 1 (R17): HOLD 000 TO 12:31, ALTER 045 STBD");
+        assert!(advisory(&stand_on, held, &rest, 61).len() <= 61);
         // Rule 8's breach is named as Rule 8's.
         let small = plan(vec![c(3, Encounter::Overtaking, Rule::R13, vec![Breach::TooSmall])], true);
         assert_eq!(breach(&small).unwrap(), "BREACH R8 TGT 3");
