@@ -106,7 +106,7 @@ mod tests {
         // The stand-on vessel holding on first says until when.
         let stand_on = plan(vec![c(1, Encounter::CrossingStandOn, Rule::R17, vec![])], true);
         let p = prefix(&stand_on, &[]).unwrap();
-        let held = head(&p, "ALTER 045 STBD", Some(("000".into(), "12:31".into())));
+        let held = super::head(&p, "ALTER 045 STBD", Some(("000".into(), "12:31".into())));
         assert_eq!(held, "STAND ON TGT 1 (R17): HOLD 000 TO 12:31, ALTER 045 STBD");
         assert!(advisory(&stand_on, held, &rest, 61).len() <= 61);
         // Rule 8's breach is named as Rule 8's.
