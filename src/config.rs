@@ -20,6 +20,9 @@ use std::net::{IpAddr, SocketAddr};
 use std::path::PathBuf;
 use toml::Spanned;
 
+mod robust;
+pub use robust::RobustConfig;
+
 /// The most inputs a configuration may list: each gets an alarm number of
 /// its own (020 + its index, up to 099).
 pub const MAX_INPUTS: usize = 80;
@@ -357,6 +360,8 @@ pub struct Config {
     pub replay_line_rate: f64,
     /// `[log]`: what the daemon logs while running.
     pub log: LogConfig,
+    /// `[robust]`: each target's Dreq grown by its robust margin.
+    pub robust: RobustConfig,
 }
 
 /// `[log]`: what the daemon logs while running.
@@ -415,6 +420,8 @@ struct RawConfig {
     autopilot: RawAutopilot,
     #[serde(default)]
     log: RawLog,
+    #[serde(default)]
+    robust: robust::RawRobust,
 }
 
 #[derive(Deserialize, Default)]
@@ -985,6 +992,7 @@ impl Config {
             record,
             replay_line_rate,
             log,
+            robust: robust::check(&c, &raw.robust)?,
         })
     }
 

@@ -971,6 +971,7 @@ mod tests {
                 .filter_map(|t| Some(Target { id: t.id, pos: t.rel, vel: t.vel?, course: t.vel?.bearing() }))
                 .collect(),
             remembered: Vec::new(),
+            margins: Vec::new(),
             time: 0.0,
         }
     }

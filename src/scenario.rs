@@ -287,6 +287,7 @@ impl Problem {
             shape: s.shape,
             targets: s.targets.clone(),
             remembered: Vec::new(),
+            margins: Vec::new(),
             time: 0.0,
         }
     }

@@ -492,7 +492,13 @@ impl Gateway {
     /// The problem for the planner from `world`, with the reference course
     /// it returns to; None unless own ship's state is valid.
     pub fn problem(&self, world: &World) -> Option<Problem> {
-        self.steering.problem(world)
+        let p = self.steering.problem(world)?;
+        if !p.margins.is_empty() {
+            let each: Vec<String> =
+                p.targets.iter().zip(&p.margins).map(|(t, m)| format!("{}: {m:.0}", t.id)).collect();
+            tracing::debug!(margins_m = %each.join(", "), "robust margin per target");
+        }
+        Some(p)
     }
 
     /// A plan for the problem of the snapshot at `t0`, with the planner's

@@ -22,6 +22,7 @@
 
 pub mod gateway;
 pub mod log_formats;
+pub mod margins;
 pub mod replay;
 pub mod steering;
 pub mod systemd;

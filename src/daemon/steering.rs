@@ -50,6 +50,8 @@ pub struct PlanSettings {
     pub fixed_course: Option<f64>,
     /// Seconds a plan stays in force without a newer one.
     pub valid_s: f64,
+    /// Each target's robust margin (`[robust]`).
+    pub robust: crate::config::RobustConfig,
 }
 
 impl PlanSettings {
@@ -61,6 +63,7 @@ impl PlanSettings {
             shape: c.domain,
             fixed_course: c.course,
             valid_s: c.plan_valid_s,
+            robust: c.robust,
         }
     }
 }
@@ -100,15 +103,16 @@ impl Steering {
     pub fn problem(&self, world: &World) -> Option<Problem> {
         let own = world.own.valid()?;
         let s = &self.settings;
-        let targets: Vec<Target> = world
+        let (targets, margins): (Vec<Target>, Vec<f64>) = world
             .targets
             .iter()
             .filter(|t| t.is_planned())
             .filter_map(|t| {
                 let vel = t.vel?;
-                Some(Target { id: t.id, pos: t.rel, vel, course: vel.bearing() })
+                let margin = super::margins::margin_of(t, &s.robust);
+                Some((Target { id: t.id, pos: t.rel, vel, course: vel.bearing() }, margin))
             })
-            .collect();
+            .unzip();
         let remembered = self.remembered_for(&targets, world.now);
         Some(Problem {
             ship: s.ship,
@@ -121,6 +125,7 @@ impl Steering {
             shape: s.shape,
             targets,
             remembered,
+            margins: if s.robust.enabled { margins } else { Vec::new() },
             time: world.now,
         })
     }
@@ -200,6 +205,7 @@ mod tests {
             shape: Domain::Circle { radius: 1852.0 }.into(),
             targets: vec![],
             remembered: Vec::new(),
+            margins: Vec::new(),
             time: 0.0,
         }
     }

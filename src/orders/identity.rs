@@ -123,6 +123,8 @@ mod tests {
             rel: Vec2 { east: 0.0, north: 1852.0 },
             vel: Some(Vec2 { east: 0.0, north: -5.0 }),
             age: 0.0,
+            tracked: 0.0,
+            from_ais: ais.is_some() && radar.is_none(),
             cpa: None,
             radar: radar.map(|_| key),
             ais: ais.map(|(mmsi, name)| AisIdentity {

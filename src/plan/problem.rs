@@ -58,6 +58,13 @@ pub struct Problem {
     /// each cycle's small slip would lower the bar for good). Empty, or None
     /// for a target, means measured at t = 0.
     pub remembered: Vec<Option<f64>>,
+    /// The robust margin m_j of each target, metres beyond the domain
+    /// (PROBLEM.md, "Keeping Ds under tracking errors"): target `j`'s
+    /// domain is grown by the factor `1 + m_j / R`, R the domain's nominal
+    /// radius (Ds for a circle), so that its Dreq is `min(Ds + m_j, d(0))`.
+    /// Set by the daemon from [`crate::plan::robust::margin`]. Empty, or
+    /// missing for a target, means none.
+    pub margins: Vec<f64>,
     /// The clock at t = 0, seconds (the daemon's snapshot time; 0 for a
     /// scenario): how far a warm start's plan has run since it was made.
     pub time: f64,
@@ -71,15 +78,27 @@ impl Problem {
         self.domain.normalise(own - tg.at(t), tg.course)
     }
 
-    /// The required normalised clearance of target `j`: 1 (the domain's
-    /// boundary), or less for a target already inside it at t = 0, which
-    /// must then come no closer (`Dreq = min(Ds, d(0))`). Measured by the
-    /// exact shape (for circle and ellipse the same as `normalised`); or
-    /// the one remembered for it.
+    /// The required normalised clearance of target `j`: its grown
+    /// domain's boundary ([`Problem::asked`]: 1 without a margin), or less
+    /// for a target already inside it at t = 0, which must then come no
+    /// closer (`Dreq = min(Ds + m_j, d(0))`). Measured by the exact shape
+    /// (for circle and ellipse the same as `normalised`); or the one
+    /// remembered for it, where that is less.
     pub fn required(&self, j: usize) -> f64 {
         match self.remembered.get(j) {
-            Some(Some(r)) => r.min(1.0),
-            _ => self.start_clearance(j).min(1.0),
+            Some(Some(r)) => r.min(self.asked(j)),
+            _ => self.start_clearance(j).min(self.asked(j)),
+        }
+    }
+
+    /// The normalised clearance asked of target `j` wherever it starts:
+    /// 1 plus its robust margin in units of the domain's nominal radius.
+    /// The one place the margin enters: every planner and every check
+    /// measures against [`Problem::required`], which is capped here.
+    pub fn asked(&self, j: usize) -> f64 {
+        match self.margins.get(j) {
+            Some(&m) if m > 0.0 => 1.0 + m / self.shape.nominal_radius(),
+            _ => 1.0,
         }
     }
 
@@ -99,6 +118,7 @@ impl Problem {
         Problem {
             targets: vec![self.targets[j]],
             remembered: vec![self.remembered.get(j).copied().flatten()],
+            margins: self.margins.get(j).map_or_else(Vec::new, |m| vec![*m]),
             ..self.clone()
         }
     }
@@ -189,6 +209,7 @@ impl Problem {
             shape: crate::model::Shape::Circle { radius: safe_distance },
             targets,
             remembered: Vec::new(),
+            margins: Vec::new(),
             time: 0.0,
         }
     }

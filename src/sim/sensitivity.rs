@@ -58,6 +58,7 @@ pub fn noisy_problem(problem: &Problem, noise: &TrackerNoise, margin: f64) -> Re
         domain,
         shape,
         remembered: Vec::new(),
+        margins: Vec::new(),
         ..problem.clone()
     })
 }

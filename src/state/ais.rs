@@ -252,6 +252,8 @@ pub struct AisShip {
     pub turning: bool,
     /// The last time anything was heard from it.
     pub heard: f64,
+    /// The first time it was heard (the age of its track).
+    pub first_heard: f64,
     /// The number of its [`super::TargetKey`] (on [`SourceId::AIS`]).
     pub slot: u16,
 }
@@ -389,6 +391,7 @@ impl AisTargets {
             status: None,
             turning: false,
             heard: now,
+            first_heard: now,
             slot,
         });
         ship.heard = now;

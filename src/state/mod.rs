@@ -123,6 +123,10 @@ pub struct TargetView {
     pub vel: Option<Vec2>,
     /// Seconds since the last report.
     pub age: f64,
+    /// Seconds since the source in use first reported it: its track's age.
+    pub tracked: f64,
+    /// Whether position and motion are AIS's (else the radar's).
+    pub from_ais: bool,
     /// CPA and TCPA on straight courses (None without own or target motion).
     pub cpa: Option<Cpa>,
     /// The radar target this is, or is fused with.
@@ -362,6 +366,8 @@ impl Tracker {
                     rel,
                     vel: t.vel,
                     age: dt.max(0.0),
+                    tracked: (now - t.since).max(0.0),
+                    from_ais: false,
                     cpa,
                     radar: Some(*key),
                     ais: None,
@@ -402,6 +408,8 @@ impl Tracker {
                     rel,
                     vel,
                     age: dt.max(0.0),
+                    tracked: (now - s.first_heard).max(0.0),
+                    from_ais: true,
                     cpa,
                     radar: None,
                     ais: Some(s.identity.clone()),
@@ -434,6 +442,8 @@ impl Tracker {
                 t.rel = a.rel;
                 t.vel = a.vel;
                 t.age = a.age;
+                t.tracked = a.tracked;
+                t.from_ais = true;
                 t.cpa = a.cpa;
                 t.tracking = a.tracking;
             }

@@ -65,6 +65,8 @@ pub struct Track {
     pub tracking: Tracking,
     pub name: Option<String>,
     pub at: f64,
+    /// When the radar first reported it under this key (its track's age).
+    pub since: f64,
 }
 
 /// Every target, in key order (so snapshots and alarms are stable).
@@ -124,7 +126,8 @@ impl Targets {
             Some(TargetStatus::Query) => Tracking::Acquiring,
             _ => Tracking::Tracked,
         };
-        self.tracks.insert(key, Track { rel, vel, rel_vel, tracking, name: t.name.clone(), at: now });
+        let since = self.tracks.get(&key).map_or(now, |old| old.since.min(now));
+        self.tracks.insert(key, Track { rel, vel, rel_vel, tracking, name: t.name.clone(), at: now, since });
         Ok(TargetChange::Updated(key))
     }
 

@@ -251,12 +251,12 @@ impl<'a> Spec<'a> {
 
     pub fn wanted(&self, j: usize) -> f64 {
         let req = self.required[j];
-        // A target inside its domain at t = 0 must only come no closer: its
-        // start is on the limit, so no margin can be asked there. Asked less
-        // than its distance now (a requirement remembered or relaxed), it is
-        // asked as much of the margin as the start leaves.
+        // A target inside its (grown) domain at t = 0 must only come no
+        // closer: its start is on the limit, so no margin can be asked
+        // there. Asked less than its distance now (a requirement remembered
+        // or relaxed), it is asked as much of the margin as the start leaves.
         let room = self.start.get(j).map_or(0.0, |g| (g - req).max(0.0));
-        let margin = if req >= 1.0 { self.margin } else { self.margin.min(room) };
+        let margin = if req >= self.problem.asked(j) { self.margin } else { self.margin.min(room) };
         req + margin - self.allowance.get(j).copied().unwrap_or(0.0)
     }
 }
