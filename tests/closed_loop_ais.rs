@@ -9,7 +9,6 @@ mod common;
 mod loop_support;
 
 use loop_support as closed;
-use pontus::config::Config;
 use pontus::sim::ais::{AisUnit, TARGET_MMSI_BASE, TargetWire};
 use pontus::sim::record::{TICK_S, lines_due};
 use pontus::sim::{SimOptions, Simulation};
@@ -22,7 +21,7 @@ fn run_j2_with(sim: SimOptions) {
     let s = closed::scenario("lisowski2024-j2");
     let plan = closed::offline_plan(&s);
     let (targets, class) = (sim.targets, sim.ais_class);
-    let out = closed::pmp_lockstep(&s, sim, 600.0, 0.0, Config::default_config().unwrap());
+    let out = closed::pmp_lockstep(&s, sim, 600.0, 0.0, closed::exact_config());
     let o = closed::verdict(&s, &out, &plan, 0.02);
     eprintln!(
         "j2, targets as {targets:?} class {class:?}: {o:?}\noffline plan: path loss {:.0} m",

@@ -13,8 +13,10 @@ use loop_support::{self as closed, FAST_GEAR};
 use pontus::config::{Config, SteerBy};
 use pontus::sim::SimOptions;
 
+/// The shipped configuration without the robust margin: these loops are
+/// measured against the plan made on the exact picture.
 fn defaults() -> Config {
-    Config::default_config().unwrap()
+    closed::exact_config()
 }
 
 /// j = 2 as the daemon and simulator come (steering by heading, the

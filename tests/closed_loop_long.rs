@@ -59,7 +59,7 @@ fn j34_loop(sim: SimOptions, steer: SteerBy) {
     let s = closed::scenario("lisowski2024-j34");
     let plan = closed::offline_plan(&s);
     let speed = 10.0;
-    let mut config = Config::default_config().unwrap();
+    let mut config = closed::exact_config();
     config.planner_budget_s *= speed;
     config.steer = steer;
     let out = closed::pmp_loop_with(&s, sim, speed, 3600.0, 30.0, config);

@@ -9,7 +9,6 @@ mod common;
 mod loop_support;
 
 use loop_support as closed;
-use pontus::config::Config;
 use pontus::sim::{OwnShipForm, SimOptions};
 use pontus::units::Degrees;
 
@@ -24,7 +23,7 @@ fn j2_from_rmc_and_hdg_without_rot_keeps_ds_and_returns_to_course() {
         own_ship_form: OwnShipForm::RmcHdg { variation: Degrees(-4.0).radians() },
         ..SimOptions::default()
     };
-    let out = closed::pmp_lockstep(&s, sim, 600.0, 0.0, Config::default_config().unwrap());
+    let out = closed::pmp_lockstep(&s, sim, 600.0, 0.0, closed::exact_config());
     let o = closed::verdict(&s, &out, &plan, 0.02);
     eprintln!("j2 from RMC + HDG: {o:?}\noffline plan: path loss {:.0} m", plan.path_loss);
     closed::assert_back_on_course(&o, 60.0);

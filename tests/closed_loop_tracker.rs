@@ -1,74 +1,117 @@
 //! The lock-step closed loop with the ARPA's tracking errors at the IMO
 //! figures on (`SimOptions::tracker`): the daemon plans on the noisy
-//! picture it receives, the simulator measures the true passings. Today's
-//! daemon has no robust margin; these runs measure what that costs and
-//! print it per seed. Asserted: the errors reach the daemon (the loop
-//! differs from the exact one), a seed repeats to the metre, and own ship
-//! is back on course.
+//! picture it receives, the simulator measures the true passings. With the
+//! robust margin (the shipped default, `[robust]`) every target is passed
+//! at its least achievable distance, within 5 m, on every seed; the same
+//! seeds without the margin are run beside and printed, for comparison.
+//! Also asserted: the errors reach the daemon (the loop differs from the
+//! exact one), a seed repeats to the metre, and own ship is back on course.
 
 mod common;
 mod loop_support;
 
 use loop_support as closed;
 use pontus::config::Config;
+use pontus::plan::Plan;
+use pontus::scenario::Scenario;
 use pontus::sim::SimOptions;
+use pontus::sim::outcome::Outcome;
+use pontus::sim::run::closed_loop::LoopOutcome;
 use pontus::sim::tracker::TrackerNoise;
 
-/// Seeds per situation.
-const SEEDS: [u64; 3] = [1, 2, 3];
+/// How far inside its least achievable distance a target may be passed,
+/// metres: the bar for the loop under tracking errors.
+const TOLERANCE_M: f64 = 5.0;
 
 fn noisy(seed: u64) -> SimOptions {
     SimOptions { tracker: Some(TrackerNoise::imo(seed)), ..SimOptions::default() }
 }
 
-/// The smallest shortfall below Ds of any target over the run, metres
-/// (positive: inside Ds), and the heading's offset from the course at the end.
-fn measure(s: &pontus::scenario::Scenario, out: &pontus::sim::run::closed_loop::LoopOutcome) -> (f64, f64) {
-    let worst = out
-        .sim
-        .closest_approaches()
-        .iter()
-        .map(|(id, d, _)| {
-            let tg = s.targets.iter().find(|t| t.id == *id).expect("a scenario target");
-            s.safe_distance.min(tg.pos.norm()) - d
-        })
-        .fold(f64::NEG_INFINITY, f64::max);
-    let off = pontus::units::wrap_pi(out.sim.own().psi - s.own_course).to_degrees();
-    (worst, off)
+fn config(robust: bool) -> Config {
+    let mut c = Config::default_config().unwrap();
+    c.robust.enabled = robust;
+    c
 }
 
-fn run(name: &str, duration: f64) {
+/// Each target's least achievable distance, metres: `min(Ds, d(0))`, or,
+/// where no plan keeps every distance (the plan on the exact picture,
+/// `offline`, is not feasible), the distance that plan passes it at if
+/// less.
+fn least(s: &Scenario, offline: &Plan, id: u32) -> f64 {
+    let tg = s.targets.iter().find(|t| t.id == id).expect("a scenario target");
+    let dreq = s.safe_distance.min(tg.pos.norm());
+    let planned = offline.passings.iter().find(|p| p.target_id == id).map_or(dreq, |p| p.min_distance);
+    if offline.feasible { dreq } else { dreq.min(planned) }
+}
+
+/// The largest shortfall below any target's least achievable distance over
+/// the run and its straight continuation, metres (positive: inside it).
+fn shortfall(s: &Scenario, offline: &Plan, o: &Outcome) -> f64 {
+    o.passings.iter().map(|p| least(s, offline, p.target_id) - p.closest()).fold(f64::NEG_INFINITY, f64::max)
+}
+
+fn lockstep(s: &Scenario, sim: SimOptions, duration: f64, robust: bool) -> LoopOutcome {
+    closed::pmp_lockstep(s, sim, duration, 0.0, config(robust))
+}
+
+/// `seeds` with and without the margin: with it, every target within
+/// [`TOLERANCE_M`] of its least achievable distance and own ship back on
+/// course; both printed.
+fn run(name: &str, duration: f64, seeds: &[u64]) {
     let _one = closed::one_at_a_time();
     let s = closed::scenario(name);
-    let exact =
-        closed::pmp_lockstep(&s, SimOptions::default(), duration, 0.0, Config::default_config().unwrap());
-    let (exact_short, _) = measure(&s, &exact);
-    eprintln!("{name} exact picture: largest shortfall below Dreq {exact_short:.1} m");
-    for seed in SEEDS {
-        let out = closed::pmp_lockstep(&s, noisy(seed), duration, 0.0, Config::default_config().unwrap());
-        let (short, off) = measure(&s, &out);
+    let offline = closed::offline_plan(&s);
+    let exact = lockstep(&s, SimOptions::default(), duration, true);
+    let o = Outcome::of(&exact.sim);
+    eprintln!(
+        "{name} exact picture, robust: shortfall {:.1} m, path loss {:.0} m (offline plan {:.0} m)",
+        shortfall(&s, &offline, &o),
+        o.path_loss,
+        offline.path_loss
+    );
+    let mut bad = Vec::new();
+    for &seed in seeds {
+        let out = lockstep(&s, noisy(seed), duration, true);
+        let o = Outcome::of(&out.sim);
+        let none = Outcome::of(&lockstep(&s, noisy(seed), duration, false).sim);
+        let (short, short_none) = (shortfall(&s, &offline, &o), shortfall(&s, &offline, &none));
+        let off = o.final_heading_error.to_degrees();
         eprintln!(
-            "{name} tracker seed {seed}: largest shortfall below Dreq {short:.1} m, heading {off:+.2} deg off course at the end"
+            "{name} tracker seed {seed}: robust shortfall {short:.1} m, path loss {:.0} m, {off:+.2} deg off course at the end; no margin: shortfall {short_none:.1} m, path loss {:.0} m",
+            o.path_loss, none.path_loss
         );
-        assert!(off.abs() < 1.0, "{name} seed {seed}: {off} deg off course at the end");
+        if short > TOLERANCE_M {
+            bad.push(format!("seed {seed}: {short:.1} m inside the least achievable distance"));
+        }
+        if !o.on_course() {
+            bad.push(format!("seed {seed}: {off:.2} deg off course at the end"));
+        }
+        assert_eq!(out.daemon.refused_plans, 0, "{:?}", out.daemon);
         assert_ne!(
             out.sim.track().last().map(|p| p.state.pos),
             exact.sim.track().last().map(|p| p.state.pos)
         );
-        if seed == SEEDS[0] {
-            let again =
-                closed::pmp_lockstep(&s, noisy(seed), duration, 0.0, Config::default_config().unwrap());
-            assert_eq!(measure(&s, &again), (short, off));
+        if seed == seeds[0] {
+            let again = Outcome::of(&lockstep(&s, noisy(seed), duration, true).sim);
+            assert_eq!(again, o, "seed {seed} repeats");
         }
     }
+    assert!(bad.is_empty(), "{name}: {}", bad.join("; "));
 }
 
 #[test]
 fn j2_with_the_tracker_errors() {
-    run("lisowski2024-j2", 600.0);
+    run("lisowski2024-j2", 600.0, &[1, 2, 3, 4, 5]);
 }
 
 #[test]
 fn j18_with_the_tracker_errors() {
-    run("lisowski2024-j18", 1500.0);
+    run("lisowski2024-j18", 1500.0, &[1, 2, 3, 4, 5]);
+}
+
+/// No plan keeps target 13 at its Dreq (it starts 0.985 nm off and
+/// closing): it is held to what the plan on the exact picture keeps.
+#[test]
+fn j34_with_the_tracker_errors() {
+    run("lisowski2024-j34", 3600.0, &[1, 2, 3]);
 }

@@ -72,3 +72,37 @@ fn bad_arguments_are_named() {
         .expect("runs");
     assert!(!out.status.success());
 }
+
+/// The robust arm plans each picture with every target's own margin
+/// (`plan::robust`, as the daemon gives a steady radar track): fewer runs
+/// come inside a true target's Dreq than with no margin, and it costs path
+/// loss.
+#[test]
+fn the_robust_margin_keeps_more_runs_outside_dreq_than_none() {
+    let out = Command::new(BIN)
+        .args(["sensitivity", &scenario("lisowski2024-j2.toml"), "--runs", "12", "--seed", "1", "--robust"])
+        .output()
+        .expect("runs pontus");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = String::from_utf8(out.stdout).expect("UTF-8");
+    println!("{report}");
+    let arms: Vec<(String, Vec<f64>)> = report
+        .lines()
+        .skip_while(|l| !l.starts_with("margin_m"))
+        .skip(1)
+        .map(|l| {
+            let mut f = l.split_whitespace();
+            let label = f.next().expect("a label").to_string();
+            (label, f.map(|x| x.trim_end_matches('%').parse().expect("a number")).collect())
+        })
+        .collect();
+    assert_eq!(arms.len(), 2, "{report}");
+    let ((l0, none), (l1, robust)) = (&arms[0], &arms[1]);
+    assert_eq!((l0.as_str(), l1.as_str()), ("0", "robust"));
+    // Columns after the label: runs, least, p5, p50, p95, inside %, worst
+    // shortfall, mean path loss, its cost.
+    assert!(none[5] > 0.0, "without a margin some runs come inside Dreq: {report}");
+    assert!(robust[5] < none[5], "inside Dreq: {} % robust, {} % none", robust[5], none[5]);
+    assert!(robust[6] < none[6], "worst shortfall {} robust, {} none", robust[6], none[6]);
+    assert!(robust[7] > none[7], "path loss {} robust, {} none", robust[7], none[7]);
+}

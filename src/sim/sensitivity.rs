@@ -6,7 +6,9 @@
 //! the plan's rows against the TRUE targets ([`crate::plan::flown::passings`],
 //! the measure every plan's figures come from). A margin added to Ds for
 //! the planning only shows what a fixed margin buys, and what path loss it
-//! costs. Pure apart from [`run`]'s file writing.
+//! costs; the robust arm plans each picture with every target's own
+//! margin from [`crate::plan::robust`], as the daemon does. Pure apart
+//! from [`run`]'s file writing.
 
 use super::tracker::TrackerNoise;
 use crate::model::{Domain, Shape};
@@ -34,9 +36,48 @@ pub struct Run {
 /// The runs of one margin.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arm {
-    /// The margin added to Ds for planning, metres.
+    /// The margin added to Ds for planning, metres (0 for the robust arm).
     pub margin: f64,
+    /// Planned with each target's robust margin ([`robust_margins`]).
+    pub robust: bool,
     pub runs: Vec<Run>,
+}
+
+/// How an arm's pictures are planned.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Planning {
+    /// Ds (and the domain) grown by this many metres for every target.
+    Fixed(f64),
+    /// Each target's robust margin ([`robust_margins`]).
+    Robust,
+}
+
+/// The robust margin of each target of `picture` as the daemon gives a
+/// radar track three minutes old or more (the noise model draws the
+/// standard's steady-state figures) whose report is fresh: its range,
+/// speed and TCPA as the picture shows them, at most the daemon's default
+/// cap.
+pub fn robust_margins(picture: &Problem) -> Vec<f64> {
+    use crate::plan::robust::{self, Source, Track};
+    let own = crate::geo::Vec2::velocity(picture.speed, picture.start.psi);
+    let cap = crate::config::RobustConfig::default().max_margin_m;
+    picture
+        .targets
+        .iter()
+        .map(|tg| {
+            let rel = tg.pos - picture.start.pos;
+            let track = Track {
+                source: Source::Radar,
+                age: robust::STEADY_S,
+                report_age: 0.0,
+                range: rel.norm(),
+                speed: tg.vel.norm(),
+                tcpa: crate::geo::cpa(rel, tg.vel - own).tcpa,
+            };
+            let m = robust::margin(&track);
+            if m.is_finite() { m.min(cap) } else { cap }
+        })
+        .collect()
 }
 
 /// The problem planned on: `problem` with its targets as `noise` sees them
@@ -74,10 +115,29 @@ pub fn sample(
     runs: usize,
     margin: f64,
 ) -> Result<Arm, String> {
+    sample_as(problem, make, noise, runs, Planning::Fixed(margin))
+}
+
+/// [`sample`] with each picture planned as `planning` says.
+pub fn sample_as(
+    problem: &Problem,
+    make: &dyn Fn() -> Box<dyn Planner + Send>,
+    noise: TrackerNoise,
+    runs: usize,
+    planning: Planning,
+) -> Result<Arm, String> {
+    let margin = match planning {
+        Planning::Fixed(m) => m,
+        Planning::Robust => 0.0,
+    };
     let mut out = Vec::with_capacity(runs);
     for i in 0..runs as u64 {
         let n = TrackerNoise { seed: noise.seed.wrapping_add(i), ..noise };
-        let plan = make().plan(&noisy_problem(problem, &n, margin)?);
+        let mut picture = noisy_problem(problem, &n, margin)?;
+        if planning == Planning::Robust {
+            picture.margins = robust_margins(&picture);
+        }
+        let plan = make().plan(&picture);
         let truth = flown::passings(problem, &plan.rows);
         let closest = truth.iter().map(|p| p.min_distance).fold(f64::INFINITY, f64::min);
         let shortfall = truth.iter().map(|p| p.required - p.min_distance).fold(f64::NEG_INFINITY, f64::max);
@@ -89,7 +149,7 @@ pub fn sample(
             planned_feasible: plan.feasible,
         });
     }
-    Ok(Arm { margin, runs: out })
+    Ok(Arm { margin, robust: planning == Planning::Robust, runs: out })
 }
 
 /// The `q`-th fraction quantile of `xs` by nearest rank (NaN when empty).
@@ -107,6 +167,7 @@ pub fn quantile(xs: &[f64], q: f64) -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Summary {
     pub margin: f64,
+    pub robust: bool,
     pub runs: usize,
     /// Closest approach: least, 5th, 50th and 95th percentiles, metres.
     pub closest: [f64; 4],
@@ -126,6 +187,7 @@ impl Arm {
         let tol = flown::FEASIBILITY_TOLERANCE * safe_distance;
         Summary {
             margin: self.margin,
+            robust: self.robust,
             runs: self.runs.len(),
             closest: [quantile(&c, 0.0), quantile(&c, 0.05), quantile(&c, 0.5), quantile(&c, 0.95)],
             inside: self.runs.iter().filter(|r| r.shortfall > tol).count() as f64 / n,
@@ -151,8 +213,8 @@ pub fn table(name: &str, safe_distance: f64, exact: (f64, f64), arms: &[Arm]) ->
         let m = a.summary(safe_distance);
         let _ = writeln!(
             s,
-            "{:>8.0}  {:>4}  {:>13.1}  {:>4.0}  {:>5.0}  {:>5.0}  {:>10.1}%  {:>17.1}  {:>16.1}  {:>16.1}",
-            m.margin,
+            "{:>8}  {:>4}  {:>13.1}  {:>4.0}  {:>5.0}  {:>5.0}  {:>10.1}%  {:>17.1}  {:>16.1}  {:>16.1}",
+            if m.robust { "robust".to_string() } else { format!("{:.0}", m.margin) },
             m.runs,
             m.closest[0],
             m.closest[1],
@@ -182,6 +244,11 @@ pub struct SensitivityArgs {
     /// compare with no margin.
     #[arg(long, value_name = "M")]
     pub margin_m: Option<f64>,
+    /// Also plan every picture with each target's robust margin (as the
+    /// daemon gives a steady radar track; docs/PROBLEM.md), to compare
+    /// with no margin.
+    #[arg(long)]
+    pub robust: bool,
     /// Draw the closest approaches' histogram as SVG.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
@@ -211,6 +278,9 @@ pub fn run(args: &SensitivityArgs) -> Result<String, String> {
     for m in margins {
         arms.push(sample(&problem, &make, noise, args.runs as usize, m)?);
     }
+    if args.robust {
+        arms.push(sample_as(&problem, &make, noise, args.runs as usize, Planning::Robust)?);
+    }
     let mut report = format!(
         "tracker errors at MSC.192(79) 5.25.4.7.1 (95 %: bearing 2 deg, range 50 m or 1 %, course 5 deg, speed 0.5 kn or 1 %), seeds {}..{}\n",
         args.seed,
@@ -220,7 +290,11 @@ pub fn run(args: &SensitivityArgs) -> Result<String, String> {
     if let Some(path) = &args.svg {
         let series: Vec<(String, Vec<f64>)> = arms
             .iter()
-            .map(|a| (format!("margin {:.0} m", a.margin), a.runs.iter().map(|r| r.closest).collect()))
+            .map(|a| {
+                let label =
+                    if a.robust { "robust margin".to_string() } else { format!("margin {:.0} m", a.margin) };
+                (label, a.runs.iter().map(|r| r.closest).collect())
+            })
             .collect();
         let refs: Vec<(&str, &[f64])> = series.iter().map(|(l, v)| (l.as_str(), v.as_slice())).collect();
         let title = format!("{}: closest approach over {} noisy pictures", s.name, args.runs);
@@ -287,6 +361,25 @@ mod tests {
             assert!((r.path_loss - exact.path_loss).abs() < 0.05);
         }
         assert_eq!(arm.summary(1852.0).inside, 0.0);
+    }
+
+    /// Each target's margin is the formula's for a steady radar track at
+    /// its range, speed and TCPA in the picture; past its CPA only the
+    /// position error is left.
+    #[test]
+    fn the_robust_arm_gives_each_target_its_own_margin() {
+        use crate::plan::robust::{self, Source, Track};
+        let mut p = crossing();
+        let behind = Target::new(2, Vec2::new(0.0, -3000.0), 5.0, std::f64::consts::PI);
+        p.targets.push(behind);
+        let m = robust_margins(&p);
+        let range = p.targets[0].pos.norm();
+        let ahead =
+            Track { source: Source::Radar, age: 600.0, report_age: 0.0, range, speed: 6.0, tcpa: 900.0 };
+        assert!((m[0] - robust::margin(&ahead)).abs() < 1e-6, "{m:?}");
+        let past = Track { range: 3000.0, speed: 5.0, tcpa: 0.0, ..ahead };
+        assert!((m[1] - robust::margin(&past)).abs() < 1e-6, "{m:?}");
+        assert!(m[0] > m[1]);
     }
 
     #[test]

@@ -33,6 +33,15 @@ pub fn stdin_gateway() -> pontus::daemon::gateway::Gateway {
     gw
 }
 
+/// The shipped configuration with the robust margin off: the loops that
+/// compare the daemon with the plan made on the exact picture plan as that
+/// plan does (tests/closed_loop_tracker.rs runs the margin).
+pub fn exact_config() -> Config {
+    let mut c = Config::default_config().unwrap();
+    c.robust.enabled = false;
+    c
+}
+
 /// A steering gear that follows its order at once (no rate limit).
 pub const FAST_GEAR: f64 = f64::INFINITY;
 
@@ -68,7 +77,7 @@ pub fn pmp_loop_silent_after(
     duration: f64,
     silence_s: f64,
 ) -> LoopOutcome {
-    pmp_loop_with(s, sim, speed, duration, silence_s, Config::default_config().unwrap())
+    pmp_loop_with(s, sim, speed, duration, silence_s, exact_config())
 }
 
 /// [`pmp_loop_silent_after`] with the daemon's configuration given.
