@@ -73,6 +73,55 @@ mod tests {
         assert!((t.range - 4.0 * 1852.0).abs() < 1e-9 && (t.speed - Knots(12.0).mps()).abs() < 1e-12);
     }
 
+    /// From the sentences to the problem: a radar target reported every
+    /// few seconds is given its margin in the daemon's problem, the margin
+    /// shrinking as the track matures (its age kept across reports); with
+    /// `[robust]` off the problem carries none and asks Ds.
+    #[test]
+    fn the_daemon_s_problem_carries_each_target_s_margin_as_its_track_matures() {
+        use crate::config::Config;
+        use crate::daemon::steering::{PlanSettings, Steering};
+        use crate::nmea::tests_support::line;
+        use crate::state::tests::sentence;
+        let config = Config::from_toml("").unwrap();
+        let mut tracker = crate::state::Tracker::new(config.freshness, config.gga);
+        // Own ship north at 10 kn; target 3 dead ahead, 12 kn south.
+        let report = |t: &mut crate::state::Tracker, at: f64, range_nm: f64| {
+            for body in [
+                "GPGGA,120000.00,5430.0000,N,01840.0000,E,1,08,0.9,10.0,M,30.0,M,,",
+                "HEHDT,0.0,T",
+                "TIROT,0.0,A",
+                "VWVHW,,T,,M,10.0,N,18.5,K",
+                &format!("RATTM,03,{range_nm:.3},0.0,T,12.00,180.0,T,,,N,,T,,,A"),
+            ] {
+                t.apply(&line(&sentence(body)), SourceId(0), at);
+            }
+        };
+        let on = Steering::new(PlanSettings::from_config(&config));
+        let margins_at = |t: &mut crate::state::Tracker, at: f64| {
+            report(t, at, 4.0);
+            let world = t.snapshot(at);
+            let p = on.problem(&world).expect("own ship is valid");
+            assert_eq!(p.margins.len(), 1);
+            assert_eq!(p.margins[0], margin_of(&world.targets[0], &config.robust));
+            assert!((p.required(0) - (1.0 + p.margins[0] / 1852.0)).abs() < 1e-12);
+            (p.margins[0], world.targets[0].tracked)
+        };
+        let (young, age) = margins_at(&mut tracker, 0.0);
+        assert_eq!(age, 0.0);
+        for at in (5..200).step_by(5) {
+            margins_at(&mut tracker, f64::from(at));
+        }
+        let (mature, age) = margins_at(&mut tracker, 200.0);
+        assert_eq!(age, 200.0);
+        assert!(young > mature + 100.0, "young {young:.0} m, mature {mature:.0} m");
+        let off_config = Config::from_toml("[robust]\nenabled = false\n").unwrap();
+        let off = Steering::new(PlanSettings::from_config(&off_config));
+        let p = off.problem(&tracker.snapshot(200.0)).expect("own ship is valid");
+        assert!(p.margins.is_empty());
+        assert_eq!(p.required(0), 1.0);
+    }
+
     #[test]
     fn off_gives_none_and_the_cap_holds_for_any_figures() {
         let off = RobustConfig { enabled: false, ..RobustConfig::default() };
