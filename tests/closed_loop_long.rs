@@ -16,7 +16,7 @@
 mod loop_support;
 
 use loop_support::{self as closed, FAST_GEAR};
-use pontus::config::{Config, SteerBy};
+use pontus::config::SteerBy;
 use pontus::sim::SimOptions;
 
 /// j = 18 at 10 times real time: 25 min simulated, 2.5 min of wall clock.
