@@ -20,6 +20,9 @@ use std::net::{IpAddr, SocketAddr};
 use std::path::PathBuf;
 use toml::Spanned;
 
+mod robust;
+pub use robust::RobustConfig;
+
 /// The most inputs a configuration may list: each gets an alarm number of
 /// its own (020 + its index, up to 099).
 pub const MAX_INPUTS: usize = 80;
@@ -359,6 +362,8 @@ pub struct Config {
     pub log: LogConfig,
     /// `[colregs]`: the duties every plan is held to; None: off.
     pub colregs: Option<crate::plan::colregs::Settings>,
+    /// `[robust]`: each target's Dreq grown by its robust margin.
+    pub robust: RobustConfig,
 }
 
 /// `[log]`: what the daemon logs while running.
@@ -419,6 +424,8 @@ struct RawConfig {
     log: RawLog,
     #[serde(default)]
     colregs: RawColregs,
+    #[serde(default)]
+    robust: robust::RawRobust,
 }
 
 #[derive(Deserialize, Default)]
@@ -1014,6 +1021,7 @@ impl Config {
             record,
             replay_line_rate,
             log,
+            robust: robust::check(&c, &raw.robust)?,
         })
     }
 

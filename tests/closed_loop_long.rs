@@ -16,7 +16,7 @@
 mod loop_support;
 
 use loop_support::{self as closed, FAST_GEAR};
-use pontus::config::{Config, SteerBy};
+use pontus::config::SteerBy;
 use pontus::sim::SimOptions;
 
 /// j = 18 at 10 times real time: 25 min simulated, 2.5 min of wall clock.
@@ -59,7 +59,7 @@ fn j34_loop(sim: SimOptions, steer: SteerBy) {
     let s = closed::scenario("lisowski2024-j34");
     let plan = closed::offline_plan(&s);
     let speed = 10.0;
-    let mut config = Config::default_config().unwrap();
+    let mut config = closed::exact_config();
     config.planner_budget_s *= speed;
     config.steer = steer;
     let out = closed::pmp_loop_with(&s, sim, speed, 3600.0, 30.0, config);

@@ -53,6 +53,8 @@ pub struct PlanSettings {
     pub valid_s: f64,
     /// The COLREGs duties every problem carries (`[colregs]`); None: off.
     pub colregs: Option<crate::plan::colregs::Settings>,
+    /// Each target's robust margin (`[robust]`).
+    pub robust: crate::config::RobustConfig,
 }
 
 impl PlanSettings {
@@ -65,6 +67,7 @@ impl PlanSettings {
             fixed_course: c.course,
             valid_s: c.plan_valid_s,
             colregs: c.colregs,
+            robust: c.robust,
         }
     }
 }
@@ -108,15 +111,16 @@ impl Steering {
     pub fn problem(&self, world: &World) -> Option<Problem> {
         let own = world.own.valid()?;
         let s = &self.settings;
-        let targets: Vec<Target> = world
+        let (targets, margins): (Vec<Target>, Vec<f64>) = world
             .targets
             .iter()
             .filter(|t| t.is_planned())
             .filter_map(|t| {
                 let vel = t.vel?;
-                Some(Target { id: t.id, pos: t.rel, vel, course: vel.bearing() })
+                let margin = super::margins::margin_of(t, &s.robust);
+                Some((Target { id: t.id, pos: t.rel, vel, course: vel.bearing() }, margin))
             })
-            .collect();
+            .unzip();
         let remembered = self.remembered_for(&targets, world.now);
         let course = self.reference(own.heading, world.now);
         // Classified from the course to return to (an alteration made for
@@ -137,6 +141,7 @@ impl Steering {
             shape: s.shape,
             targets,
             remembered,
+            margins: if s.robust.enabled { margins } else { Vec::new() },
             time: world.now,
             rules,
         })
@@ -217,6 +222,7 @@ mod tests {
             shape: Domain::Circle { radius: 1852.0 }.into(),
             targets: vec![],
             remembered: Vec::new(),
+            margins: Vec::new(),
             time: 0.0,
             rules: None,
         }
