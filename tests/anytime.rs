@@ -135,3 +135,75 @@ fn a_plan_cut_short_is_searched_again_the_next_cycle() {
         );
     }
 }
+
+/// Polls the planner may make after its deadline has passed: the phases
+/// and solves under way each stop at their next poll, and none starts
+/// after it (a handful of phases, each one poll; a solve under way one
+/// more). A step that did not poll inside would run on to its end and
+/// leave the poll count here unbounded only if it started more steps; the
+/// work inside one is bounded by the tests below on dp and the smoothing.
+const POLLS_AFTER_THE_DEADLINE: usize = 40;
+
+/// The uncut plan's polls of `p`: how far a sweep of counting deadlines
+/// must go to cut every phase.
+fn polls_of_uncut(p: &Problem) -> usize {
+    let count = AfterPolls::new(usize::MAX);
+    let check = || count.passed();
+    Pmp::default().plan_within(p, Deadline::new(&check));
+    count.polls()
+}
+
+#[test]
+fn a_deadline_passing_anywhere_is_answered_within_a_few_polls() {
+    // A 40-target crowd: the whole search runs (stages, boundary arcs,
+    // dp's lattice, the best effort), each phase cut somewhere in the sweep.
+    let p = Problem::from_scenario(&common::random_scenario(2014, 40));
+    let total = polls_of_uncut(&p);
+    assert!(total > 100, "only {total} polls in the uncut plan");
+    let held = held_shortfall(&p);
+    let mut most_after = 0;
+    // About 25 deadlines spread over the whole search, and the very first.
+    for n in (0..total).step_by(total.div_ceil(25)).chain([1]) {
+        let left = AfterPolls::new(n);
+        let check = || left.passed();
+        let plan = Pmp::default().plan_within(&p, Deadline::new(&check));
+        let after = left.polls().saturating_sub(n + 1);
+        most_after = most_after.max(after);
+        assert!(
+            after <= POLLS_AFTER_THE_DEADLINE,
+            "cut after {n} of {total} polls: {after} more polls before the answer"
+        );
+        if left.ran_out() {
+            let c = assert_a_plan_cut_short(&p, &plan, &format!("crowd of 40 cut after {n} polls"));
+            assert!(c.worst_shortfall <= held.max(0.0) + 1e-6);
+        }
+    }
+    eprintln!("{total} polls uncut; at most {most_after} after a deadline passed");
+}
+
+#[test]
+fn dp_polls_its_deadline_inside_a_stage_of_the_lattice() {
+    use pontus::plan::dp::Dp;
+    // dp's lattice among 40 targets expands thousands of states a stage:
+    // cut after a few polls, it has expanded no more than a poll's share
+    // (64 states) for each poll made, and says it was cut short.
+    let p = Problem::from_scenario(&common::random_scenario(2014, 40));
+    let full = Dp::default().plan(&p);
+    let states_of = |plan: &Plan| {
+        plan.diagnostics.json().get("search").and_then(|s| s.get("states")).and_then(|s| s.as_u64())
+    };
+    let all = states_of(&full).expect("dp's plan reports the states it expanded");
+    assert!(all > 1000, "only {all} states in the whole lattice");
+    for polls in [0, 3, 10] {
+        let left = AfterPolls::new(polls);
+        let check = || left.passed();
+        let cut = Dp::default().plan_by(&p, Deadline::new(&check));
+        assert!(left.ran_out(), "{polls} polls: the deadline never passed");
+        assert_eq!(cut.diagnostics.json().get("cut_short_by_deadline"), Some(&serde_json::json!(true)));
+        let states = states_of(&cut).unwrap_or(0);
+        assert!(states <= 64 * (polls as u64 + 1), "{polls} polls: {states} states expanded of {all}");
+    }
+    // A deadline that never passes plans as none does.
+    let never = || false;
+    assert_eq!(Dp::default().plan_by(&p, Deadline::new(&never)), full);
+}

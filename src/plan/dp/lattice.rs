@@ -103,6 +103,9 @@ pub struct Setup<'a> {
     pub max_turn: f64,
     targets: Vec<Tgt>,
     bounding: f64,
+    /// The caller's deadline, polled once a stage of the recursion: once it
+    /// passes, [`Setup::solve`] finds no path.
+    pub deadline: crate::plan::Deadline<'a>,
 }
 
 /// The node and slope ranges of one stage of a grid (slope ignored at stage
@@ -254,6 +257,12 @@ fn better(short: f64, cost: f64, than_short: f64, than_cost: f64) -> bool {
     short < than_short || (short == than_short && cost < than_cost)
 }
 
+/// States expanded between two polls of the caller's deadline within a
+/// stage: among a hundred targets a stage expands thousands of states in
+/// tens of milliseconds, and a poll every 64 keeps them well under a
+/// millisecond apart for next to nothing.
+const DEADLINE_STATES: usize = 64;
+
 fn quantise(shortfall: f64) -> f64 {
     if shortfall <= 0.0 { 0.0 } else { (shortfall / SHORTFALL_STEP).ceil() * SHORTFALL_STEP }
 }
@@ -301,6 +310,7 @@ impl<'a> Setup<'a> {
             max_turn,
             targets,
             bounding: domain.bounding_radius(),
+            deadline: crate::plan::Deadline::NONE,
         }
     }
 
@@ -551,6 +561,9 @@ impl<'a> Setup<'a> {
     /// Runs the forward recursion on `grid` under `lim`; returns the best
     /// path to a terminal state, if any.
     pub fn solve(&self, grid: &Grid, lim: &Limits, stats: &mut Stats) -> Option<Path> {
+        if self.deadline.passed() {
+            return None;
+        }
         let tg = self.with_reach(lim);
         let (ds, dy, v, v0) = (self.ds, grid.dy, self.speed, self.v0);
         let route = self.problem.mode == TerminalMode::ReturnToRoute;
@@ -588,6 +601,9 @@ impl<'a> Setup<'a> {
         let mut best: Option<(usize, usize, f64, f64, f64)> = None;
         let mut list: Vec<u32> = Vec::new();
         for i in 1..=grid.stages.len() {
+            if self.deadline.passed() {
+                return None;
+            }
             let cur = &stages[i - 1];
             let s = cur.s;
             stats.stages = i;
@@ -661,6 +677,9 @@ impl<'a> Setup<'a> {
                     continue;
                 }
                 stats.states += 1;
+                if stats.states.is_multiple_of(DEADLINE_STATES) && self.deadline.passed() {
+                    return None;
+                }
                 let k = cur.k_of(idx);
                 let m = cur.slope_of(idx);
                 let y = k as f64 * dy;

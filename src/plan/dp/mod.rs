@@ -25,7 +25,7 @@ pub mod turn;
 
 use super::diagnostics::Diagnostics;
 use super::flown::FEASIBILITY_TOLERANCE;
-use super::{Method, Plan, Planner, Problem, ROW_STEP_S, finish};
+use super::{Deadline, Method, Plan, Planner, Problem, ROW_STEP_S, finish};
 use crate::model::RudderArc;
 use crate::units::NauticalMiles;
 use lattice::{Limits, Path, Setup, Stats};
@@ -234,6 +234,25 @@ impl Planner for Dp {
     }
 
     fn plan(&mut self, problem: &Problem) -> Plan {
+        self.plan_by(problem, Deadline::NONE)
+    }
+}
+
+impl Dp {
+    /// [`Planner::plan`], the lattice's recursion polling `deadline` once a
+    /// stage: once it passes, no further path is searched, and the plan is
+    /// the best found so far (the course held where none was), marked
+    /// `cut_short_by_deadline`. The maximum-principle planner's lattice
+    /// seed asks it so; the daemon's `dp` still plans to the end.
+    pub fn plan_by(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
+        let mut plan = self.plan_searched(problem, deadline);
+        if deadline.passed() {
+            plan.diagnostics.insert("cut_short_by_deadline", json!(true));
+        }
+        plan
+    }
+
+    fn plan_searched(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
         let mut c = self.config.clone();
         c.stage_m = c.stage_m.max(c.min_stage_s * problem.speed);
         let table = self.table_for(problem);
@@ -301,8 +320,12 @@ impl Planner for Dp {
         let mut best: Option<Candidate> = None;
         let mut tried = Vec::new();
         for (f, un) in &options {
-            let setup =
+            if deadline.passed() {
+                break;
+            }
+            let mut setup =
                 Setup::new(problem, &table, f * problem.speed, c.stage_m, max_heading, c.half_width_m);
+            setup.deadline = deadline;
             // Allow each target exactly the shortfall it cannot escape.
             let allow: Vec<(f64, f64)> = un
                 .iter()
@@ -336,10 +359,12 @@ impl Planner for Dp {
                 break;
             }
         }
-        if best.is_none() {
+        if best.is_none() && !deadline.passed() {
             // Boxed in beyond the first stage: every target soft, the
             // largest shortfall first, path loss second.
-            let setup = Setup::new(problem, &table, problem.speed, c.stage_m, max_heading, c.half_width_m);
+            let mut setup =
+                Setup::new(problem, &table, problem.speed, c.stage_m, max_heading, c.half_width_m);
+            setup.deadline = deadline;
             let mut d = diag.clone();
             d.insert("speed_fraction".into(), json!(1.0));
             d.insert("reason".into(), json!("no plan keeps every distance: largest shortfall minimised"));

@@ -88,6 +88,9 @@ impl<'a> Search<'a> {
         let mut sub =
             Search::new(&single, vec![self.required[j]], vec![self.start[j]], &settings, 0.0, self.margin);
         sub.deadline = self.deadline;
+        // (Cut short as this search is: from its first stage once this one
+        // has a plan.)
+        sub.armed = self.armed;
         let o = sub.at_speed(speed);
         self.solves += sub.solves;
         self.iterations += sub.iterations;
@@ -262,6 +265,9 @@ impl<'a> Search<'a> {
             a.keeps_the_rest()
         };
         for _ in 0..KEEPING_ROUNDS {
+            if self.out_of_time() {
+                break;
+            }
             let mut apart = spec.clone();
             apart.held = held.iter().map(|h| !h).collect();
             apart.allowance =
@@ -315,6 +321,7 @@ impl Search<'_> {
             .collect();
         let mut other = Search::of(self.problem, self.settings);
         other.deadline = self.deadline;
+        other.armed = self.armed;
         other.relax(&bounds);
         let o = other.at_speed(best.speed);
         self.solves += other.solves;

@@ -233,6 +233,9 @@ fn in_the_mirror_image(
     let mirror = problem.mirrored();
     let mut search = Search::of(&mirror, settings);
     search.deadline = deadline;
+    // The plan in hand is the caller's: the mirror image's search may be
+    // cut short anywhere, its best so far competing with it.
+    search.armed = true;
     let full = search.full(lattice);
     let mut best = search.lattice(lattice, full);
     if best.worst > 0.0 && !search.out_of_time() {

@@ -166,6 +166,7 @@ impl<'a> Search<'a> {
         let start = (0..sub.targets.len()).map(|j| sub.start_clearance(j)).collect();
         let mut search = Search::new(&sub, self.required.clone(), start, &settings, self.tol, self.margin);
         search.deadline = self.deadline;
+        search.armed = self.armed;
         // Hold a part of the last hold, alter to a fraction of the last
         // leg's alteration, hold about as long as it did or longer.
         let (a, h) = l.leg(&b.z, last);

@@ -195,8 +195,15 @@ impl<'a> Search<'a> {
             required: self.required.clone(),
             give_up: None,
             restarts: 0,
-            deadline: if self.armed { self.deadline } else { Deadline::NONE },
+            deadline: self.heeded(),
         }
+    }
+
+    /// The caller's deadline once the search heeds it (see `armed`), for
+    /// the steps that poll it within (a solve's iterations, dp's lattice
+    /// stages, the smoothing's steps, a sub-search's).
+    pub(super) fn heeded(&self) -> Deadline<'a> {
+        if self.armed { self.deadline } else { Deadline::NONE }
     }
 
     /// Whether the caller's deadline has passed (once the search has a
@@ -269,6 +276,12 @@ impl<'a> Search<'a> {
         // dropped after a target or two.
         let mut order: Vec<usize> = Vec::new();
         for z in guesses {
+            // Out of time: the guesses screened so far are refined (each
+            // solve then stops at its first step, its guess flown and
+            // scored).
+            if self.out_of_time() && kept.iter().any(|l| !l.is_empty()) {
+                break;
+            }
             if order.is_empty() {
                 let short = spec.shortfalls(&z);
                 order = (0..short.len()).collect();

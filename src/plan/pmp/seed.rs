@@ -8,8 +8,8 @@ use super::{
     GRADED_ITERATIONS, MAX_LEGS, RESTARTS, Read, SEED_LEGS, Search, THREADING_TARGETS, better, lattice,
     smooth,
 };
+use crate::plan::Plan;
 use crate::plan::dp::Dp;
-use crate::plan::{Plan, Planner};
 
 /// Most legs a lattice path is read as, besides [`MAX_LEGS`]: fewer legs,
 /// each joining more of the lattice's, start a solve in another basin.
@@ -102,19 +102,33 @@ impl<'a> Search<'a> {
         // full-speed path a few metres short for a long slow one, which
         // seeds a longer plan; and a slower path may keep every distance
         // where no full-speed one does.)
-        let problem = self.problem;
-        let fast = self.cache.dp_paths.0.get_or_insert_with(|| {
+        let (problem, deadline) = (self.problem, self.heeded());
+        // (A lattice cut short by the deadline seeds nothing, and is not
+        // kept: its path is the course held.)
+        if self.cache.dp_paths.0.is_none() {
             let speeds = std::mem::take(&mut dp.config.speed_fractions);
-            let path = dp.plan(problem);
+            let path = dp.plan_by(problem, deadline);
             dp.config.speed_fractions = speeds;
-            path
-        });
-        let mut paths = vec![fast.clone()];
+            if self.out_of_time() {
+                return Vec::new();
+            }
+            self.cache.dp_paths.0 = Some(path);
+        }
+        let Some(fast) = self.cache.dp_paths.0.clone() else { return Vec::new() };
+        let mut paths = vec![fast];
         // And where the search's plan is slower (its escapes clear there):
         // dp's full-speed path seeds only full-speed plans.
-        if (short || !fast.feasible || best.speed != problem.speed) && !self.deadline.passed() {
-            let path = self.cache.dp_paths.1.get_or_insert_with(|| dp.plan(problem));
-            if path.speed != paths[0].speed {
+        if (short || !paths[0].feasible || best.speed != problem.speed) && !self.deadline.passed() {
+            if self.cache.dp_paths.1.is_none() {
+                let path = dp.plan_by(problem, deadline);
+                if self.out_of_time() {
+                    return paths;
+                }
+                self.cache.dp_paths.1 = Some(path);
+            }
+            if let Some(path) = &self.cache.dp_paths.1
+                && path.speed != paths[0].speed
+            {
                 paths.push(path.clone());
             }
         }
@@ -127,6 +141,9 @@ impl<'a> Search<'a> {
         let mut seeded = false;
         let most_legs = self.seed_legs();
         for (layout, z) in self.lattice_reads(path, most_legs) {
+            if self.out_of_time() {
+                return seeded;
+            }
             let o = self.solve_read(layout, path.speed, &z);
             if better(&o, best, self.tol) {
                 *best = o;
@@ -145,6 +162,9 @@ impl<'a> Search<'a> {
         let smoothed = |s: &mut Self| -> Read { s.smoothed_read(path, most_legs) };
         for read in [&track as &dyn Fn(&mut Self) -> Read, &smoothed] {
             let behind = best.worst > self.tol || best.path_loss > path.path_loss;
+            if self.out_of_time() {
+                break;
+            }
             let Some((layout, z)) = behind.then(|| read(self)).flatten() else { continue };
             let o = self.solve_read(layout, path.speed, &z);
             if better(&o, best, self.tol) {
@@ -163,6 +183,9 @@ impl<'a> Search<'a> {
         spec.max_iterations = GRADED_ITERATIONS;
         spec.restarts = RESTARTS;
         let mut o = self.solve(&spec, z);
+        if self.out_of_time() {
+            return o;
+        }
         // Short still, the hard solve straight from the lattice's legs: the
         // elastic phase's few steps may end far short where the hard solve
         // from the same guess, whose touches start active, keeps every
@@ -176,7 +199,7 @@ impl<'a> Search<'a> {
         // Short even so, the elastic phase carried on from there with all
         // its iterations, and the hard solve from where it ends: the least
         // shortfall first needs more steps than the elastic start gets.
-        if o.worst > self.tol {
+        if o.worst > self.tol && !self.out_of_time() {
             let mut elastic = spec.clone();
             elastic.shortfall_first = true;
             let e = self.solve_one(&elastic, &o.z);
@@ -228,9 +251,13 @@ impl<'a> Search<'a> {
         if let Some((_, read)) = self.cache.smoothed.iter().find(|(k, _)| *k == key) {
             return read.clone();
         }
-        let read = smooth::smoothed(self.problem, &path.rows, path.speed)
+        let read = smooth::smoothed_within(self.problem, &path.rows, path.speed, self.heeded())
             .and_then(|rows| lattice::track_legs_of(self.problem, &rows, path.speed, most_legs));
-        self.cache.smoothed.push((key, read.clone()));
+        // (A smoothing cut short by the deadline reads nothing, and is not
+        // kept.)
+        if !self.out_of_time() {
+            self.cache.smoothed.push((key, read.clone()));
+        }
         read
     }
 
@@ -248,6 +275,9 @@ impl<'a> Search<'a> {
             reads.extend(lattice::track_legs_of(self.problem, &path.rows, path.speed, most_legs));
             reads.extend(self.smoothed_read(path, most_legs));
             for (layout, z) in reads {
+                if self.out_of_time() {
+                    return out;
+                }
                 let mut spec = self.spec(layout, path.speed);
                 spec.shortfall_first = true;
                 spec.max_iterations = GRADED_ITERATIONS;

@@ -18,8 +18,8 @@ use super::manoeuvre::domain_map;
 use super::numeric::dot;
 use crate::geo::Vec2;
 use crate::model::{Sample, ShipState};
-use crate::plan::Problem;
 use crate::plan::TerminalMode;
+use crate::plan::{Deadline, Problem};
 use crate::units::wrap_pi;
 
 /// Seconds each heading is held.
@@ -163,8 +163,9 @@ impl Pieces<'_> {
 }
 
 /// L-BFGS with a backtracking (Armijo) line search, from `x`, until a few
-/// steps in a row gain next to nothing or no step gains.
-fn minimise(pieces: &Pieces, x: &mut [f64]) {
+/// steps in a row gain next to nothing or no step gains; or until
+/// `deadline` passes (polled once a step): then true.
+fn minimise(pieces: &Pieces, x: &mut [f64], deadline: Deadline<'_>) -> bool {
     let n = x.len();
     let mut g = vec![0.0; n];
     let mut f = pieces.eval(x, &mut g);
@@ -173,7 +174,10 @@ fn minimise(pieces: &Pieces, x: &mut [f64]) {
     let mut calm = 0;
     for _ in 0..MAX_STEPS {
         if calm >= CALM_STEPS {
-            return;
+            return false;
+        }
+        if deadline.passed() {
+            return true;
         }
         // The two-loop recursion: d = H g.
         let mut d = g.clone();
@@ -196,7 +200,7 @@ fn minimise(pieces: &Pieces, x: &mut [f64]) {
         let slope = -dot(&d, &g);
         if slope.is_nan() || slope >= 0.0 {
             if pairs.is_empty() {
-                return;
+                return false;
             }
             pairs.clear();
             continue;
@@ -226,9 +230,10 @@ fn minimise(pieces: &Pieces, x: &mut [f64]) {
             t *= 0.5;
         }
         if !stepped {
-            return;
+            return false;
         }
     }
+    false
 }
 
 /// The path flown in `rows` (from t = 0) at `speed`, smoothed clear of
@@ -237,6 +242,17 @@ fn minimise(pieces: &Pieces, x: &mut [f64]) {
 /// [`super::lattice::track_legs_of`]. None for a path of fewer than two
 /// pieces, or where anything is not finite.
 pub fn smoothed(problem: &Problem, rows: &[Sample], speed: f64) -> Option<Vec<Sample>> {
+    smoothed_within(problem, rows, speed, Deadline::NONE)
+}
+
+/// [`smoothed`], its descent polling `deadline` once a step: None once it
+/// has passed (a path half smoothed is not the smoothed path).
+pub fn smoothed_within(
+    problem: &Problem,
+    rows: &[Sample],
+    speed: f64,
+    deadline: Deadline<'_>,
+) -> Option<Vec<Sample>> {
     let step = match rows {
         [a, b, ..] => b.t - a.t,
         _ => return None,
@@ -268,8 +284,13 @@ pub fn smoothed(problem: &Problem, rows: &[Sample], speed: f64) -> Option<Vec<Sa
         weight: 0.0,
     };
     for weight in STAGES {
+        if deadline.passed() {
+            return None;
+        }
         pieces.weight = weight;
-        minimise(&pieces, &mut headings);
+        if minimise(&pieces, &mut headings, deadline) {
+            return None;
+        }
     }
     if headings.iter().any(|h| !h.is_finite()) {
         return None;
@@ -361,6 +382,25 @@ mod tests {
         let widest = rows.iter().map(|r| wrap_pi(r.state.psi)).fold(0.0, f64::min);
         assert!(widest < -0.2 && widest > -1.2, "widest {widest:.2} rad");
         assert!(rows.iter().all(|r| r.state.pos.east <= 1e-9), "to port throughout");
+    }
+
+    /// The smoothing polls its deadline once a descent step: cut after a
+    /// few polls it reads nothing (a path half smoothed is not kept), and
+    /// with one that never passes it smooths as without one.
+    #[test]
+    fn a_smoothing_cut_short_by_its_deadline_gives_nothing() {
+        let problem = ahead();
+        let rows = straight(&problem, 900.0);
+        let polls = crate::plan::deadline::AfterPolls::new(3);
+        let check = || polls.passed();
+        assert!(smoothed_within(&problem, &rows, problem.speed, Deadline::new(&check)).is_none());
+        // (Three steps and the check that ended the descent, no more.)
+        assert!(polls.ran_out() && polls.polls() <= 5, "{} polls", polls.polls());
+        let never = || false;
+        assert_eq!(
+            smoothed_within(&problem, &rows, problem.speed, Deadline::new(&never)),
+            smoothed(&problem, &rows, problem.speed)
+        );
     }
 
     #[test]
