@@ -5,7 +5,9 @@
 //! the daemon does, and cold within a 0.25 s deadline. Each situation's
 //! figures (path loss, largest shortfall, with and without the deadline)
 //! are printed once beside criterion's timings; `scripts/scale-fit.py`
-//! fits the growth exponent to the medians.
+//! fits the growth exponent to the medians. `pmp_deadline`: #37's anytime
+//! family, 1 to 40 targets at both densities and j = 34, each within the
+//! 0.25 s deadline, its path loss against the plan without one.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use pontus::geo::Vec2;
@@ -18,6 +20,12 @@ use std::time::{Duration, Instant};
 
 /// The family's sizes: roughly evenly spaced in log(n), for the fit.
 const SIZES: [usize; 6] = [1, 3, 10, 20, 40, 100];
+/// The anytime family's sizes: 1 to 40 targets (#37's), denser than
+/// [`SIZES`] where most situations take the whole search.
+const DEADLINE_SIZES: [usize; 9] = [1, 2, 5, 10, 15, 20, 25, 30, 40];
+/// How much more path a plan within the deadline may lose than the same
+/// planner's without one, as a fraction (#37's 5 %).
+const DEADLINE_PATH_SLACK: f64 = 0.05;
 /// The deadline of the anytime bench, seconds: the 0.25 s.
 const DEADLINE_S: f64 = 0.25;
 /// The cycle a warm replan follows its cold plan by, seconds (the
@@ -165,5 +173,65 @@ fn scale(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, scale);
+/// One situation of the anytime family planned once without a deadline and
+/// once within [`DEADLINE_S`]: its line of the report, and
+/// whether the plan within the deadline keeps to #37's bar (no more short,
+/// within [`DEADLINE_PATH_SLACK`] of the path loss).
+fn deadline_report(name: &str, p: &Problem) -> bool {
+    let started = Instant::now();
+    let free = Pmp::default().plan(p);
+    let free_s = started.elapsed().as_secs_f64();
+    let started = Instant::now();
+    let cut = within_deadline(p);
+    let cut_s = started.elapsed().as_secs_f64();
+    let cut_short = cut.diagnostics.json().get("cut_short_by_deadline").is_some();
+    let excess = cut.path_loss / free.path_loss.max(1.0) - 1.0;
+    let tol = 0.005 * p.safe_distance;
+    let keeps = shortfall(&cut) <= shortfall(&free) + tol && excess <= DEADLINE_PATH_SLACK;
+    eprintln!(
+        "deadline {name}: without {:.3} s, path loss {:.0} m, short {:.1} m; within {DEADLINE_S} s: {:.3} s{}, path loss {:.0} m ({:+.2} %), short {:.1} m{}",
+        free_s,
+        free.path_loss,
+        shortfall(&free),
+        cut_s,
+        if cut_short { " (cut short)" } else { "" },
+        cut.path_loss,
+        100.0 * excess,
+        shortfall(&cut),
+        if keeps { "" } else { "  <-- beyond the bar" },
+    );
+    keeps
+}
+
+/// The anytime family: 1 to 40 targets at both densities and the paper's
+/// j = 34, each planned within the 0.25 s deadline (criterion times that),
+/// its path loss and shortfall against the same planner's without one
+/// printed once.
+fn anytime(c: &mut Criterion) {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let path = format!("{dir}/fixtures/scenarios/lisowski2024-j34.toml");
+    let text = std::fs::read_to_string(&path).expect("j = 34's scenario reads");
+    let j34 = Problem::from_scenario(&Scenario::from_toml(&text).expect("j = 34's scenario parses"));
+    let mut within = 0;
+    let mut all = 0;
+    let mut g = c.benchmark_group("pmp_deadline");
+    g.sample_size(10);
+    all += 1;
+    within += deadline_report("j34", &j34) as usize;
+    g.bench_function("j34", |b| b.iter(|| within_deadline(black_box(&j34))));
+    for density in [SPARSE, CROWDED] {
+        for n in DEADLINE_SIZES {
+            let p = situation(n, density);
+            all += 1;
+            within += deadline_report(&format!("{} n={n}", density.name), &p) as usize;
+            g.bench_with_input(BenchmarkId::new(density.name, n), &p, |b, p| {
+                b.iter(|| within_deadline(black_box(p)))
+            });
+        }
+    }
+    g.finish();
+    eprintln!("deadline: {within} of {all} situations within the bar");
+}
+
+criterion_group!(benches, scale, anytime);
 criterion_main!(benches);
