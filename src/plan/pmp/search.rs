@@ -290,7 +290,12 @@ impl<'a> Search<'a> {
             let list = &mut kept[(z[layout.alteration_index(0)].signum() < 0.0) as usize];
             let cutoff =
                 if list.len() >= k { list[k - 1].rank.0.max(self.tol) + SCREEN_ROOM } else { f64::INFINITY };
-            let Some((worst, loss)) = spec.screen(&z, &order, cutoff) else { continue };
+            // A full list whose last keeps every distance (its rank's
+            // shortfall the least any has) at no more path loss: the guess
+            // would be ranked after it however little short it fell.
+            let last = list.last().filter(|_| list.len() >= k).map(|s| s.rank);
+            let beaten = |loss: f64| last.is_some_and(|(w, l)| w == self.tol && l <= loss);
+            let Some((worst, loss)) = spec.screen(&z, &order, cutoff, beaten) else { continue };
             let rank = (worst.max(self.tol), loss);
             let at =
                 list.partition_point(|s| s.rank.0 < rank.0 || (s.rank.0 == rank.0 && s.rank.1 <= rank.1));

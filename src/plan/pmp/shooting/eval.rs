@@ -169,14 +169,18 @@ impl Spec<'_> {
     }
 
     /// The merit's parts at `z` without sensitivities: objective and the
-    /// sum of violations (for the line search).
-    pub(super) fn eval_merit(&self, z: &[f64]) -> (f64, f64) {
+    /// sum of violations (for the line search); None, the touches not
+    /// scanned, where the objective alone is `past` what the search takes.
+    pub(super) fn eval_merit(&self, z: &[f64], past: impl Fn(f64) -> bool) -> Option<(f64, f64)> {
         let nl = self.layout.len();
         let (_, pts) = flight(self.problem, self.speed, &self.layout, &z[..nl]);
         let ds = self.problem.safe_distance;
         let mut f = path_loss(self.problem, &pts) / ds;
         let s = if self.shortfall_first { z[nl] } else { 0.0 };
         f += SHORTFALL_WEIGHT * s;
+        if past(f) {
+            return None;
+        }
         // Only violated touches count, so the scan may stop short of the
         // watch: twice the prominence beyond the requirement, every skipped
         // stretch of the flight still parts two violated touches as the
@@ -189,7 +193,7 @@ impl Spec<'_> {
         if to_the_route(self.problem) {
             violation += (final_deviation(self.problem, &pts) / ds).abs();
         }
-        (f, violation)
+        Some((f, violation))
     }
 }
 

@@ -36,11 +36,22 @@ impl Spec<'_> {
     }
 
     /// [`Spec::score`] for screening: `None` as soon as a target, visited in
-    /// `order`, falls short by more than `cutoff`.
-    pub fn screen(&self, z: &[f64], order: &[usize], cutoff: f64) -> Option<(f64, f64)> {
+    /// `order`, falls short by more than `cutoff`, or where the path loss
+    /// alone is `beaten` (the touches then not scanned).
+    pub fn screen(
+        &self,
+        z: &[f64],
+        order: &[usize],
+        cutoff: f64,
+        beaten: impl Fn(f64) -> bool,
+    ) -> Option<(f64, f64)> {
         let (_, pts) = flight(self.problem, self.speed, &self.layout, z);
+        let loss = path_loss(self.problem, &pts);
+        if beaten(loss) {
+            return None;
+        }
         let worst = super::super::touch::worst_shortfall(self.problem, &pts, &self.required, order, cutoff)?;
-        Some((worst, path_loss(self.problem, &pts)))
+        Some((worst, loss))
     }
 
     /// How far the flight `pts` ends off the route, metres (0 in

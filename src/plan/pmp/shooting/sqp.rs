@@ -176,11 +176,17 @@ impl Spec<'_> {
         for _ in 0..LINE_SEARCH_HALVINGS {
             let mut zn: Vec<f64> = z.iter().zip(p).map(|(a, b)| a + alpha * b).collect();
             self.project(&mut zn);
-            let (f, violation) = self.eval_merit(&zn);
-            let merit = f + mu * violation;
-            if merit <= merit0 + ARMIJO * alpha * slope.min(0.0) || (merit < merit0 && alpha < SHORT_STEP) {
-                let en = self.eval(&zn);
-                return Some((zn, en));
+            let sufficient = merit0 + ARMIJO * alpha * slope.min(0.0);
+            // The merit is the objective plus a violation term that is never
+            // negative: an objective past what the step would accept already
+            // rejects it, and the touches need not be scanned.
+            let past = |f: f64| f > sufficient && (alpha >= SHORT_STEP || f >= merit0);
+            if let Some((f, violation)) = self.eval_merit(&zn, past) {
+                let merit = f + mu * violation;
+                if merit <= sufficient || (merit < merit0 && alpha < SHORT_STEP) {
+                    let en = self.eval(&zn);
+                    return Some((zn, en));
+                }
             }
             alpha *= 0.5;
         }
