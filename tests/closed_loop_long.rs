@@ -84,3 +84,44 @@ fn j34_closed_loop_passes_every_target_as_well_as_the_plan() {
 fn j34_closed_loop_flying_the_plan_s_rudder_passes_every_target_as_well_as_the_plan() {
     j34_loop(SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() }, SteerBy::Rudder);
 }
+
+/// How far inside its least achievable distance the 80 ms loop may pass a
+/// target, metres: #37's 5 m.
+const LEAST_ACHIEVABLE_SLACK_M: f64 = 5.0;
+
+/// j = 34 at 10 times real time with the daemon's budget left as it is in
+/// the daemon's seconds (0.8 s), 80 ms of wall clock: the anytime search
+/// answers within it (the daemon asks its plan by 80 % of the budget), so
+/// no plan is discarded for lateness, and every target is passed within
+/// 5 m of the least distance achievable, the offline plan's where it falls
+/// short of Ds (target 13, beyond escape). Six minutes of wall clock, and
+/// the machine's load is part of the run: ignored unless asked for,
+///
+///     cargo test --release --features long-tests --test closed_loop_long -- --ignored
+#[test]
+#[ignore = "six minutes of wall clock, timing-dependent"]
+fn j34_closed_loop_at_an_80_ms_budget_discards_no_plan_and_passes_every_target_as_well_as_it_can() {
+    let _one = closed::one_at_a_time();
+    let s = closed::scenario("lisowski2024-j34");
+    let plan = closed::offline_plan(&s);
+    let config = Config::default_config().unwrap();
+    let out = closed::pmp_loop_with(&s, SimOptions::default(), 10.0, 3600.0, 30.0, config);
+    eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
+    assert_eq!(out.daemon.overruns, 0, "plans discarded for lateness: {:?}", out.daemon);
+    let o = pontus::sim::outcome::Outcome::of(&out.sim);
+    for (p, tg) in o.passings.iter().zip(&s.targets) {
+        let dreq = s.safe_distance.min(tg.pos.norm());
+        let planned = plan.passings.iter().find(|q| q.target_id == tg.id).map_or(dreq, |q| q.min_distance);
+        let least = dreq.min(planned);
+        eprintln!("target {}: passed at {:.1} m, least achievable {:.1} m", p.target_id, p.closest(), least);
+        assert!(
+            p.closest() >= least - LEAST_ACHIEVABLE_SLACK_M,
+            "target {} passed at {:.1} m, {:.1} m inside the least achievable {:.1} m",
+            p.target_id,
+            p.closest(),
+            least - p.closest(),
+            least
+        );
+    }
+    closed::assert_back_on_course(&o, 60.0);
+}
