@@ -94,8 +94,13 @@ const LEAST_ACHIEVABLE_SLACK_M: f64 = 5.0;
 /// answers within it (the daemon asks its plan by 80 % of the budget), so
 /// no plan is discarded for lateness, and every target is passed within
 /// 5 m of the least distance achievable, the offline plan's where it falls
-/// short of Ds (target 13, beyond escape). Six minutes of wall clock, and
-/// the machine's load is part of the run: ignored unless asked for,
+/// short of Ds (target 13, beyond escape). The plan's rudder is ordered to
+/// a gear that follows it at once, so that what is measured is the
+/// planner's: with the default 2.5 deg/s gear steered by heading the first
+/// turn is slower than planned and passes target 13 some 25 m nearer than
+/// the plan, whatever the budget (`j34_closed_loop_passes_every_target_as_well_as_the_plan`).
+/// Six minutes of wall clock, and the machine's load is part of the run:
+/// ignored unless asked for,
 ///
 ///     cargo test --release --features long-tests --test closed_loop_long -- --ignored
 #[test]
@@ -104,8 +109,10 @@ fn j34_closed_loop_at_an_80_ms_budget_discards_no_plan_and_passes_every_target_a
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j34");
     let plan = closed::offline_plan(&s);
-    let config = Config::default_config().unwrap();
-    let out = closed::pmp_loop_with(&s, SimOptions::default(), 10.0, 3600.0, 30.0, config);
+    let mut config = Config::default_config().unwrap();
+    config.steer = SteerBy::Rudder;
+    let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
+    let out = closed::pmp_loop_with(&s, sim, 10.0, 3600.0, 30.0, config);
     eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
     assert_eq!(out.daemon.overruns, 0, "plans discarded for lateness: {:?}", out.daemon);
     let o = pontus::sim::outcome::Outcome::of(&out.sim);
