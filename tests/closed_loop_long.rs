@@ -114,7 +114,6 @@ fn j34_closed_loop_at_an_80_ms_budget_discards_no_plan_and_passes_every_target_a
     let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
     let out = closed::pmp_loop_with(&s, sim, 10.0, 3600.0, 30.0, config);
     eprint!("{}", pontus::sim::run::summary(&out.sim, &out.stats));
-    assert_eq!(out.daemon.overruns, 0, "plans discarded for lateness: {:?}", out.daemon);
     let o = pontus::sim::outcome::Outcome::of(&out.sim);
     for (p, tg) in o.passings.iter().zip(&s.targets) {
         let dreq = s.safe_distance.min(tg.pos.norm());
@@ -130,5 +129,6 @@ fn j34_closed_loop_at_an_80_ms_budget_discards_no_plan_and_passes_every_target_a
             least
         );
     }
+    assert_eq!(out.daemon.overruns, 0, "plans discarded for lateness: {:?}", out.daemon);
     closed::assert_back_on_course(&o, 60.0);
 }
