@@ -43,6 +43,10 @@ pub struct Report {
     pub search: Option<SearchReport>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lattice_nodes: Option<usize>,
+    /// Present (true) where the caller's deadline cut the search short
+    /// ([`super::Dp::plan_by`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cut_short_by_deadline: Option<bool>,
 }
 
 /// The lattice dp searched.
@@ -115,6 +119,7 @@ impl Report {
             path: None,
             search: None,
             lattice_nodes: None,
+            cut_short_by_deadline: None,
         }
     }
 

@@ -199,9 +199,16 @@ impl<'a> Search<'a> {
             required: self.required.clone(),
             give_up: None,
             restarts: 0,
-            deadline: if self.armed { self.deadline } else { Deadline::NONE },
+            deadline: self.heeded(),
             limits: self.limits.as_ref().map_or_else(Vec::new, |l| l.of_layout(&layout)),
         }
+    }
+
+    /// The caller's deadline once the search heeds it (see `armed`), for
+    /// the steps that poll it within (a solve's iterations, dp's lattice
+    /// stages, the smoothing's steps, a sub-search's).
+    pub(super) fn heeded(&self) -> Deadline<'a> {
+        if self.armed { self.deadline } else { Deadline::NONE }
     }
 
     /// Whether the caller's deadline has passed (once the search has a
@@ -274,6 +281,12 @@ impl<'a> Search<'a> {
         // dropped after a target or two.
         let mut order: Vec<usize> = Vec::new();
         for mut z in guesses {
+            // Out of time: the guesses screened so far are refined (each
+            // solve then stops at its first step, its guess flown and
+            // scored).
+            if self.out_of_time() && kept.iter().any(|l| !l.is_empty()) {
+                break;
+            }
             // A guess outside the duties' bounds is screened where its
             // solve starts: on them.
             if !spec.limits.is_empty() {
@@ -287,7 +300,12 @@ impl<'a> Search<'a> {
             let list = &mut kept[(z[layout.alteration_index(0)].signum() < 0.0) as usize];
             let cutoff =
                 if list.len() >= k { list[k - 1].rank.0.max(self.tol) + SCREEN_ROOM } else { f64::INFINITY };
-            let Some((worst, loss)) = spec.screen(&z, &order, cutoff) else { continue };
+            // A full list whose last keeps every distance (its rank's
+            // shortfall the least any has) at no more path loss: the guess
+            // would be ranked after it however little short it fell.
+            let last = list.last().filter(|_| list.len() >= k).map(|s| s.rank);
+            let beaten = |loss: f64| last.is_some_and(|(w, l)| w == self.tol && l <= loss);
+            let Some((worst, loss)) = spec.screen(&z, &order, cutoff, beaten) else { continue };
             let rank = (worst.max(self.tol), loss);
             let at =
                 list.partition_point(|s| s.rank.0 < rank.0 || (s.rank.0 == rank.0 && s.rank.1 <= rank.1));
