@@ -109,7 +109,7 @@ fn j34_closed_loop_at_an_80_ms_budget_discards_no_plan_and_passes_every_target_a
     let _one = closed::one_at_a_time();
     let s = closed::scenario("lisowski2024-j34");
     let plan = closed::offline_plan(&s);
-    let mut config = Config::default_config().unwrap();
+    let mut config = closed::exact_config();
     config.steer = SteerBy::Rudder;
     let sim = SimOptions { rudder_rate_limit: FAST_GEAR, ..SimOptions::default() };
     let out = closed::pmp_loop_with(&s, sim, 10.0, 3600.0, 30.0, config);
