@@ -438,7 +438,7 @@ struct RawColregs {
 
 /// Rule 8's least alteration a configuration may ask, degrees: below 5 an
 /// alteration is not apparent at all; above 90 a give-way plan has no room.
-const MIN_ALTERATION_RANGE_DEG: (f64, f64) = (5.0, 90.0);
+pub const MIN_ALTERATION_RANGE_DEG: (f64, f64) = (5.0, 90.0);
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]

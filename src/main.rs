@@ -46,10 +46,8 @@ enum Command {
         /// domain closer, at more planning time; the tail leg may add one).
         #[arg(long, value_name = "N", default_value_t = default_legs(), value_parser = legs_parser())]
         max_legs: u8,
-        /// Holds the plan to the COLREGs duties of each target (Rules 8,
-        /// 13-17; the plan JSON says how it complies).
-        #[arg(long)]
-        colregs: bool,
+        #[command(flatten)]
+        colregs: ColregsArgs,
     },
     /// Runs several planners on a scenario: one table, one plot (Figure 6).
     Compare {
@@ -65,9 +63,8 @@ enum Command {
         /// one).
         #[arg(long, value_name = "N", default_value_t = default_legs(), value_parser = legs_parser())]
         max_legs: u8,
-        /// Holds every plan to the COLREGs duties of each target.
-        #[arg(long)]
-        colregs: bool,
+        #[command(flatten)]
+        colregs: ColregsArgs,
     },
     /// Plans on noisy ARPA pictures (IMO accuracy) and flies each plan against the true targets.
     Sensitivity(pontus::sim::sensitivity::SensitivityArgs),
@@ -133,10 +130,42 @@ fn planner(method: Method, max_legs: u8) -> Box<dyn pontus::plan::Planner + Send
     pontus::plan::planner(method, pmp, dp::Settings::default())
 }
 
-/// `problem` held to the COLREGs (`--colregs`, the default settings).
-fn with_rules(problem: pontus::plan::Problem, colregs: bool) -> pontus::plan::Problem {
+/// The COLREGs options of `plan` and `compare` (the daemon's `[colregs]`).
+#[derive(clap::Args, Debug, Clone, Copy)]
+struct ColregsArgs {
+    /// Holds the plan to the COLREGs duties of each target (Rules 8,
+    /// 13-17; the plan JSON says how it complies).
+    #[arg(long)]
+    colregs: bool,
+    /// Rule 19, restricted visibility, instead of Rules 13-17 (implies
+    /// --colregs).
+    #[arg(long)]
+    restricted_visibility: bool,
+    /// Rule 8's least alteration of course, degrees (implies --colregs).
+    #[arg(long, value_name = "DEG", value_parser = min_alteration_parser)]
+    min_alteration_deg: Option<f64>,
+}
+
+/// Rule 8's least alteration in the range the configuration accepts.
+fn min_alteration_parser(v: &str) -> Result<f64, String> {
+    let (lo, hi) = pontus::config::MIN_ALTERATION_RANGE_DEG;
+    match v.trim().parse::<f64>() {
+        Ok(d) if d.is_finite() && (lo..=hi).contains(&d) => Ok(d),
+        _ => Err(format!("`{v}` is not an alteration of {lo}-{hi} degrees")),
+    }
+}
+
+/// `problem` held to the COLREGs as `args` ask (none: the paper's problem).
+fn with_rules(problem: pontus::plan::Problem, args: ColregsArgs) -> pontus::plan::Problem {
     use pontus::plan::colregs::{Settings, rules::Rules};
-    let rules = colregs.then(|| Rules::of_problem(&problem, Settings::default()));
+    let on = args.colregs || args.restricted_visibility || args.min_alteration_deg.is_some();
+    let defaults = Settings::default();
+    let settings = Settings {
+        restricted_visibility: args.restricted_visibility,
+        min_alteration: args.min_alteration_deg.map_or(defaults.min_alteration, f64::to_radians),
+        ..defaults
+    };
+    let rules = on.then(|| Rules::of_problem(&problem, settings));
     pontus::plan::Problem { rules, ..problem }
 }
 

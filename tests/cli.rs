@@ -250,3 +250,50 @@ fn every_output_snippet_in_the_docs_is_an_example() {
         assert!(examples.iter().any(|e| e.contains(snippet)), "not in config/examples: {snippet}");
     }
 }
+
+/// `plan`'s COLREGs options as the daemon's `[colregs]` has them: Rule 19
+/// classes a vessel forward of the beam by Rule 19, Rule 8's least
+/// alteration is the plan's, and an alteration out of range is refused
+/// naming the option.
+#[test]
+fn plan_takes_restricted_visibility_and_the_least_alteration() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let dir = std::env::temp_dir().join(format!("pontus-cli-colregs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plan = |scenario: &str, extra: &[&str]| {
+        let (json, csv) = (dir.join("plan.json"), dir.join("plan.csv"));
+        let path = format!("{root}/fixtures/scenarios/imazu/{scenario}.toml");
+        let mut args =
+            vec!["plan", path.as_str(), "--json", json.to_str().unwrap(), "--csv", csv.to_str().unwrap()];
+        args.extend(extra);
+        let (ok, _, err) = pontus(&args);
+        assert!(ok, "{args:?}: {err}");
+        let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        (j, std::fs::read_to_string(&csv).unwrap())
+    };
+    // Imazu 4: a crossing from port, own ship stand-on in clear weather.
+    let (clear, _) = plan("imazu-04", &["--colregs"]);
+    assert_eq!(clear["colregs"]["1"]["rule"], "R17", "{}", clear["colregs"]);
+    let (fog, _) = plan("imazu-04", &["--restricted-visibility"]);
+    assert_eq!(fog["colregs"]["1"]["rule"], "R19", "{}", fog["colregs"]);
+    // Imazu 2: give way; the largest alteration is at least the least asked.
+    let largest = |csv: &str| {
+        let headings: Vec<f64> =
+            csv.lines().skip(1).filter_map(|l| l.split(',').nth(3)?.parse::<f64>().ok()).collect();
+        let first = headings.first().copied().unwrap_or(f64::NAN);
+        headings.iter().map(|h| ((h - first + 180.0).rem_euclid(360.0) - 180.0).abs()).fold(0.0, f64::max)
+    };
+    for least in [30.0, 60.0] {
+        let (j, csv) = plan("imazu-02", &["--min-alteration-deg", &format!("{least}")]);
+        assert_eq!(j["colregs"]["1"]["complies"], true, "{}", j["colregs"]);
+        assert!(largest(&csv) >= least - 0.5, "asked {least}, altered {:.1} deg", largest(&csv));
+    }
+    let (ok, _, err) = pontus(&[
+        "plan",
+        &format!("{root}/fixtures/scenarios/imazu/imazu-02.toml"),
+        "--min-alteration-deg",
+        "200",
+    ]);
+    assert!(!ok && err.contains("--min-alteration-deg") && err.contains("5-90"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
