@@ -25,7 +25,7 @@ fn alerts_advisories_and_the_manoeuvre_log_name_a_fused_target() {
     let mmsi = TARGET_MMSI_BASE + 1;
     let fused = format!("TGT 1 / MMSI {mmsi} \"TARGET 1\"");
     let (mut alr, mut alf, mut txt) = (Vec::new(), Vec::new(), Vec::new());
-    let mut log_line = None;
+    let (mut log_line, mut ruled_line) = (None, None);
     let ticks_per_cycle = (Config::default_config().unwrap().cycle_s / TICK_S).round() as usize;
     for k in 0..60 * ticks_per_cycle {
         if k > 0 {
@@ -50,6 +50,11 @@ fn alerts_advisories_and_the_manoeuvre_log_name_a_fused_target() {
             let plan = pontus::plan::pmp::Pmp::default().plan(&paper);
             assert!(plan.is_manoeuvre(), "j = 2 needs one");
             log_line = Some(manoeuvre_words(&plan, problem.course, &w.targets));
+            // Held to the rules (the shipped default), the line names the
+            // duty and its rule first.
+            assert!(problem.rules.is_some(), "the shipped config holds plans to the COLREGs");
+            let ruled = pontus::plan::pmp::Pmp::default().plan(&problem);
+            ruled_line = Some(manoeuvre_words(&ruled, problem.course, &w.targets));
         }
         for o in gw.outputs(&w, now, sim.unix_time()) {
             assert!(o.line.len() <= nmea::MAX_SENTENCE_LEN, "{}", o.line);
@@ -64,9 +69,17 @@ fn alerts_advisories_and_the_manoeuvre_log_name_a_fused_target() {
         }
     }
     let log_line = log_line.expect("target 1 fused with its AIS name within a minute");
-    eprintln!("log: {log_line}\nALR: {:?}\nALF: {:?}\nTXT: {:?}", alr.last(), alf.last(), txt.last());
+    eprintln!(
+        "log: {log_line}\nlog with the rules: {ruled_line:?}\nALR: {:?}\nALF: {:?}\nTXT: {:?}",
+        alr.last(),
+        alf.last(),
+        txt.last()
+    );
     // The log has no length limit: the whole identity.
     assert!(log_line.starts_with("ALTER ") && log_line.contains(&format!(" for {fused} CPA ")), "{log_line}");
+    let ruled = ruled_line.unwrap_or_default();
+    let rule_at = ruled.find(" (R1").unwrap_or(usize::MAX);
+    assert!(rule_at < ruled.find("): ALTER ").unwrap_or(0) && ruled.contains(" / MMSI "), "{ruled}");
     // ALR: `TGT 1 / MMSI 219000001 "TARGET 1"` (33) and `CPA 0.44NM TCPA
     // 7.4MIN` do not fit 51 characters: the name stays, the MMSI goes.
     let named: Vec<&String> = alr.iter().filter(|t| t.starts_with("TGT 1 ")).collect();

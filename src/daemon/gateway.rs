@@ -146,17 +146,22 @@ pub fn manoeuvre_words(plan: &Plan, reference: f64, targets: &[crate::state::Tar
     let side = if alt >= 0.0 { "STBD" } else { "PORT" };
     let deg = crate::units::Degrees::from_radians(alt.abs()).0.round();
     let closest = plan.passings.iter().min_by(|a, b| a.min_distance.total_cmp(&b.min_distance));
-    match closest {
+    // Held to the COLREGs: the leading duty first and a breach after, as
+    // the advisory has them.
+    let duty = crate::orders::duty::prefix(plan, targets).unwrap_or_default();
+    let breach = crate::orders::duty::breach(plan).map(|b| format!("; {b}")).unwrap_or_default();
+    let words = match closest {
         Some(p) => format!(
-            "ALTER {deg:03.0} {side} for {} CPA {:.1}NM",
+            "{duty}ALTER {deg:03.0} {side} for {} CPA {:.1}NM",
             targets.iter().find(|t| t.id == p.target_id).map_or_else(
                 || format!("TGT {}", p.target_id),
                 |t| crate::orders::identity::Identity::of(t).full()
             ),
             crate::units::NauticalMiles::from_metres(p.min_distance).0
         ),
-        None => format!("ALTER {deg:03.0} {side}"),
-    }
+        None => format!("{duty}ALTER {deg:03.0} {side}"),
+    };
+    words + &breach
 }
 
 /// One sentence ready for the outputs: the key it waits under and the line.

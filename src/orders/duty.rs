@@ -40,7 +40,7 @@ pub fn head(prefix: &str, alter: &str, hold: Option<(String, String)>) -> String
 }
 
 /// The first rule the plan breaks, as `BREACH R17 TGT 2`.
-fn breach(plan: &Plan) -> Option<String> {
+pub fn breach(plan: &Plan) -> Option<String> {
     let c = plan.colregs.iter().find(|c| !c.complies())?;
     Some(format!("BREACH {} TGT {}", c.breaches[0].rule(c.rule), c.target_id))
 }
