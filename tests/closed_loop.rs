@@ -86,7 +86,12 @@ fn pontus_demo_steers_j2_past_both_targets_and_draws_track_and_plan() {
     let text = String::from_utf8(view).unwrap();
     eprint!("{text}");
     let s = closed::scenario("lisowski2024-j2");
-    let plan = closed::offline_plan(&s);
+    // The plan beside the track is held to the rules, as the daemon's is.
+    let mut problem = pontus::plan::Problem::from_scenario(&s);
+    let rules = pontus::plan::colregs::rules::Rules::of_problem(&problem, Default::default());
+    problem.rules = Some(rules);
+    let plan = pontus::plan::Planner::plan(&mut pontus::plan::pmp::Pmp::default(), &problem);
+    assert!(!plan.colregs.is_empty(), "the offline plan carries its duties");
     let o = closed::verdict(&s, &out, &plan, 0.02);
     assert!(o.back_on_course(), "{o:?}");
     // It ends a minute after settling, well before its 30 min.

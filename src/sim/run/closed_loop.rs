@@ -239,8 +239,8 @@ pub struct Demo {
 
 /// `pontus demo` from its command line: the scenario (j = 2 unless given),
 /// the daemon's default configuration with the maximum-principle planner
-/// steering, the simulator's default steering gear, the offline plan for
-/// the SVG; the view goes to `view` (`tty`: a terminal).
+/// steering, the simulator's default steering gear, the offline plan (held
+/// to the configuration's COLREGs) for the SVG; the view goes to `view` (`tty`: a terminal).
 pub fn demo_command(args: &DemoArgs, view: &mut dyn io::Write, tty: bool) -> Result<LoopOutcome, LoopError> {
     daemon::clock_speed("--speed", args.speed).map_err(LoopError::Usage)?;
     if !(args.duration > 0.0 && args.duration <= daemon::MAX_RUN_S) {
@@ -257,10 +257,11 @@ pub fn demo_command(args: &DemoArgs, view: &mut dyn io::Write, tty: bool) -> Res
     let mut config = Config::default_config().map_err(|e| LoopError::Usage(e.to_string()))?;
     config.planner = crate::plan::Method::Pmp;
     let (planner, steering) = daemon::planner_for(&config)?;
-    let offline = crate::plan::Planner::plan(
-        &mut crate::plan::pmp::Pmp::default(),
-        &crate::plan::Problem::from_scenario(&scenario),
-    );
+    // Drawn beside the track: the plan of the exact picture, held to the
+    // rules the daemon steers by.
+    let mut problem = crate::plan::Problem::from_scenario(&scenario);
+    problem.rules = config.colregs.map(|c| crate::plan::colregs::rules::Rules::of_problem(&problem, c));
+    let offline = crate::plan::Planner::plan(&mut crate::plan::pmp::Pmp::default(), &problem);
     let svg = args.svg.clone().unwrap_or_else(|| std::env::temp_dir().join("pontus-demo.svg"));
     let d = Demo {
         scenario,
