@@ -2,8 +2,10 @@
 //! figures on (`SimOptions::tracker`): the daemon plans on the noisy
 //! picture it receives, the simulator measures the true passings. With the
 //! robust margin (the shipped default, `[robust]`) every target is passed
-//! at its least achievable distance, within 5 m, on every seed; the same
-//! seeds without the margin are run beside and printed, for comparison.
+//! at its least achievable distance, within 5 m, on every seed. The same
+//! seeds without the margin, for comparison, are an ignored test (they
+//! double the loops' time): `cargo test --test closed_loop_tracker --
+//! --ignored --nocapture`.
 //! Also asserted: the errors reach the daemon (the loop differs from the
 //! exact one), a seed repeats to the metre, and own ship is back on course.
 
@@ -22,6 +24,12 @@ use pontus::sim::tracker::TrackerNoise;
 /// How far inside its least achievable distance a target may be passed,
 /// metres: the bar for the loop under tracking errors.
 const TOLERANCE_M: f64 = 5.0;
+
+/// The tracker's seeds each loop runs.
+const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
+/// j = 2 and j = 18: every target within the bar, back on course.
+const J2_BAR: Bar = Bar { inside_m: TOLERANCE_M, on_course: true };
+const J18_BAR: Bar = J2_BAR;
 
 fn noisy(seed: u64) -> SimOptions {
     SimOptions { tracker: Some(TrackerNoise::imo(seed)), ..SimOptions::default() }
@@ -74,10 +82,11 @@ struct Bar {
     on_course: bool,
 }
 
-/// `seeds` with and without the margin: with it, every target within the
-/// bar of its least achievable distance (and own ship back on course where
-/// the bar asks it); both printed.
-fn run(name: &str, duration: f64, seeds: &[u64], bar: Bar) {
+/// `seeds` with the margin: every target within the bar of its least
+/// achievable distance (and own ship back on course where the bar asks
+/// it); printed, and beside it the same seed without the margin where
+/// `compare` asks.
+fn run(name: &str, duration: f64, seeds: &[u64], bar: Bar, compare: bool) {
     let _one = closed::one_at_a_time();
     let s = closed::scenario(name);
     let offline = closed::offline_plan(&s);
@@ -92,16 +101,21 @@ fn run(name: &str, duration: f64, seeds: &[u64], bar: Bar) {
     for &seed in seeds {
         let out = lockstep(&s, noisy(seed), duration, true);
         let o = Outcome::of(&out.sim);
-        let none = Outcome::of(&lockstep(&s, noisy(seed), duration, false).sim);
         let (short, inside) = shortfalls(&s, &offline, &o);
-        let (short_none, inside_none) = shortfalls(&s, &offline, &none);
         let off = o.final_heading_error.to_degrees();
         eprintln!(
-            "{name} tracker seed {seed}: robust shortfall {short:.1} m (inside Ds {inside:.1} m), path loss {:.0} m, {off:+.2} deg off course at the end; no margin: shortfall {short_none:.1} m (inside Ds {inside_none:.1} m), path loss {:.0} m, {:+.2} deg",
-            o.path_loss,
-            none.path_loss,
-            none.final_heading_error.to_degrees()
+            "{name} tracker seed {seed}: robust shortfall {short:.1} m (inside Ds {inside:.1} m), path loss {:.0} m, {off:+.2} deg off course at the end",
+            o.path_loss
         );
+        if compare {
+            let none = Outcome::of(&lockstep(&s, noisy(seed), duration, false).sim);
+            let (short_none, inside_none) = shortfalls(&s, &offline, &none);
+            eprintln!(
+                "{name} tracker seed {seed}, no margin: shortfall {short_none:.1} m (inside Ds {inside_none:.1} m), path loss {:.0} m, {:+.2} deg",
+                none.path_loss,
+                none.final_heading_error.to_degrees()
+            );
+        }
         if short > TOLERANCE_M {
             bad.push(format!("seed {seed}: {short:.1} m inside Dreq"));
         }
@@ -126,13 +140,13 @@ fn run(name: &str, duration: f64, seeds: &[u64], bar: Bar) {
 
 #[test]
 fn j2_with_the_tracker_errors() {
-    run("lisowski2024-j2", 600.0, &[1, 2, 3, 4, 5], Bar { inside_m: TOLERANCE_M, on_course: true });
+    run("lisowski2024-j2", 600.0, &SEEDS, J2_BAR, false);
 }
 
 /// Target 4 starts inside Ds: it must come no closer than it starts.
 #[test]
 fn j18_with_the_tracker_errors() {
-    run("lisowski2024-j18", 1500.0, &[1, 2, 3, 4, 5], Bar { inside_m: TOLERANCE_M, on_course: true });
+    run("lisowski2024-j18", 1500.0, &SEEDS, J18_BAR, false);
 }
 
 /// Every target starting outside Ds is kept there (within 5 m). No plan
@@ -144,5 +158,15 @@ fn j18_with_the_tracker_errors() {
 /// tracker's errors over the ten-minute ride along its domain more.
 #[test]
 fn j34_with_the_tracker_errors() {
-    run("lisowski2024-j34", 3600.0, &[1, 2, 3], Bar { inside_m: 0.02 * 1852.0, on_course: false });
+    run("lisowski2024-j34", 3600.0, &SEEDS[..3], Bar { inside_m: 0.02 * 1852.0, on_course: false }, false);
+}
+
+/// j = 2 and j = 18 on the same seeds with and without the margin, both
+/// printed (BENCHMARKS.md's closed-loop table); the margin's arm asserted
+/// as above.
+#[test]
+#[ignore = "the comparison doubles the loops' time: run by hand"]
+fn j2_and_j18_with_the_margin_against_none() {
+    run("lisowski2024-j2", 600.0, &SEEDS, J2_BAR, true);
+    run("lisowski2024-j18", 1500.0, &SEEDS, J18_BAR, true);
 }
