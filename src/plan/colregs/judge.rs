@@ -225,7 +225,6 @@ pub fn judge(problem: &Problem, rules: &Rules, rows: &[Sample], speed: f64) -> V
 mod tests {
     use super::*;
     use crate::model::ShipState;
-    use crate::plan::colregs::Settings;
 
     /// Rows at 1 s of straight legs at `speed`, each `(seconds, heading
     /// off the course in degrees)`, turned at once.
@@ -243,22 +242,8 @@ mod tests {
         rows
     }
 
-    /// Own ship north at 6 m/s; one target meeting her 9 km ahead in 25
-    /// min on `course_deg` at her speed.
     fn problem(course_deg: f64) -> Problem {
-        let v = 6.0;
-        let vel = Vec2::velocity(v, course_deg.to_radians());
-        let tg = Target {
-            id: 1,
-            pos: Vec2::new(0.0, 9000.0) - vel * 1500.0,
-            vel,
-            course: course_deg.to_radians(),
-        };
-        let mut p = Problem::north_at_10(vec![tg], 1852.0);
-        p.speed = v;
-        let own = super::super::OwnShip { pos: Vec2::ZERO, course: 0.0, speed: v };
-        p.rules = Some(Rules::classified(&own, &p.targets, Settings::default()));
-        p
+        super::super::rules::meeting_ahead(course_deg)
     }
 
     fn breaches(p: &Problem, rows: &[Sample], speed: f64) -> Vec<Breach> {

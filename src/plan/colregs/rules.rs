@@ -131,6 +131,27 @@ pub fn duty_words(encounter: Encounter) -> &'static str {
     }
 }
 
+/// A test situation both the judge's and the pmp search's tests use: own
+/// ship north at 6 m/s, one target meeting her 9 km ahead in 25 min on
+/// `course_deg` at her speed, the duties classified.
+#[cfg(test)]
+pub(crate) fn meeting_ahead(course_deg: f64) -> crate::plan::Problem {
+    use crate::geo::Vec2;
+    let v = 6.0;
+    let vel = Vec2::velocity(v, course_deg.to_radians());
+    let tg = crate::model::Target {
+        id: 1,
+        pos: Vec2::new(0.0, 9000.0) - vel * 1500.0,
+        vel,
+        course: course_deg.to_radians(),
+    };
+    let mut p = crate::plan::Problem::north_at_10(vec![tg], 1852.0);
+    p.speed = v;
+    let own = super::OwnShip { pos: Vec2::ZERO, course: 0.0, speed: v };
+    p.rules = Some(Rules::classified(&own, &p.targets, super::Settings::default()));
+    p
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

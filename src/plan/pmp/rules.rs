@@ -202,21 +202,8 @@ mod tests {
     use crate::plan::colregs::{OwnShip, Settings};
     use crate::plan::{Planner, ROW_STEP_S};
 
-    /// Own ship north at 6 m/s, one target meeting her 9 km ahead in 25 min.
     fn problem(course_deg: f64) -> Problem {
-        let v = 6.0;
-        let vel = Vec2::velocity(v, course_deg.to_radians());
-        let tg = Target {
-            id: 1,
-            pos: Vec2::new(0.0, 9000.0) - vel * 1500.0,
-            vel,
-            course: course_deg.to_radians(),
-        };
-        let mut p = Problem::north_at_10(vec![tg], 1852.0);
-        p.speed = v;
-        let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: v };
-        p.rules = Some(Rules::classified(&own, &p.targets, Settings::default()));
-        p
+        crate::plan::colregs::rules::meeting_ahead(course_deg)
     }
 
     #[test]
