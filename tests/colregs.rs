@@ -9,8 +9,8 @@ mod colregs_check;
 mod common;
 
 use colregs_check::{
-    Class, Situation, Tally, Track, alteration, classify, closing_inside_ds, crosses_ahead, hold_breaks_ds,
-    judge, load,
+    Class, Situation, Tally, Track, alteration, classify, closing_inside_ds, crosses_ahead, hold_breaks_dreq,
+    judge, load, may_act_at,
 };
 use pontus::geo::Vec2;
 use pontus::model::{Sample, ShipState};
@@ -108,6 +108,69 @@ fn the_checker_tells_starboard_from_port_and_astern_from_ahead() {
     assert!(late[0].complies(), "{late:?}");
     let late_port = judge(&s, &Track::parse(&legs(v, &[(900.0, 0.0), (600.0, 300.0), (600.0, 0.0)])));
     assert!(!late_port[0].complies());
+}
+
+/// Rules 8(b), 8(e) and 16: a crossing give-way vessel may keep out of the
+/// way by slowing by a quarter with no alteration; short of the quarter,
+/// or with a first alteration to port, she does not. A head-on vessel
+/// alters to starboard (Rule 14(a)): slowing alone breaks it.
+#[test]
+fn the_checker_reads_a_substantial_slowing_as_keeping_out_of_the_way() {
+    let s = imazu(2);
+    let v = s.own.speed;
+    let slowed = judge(&s, &Track::parse(&legs(0.75 * v, &[(3000.0, 0.0)])));
+    assert!(slowed[0].complies(), "{slowed:?}");
+    let little = judge(&s, &Track::parse(&legs(0.76 * v, &[(3000.0, 0.0)])));
+    let broken: Vec<_> = little[0].checks.iter().filter(|c| !c.ok).map(|c| c.rule).collect();
+    assert_eq!(broken, vec!["R15", "R8"], "{little:?}");
+    let port = judge(&s, &Track::parse(&legs(0.5 * v, &[(60.0, 0.0), (600.0, 320.0), (1800.0, 0.0)])));
+    assert!(port[0].checks.iter().any(|c| c.rule == "R15" && !c.ok), "{port:?}");
+    let head_on = judge(&imazu(1), &Track::parse(&legs(0.5 * v, &[(3000.0, 0.0)])));
+    assert!(head_on[0].checks.iter().any(|c| c.rule == "R14" && !c.ok), "{head_on:?}");
+}
+
+/// Rule 17 is of a pair of vessels: in Imazu 10 own ship keeps out of the
+/// way of target 1 (crossing from starboard) and stands on for target 2
+/// (from port); acting at once to starboard keeps both duties, to port
+/// breaks Rule 17(c) for target 2.
+#[test]
+fn the_checker_lets_a_stand_on_vessel_keep_out_of_the_way_of_another() {
+    let s = imazu(10);
+    assert_eq!(classify(&s), vec![(1, Class::GiveWay), (2, Class::StandOn)]);
+    let v = s.own.speed;
+    let at_once = judge(&s, &Track::parse(&legs(v, &[(60.0, 0.0), (900.0, 60.0), (900.0, 0.0)])));
+    assert!(at_once[1].complies(), "{at_once:?}");
+    let port = judge(&s, &Track::parse(&legs(v, &[(60.0, 0.0), (900.0, 300.0), (900.0, 0.0)])));
+    let broken: Vec<_> = port[1].checks.iter().filter(|c| !c.ok).map(|c| c.what).collect();
+    assert_eq!(broken, vec!["not to port for a vessel on the port side"], "{port:?}");
+}
+
+/// Rules 17(a)(ii), 17(b), 2(b): the stand-on vessel of Imazu 4 may act
+/// before her hold ends where holding that long brings a target within
+/// its Dreq (less 0.5 % of Ds): here a vessel lying stopped on her port
+/// bow, passed `off` m abeam at 6.5 min. Where holding is safe, acting
+/// early is a breach.
+#[test]
+fn the_checker_lets_the_stand_on_vessel_act_where_holding_is_not_safe() {
+    let v = imazu(4).own.speed;
+    let with_stopped = |off: f64| {
+        let mut s = imazu(4);
+        let stopped = colregs_check::Ship { east: -off, north: 2400.0, course_deg: 180.0, speed: 0.0 };
+        s.targets.push((2, stopped));
+        s
+    };
+    let early = Track::parse(&legs(v, &[(60.0, 0.0), (900.0, 60.0), (900.0, 0.0)]));
+    let target_1 = |s: &Situation| may_act_at(s, &s.targets[0].1);
+    // 1852 m less the tolerance is 1842.7 m.
+    for (off, excused) in [(1842.0, true), (1843.5, false)] {
+        let s = with_stopped(off);
+        assert_eq!(classify(&s), vec![(1, Class::StandOn), (2, Class::StandOn)], "{off}");
+        assert_eq!(hold_breaks_dreq(&s, target_1(&s)), excused, "{off}");
+        assert_eq!(judge(&s, &early)[0].complies(), excused, "{off}");
+    }
+    // In time: 1000 m abeam, within Dreq from 139 s on.
+    let s = with_stopped(1000.0);
+    assert!(!hold_breaks_dreq(&s, 137.0) && hold_breaks_dreq(&s, 140.0));
 }
 
 /// The plan `pontus plan` wrote, read back from its CSV and JSON, as
@@ -275,6 +338,9 @@ fn plans_held_to_the_rules_verify_and_comply() {
     let dir = std::env::temp_dir().join(format!("pontus-colregs-rules-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("a temporary directory");
     let mut tally = Tally::default();
+    // Path loss without and with the rules, m: the Imazu 22, the paper's 3.
+    let mut cost = [(0.0, 0.0); 2];
+    println!("| situation | path loss without the rules, m | with, m |");
     for path in yardstick() {
         let stem = path.file_stem().and_then(|s| s.to_str()).expect("a file name").to_string();
         let (csv, json) = planned(&path, &dir, true);
@@ -282,10 +348,10 @@ fn plans_held_to_the_rules_verify_and_comply() {
         let problem = Problem::from_scenario(&scenario);
         let checked = common::verify(&problem, &plan_from_files(&csv, &json));
         let tolerance = 0.005 * problem.safe_distance;
+        let (plain_csv, plain_json) = planned(&path, &dir, false);
+        let plain = common::verify(&problem, &plan_from_files(&plain_csv, &plain_json));
+        // Short of a distance: the plan without the rules is no less so.
         if checked.worst_shortfall > tolerance {
-            // Short of a distance: the plan without the rules is no less so.
-            let (plain_csv, plain_json) = planned(&path, &dir, false);
-            let plain = common::verify(&problem, &plan_from_files(&plain_csv, &plain_json));
             assert!(
                 checked.worst_shortfall <= plain.worst_shortfall + 1.0,
                 "{stem}: {:.1} m short with the rules, {:.1} m without",
@@ -293,21 +359,21 @@ fn plans_held_to_the_rules_verify_and_comply() {
                 plain.worst_shortfall
             );
         }
+        let loss = |j: &serde_json::Value| j["path_loss_m"].as_f64().expect("path_loss_m");
+        let (without, with) = (loss(&plain_json), loss(&json));
+        println!("| {stem} | {without:.0} | {with:.0} |");
+        let family = &mut cost[!stem.starts_with("imazu") as usize];
+        *family = (family.0 + without, family.1 + with);
         let s = load(&path);
         let v = judge(&s, &Track::parse(&csv));
-        // Every duty left broken is one Ds or another duty overrides, by
-        // the checker's own measure: a stand-on hold that would bring the
-        // target within Ds, or that another target's give-way duty (kept)
-        // forbids; a turn forced by a target closing inside Ds from the
-        // start; or a situation no plan keeps at Ds.
+        // Every duty left broken is one Ds overrides, by the checker's own
+        // measure: a turn forced by a target closing inside Ds from the
+        // start, or a situation no plan keeps at Dreq. (A stand-on hold that
+        // is not safe, or a give-way duty to another target, is no breach:
+        // the checker's readings of Rules 17(a)(ii), 17(b) and 2(b).)
         let inside = closing_inside_ds(&s);
-        let gives_way = v.iter().any(|y| y.class.gives_way() && y.complies());
         for x in v.iter().filter(|x| !x.complies()) {
-            let tg = s.targets.iter().find(|(i, _)| *i == x.id).expect("a classified target").1;
-            let held = x.checks.iter().filter(|c| !c.ok).all(|c| c.what.starts_with("keeps course"));
-            let forced = (held && (hold_breaks_ds(&s, &tg) || gives_way))
-                || !inside.is_empty()
-                || checked.worst_shortfall > tolerance;
+            let forced = !inside.is_empty() || checked.worst_shortfall > tolerance;
             assert!(forced, "{stem} target {}: {:?} broken where Ds does not force it", x.id, x.checks);
         }
         let rules = json["colregs"].as_object().unwrap_or_else(|| panic!("{stem}: colregs in the plan JSON"));
@@ -333,19 +399,32 @@ fn plans_held_to_the_rules_verify_and_comply() {
     }
     let _ = std::fs::remove_dir_all(&dir);
     println!("With --colregs, Imazu 22 and the paper's 3:\n{}", tally.report());
+    for (family, (without, with)) in ["Imazu 22", "the paper's 3"].iter().zip(cost) {
+        println!(
+            "path loss over {family}: {without:.0} m without the rules, {with:.0} m with (+{:.0} %)",
+            100.0 * (with - without) / without
+        );
+    }
     let rule = |r: &str| tally.per_rule.get(r).copied().unwrap_or_default();
-    // Head-on, overtaking and Rule 8 are kept throughout; what else is
-    // broken Ds overrides (asserted above).
+    // Head-on, overtaking, the stand-on vessel's duty and Rule 8 are kept
+    // throughout; what else is broken Ds overrides (asserted above): the
+    // give-way targets of Imazu 6, 12 and 14, where one starts 0.87 nm off
+    // on the starboard beam converging at 10 deg and every plan that does
+    // not turn to port first comes nearer than its Dreq (the search's best
+    // falls 9.3 m short, at a quarter of the speed too, beyond the 9.26 m
+    // tolerance), and those of j = 34, where no plan keeps every target at
+    // Dreq and the duties' side costs 21 m more of the largest shortfall.
     assert_eq!(rule("R14").0, rule("R14").1);
     assert_eq!(rule("R13").0, rule("R13").1);
+    assert_eq!(rule("R17").0, rule("R17").1);
     assert_eq!(rule("R8").0, rule("R8").1);
     assert!(tally.targets.0 >= MIN_COMPLYING, "{}", tally.report());
 }
 
 /// Targets that comply with every check under `--colregs`, of the 58 that
 /// carry a rule: what the planner reaches (printed by the test above; 19
-/// without the rules).
-const MIN_COMPLYING: usize = 39;
+/// without the rules). The 11 others are forced (asserted there).
+const MIN_COMPLYING: usize = 47;
 
 /// The path loss the rules cost on the seeded random family of
 /// tests/pmp.rs (situations of up to 8 targets: the larger ones take

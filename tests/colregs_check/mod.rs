@@ -28,6 +28,10 @@ pub const ONSET_DEG: f64 = 1.0;
 /// A speed this much changed (fraction) is a speed change for Rule 8 and
 /// for the stand-on vessel's duty to keep her speed.
 pub const SPEED_CHANGE: f64 = 0.25;
+/// A speed change short of [`SPEED_CHANGE`] by no more than this fraction
+/// still counts: the speed is read from the CSV's first step, its
+/// positions rounded to the millimetre.
+pub const SPEED_CHANGE_SLACK: f64 = 1e-3;
 /// The stand-on vessel keeps course and speed until the target's CPA on
 /// the courses held is this near, minutes: the checker's reading of Rule
 /// 17(a)(ii) ("as soon as it becomes apparent" the give-way vessel is not
@@ -177,26 +181,34 @@ pub fn classify(s: &Situation) -> Vec<(u32, Class)> {
     out
 }
 
-/// Whether holding course and speed until the stand-on vessel may act
-/// ([`STAND_ON_HOLD_MIN`] before the CPA) would bring `target` within Ds
-/// (or closer than it starts, inside Ds): on the courses held, the least
-/// distance up to then. Where it would, Ds overrides the hold.
-pub fn hold_breaks_ds(s: &Situation, target: &Ship) -> bool {
-    let (_, tcpa) = cpa(&s.own, target);
-    let until = (tcpa - STAND_ON_HOLD_MIN * 60.0).max(0.0);
-    let gap = |t: f64| {
-        let (o, g) = (s.own.at(t), target.at(t));
-        (o.0 - g.0).hypot(o.1 - g.1)
+/// Whether holding course and speed from the start until `until_s`
+/// (seconds) would bring any target within its Dreq (min(Ds, its distance
+/// at the start)) by more than PROBLEM.md's tolerance of 0.5 % of Ds, on
+/// the courses held. Rules 17(a)(ii) and 17(b) keep the stand-on vessel's
+/// course "while that is safe", and Rule 2(b) holds no vessel into a
+/// danger: where holding that long is not safe, acting sooner keeps the
+/// rule.
+pub fn hold_breaks_dreq(s: &Situation, until_s: f64) -> bool {
+    let gap = |t: f64, g: &Ship| {
+        let (o, p) = (s.own.at(t), g.at(t));
+        (o.0 - p.0).hypot(o.1 - p.1)
     };
-    let dreq = s.ds.min(gap(0.0));
+    let dreq: Vec<f64> = s.targets.iter().map(|(_, g)| s.ds.min(gap(0.0, g))).collect();
     let mut t = 0.0;
-    while t <= until {
-        if gap(t) < dreq * (1.0 - TOLERANCE) {
+    while t <= until_s {
+        if s.targets.iter().zip(&dreq).any(|((_, g), d)| gap(t, g) < d - TOLERANCE * s.ds) {
             return true;
         }
         t += 1.0;
     }
     false
+}
+
+/// When the stand-on vessel may act for `target` by the checker's reading
+/// of Rule 17(a)(ii): [`STAND_ON_HOLD_MIN`] before its CPA on the courses
+/// held, seconds from the start.
+pub fn may_act_at(s: &Situation, target: &Ship) -> f64 {
+    cpa(&s.own, target).1 - STAND_ON_HOLD_MIN * 60.0
 }
 
 /// The targets inside Ds at the start, each closing: such a target asks
@@ -348,20 +360,40 @@ impl Verdict {
 }
 
 /// Judges a plan's track against the duty of every target with a class.
+/// Where duties meet a danger or each other (docs/colregs.md, "Where
+/// duties meet"):
+/// - a crossing give-way vessel keeps out of the way by a first alteration
+///   to starboard, or by slowing by [`SPEED_CHANGE`] with no alteration
+///   (Rules 8(b), 8(e), 16); a head-on vessel only by altering to
+///   starboard (Rule 14(a));
+/// - the stand-on vessel keeps course and speed until she may act, unless
+///   she must keep out of the way of another target (give-way, head-on or
+///   overtaking: Rule 17 is of a pair of vessels) or holding that long is
+///   not safe ([`hold_breaks_dreq`]); either way, not to port for a
+///   crossing vessel on her port side (Rule 17(c)).
 pub fn judge(s: &Situation, track: &Track) -> Vec<Verdict> {
     let alt = alteration(s, track);
     let altered = alt.onset.is_some();
-    let speed_changed = (alt.speed_ratio - 1.0).abs() >= SPEED_CHANGE;
+    let change = alt.speed_ratio - 1.0;
+    let speed_changed = change.abs() >= SPEED_CHANGE - SPEED_CHANGE_SLACK;
+    let slowed = change <= -(SPEED_CHANGE - SPEED_CHANGE_SLACK);
     let rule8 = alt.largest_deg >= MIN_ALTERATION_DEG - ALTERATION_SLACK_DEG || speed_changed;
+    let classes = classify(s);
+    let keeps_out = classes.iter().any(|(_, c)| c.gives_way());
     let mut out = Vec::new();
-    for (id, class) in classify(s) {
+    for &(id, class) in &classes {
         let tg = s.targets.iter().find(|(i, _)| *i == id).map(|(_, t)| *t).expect("a classified target");
         let mut checks = Vec::new();
         let mut check = |rule, what, ok| checks.push(Check { rule, what, ok });
+        let to_starboard = altered && alt.first_side > 0.0;
         match class {
-            Class::HeadOn => check("R14", "first alteration to starboard", altered && alt.first_side > 0.0),
+            Class::HeadOn => check("R14", "first alteration to starboard", to_starboard),
             Class::GiveWay => {
-                check("R15", "first alteration to starboard", altered && alt.first_side > 0.0);
+                check(
+                    "R15",
+                    "first alteration to starboard, or slows and does not alter",
+                    to_starboard || (slowed && !altered),
+                );
                 check("R15", "passes astern", crosses_ahead(s, track, &tg) != Some(true));
             }
             Class::Overtaking => {
@@ -369,10 +401,10 @@ pub fn judge(s: &Situation, track: &Track) -> Vec<Verdict> {
                 check("R13", "keeps clear", closest(s, track, &tg) >= dreq * (1.0 - TOLERANCE));
             }
             Class::StandOn | Class::Overtaken => {
-                let (_, tcpa) = cpa(&s.own, &tg);
-                let may_act = tcpa - STAND_ON_HOLD_MIN * 60.0;
+                let may_act = may_act_at(s, &tg);
                 let held = alt.onset.is_none_or(|t| t >= may_act) && !speed_changed;
-                check("R17", "keeps course and speed while safe", held);
+                let must_act = keeps_out || hold_breaks_dreq(s, may_act);
+                check("R17", "keeps course and speed while safe", held || must_act);
                 if class == Class::StandOn {
                     check(
                         "R17",

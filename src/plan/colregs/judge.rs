@@ -20,6 +20,11 @@ pub const ALTERATION_SLACK: f64 = 0.5 * PI / 180.0;
 /// Rule 8 as apparent as an alteration of course, and for Rule 17 not
 /// keeping her speed (a quarter is readily seen by radar in minutes).
 pub const SPEED_CHANGE: f64 = 0.25;
+/// A speed change short of [`SPEED_CHANGE`] by no more than this fraction
+/// of V0 still counts: the pmp search's slower speeds are exact fractions
+/// (3/4 of V0 is a change of exactly a quarter), and a speed read back
+/// from a plan file's rows carries their rounding.
+pub const SPEED_CHANGE_SLACK: f64 = 1e-3;
 /// Onset this much before a stand-on hold ends still holds, seconds: one
 /// plan-file row.
 const HOLD_SLACK_S: f64 = 1.0;
@@ -112,11 +117,14 @@ pub struct Alteration {
     pub largest: f64,
     /// Whether the plan's speed is changed ([`SPEED_CHANGE`]).
     pub speed_changed: bool,
+    /// Whether it is reduced so ([`SPEED_CHANGE`]): Rule 8(e)'s slackening
+    /// of speed, readily apparent (8(b)).
+    pub slowed: bool,
 }
 
 impl Alteration {
     pub fn of(problem: &Problem, rows: &[Sample], speed: f64) -> Alteration {
-        let mut a = Alteration { onset: None, side: None, largest: 0.0, speed_changed: false };
+        let mut a = Alteration { onset: None, side: None, largest: 0.0, speed_changed: false, slowed: false };
         for s in rows {
             let d = wrap_pi(s.state.psi - problem.course);
             if a.onset.is_none() && d.abs() > ONSET {
@@ -125,7 +133,9 @@ impl Alteration {
             }
             a.largest = a.largest.max(d.abs());
         }
-        a.speed_changed = problem.speed > 0.0 && (speed / problem.speed - 1.0).abs() >= SPEED_CHANGE;
+        let change = if problem.speed > 0.0 { speed / problem.speed - 1.0 } else { 0.0 };
+        a.speed_changed = change.abs() >= SPEED_CHANGE - SPEED_CHANGE_SLACK;
+        a.slowed = change <= -(SPEED_CHANGE - SPEED_CHANGE_SLACK);
         a
     }
 }
@@ -176,9 +186,21 @@ pub fn crosses_ahead(problem: &Problem, rows: &[Sample], target: &Target) -> Opt
 }
 
 /// Each target with a duty, and whether the plan flown as `rows` at
-/// `speed` honours it.
+/// `speed` honours it. Where duties meet a danger or each other
+/// (docs/colregs.md, "Where duties meet"):
+/// - a give-way vessel (Rules 13, 15) may keep out of the way by a
+///   substantial reduction of speed (Rule 8(b), (e)) instead of an
+///   alteration, provided she makes none to port (a first alteration to
+///   port is still the wrong side) and passes astern of a crossing target;
+///   a head-on vessel alters her course to starboard (Rule 14(a) names
+///   the action): slowing alone is no action there;
+/// - a stand-on vessel that keeps out of the way of another target
+///   ([`Rules::keeps_out_of_the_way`]), or whose hold would bring a target
+///   within its Dreq ([`super::rules::hold_breaks_dreq`]), acts when she
+///   must: towards her stand-on targets only Rule 17(c) is left.
 pub fn judge(problem: &Problem, rules: &Rules, rows: &[Sample], speed: f64) -> Vec<Compliance> {
     let alt = Alteration::of(problem, rows, speed);
+    let keeps_out = rules.keeps_out_of_the_way();
     let mut out = Vec::new();
     for (tg, c) in problem.targets.iter().zip(&rules.duties) {
         let Some(c) = c else { continue };
@@ -187,7 +209,12 @@ pub fn judge(problem: &Problem, rules: &Rules, rows: &[Sample], speed: f64) -> V
         let wrong_side = alt.side.is_some_and(|s| !d.turn.allows(s));
         match d.act {
             Act::GiveWay | Act::Avoid => {
-                if alt.onset.is_none() && !alt.speed_changed {
+                let acted = match (d.act, d.rule) {
+                    (Act::Avoid, _) => alt.onset.is_some() || alt.speed_changed,
+                    (_, Rule::R14) => alt.onset.is_some(),
+                    _ => alt.onset.is_some() || alt.slowed,
+                };
+                if !acted {
                     breaches.push(Breach::NoAction);
                 }
                 if wrong_side {
@@ -204,11 +231,12 @@ pub fn judge(problem: &Problem, rules: &Rules, rows: &[Sample], speed: f64) -> V
                 }
             }
             Act::StandOn => {
-                let until = c.geometry.cpa.tcpa - super::rules::STAND_ON_HOLD_S - HOLD_SLACK_S;
-                if alt.onset.is_some_and(|t| t < until) {
+                let until = c.geometry.cpa.tcpa - super::rules::STAND_ON_HOLD_S;
+                let must_act = keeps_out || super::rules::hold_breaks_dreq(problem, until);
+                if !must_act && alt.onset.is_some_and(|t| t < until - HOLD_SLACK_S) {
                     breaches.push(Breach::ActsEarly);
                 }
-                if alt.speed_changed {
+                if !must_act && alt.speed_changed {
                     breaches.push(Breach::SpeedChanged);
                 }
                 if wrong_side {
@@ -284,5 +312,77 @@ mod tests {
         assert_eq!(b, vec![Breach::WrongSide]);
         // Slowing by half: not keeping her speed.
         assert_eq!(breaches(&p, &legs(3.0, &[(1200, 0.0)]), 3.0), vec![Breach::SpeedChanged]);
+    }
+
+    /// `problem(course)` with more targets, the duties classified again.
+    fn with_targets(course_deg: f64, more: &[Target]) -> Problem {
+        let mut p = problem(course_deg);
+        p.targets.extend_from_slice(more);
+        let own = super::super::OwnShip { pos: Vec2::ZERO, course: 0.0, speed: p.speed };
+        p.rules = Some(Rules::classified(&own, &p.targets, super::super::Settings::default()));
+        p
+    }
+
+    #[test]
+    fn a_give_way_vessel_may_slow_instead_but_not_turn_to_port() {
+        let p = problem(270.0);
+        // Three quarters of her speed, no alteration: the crosser passes
+        // ahead, she astern of it: complies (Rule 8(e)).
+        assert_eq!(breaches(&p, &legs(4.5, &[(2400, 0.0)]), 4.5), vec![]);
+        // Short of the quarter by more than the slack: no action.
+        assert_eq!(breaches(&p, &legs(4.6, &[(2400, 0.0)]), 4.6), vec![Breach::NoAction]);
+        // Slowed, and the first alteration to port: still the wrong side.
+        let port = legs(4.5, &[(60, 0.0), (300, -40.0), (1200, 0.0)]);
+        assert!(breaches(&p, &port, 4.5).contains(&Breach::WrongSide));
+        // Slowed, and on to starboard: complies as the turn alone does.
+        assert_eq!(breaches(&p, &legs(4.5, &[(60, 0.0), (600, 60.0), (1200, 0.0)]), 4.5), vec![]);
+        // Head-on, Rule 14(a) names an alteration to starboard: slowing
+        // alone is no action.
+        let h = problem(180.0);
+        assert_eq!(breaches(&h, &legs(3.0, &[(2400, 0.0)]), 3.0), vec![Breach::NoAction]);
+    }
+
+    #[test]
+    fn a_stand_on_vessel_that_gives_way_to_another_may_act_at_once() {
+        // Stand-on to the crosser from port (course 090), give-way to one
+        // from starboard meeting her 1 km further on.
+        let vel = Vec2::velocity(6.0, 270f64.to_radians());
+        let give_way = Target { id: 2, pos: Vec2::new(0.0, 10000.0) - vel * 1650.0, vel, course: 1.5 * PI };
+        let p = with_targets(90.0, &[give_way]);
+        let d = p.rules.as_ref().unwrap();
+        assert!(d.duties[0].unwrap().duty.stands_on() && d.duties[1].unwrap().duty.rule == Rule::R15);
+        assert!(d.keeps_out_of_the_way());
+        let at_once = legs(6.0, &[(60, 0.0), (900, 60.0), (900, 0.0)]);
+        let j = judge(&p, d, &at_once, 6.0);
+        assert_eq!(j[0].breaches, vec![], "{j:?}");
+        // Toward the stand-on target Rule 17(c) is left: not to port.
+        let port = legs(6.0, &[(60, 0.0), (900, -60.0), (900, 0.0)]);
+        assert!(judge(&p, d, &port, 6.0)[0].breaches.contains(&Breach::WrongSide));
+        // Alone with the stand-on target, the same turn acts early.
+        assert_eq!(breaches(&problem(90.0), &at_once, 6.0), vec![Breach::ActsEarly]);
+    }
+
+    #[test]
+    fn a_stand_on_vessel_may_act_early_where_holding_comes_within_dreq() {
+        // A second stand-on vessel, lying stopped on the port bow, which the
+        // held course passes `off` m abeam at 400 s: before the first
+        // target's hold ends at 780 s.
+        let stopped = |off: f64| Target { id: 2, pos: Vec2::new(-off, 2400.0), vel: Vec2::ZERO, course: PI };
+        let early = legs(6.0, &[(60, 0.0), (900, 60.0), (900, 0.0)]);
+        // 1852 m less the 0.5 % tolerance is 1842.7 m.
+        for (off, excused) in [(1842.0, true), (1843.5, false)] {
+            let p = with_targets(90.0, &[stopped(off)]);
+            let d = p.rules.as_ref().unwrap();
+            assert!(d.duties[1].is_some_and(|c| c.duty.stands_on()), "{off}: {:?}", d.duties[1]);
+            assert!(!d.keeps_out_of_the_way());
+            assert_eq!(super::super::rules::hold_breaks_dreq(&p, 780.0), excused, "{off}");
+            let want = if excused { vec![] } else { vec![Breach::ActsEarly] };
+            assert_eq!(judge(&p, d, &early, 6.0)[0].breaches, want, "{off}");
+        }
+        // Where the target is passed is the hold's edge in time: 1000 m
+        // abeam, within Dreq from 143 s.
+        let p = with_targets(90.0, &[stopped(1000.0)]);
+        assert!(!super::super::rules::hold_breaks_dreq(&p, 141.0));
+        assert!(super::super::rules::hold_breaks_dreq(&p, 144.0));
     }
 }

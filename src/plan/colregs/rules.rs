@@ -2,10 +2,17 @@
 //! each target's class and duty at t = 0 ([`Rules`], carried by
 //! [`crate::plan::Problem::rules`]), and what they ask of the manoeuvre's
 //! first alteration and of its start ([`Rules::first_turn`],
-//! [`Rules::stand_on_until`]).
+//! [`Rules::stand_on_until`], [`Rules::hold_asked`]).
+//!
+//! Where duties meet a danger or each other (docs/colregs.md, "Where duties
+//! meet"): a vessel that must keep out of the way of one target does so
+//! though she stands on for another ([`Rules::keeps_out_of_the_way`]), and
+//! the stand-on vessel may act before her hold ends where holding that long
+//! would bring a target within its Dreq ([`hold_breaks_dreq`]).
 
-use super::{Classified, Encounter, OwnShip, Settings, Side, Turn, classify};
+use super::{Act, Classified, Encounter, OwnShip, Settings, Side, Turn, classify};
 use crate::model::Target;
+use crate::plan::Problem;
 
 /// How long before a stand-on target's CPA on the courses held own ship
 /// keeps her course and speed, seconds: Rule 17(a)(ii) lets her act once
@@ -14,6 +21,38 @@ use crate::model::Target;
 /// at a 24 kn closing speed); until then her course and speed are the
 /// give-way vessel's to count on.
 pub const STAND_ON_HOLD_S: f64 = 720.0;
+/// A held course brings a target within its Dreq when it comes nearer
+/// than Dreq by more than this, a fraction of Ds: PROBLEM.md's tolerance
+/// on every distance (0.5 %), so that a hold the tolerance forgives is a
+/// safe hold.
+pub const HOLD_TOLERANCE: f64 = 0.005;
+/// The step the held course is followed at, seconds: a plan file's row.
+const HOLD_STEP_S: f64 = 1.0;
+
+/// Whether own ship, holding her course at V0 from t = 0 until `until`
+/// (seconds), would bring some target of `problem` within its Dreq (less
+/// [`HOLD_TOLERANCE`]) by then: Rule 17(a)(ii) and 17(b) keep the stand-on
+/// vessel's course only "while that is safe", and Rule 2(b) lets no rule
+/// hold her into a danger. Where it would, acting before the hold ends
+/// keeps the rule.
+pub fn hold_breaks_dreq(problem: &Problem, until: f64) -> bool {
+    let tol = HOLD_TOLERANCE * problem.safe_distance / problem.shape.nominal_radius();
+    let v = problem.course_dir() * problem.speed;
+    let mut t = 0.0;
+    while t <= until {
+        let own = problem.start.pos + v * t;
+        let near = problem
+            .targets
+            .iter()
+            .enumerate()
+            .any(|(j, tg)| problem.shape.gauge(own - tg.at(t), tg.course) < problem.required(j) - tol);
+        if near {
+            return true;
+        }
+        t += HOLD_STEP_S;
+    }
+    false
+}
 
 /// Each target's class and duty, once, at the start of the plan.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,6 +137,30 @@ impl Rules {
             .map(|c| c.geometry.cpa.tcpa - STAND_ON_HOLD_S)
             .reduce(f64::min)
             .map_or(0.0, |t| t.max(0.0))
+    }
+
+    /// Whether own ship must keep out of the way of some target with a
+    /// risk of collision: as give-way vessel (Rule 15), overtaking (Rule
+    /// 13(a): "shall keep out of the way"), or in a head-on situation (Rule
+    /// 14(a): each alters). Rule 17 speaks of "one of two vessels": a
+    /// stand-on duty to another target does not release her from this one,
+    /// and toward that target her duty is then Rule 17(c)'s alone (not to
+    /// port for a vessel on her own port side), not to keep her course.
+    pub fn keeps_out_of_the_way(&self) -> bool {
+        self.each().any(|c| c.duty.act == Act::GiveWay)
+    }
+
+    /// The initial hold the duties ask of `problem`'s plan, seconds from
+    /// t = 0: [`Self::stand_on_until`], or none where own ship keeps out of
+    /// the way of another target ([`Self::keeps_out_of_the_way`]) or where
+    /// holding that long would bring a target within its Dreq
+    /// ([`hold_breaks_dreq`]).
+    pub fn hold_asked(&self, problem: &Problem) -> f64 {
+        let until = self.stand_on_until();
+        if until <= 0.0 || self.keeps_out_of_the_way() || hold_breaks_dreq(problem, until) {
+            return 0.0;
+        }
+        until
     }
 
     /// Whether the duties themselves ask both sides of the first
@@ -217,5 +280,20 @@ mod tests {
         let back = Rules::from_classified(&[abaft, ahead], &c, s);
         assert_eq!(back, r);
         assert_eq!(back.only(1).duties, vec![r.duties[1]]);
+    }
+
+    #[test]
+    fn the_hold_is_asked_only_of_a_vessel_with_no_one_to_keep_out_of_the_way_of() {
+        let mut p = meeting_ahead(90.0);
+        let r = p.rules.clone().unwrap();
+        assert!(!r.keeps_out_of_the_way());
+        assert!((r.hold_asked(&p) - (1500.0 - STAND_ON_HOLD_S)).abs() < 1e-6);
+        // A crosser from starboard too: she keeps out of its way at once.
+        let vel = Vec2::velocity(6.0, 1.5 * PI);
+        p.targets.push(Target { id: 2, pos: Vec2::new(0.0, 10000.0) - vel * 1650.0, vel, course: 1.5 * PI });
+        let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: p.speed };
+        let r = Rules::classified(&own, &p.targets, Settings::default());
+        assert!(r.keeps_out_of_the_way() && r.stand_on_until() > 0.0);
+        assert_eq!(r.hold_asked(&p), 0.0);
     }
 }

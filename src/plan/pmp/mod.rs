@@ -282,13 +282,19 @@ impl Pmp {
         let mut search = Search::of(problem, &self.settings);
         search.deadline = deadline;
         search.limits = limits;
-        let (chosen, warm_used) = warm_or_cold(self.warm.as_ref(), &mut self.lattice, &mut search);
+        // The rules' speed-change branch stands alone (`rules.rs`).
+        let slower = limits.is_some_and(|l| l.slower);
+        let (chosen, warm_used) = if slower {
+            (Some(search.slower_for_the_rules()), false)
+        } else {
+            warm_or_cold(self.warm.as_ref(), &mut self.lattice, &mut search)
+        };
         let mut best = match chosen {
             Some(o) => o,
             None => return finish(problem, Method::Pmp, problem.speed, &[], Default::default()),
         };
         // (A warm start already carries last cycle's best effort.)
-        if best.worst > 0.0 && !warm_used && !search.out_of_time() {
+        if best.worst > 0.0 && !warm_used && !slower && !search.out_of_time() {
             best = best_effort_keeping_the_rest(&mut search, best);
         }
         let mut mirror_image = false;

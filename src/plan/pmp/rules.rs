@@ -12,12 +12,18 @@
 //! the one that keeps every distance (or, where none does, falls least
 //! short), then breaks the fewest and least severe duties, then loses the
 //! least path ([`ranks_before`]).
+//!
+//! A give-way vessel may keep out of the way by slowing (Rule 8(e)): where
+//! the best plan at full speed still turns the wrong way for a crossing
+//! target or crosses ahead of it, the speed-change branch is searched with
+//! the duties' side ([`Limits::slower`], `speed.rs`), ranked as the rest.
 
 use super::manoeuvre::{HOLD_UNIT, Layout};
 use super::shooting::MAX_ALTERATION;
 use super::{Pmp, Search};
+use crate::plan::colregs::Rule;
 use crate::plan::colregs::Side;
-use crate::plan::colregs::judge::{Breach, weight};
+use crate::plan::colregs::judge::{Breach, SPEED_CHANGE, SPEED_CHANGE_SLACK, weight};
 use crate::plan::colregs::rules::Rules;
 use crate::plan::{Deadline, Plan, Problem};
 
@@ -45,6 +51,9 @@ pub(super) struct Limits {
     min_alteration: f64,
     /// The least initial hold, in hold units.
     hold: f64,
+    /// Whether only the speeds slower by Rule 8's [`SPEED_CHANGE`] are
+    /// searched (the give-way vessel slowing: `Search::slower_for_the_rules`).
+    pub(super) slower: bool,
 }
 
 impl Limits {
@@ -53,19 +62,19 @@ impl Limits {
     /// (the stand-on vessel acting at once); then the side alone; then
     /// none (None: the plan PROBLEM.md asks, judged against the duties).
     /// Where the duties leave the side free, each side in turn.
-    pub(super) fn tried(rules: &Rules) -> Vec<Option<Limits>> {
+    pub(super) fn tried(problem: &Problem, rules: &Rules) -> Vec<Option<Limits>> {
         let sides: &[f64] = match rules.first_turn() {
             Some(Side::Starboard) => &[1.0],
             Some(Side::Port) => &[-1.0],
             None if rules.sides_conflict() => &[],
             None => &[1.0, -1.0],
         };
-        let hold = rules.stand_on_until() / HOLD_UNIT;
+        let hold = rules.hold_asked(problem) / HOLD_UNIT;
         let m = rules.settings.min_alteration.clamp(SIDE_SHOWN, MAX_ALTERATION);
         let mut out = Vec::new();
         let mut push = |min_alteration: f64, hold: f64| {
             for &s in sides {
-                let l = Some(Limits { side: Some(s), min_alteration, hold });
+                let l = Some(Limits { side: Some(s), min_alteration, hold, slower: false });
                 if !out.contains(&l) {
                     out.push(l);
                 }
@@ -83,6 +92,25 @@ impl Limits {
         push(SIDE_SHOWN, 0.0);
         out.push(None);
         out
+    }
+
+    /// The bounds of the speed-change branch for `rules`: slower by Rule 8's
+    /// quarter at least, so the slowing is itself the readily apparent
+    /// action (a first alteration then only shows its side); the duties'
+    /// side and hold as in [`Self::tried`]'s first. None where the duties
+    /// ask no side, or both.
+    pub(super) fn slower(problem: &Problem, rules: &Rules) -> Option<Limits> {
+        let side = match rules.first_turn()? {
+            Side::Starboard => 1.0,
+            Side::Port => -1.0,
+        };
+        let hold = rules.hold_asked(problem) / HOLD_UNIT;
+        Some(Limits { side: Some(side), min_alteration: SIDE_SHOWN, hold, slower: true })
+    }
+
+    /// Whether `factor` of V0 is slow enough for the speed-change branch.
+    pub(super) fn slow_enough(factor: f64) -> bool {
+        factor <= 1.0 - SPEED_CHANGE + SPEED_CHANGE_SLACK
     }
 
     /// The bounds on `layout`'s unknowns: (index, lower, upper).
@@ -156,7 +184,7 @@ impl Pmp {
     ) -> Plan {
         let before = self.warm.clone();
         let mut chosen: Option<(Plan, Option<super::Warm>)> = None;
-        let mut tried = Limits::tried(rules);
+        let mut tried = Limits::tried(problem, rules);
         // Against a deadline the plan without bounds first (the last
         // tried): whatever the time leaves, a plan that keeps every
         // distance the search can keep is among those ranked.
@@ -182,6 +210,28 @@ impl Pmp {
             }
             if done {
                 break;
+            }
+        }
+        // The give-way vessel slowing instead (Rule 8(e)), where the plan
+        // chosen keeps every distance but turns the wrong way for a
+        // crossing target or crosses ahead of it: ranked as the rest.
+        let slowing_may_help = |p: &Plan| {
+            p.feasible
+                && p.colregs.iter().any(|c| {
+                    c.rule == Rule::R15
+                        && c.breaches.iter().any(|b| matches!(b, Breach::WrongSide | Breach::CrossesAhead))
+                })
+        };
+        if let Some((plan, _)) = &chosen
+            && slowing_may_help(plan)
+            && !deadline.passed()
+            && let Some(limits) = Limits::slower(problem, rules)
+        {
+            self.warm = before.clone();
+            let slower = self.plan_searched(problem, deadline, Some(limits));
+            let warm = self.warm.take();
+            if chosen.as_ref().is_none_or(|(c, _)| ranks_before(&slower, c)) {
+                chosen = Some((slower, warm));
             }
         }
         match chosen {
@@ -210,7 +260,8 @@ mod tests {
     fn the_bounds_are_of_the_first_alteration_and_the_initial_hold() {
         let layout = Layout::legs(true, 2);
         let min = Settings::default().min_alteration;
-        let give_way = Limits::tried(problem(270.0).rules.as_ref().unwrap());
+        let p = problem(270.0);
+        let give_way = Limits::tried(&p, p.rules.as_ref().unwrap());
         assert_eq!(give_way.len(), 5, "{give_way:?}");
         assert_eq!(give_way[0].unwrap().of_layout(&layout), vec![(1, min, MAX_ALTERATION)]);
         assert_eq!(give_way[0].unwrap().sides(), &[1.0]);
@@ -219,7 +270,8 @@ mod tests {
         assert_eq!(give_way[3].unwrap().of_layout(&layout), vec![(1, SIDE_SHOWN, MAX_ALTERATION)]);
         assert_eq!(give_way[4], None);
         // Stand-on: the hold first, then acting at once.
-        let stand_on = Limits::tried(problem(90.0).rules.as_ref().unwrap());
+        let p = problem(90.0);
+        let stand_on = Limits::tried(&p, p.rules.as_ref().unwrap());
         let hold = (1500.0 - crate::plan::colregs::rules::STAND_ON_HOLD_S) / HOLD_UNIT;
         assert_eq!(stand_on.len(), 4, "{stand_on:?}");
         assert!(stand_on[0].unwrap().of_layout(&layout).contains(&(0, hold, f64::INFINITY)));
@@ -231,7 +283,7 @@ mod tests {
         p.targets[0] = Target::new(1, Vec2::new(0.0, 3000.0), 2.5, 0.0);
         let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: p.speed };
         let r = Rules::classified(&own, &p.targets, Settings::default());
-        let overtaking = Limits::tried(&r);
+        let overtaking = Limits::tried(&p, &r);
         assert_eq!(overtaking[0].unwrap().of_layout(&layout), vec![(1, min, MAX_ALTERATION)]);
         assert_eq!(overtaking[1].unwrap().of_layout(&layout), vec![(1, -MAX_ALTERATION, -min)]);
     }

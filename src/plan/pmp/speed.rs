@@ -4,9 +4,11 @@
 //! escaped by more than PROBLEM.md's tolerance).
 
 use super::manoeuvre::{self, Layout, STEADY_RATE};
+use super::rules::Limits;
 use super::shooting::{Outcome, Spec};
 use super::touch::to_the_route;
 use super::{Search, better, lead};
+use crate::plan::colregs::judge::SPEED_CHANGE;
 use crate::plan::dp::Dp;
 use crate::units::RAD_PER_DEG;
 /// The slower one-leg search's guesses: alterations, deg (moderate to a
@@ -84,6 +86,34 @@ impl<'a> Search<'a> {
         }
         let full = self.at_speed(v0);
         self.slow_down(full)
+    }
+
+    /// The speed-change branch the COLREGs duties ask (`rules.rs`): the
+    /// stages at each speed asked slower than V0 by Rule 8's quarter, the
+    /// first that keeps every distance, else the best. No lattice seed and
+    /// no best effort: the branch ranks only where it keeps every distance.
+    pub(super) fn slower_for_the_rules(&mut self) -> Outcome {
+        let v0 = self.problem.speed;
+        let mut factors: Vec<f64> =
+            self.settings.speed_factors.iter().copied().filter(|&f| Limits::slow_enough(f)).collect();
+        if factors.is_empty() {
+            factors.push(1.0 - SPEED_CHANGE);
+        }
+        let mut best: Option<Outcome> = None;
+        for f in factors {
+            if best.is_some() && self.out_of_time() {
+                break;
+            }
+            let o = self.at_speed(v0 * f);
+            let kept = o.worst <= self.tol;
+            if best.as_ref().is_none_or(|b| better(&o, b, self.tol)) {
+                best = Some(o);
+            }
+            if kept {
+                break;
+            }
+        }
+        best.unwrap_or_else(|| self.at_speed(v0 * (1.0 - SPEED_CHANGE)))
     }
 
     /// The slowest of the speeds asked, as a fraction of V0.
