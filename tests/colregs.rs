@@ -125,6 +125,11 @@ fn the_checker_reads_a_substantial_slowing_as_keeping_out_of_the_way() {
     assert_eq!(broken, vec!["R15", "R8"], "{little:?}");
     let port = judge(&s, &Track::parse(&legs(0.5 * v, &[(60.0, 0.0), (600.0, 320.0), (1800.0, 0.0)])));
     assert!(port[0].checks.iter().any(|c| c.rule == "R15" && !c.ok), "{port:?}");
+    // A blip to starboard before a large turn to port: the port turn is
+    // the alteration another vessel sees (Rule 8(b)).
+    let blip = legs(v, &[(60.0, 0.0), (20.0, 5.0), (600.0, 300.0), (900.0, 0.0)]);
+    assert!(alteration(&s, &Track::parse(&blip)).first_side < 0.0);
+    assert!(!judge(&s, &Track::parse(&blip))[0].complies());
     let head_on = judge(&imazu(1), &Track::parse(&legs(0.5 * v, &[(3000.0, 0.0)])));
     assert!(head_on[0].checks.iter().any(|c| c.rule == "R14" && !c.ok), "{head_on:?}");
 }

@@ -272,7 +272,11 @@ impl Track {
 pub struct Alteration {
     /// When the heading first leaves the course by [`ONSET_DEG`], s.
     pub onset: Option<f64>,
-    /// Its sign there: positive to starboard.
+    /// Its side, positive to starboard: the side of the first departure
+    /// readily apparent (Rule 8(b): [`MIN_ALTERATION_DEG`], less the
+    /// slack), or of the onset where none is. A small turn one way before
+    /// a large one the other is not what another vessel sees as the
+    /// alteration (Rule 8(b): no succession of small alterations).
     pub first_side: f64,
     /// The largest departure from the course, deg.
     pub largest_deg: f64,
@@ -284,14 +288,19 @@ pub fn alteration(s: &Situation, track: &Track) -> Alteration {
     let psi0 = s.own.course_deg;
     let mut onset = None;
     let (mut first_side, mut largest) = (0.0, 0.0f64);
+    let mut apparent_side = None;
     for r in &track.rows {
         let d = diff(r[3], psi0);
         if onset.is_none() && d.abs() > ONSET_DEG {
             onset = Some(r[0]);
             first_side = d.signum();
         }
+        if apparent_side.is_none() && d.abs() >= MIN_ALTERATION_DEG - ALTERATION_SLACK_DEG {
+            apparent_side = Some(d.signum());
+        }
         largest = largest.max(d.abs());
     }
+    let first_side = apparent_side.unwrap_or(first_side);
     let speed_ratio = track.speed().map_or(1.0, |v| v / s.own.speed);
     Alteration { onset, first_side, largest_deg: largest, speed_ratio }
 }

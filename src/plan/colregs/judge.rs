@@ -111,7 +111,11 @@ pub fn weight(compliance: &[Compliance]) -> (usize, u32) {
 pub struct Alteration {
     /// When the heading first leaves the course by [`ONSET`], s.
     pub onset: Option<f64>,
-    /// The side it leaves to.
+    /// The side of the alteration: of the first departure readily apparent
+    /// (Rule 8's least alteration, less [`ALTERATION_SLACK`]), or of the
+    /// onset where none is. A small turn one way before a large one the
+    /// other is not what another vessel sees as the alteration (Rule 8(b):
+    /// no succession of small alterations).
     pub side: Option<Side>,
     /// The largest departure from the course, radians.
     pub largest: f64,
@@ -123,16 +127,24 @@ pub struct Alteration {
 }
 
 impl Alteration {
-    pub fn of(problem: &Problem, rows: &[Sample], speed: f64) -> Alteration {
+    /// Read from `rows` flown at `speed`, an alteration of `apparent`
+    /// (radians) readily apparent.
+    pub fn of(problem: &Problem, rows: &[Sample], speed: f64, apparent: f64) -> Alteration {
         let mut a = Alteration { onset: None, side: None, largest: 0.0, speed_changed: false, slowed: false };
+        let side = |d: f64| if d > 0.0 { Side::Starboard } else { Side::Port };
+        let mut apparent_side = None;
         for s in rows {
             let d = wrap_pi(s.state.psi - problem.course);
             if a.onset.is_none() && d.abs() > ONSET {
                 a.onset = Some(s.t);
-                a.side = Some(if d > 0.0 { Side::Starboard } else { Side::Port });
+                a.side = Some(side(d));
+            }
+            if apparent_side.is_none() && d.abs() >= apparent - ALTERATION_SLACK {
+                apparent_side = Some(side(d));
             }
             a.largest = a.largest.max(d.abs());
         }
+        a.side = apparent_side.or(a.side);
         let change = if problem.speed > 0.0 { speed / problem.speed - 1.0 } else { 0.0 };
         a.speed_changed = change.abs() >= SPEED_CHANGE - SPEED_CHANGE_SLACK;
         a.slowed = change <= -(SPEED_CHANGE - SPEED_CHANGE_SLACK);
@@ -199,7 +211,7 @@ pub fn crosses_ahead(problem: &Problem, rows: &[Sample], target: &Target) -> Opt
 ///   within its Dreq ([`super::rules::hold_breaks_dreq`]), acts when she
 ///   must: towards her stand-on targets only Rule 17(c) is left.
 pub fn judge(problem: &Problem, rules: &Rules, rows: &[Sample], speed: f64) -> Vec<Compliance> {
-    let alt = Alteration::of(problem, rows, speed);
+    let alt = Alteration::of(problem, rows, speed, rules.settings.min_alteration);
     let keeps_out = rules.keeps_out_of_the_way();
     let mut out = Vec::new();
     for (tg, c) in problem.targets.iter().zip(&rules.duties) {
@@ -334,6 +346,10 @@ mod tests {
         // Slowed, and the first alteration to port: still the wrong side.
         let port = legs(4.5, &[(60, 0.0), (300, -40.0), (1200, 0.0)]);
         assert!(breaches(&p, &port, 4.5).contains(&Breach::WrongSide));
+        // A blip to starboard before a large turn to port: the port turn
+        // is the alteration another vessel sees (Rule 8(b)).
+        let blip = legs(6.0, &[(60, 0.0), (20, 5.0), (600, -60.0), (600, 0.0)]);
+        assert!(breaches(&p, &blip, 6.0).contains(&Breach::WrongSide));
         // Slowed, and on to starboard: complies as the turn alone does.
         assert_eq!(breaches(&p, &legs(4.5, &[(60, 0.0), (600, 60.0), (1200, 0.0)]), 4.5), vec![]);
         // Head-on, Rule 14(a) names an alteration to starboard: slowing

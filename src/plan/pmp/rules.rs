@@ -214,12 +214,16 @@ impl Pmp {
         }
         // The give-way vessel slowing instead (Rule 8(e)), where the plan
         // chosen keeps every distance but turns the wrong way for a
-        // crossing target or crosses ahead of it: ranked as the rest.
+        // crossing target or crosses ahead of it, or alters too little
+        // (a speed change is apparent too): ranked as the rest.
         let slowing_may_help = |p: &Plan| {
             p.feasible
                 && p.colregs.iter().any(|c| {
-                    c.rule == Rule::R15
-                        && c.breaches.iter().any(|b| matches!(b, Breach::WrongSide | Breach::CrossesAhead))
+                    c.breaches.iter().any(|b| match b {
+                        Breach::WrongSide | Breach::CrossesAhead => c.rule == Rule::R15,
+                        Breach::TooSmall => true,
+                        _ => false,
+                    })
                 })
         };
         if let Some((plan, _)) = &chosen
@@ -322,5 +326,28 @@ mod tests {
         assert!(ranks_before(&safe, &short));
         safe.colregs[0].breaches.push(crate::plan::colregs::judge::Breach::CrossesAhead);
         assert!(ranks_before(&short, &safe));
+    }
+
+    /// Boxed in to starboard (a vessel on her course and speed 1.15 nm on
+    /// her starboard beam: no risk, but any turn to starboard closes it
+    /// inside Ds), the give-way vessel keeps out of the way of a crosser
+    /// from starboard by slowing (Rule 8(e)) and passes astern of it.
+    #[test]
+    fn a_give_way_vessel_boxed_in_to_starboard_slows_instead() {
+        let mut p = problem(270.0);
+        p.targets.push(Target {
+            id: 2,
+            pos: Vec2::new(2130.0, 0.0),
+            vel: Vec2::velocity(p.speed, 0.0),
+            course: 0.0,
+        });
+        let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: p.speed };
+        let r = Rules::classified(&own, &p.targets, Settings::default());
+        assert!(r.duties[0].is_some() && r.duties[1].is_none(), "{r:?}");
+        p.rules = Some(r);
+        let plan = Pmp::default().plan(&p);
+        assert!(plan.feasible, "{:?}", plan.passings);
+        assert!(plan.speed <= (1.0 - SPEED_CHANGE) * p.speed + 1e-9, "speed {}", plan.speed);
+        assert!(plan.colregs.iter().all(|c| c.complies()), "{:?}", plan.colregs);
     }
 }
