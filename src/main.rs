@@ -163,6 +163,8 @@ fn with_rules(problem: pontus::plan::Problem, args: ColregsArgs) -> pontus::plan
     let settings = Settings {
         restricted_visibility: args.restricted_visibility,
         min_alteration: args.min_alteration_deg.map_or(defaults.min_alteration, f64::to_radians),
+        // An offline plan's speed is read by the watch officer: she may slow.
+        slowing: true,
         ..defaults
     };
     let rules = on.then(|| Rules::of_problem(&problem, settings));

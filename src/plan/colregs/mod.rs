@@ -85,6 +85,14 @@ pub struct Settings {
     pub restricted_visibility: bool,
     /// Rule 8's least alteration, radians.
     pub min_alteration: f64,
+    /// Whether the planner may keep out of the way by slowing alone (Rule
+    /// 8(e)) where its course-only plan breaks a give-way duty: only where
+    /// the plan's speed is carried out, as in an offline plan read by a
+    /// watch officer. Off by default: the daemon orders rudder and heading,
+    /// never speed, so a plan of its held to the rules keeps her speed
+    /// unless nothing else keeps every distance. (The judge counts a
+    /// slowing as an action either way.)
+    pub slowing: bool,
 }
 
 impl Default for Settings {
@@ -96,6 +104,7 @@ impl Default for Settings {
             risk_hysteresis: RISK_HYSTERESIS,
             restricted_visibility: false,
             min_alteration: MIN_ALTERATION,
+            slowing: false,
         }
     }
 }

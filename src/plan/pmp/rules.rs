@@ -227,6 +227,7 @@ impl Pmp {
                 })
         };
         if let Some((plan, _)) = &chosen
+            && rules.settings.slowing
             && slowing_may_help(plan)
             && !deadline.passed()
             && let Some(limits) = Limits::slower(problem, rules)
@@ -331,7 +332,8 @@ mod tests {
     /// Boxed in to starboard (a vessel on her course and speed 1.15 nm on
     /// her starboard beam: no risk, but any turn to starboard closes it
     /// inside Ds), the give-way vessel keeps out of the way of a crosser
-    /// from starboard by slowing (Rule 8(e)) and passes astern of it.
+    /// from starboard by slowing (Rule 8(e)) and passes astern of it, where
+    /// her settings let her.
     #[test]
     fn a_give_way_vessel_boxed_in_to_starboard_slows_instead() {
         let mut p = problem(270.0);
@@ -342,9 +344,14 @@ mod tests {
             course: 0.0,
         });
         let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: p.speed };
-        let r = Rules::classified(&own, &p.targets, Settings::default());
+        let settings = Settings { slowing: true, ..Settings::default() };
+        let r = Rules::classified(&own, &p.targets, settings);
         assert!(r.duties[0].is_some() && r.duties[1].is_none(), "{r:?}");
-        p.rules = Some(r);
+        p.rules = Some(r.clone());
+        // Not asked to (the daemon's settings): she keeps her speed.
+        let kept = Pmp::default()
+            .plan(&Problem { rules: Some(Rules { settings: Settings::default(), ..r }), ..p.clone() });
+        assert_eq!(kept.speed, p.speed);
         let plan = Pmp::default().plan(&p);
         assert!(plan.feasible, "{:?}", plan.passings);
         assert!(plan.speed <= (1.0 - SPEED_CHANGE) * p.speed + 1e-9, "speed {}", plan.speed);

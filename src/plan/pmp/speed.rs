@@ -99,6 +99,8 @@ impl<'a> Search<'a> {
         if factors.is_empty() {
             factors.push(1.0 - SPEED_CHANGE);
         }
+        // The plan in hand is the caller's: the deadline is heeded at once.
+        self.armed = true;
         let mut best: Option<Outcome> = None;
         for f in factors {
             if best.is_some() && self.out_of_time() {
