@@ -213,6 +213,15 @@ pub fn crosses_ahead(problem: &Problem, rows: &[Sample], target: &Target) -> Opt
 pub fn judge(problem: &Problem, rules: &Rules, rows: &[Sample], speed: f64) -> Vec<Compliance> {
     let alt = Alteration::of(problem, rows, speed, rules.settings.min_alteration);
     let keeps_out = rules.keeps_out_of_the_way();
+    let hold_end = |c: &super::Classified| c.geometry.cpa.tcpa - super::rules::STAND_ON_HOLD_S;
+    // When holding the course first comes within a Dreq, up to the last
+    // hold's end: found once for every stand-on target.
+    let last_hold =
+        rules.duties.iter().flatten().filter(|c| c.duty.stands_on()).map(hold_end).reduce(f64::max);
+    let unsafe_from = match last_hold {
+        Some(until) if !keeps_out => super::rules::first_within_dreq(problem, until),
+        _ => None,
+    };
     let mut out = Vec::new();
     for (tg, c) in problem.targets.iter().zip(&rules.duties) {
         let Some(c) = c else { continue };
@@ -243,8 +252,8 @@ pub fn judge(problem: &Problem, rules: &Rules, rows: &[Sample], speed: f64) -> V
                 }
             }
             Act::StandOn => {
-                let until = c.geometry.cpa.tcpa - super::rules::STAND_ON_HOLD_S;
-                let must_act = keeps_out || super::rules::hold_breaks_dreq(problem, until);
+                let until = hold_end(c);
+                let must_act = keeps_out || unsafe_from.is_some_and(|t| t <= until);
                 if !must_act && alt.onset.is_some_and(|t| t < until - HOLD_SLACK_S) {
                     breaches.push(Breach::ActsEarly);
                 }

@@ -36,6 +36,13 @@ const HOLD_STEP_S: f64 = 1.0;
 /// hold her into a danger. Where it would, acting before the hold ends
 /// keeps the rule.
 pub fn hold_breaks_dreq(problem: &Problem, until: f64) -> bool {
+    first_within_dreq(problem, until).is_some()
+}
+
+/// The first time, on [`HOLD_STEP_S`]'s steps up to `until`, that holding
+/// the course at V0 from t = 0 brings some target within its Dreq (less
+/// [`HOLD_TOLERANCE`]); None where it brings none by then.
+pub fn first_within_dreq(problem: &Problem, until: f64) -> Option<f64> {
     let tol = HOLD_TOLERANCE * problem.safe_distance / problem.shape.nominal_radius();
     let v = problem.course_dir() * problem.speed;
     let mut t = 0.0;
@@ -47,11 +54,11 @@ pub fn hold_breaks_dreq(problem: &Problem, until: f64) -> bool {
             .enumerate()
             .any(|(j, tg)| problem.shape.gauge(own - tg.at(t), tg.course) < problem.required(j) - tol);
         if near {
-            return true;
+            return Some(t);
         }
         t += HOLD_STEP_S;
     }
-    false
+    None
 }
 
 /// Each target's class and duty, once, at the start of the plan.
