@@ -416,8 +416,9 @@ fn plans_held_to_the_rules_verify_and_comply() {
     // give-way targets of Imazu 6, 12 and 14, where one starts 0.87 nm off
     // on the starboard beam converging at 10 deg and every plan that does
     // not turn to port first comes nearer than its Dreq (the search's best
-    // falls 9.3 m short, at a quarter of the speed too, beyond the 9.26 m
-    // tolerance), and those of j = 34, where no plan keeps every target at
+    // turning 30 deg to starboard first falls 17.1 m short, with a 5 deg
+    // first alteration 9.3 m, at a quarter of the speed too: beyond the
+    // 9.26 m tolerance), and those of j = 34, where no plan keeps every target at
     // Dreq and the duties' side costs 21 m more of the largest shortfall.
     assert_eq!(rule("R14").0, rule("R14").1);
     assert_eq!(rule("R13").0, rule("R13").1);
