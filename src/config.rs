@@ -322,7 +322,7 @@ pub struct Config {
     pub planner: Method,
     /// How a manoeuvre is steered: by heading (the default) or by rudder.
     pub steer: SteerBy,
-    /// Seconds a planner may take before its result is discarded.
+    /// Seconds a planner may take before its cycle goes out without its plan.
     pub planner_budget_s: f64,
     /// The maximum-principle planner's settings (`[pmp]`).
     pub pmp: pmp::Settings,

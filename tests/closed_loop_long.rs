@@ -129,6 +129,6 @@ fn j34_closed_loop_at_an_80_ms_budget_discards_no_plan_and_passes_every_target_a
             least
         );
     }
-    assert_eq!(out.daemon.overruns, 0, "plans discarded for lateness: {:?}", out.daemon);
+    assert_eq!(out.daemon.overruns, 0, "plans later than the budget: {:?}", out.daemon);
     closed::assert_back_on_course(&o, 60.0);
 }

@@ -422,11 +422,13 @@ async fn slow_planner_overruns_nothing_lost_and_recording_replays() {
         out.extend(during(&mut rx, Duration::from_millis(100)).await);
     }
     let stats = daemon.stop().await;
-    // Cycles kept their pace (0.2 s) although each solve took 0.3 s, and the
-    // first plan stayed in force: every cycle after it sent its $PPNT.
+    // Cycles kept their pace (0.2 s) although each solve took 0.3 s, and a
+    // plan was in force throughout: every cycle after the first sent its $PPNT.
     let cycles = out.iter().filter(|l| is_cycle_end(l)).count();
     assert!(cycles >= 8, "{cycles} cycles in 2 s");
     assert!(stats.overruns >= 3, "{stats:?}");
+    // Each late plan still went into force for the cycles after its own.
+    assert!(stats.plans > stats.overruns, "{stats:?}");
     let first_ppnt = out.iter().position(|l| l.starts_with("$PPNT")).expect("a plan in force");
     let txt_after = out[first_ppnt..].iter().filter(|l| is_cycle_end(l)).count();
     let ppnt_after = out[first_ppnt..].iter().filter(|l| l.starts_with("$PPNT")).count();

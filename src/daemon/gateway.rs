@@ -508,16 +508,19 @@ impl Gateway {
 
     /// A plan for the problem of the snapshot at `t0`, with the planner's
     /// reference course; `on_time`: it came within the budget. A late plan
-    /// is counted and discarded: the last valid plan stays in force.
+    /// is counted, and its cycle has gone out with the plan in force; it is
+    /// still put in force for the cycles after: it was made from a newer
+    /// snapshot than that plan (the planner runs one problem at a time), and
+    /// it is followed on its own clock from `t0`.
     pub fn plan_done(&mut self, plan: Plan, t0: f64, reference: f64, on_time: bool) {
         if !on_time {
             self.stats.overruns += 1;
             tracing::warn!(
                 solve_ms = plan.solve_ms,
                 overruns = self.stats.overruns,
-                "planner overran its budget: plan discarded, the last valid plan stays in force"
+                "planner overran its budget: its cycle went out with the plan in force, \
+                 this plan is in force from the next"
             );
-            return;
         }
         let was_manoeuvring = self
             .steering

@@ -12,8 +12,8 @@
 //! sends the cycle's sentences when the plan is back or the deadline has
 //! passed, whichever comes first. The planner is handed the budget as its
 //! deadline, so an anytime planner answers in time with its best plan so
-//! far; a plan still late is counted and discarded, and the last valid
-//! plan stays in force.
+//! far. A plan still late is counted, its cycle goes out with the plan in
+//! force, and it is put in force for the cycles after.
 //!
 //! Shutdown: the future passed to [`run`] (SIGTERM/SIGINT from `main`, a
 //! channel in tests). The loop then stops, tells systemd STOPPING, and the
