@@ -14,9 +14,11 @@
 //! least path ([`ranks_before`]).
 //!
 //! A give-way vessel may keep out of the way by slowing (Rule 8(e)): where
-//! the best plan at full speed still turns the wrong way for a crossing
-//! target or crosses ahead of it, the speed-change branch is searched with
-//! the duties' side ([`Limits::slower`], `speed.rs`), ranked as the rest.
+//! the best plan at full speed keeps every distance but turns the wrong
+//! way for a crossing target, crosses ahead of it or alters too little,
+//! and the plan's speed is carried out (`colregs::Settings::slowing`), the
+//! speed-change branch is searched with the duties' side
+//! ([`Limits::slower`], `speed.rs`), ranked as the rest.
 
 use super::manoeuvre::{HOLD_UNIT, Layout};
 use super::shooting::MAX_ALTERATION;
