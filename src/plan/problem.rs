@@ -127,6 +127,33 @@ impl Problem {
         }
     }
 
+    /// The same problem with its targets in `order` (the k-th is target
+    /// `order[k]` of this one), each with its remembered Dreq, margin and
+    /// duty.
+    pub fn permuted(&self, order: &[usize]) -> Problem {
+        let each = |v: &[Option<f64>]| {
+            if v.is_empty() {
+                Vec::new()
+            } else {
+                order.iter().map(|&j| v.get(j).copied().flatten()).collect()
+            }
+        };
+        Problem {
+            targets: order.iter().map(|&j| self.targets[j]).collect(),
+            remembered: each(&self.remembered),
+            margins: if self.margins.is_empty() {
+                Vec::new()
+            } else {
+                order.iter().map(|&j| self.margins.get(j).copied().unwrap_or(0.0)).collect()
+            },
+            rules: self.rules.as_ref().map(|r| crate::plan::colregs::rules::Rules {
+                settings: r.settings,
+                duties: order.iter().map(|&j| r.duties.get(j).copied().flatten()).collect(),
+            }),
+            ..self.clone()
+        }
+    }
+
     /// The same situation `t` seconds on: own ship in `own` (in this
     /// problem's frame, not moved to the origin), every target moved on,
     /// each asked the normalised distance in `required` (what it is asked

@@ -37,6 +37,10 @@ struct Setup<'a> {
     /// Distance asked of each target, metres (its Dreq and the margin).
     asked: Vec<f64>,
     mu: f64,
+    /// The min-max form: with a weight, the last variable is a shortfall
+    /// `s` (in Ds) allowed every target alike, `asked - s Ds` asked of
+    /// each, and `weight * s` added to the cost; None: no such variable.
+    epigraph: Option<f64>,
 }
 
 impl Setup<'_> {
@@ -47,8 +51,11 @@ impl Setup<'_> {
     /// Penalty on every target's distance from own ship at `pos` at time
     /// `t` (or, `continuation`, from the straight line at psi0 and V0 on
     /// from there: its closest approach), and its gradient in the position.
-    fn penalty(&self, pos: Vec2, t: f64, continuation: bool) -> (f64, Vec2) {
+    /// With `allowed` metres of shortfall allowed every target; the last
+    /// figure is the penalty's derivative in `allowed`, per metre.
+    fn penalty(&self, pos: Vec2, t: f64, continuation: bool, allowed: f64) -> (f64, Vec2, f64) {
         let ds = self.p.safe_distance;
+        let mut gs = 0.0;
         let v = Vec2::velocity(self.p.speed, self.p.course);
         let mut f = 0.0;
         let mut g = Vec2::ZERO;
@@ -59,20 +66,29 @@ impl Setup<'_> {
             // At the closest approach the gradient is the distance's at fixed s.
             let c = rel + w * s;
             let d = c.norm();
-            if d < *asked && d > 0.0 {
+            let asked = asked - allowed;
+            if d < asked && d > 0.0 {
                 let short = (asked - d) / ds;
                 f += self.mu * short * short;
                 g += c * (-2.0 * self.mu * short / (ds * d));
+                gs -= 2.0 * self.mu * short / ds;
             }
         }
-        (f, g)
+        (f, g, gs)
     }
 
     /// Objective and gradient in the unconstrained variables `w`
     /// (rudder = max sin w).
-    fn eval(&self, w: &[f64]) -> (f64, Vec<f64>) {
+    fn eval(&self, vars: &[f64]) -> (f64, Vec<f64>) {
         let p = self.p;
         let (ship, v0, psi0, ds) = (&p.ship, p.speed, p.course, p.safe_distance);
+        let (w, s) = match self.epigraph {
+            Some(_) => (&vars[..vars.len() - 1], vars[vars.len() - 1]),
+            None => (vars, 0.0),
+        };
+        let allowed = s * ds;
+        // The cost's derivative in `s` (per Ds).
+        let mut gs = self.epigraph.map_or(0.0, |weight| weight);
         let n = w.len() * STEPS_PER_PIECE;
         let mut xs = Vec::with_capacity(n + 1);
         let mut x = ShipState { pos: Vec2::ZERO, ..p.start };
@@ -88,9 +104,10 @@ impl Setup<'_> {
         let weight = self.mu;
         let (dpsi, tr) = (end.psi - psi0, ship.time_constant * end.r);
         f += weight * (dpsi * dpsi + tr * tr);
-        let (fc, gc) = self.penalty(end.pos, tf, true);
-        let (fe, ge) = self.penalty(end.pos, tf, false);
-        f += fc + fe;
+        let (fc, gc, sc) = self.penalty(end.pos, tf, true, allowed);
+        let (fe, ge, se) = self.penalty(end.pos, tf, false, allowed);
+        f += fc + fe + self.epigraph.map_or(0.0, |weight| weight * s);
+        gs += (sc + se) * ds;
         // Return-to-route: the cross-track offset at the end too (per Ds;
         // positions are from own ship's start).
         let (normal_east, normal_north) = (psi0.cos(), -psi0.sin());
@@ -134,9 +151,14 @@ impl Setup<'_> {
             // The step's own cost at x_i.
             let off = xi.psi - psi0;
             f += v0 * (1.0 - off.cos()) * STEP_S / ds;
-            let (fd, gd) = if i > 0 { self.penalty(xi.pos, t, false) } else { (0.0, Vec2::ZERO) };
+            let (fd, gd, sd) =
+                if i > 0 { self.penalty(xi.pos, t, false, allowed) } else { (0.0, Vec2::ZERO, 0.0) };
             f += fd;
+            gs += sd * ds;
             lam = [lam[0] + gd.east, lam[1] + gd.north, dot(a_psi) + v0 * off.sin() * STEP_S / ds, dot(a_r)];
+        }
+        if self.epigraph.is_some() {
+            grad.push(gs);
         }
         (f, grad)
     }
@@ -218,9 +240,63 @@ pub fn optimise_asking(problem: &Problem, start: &[f64], asked: Vec<f64>) -> Vec
     let max = problem.ship.max_rudder;
     let mut w: Vec<f64> = start.iter().map(|d| (d / max).clamp(-0.999, 0.999).asin()).collect();
     for mu in [1e2, 1e3, 1e4, 1e5, 1e6] {
-        lbfgs(&Setup { p: problem, asked: asked.clone(), mu }, &mut w, 400);
+        lbfgs(&Setup { p: problem, asked: asked.clone(), mu, epigraph: None }, &mut w, 400);
     }
     w.iter().map(|x| max * x.sin()).collect()
+}
+
+/// How much a metre of the largest shortfall weighs in the min-max form
+/// against a metre of path loss: 100, so the least largest shortfall is
+/// found first (a metre of it is worth 100 m of path) while the path loss
+/// still shapes the rest of the plan.
+pub const SHORTFALL_WEIGHT: f64 = 100.0;
+
+/// The direct optimum of the largest shortfall from the rudder pieces
+/// `start` (radians): every target asked its Dreq less one shortfall `s`
+/// shared by all, and `s` minimised first ([`SHORTFALL_WEIGHT`]), the path
+/// loss second (an epigraph variable under the same rising penalties).
+/// The rudder per piece; its shortfall is the plan's, measured by `verify`.
+pub fn least_largest_shortfall(problem: &Problem, start: &[f64]) -> Vec<f64> {
+    let max = problem.ship.max_rudder;
+    let asked = asked_beyond_dreq(problem, 0.0);
+    let mut vars: Vec<f64> = start.iter().map(|d| (d / max).clamp(-0.999, 0.999).asin()).collect();
+    // The start's own largest shortfall, in Ds: its plan is where `s` starts.
+    let flown = shortfall_flown(problem, start);
+    vars.push(flown / problem.safe_distance);
+    for mu in [1e2, 1e3, 1e4, 1e5, 1e6] {
+        let setup = Setup { p: problem, asked: asked.clone(), mu, epigraph: Some(SHORTFALL_WEIGHT) };
+        lbfgs(&setup, &mut vars, 400);
+    }
+    vars.pop();
+    vars.iter().map(|x| max * x.sin()).collect()
+}
+
+/// The largest shortfall below Dreq of the pieces flown (the model's RK4
+/// at the direct method's step, every step and the straight
+/// continuation), metres: where the min-max form starts its shortfall.
+fn shortfall_flown(problem: &Problem, pieces: &[f64]) -> f64 {
+    let asked = asked_beyond_dreq(problem, 0.0);
+    let mut x = ShipState { pos: Vec2::ZERO, ..problem.start };
+    let v = Vec2::velocity(problem.speed, problem.course);
+    let mut worst = f64::NEG_INFINITY;
+    let mut measure = |x: &ShipState, t: f64, continuation: bool| {
+        for (tg, a) in problem.targets.iter().zip(&asked) {
+            let rel = x.pos - tg.at(t);
+            let w = v - tg.vel;
+            let s = if continuation && w.norm2() > 0.0 { (-rel.dot(w) / w.norm2()).max(0.0) } else { 0.0 };
+            worst = worst.max(a - (rel + w * s).norm());
+        }
+    };
+    let mut t = 0.0;
+    for &rudder in pieces {
+        for _ in 0..STEPS_PER_PIECE {
+            x = rk4_step(&problem.ship, &x, problem.speed, rudder, STEP_S);
+            t += STEP_S;
+            measure(&x, t, false);
+        }
+    }
+    measure(&x, t, true);
+    worst.max(0.0)
 }
 
 /// Objective and gradient at `pieces` (for checking the adjoint).
@@ -228,7 +304,7 @@ pub fn objective(problem: &Problem, pieces: &[f64], mu: f64) -> (f64, Vec<f64>) 
     let asked = asked_beyond_dreq(problem, 0.0);
     let max = problem.ship.max_rudder;
     let w: Vec<f64> = pieces.iter().map(|d| (d / max).clamp(-0.999, 0.999).asin()).collect();
-    Setup { p: problem, asked, mu }.eval(&w)
+    Setup { p: problem, asked, mu, epigraph: None }.eval(&w)
 }
 
 /// `pieces` as a plan (rows flown and measured as any planner's).

@@ -46,6 +46,7 @@ pub mod smooth;
 pub mod touch;
 pub mod turn;
 
+mod canonical;
 mod escape;
 mod numeric;
 mod polish;
@@ -261,7 +262,22 @@ impl Planner for Pmp {
     /// search ranks (every distance kept first, then the least shortfall,
     /// then the least path loss). A plan cut short leaves its warm start
     /// marked so: the next cycle searches again and keeps the better.
+    /// The targets are searched in the canonical order (`canonical.rs`),
+    /// and the plan reported in the caller's.
     fn plan_within(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
+        let order = canonical::order(problem);
+        if canonical::is_identity(&order) {
+            return self.plan_in_order(problem, deadline);
+        }
+        let searched = problem.permuted(&order);
+        let plan = self.plan_in_order(&searched, deadline);
+        canonical::in_problem_order(problem, &order, plan)
+    }
+}
+
+impl Pmp {
+    /// [`Planner::plan_within`] of `problem` in its own order.
+    fn plan_in_order(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
         match problem.rules.as_ref().filter(|r| r.any()) {
             Some(rules) => self.plan_by_the_rules(problem, rules, deadline),
             None => self.plan_searched(problem, deadline, None),
