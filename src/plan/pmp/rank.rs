@@ -16,10 +16,10 @@ pub(super) const RANKING_TOLERANCE: f64 = 5e-4;
 /// search asks it in its domain's unit: [`Search::feasibility`]).
 pub(super) const FEASIBILITY_TOLERANCE: f64 = 0.005;
 /// Two plans that keep every distance and lose path within this of each
-/// other, metres, are tied (a millimetre: the solves' own rounding).
+/// other, metres, are tied (a micrometre: the solves' own rounding).
 const PATH_LOSS_TIE_M: f64 = 1e-6;
-/// Two largest shortfalls within this of each other, normalised, are tied
-/// and the path loss decides.
+/// Two largest shortfalls within this of each other, normalised (2 um of a
+/// 1 nm domain: rounding), are tied and the path loss decides.
 const SHORTFALL_TIE: f64 = 1e-9;
 
 /// The largest of the escapes' shortfalls `bounds` (normalised): what the
@@ -28,54 +28,101 @@ pub(super) fn lead(bounds: &[f64]) -> f64 {
     bounds.iter().copied().fold(0.0, f64::max)
 }
 
-/// A candidate is better when it ends on the route (return-to-route: the
-/// terminal condition is no distance to trade), then when it keeps more
-/// distance (to the 0.1 % level), then when it loses less path.
-pub(super) fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
-    let (ra, rb) = (a.route_miss <= ROUTE_SLACK_M, b.route_miss <= ROUTE_SLACK_M);
-    if ra != rb {
-        return ra;
+/// Where a candidate stands in PROBLEM.md's order: how far it ends off the
+/// route, its shortfall vector (each target's shortfall below what is
+/// asked of it, largest first, normalised) and its path loss. The search
+/// carries the vector's first two levels, all PROBLEM.md's order reads:
+/// the largest shortfall, and the largest of the targets that do not set
+/// it (short by [`SETTING_BAND`] less or more: 0 where they keep Dreq).
+struct Standing {
+    route_miss: f64,
+    shortfalls: [f64; 2],
+    path_loss: f64,
+}
+
+impl Standing {
+    fn of(o: &Outcome) -> Standing {
+        Standing { route_miss: o.route_miss, shortfalls: [o.worst, o.others], path_loss: o.path_loss }
     }
-    if !ra {
+
+    fn on_route(&self) -> bool {
+        self.route_miss <= ROUTE_SLACK_M
+    }
+
+    /// The targets that do not set the largest shortfall keep their Dreq.
+    fn keeps_the_rest(&self) -> bool {
+        self.shortfalls[1] <= SETTING_BAND
+    }
+}
+
+/// Which of PROBLEM.md's readings a comparison takes.
+#[derive(Clone, Copy, PartialEq)]
+enum Reading {
+    /// Inside the search: a plan that keeps the rest ranks first only
+    /// among largest shortfalls within [`SETTING_BAND`] of each other (a
+    /// plan on its way through may leave others short, and ranked by how
+    /// short the others fall the stages would follow the others'
+    /// shortfalls away from the basins that keep every distance).
+    Search,
+    /// The plans a search ends with: one that keeps the rest (or every
+    /// distance) ranks first however short either falls.
+    Final,
+}
+
+/// The one comparison of two candidates, `a` before `b`. In order:
+/// 1. ending on the route (return-to-route: the terminal condition is no
+///    distance to trade);
+/// 2. ([`Reading::Final`]) keeping every target that does not set the
+///    largest shortfall at its Dreq; off the route, the lesser miss;
+/// 3. the largest shortfall: none at or under `tol` (a fraction of the
+///    domain's radius); within [`SETTING_BAND`] of each other, keeping the
+///    rest first; then less by more than [`SHORTFALL_TIE`];
+/// 4. the path loss (by more than [`PATH_LOSS_TIE_M`] where both keep
+///    every distance).
+fn ranks_before(a: &Outcome, b: &Outcome, tol: f64, reading: Reading) -> bool {
+    let (a, b) = (Standing::of(a), Standing::of(b));
+    if a.on_route() != b.on_route() {
+        return a.on_route();
+    }
+    let (wa, wb) = (a.shortfalls[0], b.shortfalls[0]);
+    let (fa, fb) = (wa <= tol, wb <= tol);
+    if reading == Reading::Final {
+        let (ka, kb) = (fa || a.keeps_the_rest(), fb || b.keeps_the_rest());
+        if ka != kb {
+            return ka;
+        }
+    }
+    if !a.on_route() {
         return a.route_miss < b.route_miss;
     }
-    let (fa, fb) = (a.worst <= tol, b.worst <= tol);
     match (fa, fb) {
         (true, false) => true,
         (false, true) => false,
         (true, true) => a.path_loss < b.path_loss - PATH_LOSS_TIE_M,
         (false, false) => {
-            // Largest shortfalls within PROBLEM.md's tolerance of each other
-            // are one largest shortfall: then a plan whose other targets
-            // keep their Dreq ranks first (two ways round the same target
-            // may set the same shortfall to a millimetre, one keeping every
-            // other target, the other leaving several short). Where both
-            // leave others short, the path loss decides as PROBLEM.md asks
-            // (ranked by how short the others fall instead, the stages would
-            // follow the others' shortfalls away from the basins that keep
-            // every distance).
+            // Two ways round the same target may set the same shortfall to
+            // a millimetre, one keeping every other target, the other
+            // leaving several short.
             let (ka, kb) = (a.keeps_the_rest(), b.keeps_the_rest());
-            if ka != kb && (a.worst - b.worst).abs() <= SETTING_BAND {
+            if ka != kb && (wa - wb).abs() <= SETTING_BAND {
                 return ka;
             }
-            a.worst < b.worst - SHORTFALL_TIE
-                || (a.worst <= b.worst + SHORTFALL_TIE && a.path_loss < b.path_loss)
+            wa < wb - SHORTFALL_TIE || (wa <= wb + SHORTFALL_TIE && a.path_loss < b.path_loss)
         }
     }
 }
 
-/// The ranking of the plans a search ends with, PROBLEM.md's best effort:
-/// a plan whose targets that do not set its largest shortfall keep their
-/// Dreq ranks before one whose do not, however short either falls; then
-/// [`better`]. (Not inside the search: there a plan on its way through
-/// may leave others short.)
+/// Whether `a` ranks before `b` inside the search ([`Reading::Search`]):
+/// every ranking of candidates on their way through.
+pub(super) fn better(a: &Outcome, b: &Outcome, tol: f64) -> bool {
+    ranks_before(a, b, tol, Reading::Search)
+}
+
+/// Whether `a` ranks before `b` among the plans a search ends with
+/// ([`Reading::Final`]): PROBLEM.md's best effort, a plan whose targets
+/// that do not set its largest shortfall keep their Dreq first.
 pub(super) fn ranks_first(a: &Outcome, b: &Outcome, tol: f64) -> bool {
-    let kept = |o: &Outcome| o.worst <= tol || o.keeps_the_rest();
-    let on_route = |o: &Outcome| o.route_miss <= ROUTE_SLACK_M;
-    if on_route(a) == on_route(b) && kept(a) != kept(b) {
-        return kept(a);
-    }
-    better(a, b, tol)
+    ranks_before(a, b, tol, Reading::Final)
 }
 
 /// How many targets set `o` (a touch with a multiplier).
