@@ -1,29 +1,40 @@
-//! The order the search takes the targets in, derived from the situation
-//! alone: nearest first (by the clearance each starts at, in the domain's
-//! unit), ties by id. The search visits targets in its problem's order
-//! (escapes, seeds, screening, sums over touches), and in a crowd a
-//! difference in the last bit moves a search into another basin: planned in
-//! this order, the plan does not depend on the order the caller lists the
-//! targets in.
+//! The orders the search takes the targets in, derived from the targets
+//! alone, not from how the caller lists them. The search visits targets in
+//! its problem's order (escapes, seeds, screening, sums over touches), and
+//! in a crowd a difference in the last bit moves a search into another
+//! basin: planned in these orders, a plan does not depend on the listing.
+//! The first is by id (the targets' stable names: the same order every
+//! cycle, so a warm start meets each target where it left it); a cold plan
+//! still short is searched again nearest first ([`nearest_first`]), and the
+//! better of the two is the plan, so that its best effort does not rest on
+//! which target happened to be taken first.
 
 use crate::plan::{Plan, Problem};
 
-/// The indices of `problem`'s targets in canonical order: the k-th target
-/// searched is `problem.targets[order[k]]`.
+/// The indices of `problem`'s targets by id (ties by position and
+/// velocity): the k-th target searched is `problem.targets[order[k]]`.
 pub(super) fn order(problem: &Problem) -> Vec<usize> {
+    sorted(problem, |p, a, b| p.targets[a].id.cmp(&p.targets[b].id))
+}
+
+/// The indices of `problem`'s targets nearest first (by the clearance each
+/// starts at, in the domain's unit), ties as [`order`].
+pub(super) fn nearest_first(problem: &Problem) -> Vec<usize> {
+    sorted(problem, |p, a, b| p.start_clearance(a).total_cmp(&p.start_clearance(b)))
+}
+
+/// `problem`'s target indices sorted by `first`, then by id, position and
+/// velocity (a total order: two targets it cannot tell apart are the same).
+fn sorted(problem: &Problem, first: impl Fn(&Problem, usize, usize) -> std::cmp::Ordering) -> Vec<usize> {
     let mut order: Vec<usize> = (0..problem.targets.len()).collect();
-    let key = |j: usize| {
-        let t = &problem.targets[j];
-        (problem.start_clearance(j), t.id, t.pos.east, t.pos.north, t.vel.east, t.vel.north)
-    };
     order.sort_by(|&a, &b| {
-        let (ka, kb) = (key(a), key(b));
-        (ka.0.total_cmp(&kb.0))
-            .then(ka.1.cmp(&kb.1))
-            .then(ka.2.total_cmp(&kb.2))
-            .then(ka.3.total_cmp(&kb.3))
-            .then(ka.4.total_cmp(&kb.4))
-            .then(ka.5.total_cmp(&kb.5))
+        let (ta, tb) = (&problem.targets[a], &problem.targets[b]);
+        first(problem, a, b)
+            .then(ta.id.cmp(&tb.id))
+            .then(ta.pos.east.total_cmp(&tb.pos.east))
+            .then(ta.pos.north.total_cmp(&tb.pos.north))
+            .then(ta.vel.east.total_cmp(&tb.vel.east))
+            .then(ta.vel.north.total_cmp(&tb.vel.north))
     });
     order
 }
@@ -71,13 +82,15 @@ mod tests {
     }
 
     #[test]
-    fn the_order_is_nearest_first_and_the_same_for_any_listing() {
+    fn the_orders_are_by_id_and_nearest_first_for_any_listing() {
         let p = crossing(&[1, 2, 3]);
         let ids = |p: &Problem, o: &[usize]| o.iter().map(|&j| p.targets[j].id).collect::<Vec<_>>();
-        assert_eq!(ids(&p, &order(&p)), vec![2, 1, 3]);
         let mut q = p.clone();
         q.targets.reverse();
-        assert_eq!(ids(&q, &order(&q)), vec![2, 1, 3]);
+        for listed in [&p, &q] {
+            assert_eq!(ids(listed, &order(listed)), vec![1, 2, 3]);
+            assert_eq!(ids(listed, &nearest_first(listed)), vec![2, 1, 3]);
+        }
     }
 
     #[test]

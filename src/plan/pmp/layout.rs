@@ -57,6 +57,15 @@ impl Rides {
     pub fn last(&self) -> Option<&Ride> {
         self.iter().last()
     }
+    /// These with each ride's target moved to `to(target)`; None where a
+    /// target has no place.
+    pub fn retargeted(&self, to: impl Fn(usize) -> Option<usize>) -> Option<Rides> {
+        let mut r = *self;
+        for ride in r.list.iter_mut().flatten() {
+            ride.target = to(ride.target)?;
+        }
+        Some(r)
+    }
     /// These with `ride` after them; None when full, or without a leg
     /// between the last and `ride` (the pick-up part way needs one).
     pub fn then(&self, ride: Ride) -> Option<Rides> {

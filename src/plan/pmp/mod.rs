@@ -200,6 +200,10 @@ struct Warm {
     sched: Vec<manoeuvre::Arc<f64>>,
     /// Its start heading off the course, rad: the initial hold's.
     hold_heading: f64,
+    /// Its problem's target ids in its order: the boundary arcs' targets
+    /// are indices, and the next cycle's problem may list the targets
+    /// otherwise (the canonical order follows the ranges).
+    ids: Vec<u32>,
     /// Its search ran every phase (no deadline cut it short): where not,
     /// it does not stand alone next cycle but competes with a new search.
     complete: bool,
@@ -262,20 +266,40 @@ impl Planner for Pmp {
     /// search ranks (every distance kept first, then the least shortfall,
     /// then the least path loss). A plan cut short leaves its warm start
     /// marked so: the next cycle searches again and keeps the better.
-    /// The targets are searched in the canonical order (`canonical.rs`),
-    /// and the plan reported in the caller's.
+    /// The targets are searched by id (`canonical.rs`), and the plan
+    /// reported in the caller's order. A cold plan that keeps not every
+    /// distance is searched again with the targets nearest first, and the
+    /// better best effort ([`rank::plan_ranks_first`]) is the plan, its
+    /// warm start the one kept.
     fn plan_within(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
-        let order = canonical::order(problem);
-        if canonical::is_identity(&order) {
-            return self.plan_in_order(problem, deadline);
+        let cold = self.warm.is_none();
+        let plan = self.plan_listed(problem, &canonical::order(problem), deadline);
+        let again = canonical::nearest_first(problem);
+        if plan.feasible || !cold || deadline.passed() || again == canonical::order(problem) {
+            return plan;
         }
-        let searched = problem.permuted(&order);
-        let plan = self.plan_in_order(&searched, deadline);
-        canonical::in_problem_order(problem, &order, plan)
+        let first_warm = self.warm.take();
+        let other = self.plan_listed(problem, &again, deadline);
+        if rank::plan_ranks_first(&other, &plan, problem.safe_distance) {
+            return other;
+        }
+        self.warm = first_warm;
+        plan
     }
 }
 
 impl Pmp {
+    /// [`Self::plan_in_order`] of `problem` with its targets in `order`,
+    /// the plan reported in `problem`'s.
+    fn plan_listed(&mut self, problem: &Problem, order: &[usize], deadline: Deadline<'_>) -> Plan {
+        if canonical::is_identity(order) {
+            return self.plan_in_order(problem, deadline);
+        }
+        let searched = problem.permuted(order);
+        let plan = self.plan_in_order(&searched, deadline);
+        canonical::in_problem_order(problem, order, plan)
+    }
+
     /// [`Planner::plan_within`] of `problem` in its own order.
     fn plan_in_order(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
         match problem.rules.as_ref().filter(|r| r.any()) {
@@ -427,6 +451,7 @@ fn remembered(problem: &Problem, best: &Outcome, flight: &Flight, complete: bool
             time: problem.time,
             sched: sched.clone(),
             hold_heading: wrap_pi(problem.start.psi - problem.course),
+            ids: problem.targets.iter().map(|t| t.id).collect(),
             complete,
         }
     });

@@ -125,6 +125,42 @@ pub(super) fn ranks_first(a: &Outcome, b: &Outcome, tol: f64) -> bool {
     ranks_before(a, b, tol, Reading::Final)
 }
 
+/// Two plans' shortfalls below a target's Dreq within this of each other,
+/// as a fraction of Ds, are the same entry of the shortfall vector: the
+/// ranking tolerance (a metre of a 1 nm Ds), within the rows' rounding.
+const PLAN_SHORTFALL_TIE: f64 = RANKING_TOLERANCE;
+
+/// Whether plan `a` ranks before plan `b` (of one problem, Ds `ds`
+/// metres) by PROBLEM.md's best effort as their rows fly: first the plan
+/// whose targets that do not set its largest shortfall keep their Dreq;
+/// then the shortfall vectors (each target's shortfall below its Dreq,
+/// none at or under the tie, largest first) entry by entry, each entry
+/// tied within [`PLAN_SHORTFALL_TIE`] of Ds; then the path loss.
+pub(super) fn plan_ranks_first(a: &crate::plan::Plan, b: &crate::plan::Plan, ds: f64) -> bool {
+    let tie = PLAN_SHORTFALL_TIE * ds;
+    let vector = |p: &crate::plan::Plan| {
+        let mut v: Vec<f64> = p.passings.iter().map(|q| (-q.margin).max(0.0)).filter(|s| *s > tie).collect();
+        v.sort_by(|x, y| y.total_cmp(x));
+        v
+    };
+    let (va, vb) = (vector(a), vector(b));
+    // PROBLEM.md's best effort first: the targets that do not set the
+    // largest shortfall (short by more than the setting band less) keep
+    // their Dreq.
+    let keeps_the_rest = |v: &[f64]| v.iter().all(|s| *s >= v[0] - SETTING_BAND * ds);
+    let (ka, kb) = (keeps_the_rest(&va), keeps_the_rest(&vb));
+    if ka != kb {
+        return ka;
+    }
+    for k in 0..va.len().max(vb.len()) {
+        let (x, y) = (va.get(k).copied().unwrap_or(0.0), vb.get(k).copied().unwrap_or(0.0));
+        if (x - y).abs() > tie {
+            return x < y;
+        }
+    }
+    a.path_loss < b.path_loss
+}
+
 /// How many targets set `o` (a touch with a multiplier).
 pub(super) fn shaped_by(o: &Outcome) -> usize {
     o.multipliers.iter().map(|(t, _)| t.target).collect::<std::collections::BTreeSet<usize>>().len()

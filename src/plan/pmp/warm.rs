@@ -15,10 +15,10 @@ impl<'a> Search<'a> {
     fn warm_guess(&self, w: &Warm) -> (Layout, Vec<f64>) {
         // Fed unshifted, the guess is the same manoeuvre a cycle late, and
         // the replan must first win a cycle back.
-        let shifted =
-            manoeuvre::shifted(&w.layout, &w.z, &w.sched, self.problem.time - w.time, w.hold_heading);
+        let layout = self.in_this_order(w);
+        let shifted = manoeuvre::shifted(&layout, &w.z, &w.sched, self.problem.time - w.time, w.hold_heading);
         let picked_up = shifted.is_some();
-        let (layout, z) = shifted.unwrap_or_else(|| (w.layout, w.z.clone()));
+        let (layout, z) = shifted.unwrap_or_else(|| (layout, w.z.clone()));
         let steady = self.problem.start.r.abs() <= STEADY_RATE;
         match (layout.initial_hold, steady) {
             (true, false) => (Layout { initial_hold: false, ..layout }, z[1..].to_vec()),
@@ -31,6 +31,19 @@ impl<'a> Search<'a> {
                 (Layout { initial_hold: true, ..layout }, z2)
             }
             _ => (layout, z),
+        }
+    }
+
+    /// `w`'s layout with its boundary arcs' targets as this problem lists
+    /// them (by id); as it was where a target is gone.
+    fn in_this_order(&self, w: &Warm) -> Layout {
+        let place = |k: usize| {
+            let id = *w.ids.get(k)?;
+            self.problem.targets.iter().position(|t| t.id == id)
+        };
+        match w.layout.rides.retargeted(place) {
+            Some(rides) => Layout { rides, ..w.layout },
+            None => w.layout,
         }
     }
 
