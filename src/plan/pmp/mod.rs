@@ -181,6 +181,9 @@ pub struct Pmp {
     /// The lattice search whose paths seed a cold plan (it keeps its turn
     /// table between plans).
     lattice: Dp,
+    /// The last search's largest shortfall that a target beyond escape
+    /// sets by itself (its escape alone lacks as much), metres; 0 where none.
+    unavoidable_m: f64,
 }
 
 /// The previous cycle's solution.
@@ -211,7 +214,7 @@ struct Warm {
 
 impl Pmp {
     pub fn new(settings: Settings) -> Self {
-        Pmp { settings, warm: None, lattice: Dp::default() }
+        Pmp { settings, warm: None, lattice: Dp::default(), unavoidable_m: 0.0 }
     }
 }
 
@@ -275,7 +278,14 @@ impl Planner for Pmp {
         let cold = self.warm.is_none();
         let plan = self.plan_listed(problem, &canonical::order(problem), deadline);
         let again = canonical::nearest_first(problem);
-        if plan.feasible || !cold || deadline.passed() || again == canonical::order(problem) {
+        // A shortfall a target beyond escape sets by itself is no order's.
+        let unavoidable = self.unavoidable_m + rank::FEASIBILITY_TOLERANCE * problem.safe_distance;
+        if plan.feasible
+            || -plan.smallest_margin() <= unavoidable
+            || !cold
+            || deadline.passed()
+            || again == canonical::order(problem)
+        {
             return plan;
         }
         let first_warm = self.warm.take();
@@ -347,6 +357,7 @@ impl Pmp {
                 mirror_image = true;
             }
         }
+        self.unavoidable_m = search.escape_shortfall() * problem.domain.nominal_radius();
         let complete = !deadline.passed();
         let flight = search.row_flight(&best.layout, best.speed, &best.z);
         let (warm, planned_worst) = remembered(problem, &best, &flight, complete);
