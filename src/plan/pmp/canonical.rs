@@ -93,6 +93,26 @@ mod tests {
         }
     }
 
+    /// j = 34's shortfall is target 13's own (its escape alone lacks as
+    /// much): the cold plan is not searched a second time.
+    #[test]
+    fn a_shortfall_one_target_sets_by_itself_is_searched_once() {
+        let path = format!("{}/fixtures/scenarios/lisowski2024-j34.toml", env!("CARGO_MANIFEST_DIR"));
+        let s = crate::scenario::Scenario::load(std::path::Path::new(&path)).map_err(|e| e.to_string());
+        let p = Problem::from_scenario(&s.unwrap_or_else(|e| panic!("{e}")));
+        let mut pmp = Pmp::default();
+        let plan = pmp.plan(&p);
+        assert!(!plan.feasible);
+        let tol = crate::plan::pmp::rank::FEASIBILITY_TOLERANCE * p.safe_distance;
+        assert!(pmp.unavoidable_m > 10.0, "target 13's escape lacks {:.1} m", pmp.unavoidable_m);
+        assert!(
+            -plan.smallest_margin() <= pmp.unavoidable_m + tol,
+            "{:.1} m short, {:.1} m of it unavoidable",
+            -plan.smallest_margin(),
+            pmp.unavoidable_m
+        );
+    }
+
     #[test]
     fn a_plan_reports_its_passings_in_the_caller_s_order() {
         let p = crossing(&[1, 2, 3]);
