@@ -46,6 +46,7 @@ pub mod smooth;
 pub mod touch;
 pub mod turn;
 
+mod canonical;
 mod escape;
 mod numeric;
 mod polish;
@@ -180,6 +181,9 @@ pub struct Pmp {
     /// The lattice search whose paths seed a cold plan (it keeps its turn
     /// table between plans).
     lattice: Dp,
+    /// The last search's largest shortfall that a target beyond escape
+    /// sets by itself (its escape alone lacks as much), metres; 0 where none.
+    unavoidable_m: f64,
 }
 
 /// The previous cycle's solution.
@@ -199,6 +203,10 @@ struct Warm {
     sched: Vec<manoeuvre::Arc<f64>>,
     /// Its start heading off the course, rad: the initial hold's.
     hold_heading: f64,
+    /// Its problem's target ids in its order: the boundary arcs' targets
+    /// are indices, and the next cycle's problem may list the targets
+    /// otherwise (the canonical order follows the ranges).
+    ids: Vec<u32>,
     /// Its search ran every phase (no deadline cut it short): where not,
     /// it does not stand alone next cycle but competes with a new search.
     complete: bool,
@@ -206,7 +214,7 @@ struct Warm {
 
 impl Pmp {
     pub fn new(settings: Settings) -> Self {
-        Pmp { settings, warm: None, lattice: Dp::default() }
+        Pmp { settings, warm: None, lattice: Dp::default(), unavoidable_m: 0.0 }
     }
 }
 
@@ -261,7 +269,49 @@ impl Planner for Pmp {
     /// search ranks (every distance kept first, then the least shortfall,
     /// then the least path loss). A plan cut short leaves its warm start
     /// marked so: the next cycle searches again and keeps the better.
+    /// The targets are searched by id (`canonical.rs`), and the plan
+    /// reported in the caller's order. A cold plan that keeps not every
+    /// distance is searched again with the targets nearest first, and the
+    /// better best effort ([`rank::plan_ranks_first`]) is the plan, its
+    /// warm start the one kept.
     fn plan_within(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
+        let cold = self.warm.is_none();
+        let plan = self.plan_listed(problem, &canonical::order(problem), deadline);
+        let again = canonical::nearest_first(problem);
+        // A shortfall a target beyond escape sets by itself is no order's.
+        let unavoidable = self.unavoidable_m + rank::FEASIBILITY_TOLERANCE * problem.safe_distance;
+        if plan.feasible
+            || -plan.smallest_margin() <= unavoidable
+            || !cold
+            || deadline.passed()
+            || again == canonical::order(problem)
+        {
+            return plan;
+        }
+        let first_warm = self.warm.take();
+        let other = self.plan_listed(problem, &again, deadline);
+        if rank::plan_ranks_first(&other, &plan, problem.safe_distance) {
+            return other;
+        }
+        self.warm = first_warm;
+        plan
+    }
+}
+
+impl Pmp {
+    /// [`Self::plan_in_order`] of `problem` with its targets in `order`,
+    /// the plan reported in `problem`'s.
+    fn plan_listed(&mut self, problem: &Problem, order: &[usize], deadline: Deadline<'_>) -> Plan {
+        if canonical::is_identity(order) {
+            return self.plan_in_order(problem, deadline);
+        }
+        let searched = problem.permuted(order);
+        let plan = self.plan_in_order(&searched, deadline);
+        canonical::in_problem_order(problem, order, plan)
+    }
+
+    /// [`Planner::plan_within`] of `problem` in its own order.
+    fn plan_in_order(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
         match problem.rules.as_ref().filter(|r| r.any()) {
             Some(rules) => self.plan_by_the_rules(problem, rules, deadline),
             None => self.plan_searched(problem, deadline, None),
@@ -313,6 +363,7 @@ impl Pmp {
                 mirror_image = true;
             }
         }
+        self.unavoidable_m = search.escape_shortfall() * problem.domain.nominal_radius();
         let complete = !deadline.passed();
         let flight = search.row_flight(&best.layout, best.speed, &best.z);
         let (warm, planned_worst) = remembered(problem, &best, &flight, complete);
@@ -417,6 +468,7 @@ fn remembered(problem: &Problem, best: &Outcome, flight: &Flight, complete: bool
             time: problem.time,
             sched: sched.clone(),
             hold_heading: wrap_pi(problem.start.psi - problem.course),
+            ids: problem.targets.iter().map(|t| t.id).collect(),
             complete,
         }
     });
