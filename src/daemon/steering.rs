@@ -3,10 +3,15 @@
 //! arguments.
 //!
 //! The reference course psi0 is the configured one, or else remembered
-//! from the start of a manoeuvre: while no manoeuvre is in force it follows
-//! own heading (the watch steers), and when a plan that alters course is
-//! accepted it is frozen until that manoeuvre is over, so every later plan
-//! of the same manoeuvre returns to the same course.
+//! from the start of a manoeuvre: when a plan that alters course is
+//! accepted it is held, so every later plan of the same manoeuvre returns
+//! to the same course, until own ship is back on it ([`COURSE_HELD_DEG`],
+//! steady), not merely until the plan's tf: a plan's tf is its model's,
+//! whose rudder is there at once, and a short trim's tf is over before the
+//! steering gear has moved (the ship would keep whatever heading it then
+//! had). Back on it, the course stays held while own heading is within the
+//! tolerance of it; only a heading further off with no manoeuvre under way
+//! (the watch steers) is followed.
 //!
 //! So is each target's required distance: Dreq, or the distance the
 //! manoeuvre's plan could keep where it falls short, from the first plan of
@@ -22,7 +27,31 @@ use crate::plan::TerminalMode;
 use crate::plan::colregs::{Classifier, OwnShip, rules::Rules};
 use crate::plan::{Plan, Problem};
 use crate::state::World;
+use crate::units::wrap_pi;
 use std::collections::BTreeMap;
+
+/// Own ship is on the course held while her heading is within this of it,
+/// degrees: PROBLEM.md's return-to-course tolerance, the one a plan's tf is
+/// judged by. Further off with no manoeuvre under way, the watch steers.
+pub const COURSE_HELD_DEG: f64 = 1.0;
+/// Below this turn rate own ship is steady, deg/s (PROBLEM.md's terminal
+/// rate): back on the course held only once she no longer swings past it.
+pub const STEADY_RATE_DEG_S: f64 = 0.05;
+
+/// Whether `heading` is on `course` ([`COURSE_HELD_DEG`]), radians.
+fn on(heading: f64, course: f64) -> bool {
+    wrap_pi(heading - course).abs() <= COURSE_HELD_DEG.to_radians()
+}
+
+/// The course held after a manoeuvre: psi0 of every plan while `returning`
+/// (own ship not yet back on it) or while own heading is on it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Held {
+    course: f64,
+    /// A manoeuvre left the course and own ship is not yet back on it,
+    /// steady, with no plan's manoeuvre under way.
+    returning: bool,
+}
 
 /// A plan accepted at `t0` (its snapshot's time) with the course it
 /// returns to.
@@ -77,6 +106,9 @@ impl PlanSettings {
 pub struct Steering {
     settings: PlanSettings,
     last: Option<Accepted>,
+    /// The course held since the last manoeuvre (None: none held, psi0
+    /// follows own heading).
+    held: Option<Held>,
     /// The normalised clearance asked of each target (by id) for the rest
     /// of the manoeuvre in force.
     remembered: BTreeMap<u32, f64>,
@@ -88,7 +120,7 @@ pub struct Steering {
 impl Steering {
     pub fn new(settings: PlanSettings) -> Steering {
         let classifier = Classifier::new(settings.colregs.unwrap_or_default());
-        Steering { settings, last: None, remembered: BTreeMap::new(), classifier: classifier.into() }
+        Steering { settings, last: None, held: None, remembered: BTreeMap::new(), classifier: classifier.into() }
     }
 
     fn manoeuvring(&self, now: f64) -> bool {
@@ -100,10 +132,26 @@ impl Steering {
         if let Some(c) = self.settings.fixed_course {
             return c;
         }
-        match &self.last {
-            Some(a) if a.manoeuvring(now) => a.reference,
+        match self.held {
+            Some(h) if h.returning || self.manoeuvring(now) || on(heading, h.course) => h.course,
             _ => heading,
         }
+    }
+
+    /// The course held once `plan`, made at `t0` for `reference`, is in
+    /// force: any plan that alters course holds its reference; own ship
+    /// back on it (on it and steady at the plan's start, with the previous
+    /// plan's manoeuvre over) is no longer returning; a course she is not
+    /// on, with nothing left to return for, is let go.
+    fn held_after(&self, plan: &Plan, t0: f64, reference: f64) -> Option<Held> {
+        let under_way = self.manoeuvring(t0);
+        let start = plan.rows.first().map(|s| s.state);
+        let back = start.is_some_and(|x| on(x.psi, reference) && x.r.abs() < STEADY_RATE_DEG_S.to_radians());
+        let was_returning = self.held.is_some_and(|h| h.returning);
+        let returning = (was_returning || plan.is_manoeuvre()) && !(back && !under_way);
+        let kept = self.held.is_some_and(|h| start.is_some_and(|x| on(x.psi, h.course)));
+        (returning || under_way || kept || plan.is_manoeuvre())
+            .then_some(Held { course: reference, returning })
     }
 
     /// The problem for `world`: own ship at the origin, the planned targets
@@ -165,6 +213,7 @@ impl Steering {
         if !finite {
             return false;
         }
+        self.held = self.held_after(&plan, t0, reference);
         if !self.manoeuvring(t0) || !plan.is_manoeuvre() {
             self.remembered.clear();
         }
