@@ -139,16 +139,21 @@ impl Steering {
     }
 
     /// The course held once `plan`, made at `t0` for `reference`, is in
-    /// force: any plan that alters course holds its reference; own ship
-    /// back on it (on it and steady at the plan's start, with the previous
-    /// plan's manoeuvre over) is no longer returning; a course she is not
-    /// on, with nothing left to return for, is let go.
+    /// force. A plan with rudder holds its reference, and own ship is
+    /// returning to it when the plan leaves it (by more than
+    /// [`COURSE_HELD_DEG`]) or does not start back on it (on it and
+    /// steady); she stays returning until a plan starts back on it with
+    /// the previous plan's manoeuvre over. A course she is not on, with
+    /// nothing left to return for, is let go.
     fn held_after(&self, plan: &Plan, t0: f64, reference: f64) -> Option<Held> {
         let under_way = self.manoeuvring(t0);
         let start = plan.rows.first().map(|s| s.state);
-        let back = start.is_some_and(|x| on(x.psi, reference) && x.r.abs() < STEADY_RATE_DEG_S.to_radians());
+        let steady = STEADY_RATE_DEG_S.to_radians();
+        let back = start.is_some_and(|x| on(x.psi, reference) && x.r.abs() < steady);
+        let leaves = !on(crate::orders::alteration(plan, reference), 0.0);
         let was_returning = self.held.is_some_and(|h| h.returning);
-        let returning = (was_returning || plan.is_manoeuvre()) && !(back && !under_way);
+        let returning =
+            (plan.is_manoeuvre() && (leaves || !back)) || (was_returning && (under_way || !back));
         let kept = self.held.is_some_and(|h| start.is_some_and(|x| on(x.psi, h.course)));
         (returning || under_way || kept || plan.is_manoeuvre())
             .then_some(Held { course: reference, returning })
@@ -287,10 +292,80 @@ mod tests {
         assert!(s.accept(turn.clone(), 10.0, 0.3));
         // Mid-manoeuvre, heading has changed: psi0 stays.
         assert_eq!(s.reference(0.9, 20.0), 0.3);
-        // After its return time it follows the heading again.
-        assert_eq!(s.reference(0.9, 10.0 + turn.return_time + 1.0), 0.9);
+        // After its return time, off the course, psi0 stays until own ship
+        // is back on it; back, a heading far off is the watch's.
+        let tf = 10.0 + turn.return_time;
+        assert_eq!(s.reference(0.9, tf + 1.0), 0.3);
+        assert!(s.accept(finish(&p, Method::Pmp, 8.0, &[], Default::default()), tf + 1.0, 0.3));
+        assert_eq!(s.reference(0.9, tf + 2.0), 0.9);
         // A configured course always wins.
         assert_eq!(Steering::new(settings(Some(1.0))).reference(0.3, 0.0), 1.0);
+    }
+
+    /// A plan from own ship at heading `psi` turning at `r` (rad/s), held
+    /// to `course`: `rudder` for `seconds`.
+    fn trim(psi: f64, r: f64, course: f64, rudder: f64, seconds: f64) -> Plan {
+        let p = Problem { start: ShipState { pos: Vec2::ZERO, psi, r }, course, ..problem(course) };
+        finish(&p, Method::Pmp, 8.0, &[RudderArc { duration: seconds, rudder }], Default::default())
+    }
+
+    /// A manoeuvre's tf is its model's: the steering gear lags it, and the
+    /// plan after it may be a trim whose tf (half a second) is over before
+    /// the next cycle. Until own ship is back on the course she left
+    /// (within [`COURSE_HELD_DEG`], steady), that course stays psi0; back
+    /// on it, it stays psi0 while her heading is within the tolerance;
+    /// only further off with no manoeuvre under way does psi0 follow her
+    /// heading.
+    #[test]
+    fn the_course_left_stays_psi0_until_own_ship_is_back_on_it() {
+        let deg = |d: f64| d.to_radians();
+        let c = deg(130.0);
+        let mut s = Steering::new(settings(None));
+        let turn = trim(c, 0.0, c, 0.3, 60.0);
+        assert!(s.accept(turn.clone(), 0.0, c));
+        let after = turn.return_time + 1.0;
+        // Past the plan's tf, 3 deg off and swinging back: a trim of half a
+        // second is the plan, and psi0 stays.
+        assert_eq!(s.reference(c + deg(3.0), after), c);
+        let short = trim(c + deg(3.0), -deg(0.2), c, -0.05, 0.5);
+        assert!(short.is_manoeuvre() && short.return_time <= 1.0);
+        assert!(s.accept(short, after, c));
+        for k in 1..5 {
+            assert_eq!(s.reference(c + deg(3.0), after + k as f64), c, "{k} s after the trim");
+        }
+        // On the course (0.2 deg off) but still turning past it: returning.
+        assert!(s.accept(trim(c + deg(0.2), -deg(0.1), c, 0.02, 0.5), after + 1.0, c));
+        assert_eq!(s.reference(c - deg(1.5), after + 3.0), c);
+        // On it and steady, the previous trim over: back. psi0 stays the
+        // course while the heading is within the tolerance of it...
+        assert!(s.accept(trim(c + deg(0.1), 0.0, c, -0.01, 0.5), after + 2.0, c));
+        assert_eq!(s.reference(c + deg(0.9), after + 4.0), c);
+        // ... and a trim accepted back on it keeps it.
+        assert!(s.accept(trim(c - deg(0.4), deg(0.01), c, 0.01, 0.5), after + 3.0, c));
+        assert_eq!(s.reference(c - deg(0.8), after + 5.0), c);
+        // Steered 2 deg off with no manoeuvre under way: the watch steers.
+        assert_eq!(s.reference(c + deg(2.0), after + 6.0), c + deg(2.0));
+        let hold = finish(&problem(c + deg(2.0)), Method::Pmp, 8.0, &[], Default::default());
+        assert!(s.accept(hold, after + 6.0, c + deg(2.0)));
+        assert_eq!(s.reference(c + deg(0.5), after + 7.0), c + deg(0.5));
+    }
+
+    /// The course a manoeuvre leaves is held whatever its plan's tf, even
+    /// one no longer than a cycle: it is let go only for a heading off it
+    /// with own ship back and no manoeuvre under way.
+    #[test]
+    fn a_manoeuvre_shorter_than_a_cycle_holds_its_course() {
+        let deg = |d: f64| d.to_radians();
+        let c = deg(40.0);
+        let mut s = Steering::new(settings(None));
+        // Half a second of rudder from 0.5 deg off, turning at 0.3 deg/s.
+        let flick = trim(c + deg(0.5), deg(0.3), c, -0.1, 0.5);
+        assert!(s.accept(flick.clone(), 10.0, c));
+        assert!(10.0 + flick.return_time < 11.0);
+        // A second later she has swung 1.5 deg off: still returning.
+        assert_eq!(s.reference(c + deg(1.5), 11.0), c);
+        assert!(s.accept(trim(c + deg(1.5), deg(0.1), c, -0.2, 2.0), 11.0, c));
+        assert_eq!(s.reference(c + deg(1.2), 14.0), c);
     }
 
     /// Target 7 starts inside Ds (0.9 Ds) and the manoeuvre's first plan
