@@ -149,7 +149,8 @@ fn j18_with_the_tracker_errors() {
     run("lisowski2024-j18", 1500.0, &SEEDS, J18_BAR, false);
 }
 
-/// Every target starting outside Ds is kept there (within 5 m). No plan
+/// Every target starting outside Ds is kept there (within 5 m), and own
+/// ship is back on her course at the end. No plan
 /// keeps target 13 at its Dreq (it starts 0.985 nm off and closing): its
 /// bar is what the plan on the exact picture keeps, which has no room for
 /// a margin, and which the loop misses by up to 2 % of Ds (as
@@ -158,7 +159,7 @@ fn j18_with_the_tracker_errors() {
 /// tracker's errors over the ten-minute ride along its domain more.
 #[test]
 fn j34_with_the_tracker_errors() {
-    run("lisowski2024-j34", 3600.0, &SEEDS[..3], Bar { inside_m: 0.02 * 1852.0, on_course: false }, false);
+    run("lisowski2024-j34", 3600.0, &SEEDS[..3], Bar { inside_m: 0.02 * 1852.0, on_course: true }, false);
 }
 
 /// j = 2 and j = 18 on the same seeds with and without the margin, both
