@@ -25,6 +25,12 @@ use pontus::sim::tracker::TrackerNoise;
 /// metres: the bar for the loop under tracking errors.
 const TOLERANCE_M: f64 = 5.0;
 
+/// How far off her course own ship may end a loop, degrees: one step of
+/// the heading the daemon reads (HDT carries tenths of a degree), to which
+/// it holds the course a manoeuvre left. (The outcome's own
+/// `on_course`, PROBLEM.md's 1 deg, would pass a ship left 1.0 deg off.)
+const ON_COURSE_DEG: f64 = 0.1;
+
 /// The tracker's seeds each loop runs.
 const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 /// j = 2 and j = 18: every target within the bar, back on course.
@@ -44,21 +50,53 @@ fn config(robust: bool) -> Config {
 /// Each target's least achievable distance, metres: `min(Ds, d(0))`, or,
 /// where no plan keeps every distance (the plan on the exact picture,
 /// `offline`, is not feasible), the distance that plan passes it at if
-/// less.
-fn least(s: &Scenario, offline: &Plan, id: u32) -> f64 {
+/// less; and for a target in `reach` (one starting inside Ds, no plan
+/// keeping it), the farthest the steering gear lets own ship pass it.
+fn least(s: &Scenario, offline: &Plan, reach: &[(u32, f64)], id: u32) -> f64 {
     let tg = s.targets.iter().find(|t| t.id == id).expect("a scenario target");
     let dreq = s.safe_distance.min(tg.pos.norm());
+    if let Some((_, r)) = reach.iter().find(|(k, _)| *k == id) {
+        return dreq.min(*r);
+    }
     let planned = offline.passings.iter().find(|p| p.target_id == id).map_or(dreq, |p| p.min_distance);
     if offline.feasible { dreq } else { dreq.min(planned) }
+}
+
+/// The seconds after a target's closest approach on the offline plan that
+/// the farthest passing through the gear is sought over: past the turn
+/// away and the ease back, which are all the gear's lag can change.
+const REACH_AFTER_S: f64 = 50.0;
+
+/// Where no plan keeps every distance, the farthest own ship can pass each
+/// target starting inside Ds through the simulator's steering gear, her
+/// first order at the loop's (the daemon's first cycle, a tick late), by
+/// the gear-limited direct optimiser of `loop_support::gear`; metres.
+fn reach_through_the_gear(s: &Scenario, offline: &Plan) -> Vec<(u32, f64)> {
+    if offline.feasible {
+        return Vec::new();
+    }
+    let p = pontus::plan::Problem::from_scenario(s);
+    let rate = SimOptions::default().rudder_rate_limit;
+    let first_order = Config::default_config().unwrap().cycle_s + pontus::sim::record::TICK_S;
+    let inside = s.targets.iter().filter(|t| t.pos.norm() < s.safe_distance);
+    inside
+        .filter_map(|t| {
+            let passing = offline.passings.iter().find(|q| q.target_id == t.id)?;
+            let horizon = passing.at + REACH_AFTER_S;
+            let pieces = (horizon / closed::gear::PIECE_S).ceil() as usize;
+            let starts = [closed::gear::orders_of(offline, pieces), vec![0.0; pieces]];
+            Some((t.id, closed::gear::farthest_passing(&p, t.id, rate, first_order, horizon, &starts)))
+        })
+        .collect()
 }
 
 /// The largest shortfall below a least achievable distance over the run
 /// and its straight continuation, metres (positive: inside it), of the
 /// targets that start outside Ds and of those that start inside it.
-fn shortfalls(s: &Scenario, offline: &Plan, o: &Outcome) -> (f64, f64) {
+fn shortfalls(s: &Scenario, offline: &Plan, reach: &[(u32, f64)], o: &Outcome) -> (f64, f64) {
     let mut worst = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     for p in &o.passings {
-        let short = least(s, offline, p.target_id) - p.closest();
+        let short = least(s, offline, reach, p.target_id) - p.closest();
         let tg = s.targets.iter().find(|t| t.id == p.target_id).expect("a scenario target");
         if tg.pos.norm() >= s.safe_distance {
             worst.0 = worst.0.max(short);
@@ -76,7 +114,7 @@ fn lockstep(s: &Scenario, sim: SimOptions, duration: f64, robust: bool) -> LoopO
 /// What a situation's loops must reach: how far inside its least
 /// achievable distance a target starting inside Ds may be passed (one
 /// starting outside, [`TOLERANCE_M`]), and whether own ship must be back
-/// on course at the end.
+/// on course at the end (within [`ON_COURSE_DEG`]).
 struct Bar {
     inside_m: f64,
     on_course: bool,
@@ -90,9 +128,13 @@ fn run(name: &str, duration: f64, seeds: &[u64], bar: Bar, compare: bool) {
     let _one = closed::one_at_a_time();
     let s = closed::scenario(name);
     let offline = closed::offline_plan(&s);
+    let reach = reach_through_the_gear(&s, &offline);
+    for (id, r) in &reach {
+        eprintln!("{name} target {id}: the gear lets own ship pass it at {r:.1} m at most");
+    }
     let exact = lockstep(&s, SimOptions::default(), duration, true);
     let o = Outcome::of(&exact.sim);
-    let (out_m, in_m) = shortfalls(&s, &offline, &o);
+    let (out_m, in_m) = shortfalls(&s, &offline, &reach, &o);
     eprintln!(
         "{name} exact picture, robust: shortfall {out_m:.1} m (targets starting inside Ds: {in_m:.1} m), path loss {:.0} m (offline plan {:.0} m)",
         o.path_loss, offline.path_loss
@@ -101,7 +143,7 @@ fn run(name: &str, duration: f64, seeds: &[u64], bar: Bar, compare: bool) {
     for &seed in seeds {
         let out = lockstep(&s, noisy(seed), duration, true);
         let o = Outcome::of(&out.sim);
-        let (short, inside) = shortfalls(&s, &offline, &o);
+        let (short, inside) = shortfalls(&s, &offline, &reach, &o);
         let off = o.final_heading_error.to_degrees();
         eprintln!(
             "{name} tracker seed {seed}: robust shortfall {short:.1} m (inside Ds {inside:.1} m), path loss {:.0} m, {off:+.2} deg off course at the end",
@@ -109,7 +151,7 @@ fn run(name: &str, duration: f64, seeds: &[u64], bar: Bar, compare: bool) {
         );
         if compare {
             let none = Outcome::of(&lockstep(&s, noisy(seed), duration, false).sim);
-            let (short_none, inside_none) = shortfalls(&s, &offline, &none);
+            let (short_none, inside_none) = shortfalls(&s, &offline, &reach, &none);
             eprintln!(
                 "{name} tracker seed {seed}, no margin: shortfall {short_none:.1} m (inside Ds {inside_none:.1} m), path loss {:.0} m, {:+.2} deg",
                 none.path_loss,
@@ -122,7 +164,7 @@ fn run(name: &str, duration: f64, seeds: &[u64], bar: Bar, compare: bool) {
         if inside > bar.inside_m {
             bad.push(format!("seed {seed}: {inside:.1} m inside the least achievable distance"));
         }
-        if bar.on_course && !o.on_course() {
+        if bar.on_course && off.abs() > ON_COURSE_DEG {
             bad.push(format!("seed {seed}: {off:.2} deg off course at the end"));
         }
         assert_eq!(out.daemon.refused_plans, 0, "{:?}", out.daemon);
@@ -149,17 +191,52 @@ fn j18_with_the_tracker_errors() {
     run("lisowski2024-j18", 1500.0, &SEEDS, J18_BAR, false);
 }
 
+/// How far inside the farthest the steering gear allows a target starting
+/// inside Ds of j = 34 may be passed, metres: the daemon steers by heading,
+/// and the autopilot's law (natural frequency 0.1 rad/s) eases the rudder
+/// off before the gear's best turn would: 12 m on the exact picture, up to
+/// 17 m under the tracker's errors. (The bar is 5 m; the planner
+/// models neither the gear nor the autopilot.)
+const J34_INSIDE_M: f64 = 20.0;
+
 /// Every target starting outside Ds is kept there (within 5 m), and own
-/// ship is back on her course at the end. No plan
-/// keeps target 13 at its Dreq (it starts 0.985 nm off and closing): its
-/// bar is what the plan on the exact picture keeps, which has no room for
-/// a margin, and which the loop misses by up to 2 % of Ds (as
-/// tests/closed_loop_lockstep.rs allows the exact loop): the 2.5 deg/s
-/// gear's first turn alone costs about 24 m on the exact picture, the
-/// tracker's errors over the ten-minute ride along its domain more.
+/// ship is back on her course at the end. No plan keeps target 13 at its
+/// Dreq (it starts 0.985 nm off and closing): the plan on the exact
+/// picture passes it at 1808 m with an instant rudder, and the 2.5 deg/s
+/// gear lets own ship pass it at 1794 m at most; it is judged against
+/// that, within [`J34_INSIDE_M`].
 #[test]
 fn j34_with_the_tracker_errors() {
-    run("lisowski2024-j34", 3600.0, &SEEDS[..3], Bar { inside_m: 0.02 * 1852.0, on_course: true }, false);
+    run("lisowski2024-j34", 3600.0, &SEEDS[..3], Bar { inside_m: J34_INSIDE_M, on_course: true }, false);
+}
+
+/// The gear-limited optimiser the j = 34 bar comes from, checked against
+/// the maximum principle: with an instant rudder from t = 0 it finds no
+/// farther passing of target 13 than the plan on the exact picture, and
+/// none nearer (within 0.5 m); through the 2.5 deg/s gear, with the first
+/// order at the loop's 1.1 s, own ship passes it more than 10 m nearer.
+#[test]
+fn the_gear_limited_escape_agrees_with_the_plan_with_an_instant_rudder() {
+    let s = closed::scenario("lisowski2024-j34");
+    let offline = closed::offline_plan(&s);
+    let p = pontus::plan::Problem::from_scenario(&s);
+    let planned = offline.passings.iter().find(|q| q.target_id == 13).expect("target 13");
+    let horizon = planned.at + REACH_AFTER_S;
+    let pieces = (horizon / closed::gear::PIECE_S).ceil() as usize;
+    let starts = [closed::gear::orders_of(&offline, pieces)];
+    let instant = closed::gear::farthest_passing(&p, 13, f64::INFINITY, 0.0, horizon, &starts);
+    assert!(
+        (instant - planned.min_distance).abs() < 0.5,
+        "instant rudder {instant:.2} m, the plan {:.2} m",
+        planned.min_distance
+    );
+    let reach = reach_through_the_gear(&s, &offline);
+    let geared = reach.iter().find(|(id, _)| *id == 13).map(|(_, r)| *r).expect("target 13 starts inside Ds");
+    eprintln!(
+        "target 13: plan {:.2} m, instant rudder {instant:.2} m, the gear {geared:.2} m",
+        planned.min_distance
+    );
+    assert!(geared < planned.min_distance - 10.0 && geared > 0.95 * s.safe_distance, "{geared:.2} m");
 }
 
 /// j = 2 and j = 18 on the same seeds with and without the margin, both

@@ -120,7 +120,13 @@ pub struct Steering {
 impl Steering {
     pub fn new(settings: PlanSettings) -> Steering {
         let classifier = Classifier::new(settings.colregs.unwrap_or_default());
-        Steering { settings, last: None, held: None, remembered: BTreeMap::new(), classifier: classifier.into() }
+        Steering {
+            settings,
+            last: None,
+            held: None,
+            remembered: BTreeMap::new(),
+            classifier: classifier.into(),
+        }
     }
 
     fn manoeuvring(&self, now: f64) -> bool {
@@ -152,8 +158,7 @@ impl Steering {
         let back = start.is_some_and(|x| on(x.psi, reference) && x.r.abs() < steady);
         let leaves = !on(crate::orders::alteration(plan, reference), 0.0);
         let was_returning = self.held.is_some_and(|h| h.returning);
-        let returning =
-            (plan.is_manoeuvre() && (leaves || !back)) || (was_returning && (under_way || !back));
+        let returning = (plan.is_manoeuvre() && (leaves || !back)) || (was_returning && (under_way || !back));
         let kept = self.held.is_some_and(|h| start.is_some_and(|x| on(x.psi, h.course)));
         (returning || under_way || kept || plan.is_manoeuvre())
             .then_some(Held { course: reference, returning })

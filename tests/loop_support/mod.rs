@@ -4,6 +4,8 @@
 
 #![allow(dead_code)]
 
+pub mod gear;
+
 use pontus::config::Config;
 use pontus::geo::Vec2;
 use pontus::model::{Target, closest_on_ray, closest_on_segment};
