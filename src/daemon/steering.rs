@@ -3,10 +3,15 @@
 //! arguments.
 //!
 //! The reference course psi0 is the configured one, or else remembered
-//! from the start of a manoeuvre: while no manoeuvre is in force it follows
-//! own heading (the watch steers), and when a plan that alters course is
-//! accepted it is frozen until that manoeuvre is over, so every later plan
-//! of the same manoeuvre returns to the same course.
+//! from the start of a manoeuvre: when a plan that alters course is
+//! accepted it is held, so every later plan of the same manoeuvre returns
+//! to the same course, until own ship is back on it ([`COURSE_HELD_DEG`],
+//! steady), not merely until the plan's tf: a plan's tf is its model's,
+//! whose rudder is there at once, and a short trim's tf is over before the
+//! steering gear has moved (the ship would keep whatever heading it then
+//! had). Back on it, the course stays held while own heading is within the
+//! tolerance of it; only a heading further off with no manoeuvre under way
+//! (the watch steers) is followed.
 //!
 //! So is each target's required distance: Dreq, or the distance the
 //! manoeuvre's plan could keep where it falls short, from the first plan of
@@ -22,7 +27,31 @@ use crate::plan::TerminalMode;
 use crate::plan::colregs::{Classifier, OwnShip, rules::Rules};
 use crate::plan::{Plan, Problem};
 use crate::state::World;
+use crate::units::wrap_pi;
 use std::collections::BTreeMap;
+
+/// Own ship is on the course held while her heading is within this of it,
+/// degrees: PROBLEM.md's return-to-course tolerance, the one a plan's tf is
+/// judged by. Further off with no manoeuvre under way, the watch steers.
+pub const COURSE_HELD_DEG: f64 = 1.0;
+/// Below this turn rate own ship is steady, deg/s (PROBLEM.md's terminal
+/// rate): back on the course held only once she no longer swings past it.
+pub const STEADY_RATE_DEG_S: f64 = 0.05;
+
+/// Whether `heading` is on `course` ([`COURSE_HELD_DEG`]), radians.
+fn on(heading: f64, course: f64) -> bool {
+    wrap_pi(heading - course).abs() <= COURSE_HELD_DEG.to_radians()
+}
+
+/// The course held after a manoeuvre: psi0 of every plan while `returning`
+/// (own ship not yet back on it) or while own heading is on it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Held {
+    course: f64,
+    /// A manoeuvre left the course and own ship is not yet back on it,
+    /// steady, with no plan's manoeuvre under way.
+    returning: bool,
+}
 
 /// A plan accepted at `t0` (its snapshot's time) with the course it
 /// returns to.
@@ -77,6 +106,9 @@ impl PlanSettings {
 pub struct Steering {
     settings: PlanSettings,
     last: Option<Accepted>,
+    /// The course held since the last manoeuvre (None: none held, psi0
+    /// follows own heading).
+    held: Option<Held>,
     /// The normalised clearance asked of each target (by id) for the rest
     /// of the manoeuvre in force.
     remembered: BTreeMap<u32, f64>,
@@ -88,7 +120,13 @@ pub struct Steering {
 impl Steering {
     pub fn new(settings: PlanSettings) -> Steering {
         let classifier = Classifier::new(settings.colregs.unwrap_or_default());
-        Steering { settings, last: None, remembered: BTreeMap::new(), classifier: classifier.into() }
+        Steering {
+            settings,
+            last: None,
+            held: None,
+            remembered: BTreeMap::new(),
+            classifier: classifier.into(),
+        }
     }
 
     fn manoeuvring(&self, now: f64) -> bool {
@@ -100,10 +138,30 @@ impl Steering {
         if let Some(c) = self.settings.fixed_course {
             return c;
         }
-        match &self.last {
-            Some(a) if a.manoeuvring(now) => a.reference,
+        match self.held {
+            Some(h) if h.returning || self.manoeuvring(now) || on(heading, h.course) => h.course,
             _ => heading,
         }
+    }
+
+    /// The course held once `plan`, made at `t0` for `reference`, is in
+    /// force. A plan with rudder holds its reference, and own ship is
+    /// returning to it when the plan leaves it (by more than
+    /// [`COURSE_HELD_DEG`]) or does not start back on it (on it and
+    /// steady); she stays returning until a plan starts back on it with
+    /// the previous plan's manoeuvre over. A course she is not on, with
+    /// nothing left to return for, is let go.
+    fn held_after(&self, plan: &Plan, t0: f64, reference: f64) -> Option<Held> {
+        let under_way = self.manoeuvring(t0);
+        let start = plan.rows.first().map(|s| s.state);
+        let steady = STEADY_RATE_DEG_S.to_radians();
+        let back = start.is_some_and(|x| on(x.psi, reference) && x.r.abs() < steady);
+        let leaves = !on(crate::orders::alteration(plan, reference), 0.0);
+        let was_returning = self.held.is_some_and(|h| h.returning);
+        let returning = (plan.is_manoeuvre() && (leaves || !back)) || (was_returning && (under_way || !back));
+        let kept = self.held.is_some_and(|h| start.is_some_and(|x| on(x.psi, h.course)));
+        (returning || under_way || kept || plan.is_manoeuvre())
+            .then_some(Held { course: reference, returning })
     }
 
     /// The problem for `world`: own ship at the origin, the planned targets
@@ -165,6 +223,7 @@ impl Steering {
         if !finite {
             return false;
         }
+        self.held = self.held_after(&plan, t0, reference);
         if !self.manoeuvring(t0) || !plan.is_manoeuvre() {
             self.remembered.clear();
         }
@@ -238,10 +297,80 @@ mod tests {
         assert!(s.accept(turn.clone(), 10.0, 0.3));
         // Mid-manoeuvre, heading has changed: psi0 stays.
         assert_eq!(s.reference(0.9, 20.0), 0.3);
-        // After its return time it follows the heading again.
-        assert_eq!(s.reference(0.9, 10.0 + turn.return_time + 1.0), 0.9);
+        // After its return time, off the course, psi0 stays until own ship
+        // is back on it; back, a heading far off is the watch's.
+        let tf = 10.0 + turn.return_time;
+        assert_eq!(s.reference(0.9, tf + 1.0), 0.3);
+        assert!(s.accept(finish(&p, Method::Pmp, 8.0, &[], Default::default()), tf + 1.0, 0.3));
+        assert_eq!(s.reference(0.9, tf + 2.0), 0.9);
         // A configured course always wins.
         assert_eq!(Steering::new(settings(Some(1.0))).reference(0.3, 0.0), 1.0);
+    }
+
+    /// A plan from own ship at heading `psi` turning at `r` (rad/s), held
+    /// to `course`: `rudder` for `seconds`.
+    fn trim(psi: f64, r: f64, course: f64, rudder: f64, seconds: f64) -> Plan {
+        let p = Problem { start: ShipState { pos: Vec2::ZERO, psi, r }, course, ..problem(course) };
+        finish(&p, Method::Pmp, 8.0, &[RudderArc { duration: seconds, rudder }], Default::default())
+    }
+
+    /// A manoeuvre's tf is its model's: the steering gear lags it, and the
+    /// plan after it may be a trim whose tf (half a second) is over before
+    /// the next cycle. Until own ship is back on the course she left
+    /// (within [`COURSE_HELD_DEG`], steady), that course stays psi0; back
+    /// on it, it stays psi0 while her heading is within the tolerance;
+    /// only further off with no manoeuvre under way does psi0 follow her
+    /// heading.
+    #[test]
+    fn the_course_left_stays_psi0_until_own_ship_is_back_on_it() {
+        let deg = |d: f64| d.to_radians();
+        let c = deg(130.0);
+        let mut s = Steering::new(settings(None));
+        let turn = trim(c, 0.0, c, 0.3, 60.0);
+        assert!(s.accept(turn.clone(), 0.0, c));
+        let after = turn.return_time + 1.0;
+        // Past the plan's tf, 3 deg off and swinging back: a trim of half a
+        // second is the plan, and psi0 stays.
+        assert_eq!(s.reference(c + deg(3.0), after), c);
+        let short = trim(c + deg(3.0), -deg(0.2), c, -0.05, 0.5);
+        assert!(short.is_manoeuvre() && short.return_time <= 1.0);
+        assert!(s.accept(short, after, c));
+        for k in 1..5 {
+            assert_eq!(s.reference(c + deg(3.0), after + k as f64), c, "{k} s after the trim");
+        }
+        // On the course (0.2 deg off) but still turning past it: returning.
+        assert!(s.accept(trim(c + deg(0.2), -deg(0.1), c, 0.02, 0.5), after + 1.0, c));
+        assert_eq!(s.reference(c - deg(1.5), after + 3.0), c);
+        // On it and steady, the previous trim over: back. psi0 stays the
+        // course while the heading is within the tolerance of it...
+        assert!(s.accept(trim(c + deg(0.1), 0.0, c, -0.01, 0.5), after + 2.0, c));
+        assert_eq!(s.reference(c + deg(0.9), after + 4.0), c);
+        // ... and a trim accepted back on it keeps it.
+        assert!(s.accept(trim(c - deg(0.4), deg(0.01), c, 0.01, 0.5), after + 3.0, c));
+        assert_eq!(s.reference(c - deg(0.8), after + 5.0), c);
+        // Steered 2 deg off with no manoeuvre under way: the watch steers.
+        assert_eq!(s.reference(c + deg(2.0), after + 6.0), c + deg(2.0));
+        let hold = finish(&problem(c + deg(2.0)), Method::Pmp, 8.0, &[], Default::default());
+        assert!(s.accept(hold, after + 6.0, c + deg(2.0)));
+        assert_eq!(s.reference(c + deg(0.5), after + 7.0), c + deg(0.5));
+    }
+
+    /// The course a manoeuvre leaves is held whatever its plan's tf, even
+    /// one no longer than a cycle: it is let go only for a heading off it
+    /// with own ship back and no manoeuvre under way.
+    #[test]
+    fn a_manoeuvre_shorter_than_a_cycle_holds_its_course() {
+        let deg = |d: f64| d.to_radians();
+        let c = deg(40.0);
+        let mut s = Steering::new(settings(None));
+        // Half a second of rudder from 0.5 deg off, turning at 0.3 deg/s.
+        let flick = trim(c + deg(0.5), deg(0.3), c, -0.1, 0.5);
+        assert!(s.accept(flick.clone(), 10.0, c));
+        assert!(10.0 + flick.return_time < 11.0);
+        // A second later she has swung 1.5 deg off: still returning.
+        assert_eq!(s.reference(c + deg(1.5), 11.0), c);
+        assert!(s.accept(trim(c + deg(1.5), deg(0.1), c, -0.2, 2.0), 11.0, c));
+        assert_eq!(s.reference(c + deg(1.2), 14.0), c);
     }
 
     /// Target 7 starts inside Ds (0.9 Ds) and the manoeuvre's first plan
