@@ -39,7 +39,7 @@ pub fn hold_breaks_dreq(problem: &Problem, until: f64) -> bool {
     first_within_dreq(problem, until).is_some()
 }
 
-/// The first time, on [`HOLD_STEP_S`]'s steps up to `until`, that holding
+/// The first time, on `HOLD_STEP_S`'s steps up to `until`, that holding
 /// the course at V0 from t = 0 brings some target within its Dreq (less
 /// [`HOLD_TOLERANCE`]); None where it brings none by then.
 pub fn first_within_dreq(problem: &Problem, until: f64) -> Option<f64> {

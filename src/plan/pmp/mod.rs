@@ -272,7 +272,7 @@ impl Planner for Pmp {
     /// The targets are searched by id (`canonical.rs`), and the plan
     /// reported in the caller's order. A cold plan that keeps not every
     /// distance is searched again with the targets nearest first, and the
-    /// better best effort ([`rank::plan_ranks_first`]) is the plan, its
+    /// better best effort (`rank::plan_ranks_first`) is the plan, its
     /// warm start the one kept.
     fn plan_within(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
         let cold = self.warm.is_none();
