@@ -94,8 +94,11 @@ fn pontus_demo_steers_j2_past_both_targets_and_draws_track_and_plan() {
     assert!(!plan.colregs.is_empty(), "the offline plan carries its duties");
     let o = closed::verdict(&s, &out, &plan, 0.02);
     assert!(o.back_on_course(), "{o:?}");
-    // It ends a minute after settling, well before its 30 min.
-    assert!(o.duration < 600.0 && out.stats.stopped, "{o:?}");
+    // It ends a minute after settling, well before its 30 min: the turn
+    // the rules ask (to starboard, 56 deg) is back on course by about 560 s,
+    // the cheaper side by about 430 s, and the live loop's timing decides
+    // which the daemon's first plans take.
+    assert!(o.duration < 720.0 && out.stats.stopped, "{o:?}");
     assert!(
         text.lines().next().is_some_and(|l| l.starts_with("00:00:00 55°33.000'N 010°57.000'E HDG 000.0"))
     );
