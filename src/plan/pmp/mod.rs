@@ -276,16 +276,15 @@ impl Planner for Pmp {
     /// warm start the one kept.
     fn plan_within(&mut self, problem: &Problem, deadline: Deadline<'_>) -> Plan {
         let cold = self.warm.is_none();
-        let plan = self.plan_listed(problem, &canonical::order(problem), deadline);
-        let again = canonical::nearest_first(problem);
+        let by_id = canonical::order(problem);
+        let plan = self.plan_listed(problem, &by_id, deadline);
         // A shortfall a target beyond escape sets by itself is no order's.
         let unavoidable = self.unavoidable_m + rank::FEASIBILITY_TOLERANCE * problem.safe_distance;
-        if plan.feasible
-            || -plan.smallest_margin() <= unavoidable
-            || !cold
-            || deadline.passed()
-            || again == canonical::order(problem)
-        {
+        if plan.feasible || -plan.smallest_margin() <= unavoidable || !cold || deadline.passed() {
+            return plan;
+        }
+        let again = canonical::nearest_first(problem);
+        if again == by_id {
             return plan;
         }
         let first_warm = self.warm.take();
