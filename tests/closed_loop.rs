@@ -108,9 +108,14 @@ fn pontus_demo_steers_j2_past_both_targets_and_draws_track_and_plan() {
     // The summary's closest approach is the world's, and at Ds (the
     // verdict's 2 %): on a busy machine the live loop's timing moves it by
     // a few metres either side of 1.00 nm.
-    let closest = text
-        .lines()
-        .find_map(|l| l.strip_prefix("target   1: closest ")?.split(" nm").next()?.parse::<f64>().ok());
+    // A target not yet passed when the run ends is summarised with its
+    // closest so far and the closest still ahead; the verdict's is the least.
+    let closest = text.lines().find_map(|l| {
+        let rest = l.strip_prefix("target   1: closest ")?;
+        let so_far = rest.split(" nm").next()?.parse::<f64>().ok()?;
+        let ahead = rest.split(", ").nth(1).and_then(|a| a.split(" nm").next()?.parse::<f64>().ok());
+        Some(ahead.map_or(so_far, |a| a.min(so_far)))
+    });
     let Some(closest) = closest else { panic!("no closest approach of target 1 in {text}") };
     assert!((closest - o.passings[0].closest() / 1852.0).abs() < 6e-4, "{closest} nm against {o:?}");
     assert!(closest >= 0.98, "{closest} nm");
