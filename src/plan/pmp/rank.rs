@@ -165,3 +165,67 @@ pub(super) fn plan_ranks_first(a: &crate::plan::Plan, b: &crate::plan::Plan, ds:
 pub(super) fn shaped_by(o: &Outcome) -> usize {
     o.multipliers.iter().map(|(t, _)| t.target).collect::<std::collections::BTreeSet<usize>>().len()
 }
+
+/// Shortfalls of two plans held to the rules, both short of a distance,
+/// within this of each other are one shortfall and the duties decide,
+/// metres: a tenth of PROBLEM.md's 0.5 % tolerance of a 1 nm Ds, rounding
+/// of the solves.
+const RULES_SHORTFALL_TIE_M: f64 = 1.0;
+
+/// A plan's heading this far to the other side of its course than the
+/// side held ([`SideHeld`]) reverses it, radians: 2 deg, above a return
+/// turn's overshoot of the course and the heading's settling wander, below
+/// any turn another vessel would read as an alteration.
+pub(super) const SIDE_REVERSED: f64 = 2.0 * std::f64::consts::PI / 180.0;
+
+/// The side of the course own ship has taken for her duties and holds
+/// (the plan in force's), as the ranking of plans held to the rules reads
+/// it: the hysteresis of the side, cycle to cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct SideHeld {
+    /// The course the side is of, radians (the problem's reference).
+    pub(super) course: f64,
+    /// +1 starboard, -1 port.
+    pub(super) sign: f64,
+}
+
+impl SideHeld {
+    /// Whether `plan` heads more than [`SIDE_REVERSED`] to the other side
+    /// of the course.
+    pub(super) fn reversed_by(&self, plan: &crate::plan::Plan) -> bool {
+        let off = |psi: f64| self.sign * crate::units::wrap_pi(psi - self.course);
+        plan.rows.iter().any(|s| off(s.state.psi) < -SIDE_REVERSED)
+    }
+}
+
+/// Whether plan `a` ranks before `b`, both held to the COLREGs duties: the
+/// one owner of that order. Ds first, never traded for a rule: every
+/// distance kept first (or, both short, the smaller shortfall beyond
+/// [`RULES_SHORTFALL_TIE_M`]); then, where own ship holds a side, the plan
+/// that does not reverse it; then the fewer and less severe breaches of
+/// the duties; then the less path loss.
+pub(super) fn ranks_first_by_the_rules(
+    a: &crate::plan::Plan,
+    b: &crate::plan::Plan,
+    held: Option<SideHeld>,
+) -> bool {
+    if a.feasible != b.feasible {
+        return a.feasible;
+    }
+    let (ma, mb) = (a.smallest_margin(), b.smallest_margin());
+    if !a.feasible && (ma - mb).abs() > RULES_SHORTFALL_TIE_M {
+        return ma > mb;
+    }
+    if let Some(h) = held {
+        let (ra, rb) = (h.reversed_by(a), h.reversed_by(b));
+        if ra != rb {
+            return rb;
+        }
+    }
+    let (wa, wb) =
+        (crate::plan::colregs::judge::weight(&a.colregs), crate::plan::colregs::judge::weight(&b.colregs));
+    if wa != wb {
+        return (wa.1, wa.0) < (wb.1, wb.0);
+    }
+    a.path_loss < b.path_loss
+}

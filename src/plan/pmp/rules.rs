@@ -10,8 +10,15 @@
 //! ([`Limits::tried`]): the stand-on vessel acting at once, the side
 //! alone, then no bound at all. The plan is
 //! the one that keeps every distance (or, where none does, falls least
-//! short), then breaks the fewest and least severe duties, then loses the
-//! least path ([`ranks_before`]).
+//! short), then holds the side own ship has taken, then breaks the fewest
+//! and least severe duties, then loses the least path
+//! (`rank::ranks_first_by_the_rules`).
+//!
+//! Under a deadline the duties' bounds are still searched first: the plan
+//! without them is searched after the time has run out only where no plan
+//! so far keeps every distance. The side own ship has taken (the plan in
+//! force's, where the duties allow it) is held cycle to cycle while a plan
+//! on it keeps every distance ([`side_held`]).
 //!
 //! A give-way vessel may keep out of the way by slowing (Rule 8(e)): where
 //! the best plan at full speed keeps every distance but turns the wrong
@@ -22,17 +29,13 @@
 
 use super::manoeuvre::{HOLD_UNIT, Layout};
 use super::shooting::MAX_ALTERATION;
+use super::rank::{self, SideHeld};
 use super::{Pmp, Search};
 use crate::plan::colregs::Rule;
 use crate::plan::colregs::Side;
-use crate::plan::colregs::judge::{Breach, SPEED_CHANGE, SPEED_CHANGE_SLACK, weight};
+use crate::plan::colregs::judge::{Breach, SPEED_CHANGE, SPEED_CHANGE_SLACK};
 use crate::plan::colregs::rules::Rules;
 use crate::plan::{Deadline, Plan, Problem};
-
-/// Shortfalls of two plans, both short of a distance, within this of each
-/// other are one shortfall and the duties decide, metres: a tenth of
-/// PROBLEM.md's 0.5 % tolerance of a 1 nm Ds, rounding of the solves.
-const SHORTFALL_TIE_M: f64 = 1.0;
 
 /// The least first alteration of a plan held to a side without Rule 8's
 /// size, radians: enough that the turn shows its side (a few times the
@@ -63,12 +66,14 @@ impl Limits {
     /// side, Rule 8's size and the stand-on hold; then without the hold
     /// (the stand-on vessel acting at once); then the side alone; then
     /// none (None: the plan PROBLEM.md asks, judged against the duties).
-    /// Where the duties leave the side free, each side in turn.
-    pub(super) fn tried(problem: &Problem, rules: &Rules) -> Vec<Option<Limits>> {
+    /// Where the duties leave the side free, each side in turn, the side
+    /// `held` (+1 starboard, -1 port) first.
+    pub(super) fn tried(problem: &Problem, rules: &Rules, held: Option<f64>) -> Vec<Option<Limits>> {
         let sides: &[f64] = match rules.first_turn() {
             Some(Side::Starboard) => &[1.0],
             Some(Side::Port) => &[-1.0],
             None if rules.sides_conflict() => &[],
+            None if held.is_some_and(|s| s < 0.0) => &[-1.0, 1.0],
             None => &[1.0, -1.0],
         };
         let hold = rules.hold_asked(problem) / HOLD_UNIT;
@@ -154,30 +159,33 @@ impl Search<'_> {
     }
 }
 
-/// Whether plan `a` ranks before `b` by the rules: every distance kept
-/// first (or the smaller shortfall where both fall short), then the fewer
-/// and less severe breaches, then the less path loss.
-pub(super) fn ranks_before(a: &Plan, b: &Plan) -> bool {
-    if a.feasible != b.feasible {
-        return a.feasible;
+/// The side own ship holds for her duties: the plan in force's (`warm`,
+/// its largest departure from the course, where beyond
+/// [`rank::SIDE_REVERSED`]), where the duties allow that side; None
+/// without a plan in force or a departure. The one place the side's
+/// hysteresis is decided: the ranking reads it
+/// (`rank::ranks_first_by_the_rules`), and [`Limits::tried`] searches it
+/// first where the duties leave the side free.
+pub(super) fn side_held(warm: Option<&super::Warm>, problem: &Problem, rules: &Rules) -> Option<SideHeld> {
+    let w = warm?;
+    let alterations = (0..w.layout.legs).map(|k| w.z[w.layout.alteration_index(k)]);
+    let largest = alterations.chain([w.hold_heading]).fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a });
+    if largest.abs() <= rank::SIDE_REVERSED {
+        return None;
     }
-    let (ma, mb) = (a.smallest_margin(), b.smallest_margin());
-    if !a.feasible && (ma - mb).abs() > SHORTFALL_TIE_M {
-        return ma > mb;
-    }
-    let (wa, wb) = (weight(&a.colregs), weight(&b.colregs));
-    if wa != wb {
-        return (wa.1, wa.0) < (wb.1, wb.0);
-    }
-    a.path_loss < b.path_loss
+    let side = if largest > 0.0 { Side::Starboard } else { Side::Port };
+    let allowed = rules.first_turn().is_none_or(|s| s == side) && !rules.sides_conflict();
+    allowed.then_some(SideHeld { course: problem.course, sign: largest.signum() })
 }
 
 impl Pmp {
     /// The plan of `problem` held to `rules`: the search with the duties as
     /// bounds, again with fewer of them while its plan leaves a distance
-    /// short or breaks a duty, and the best by [`ranks_before`]; against a
-    /// deadline, the search without bounds first. The warm start kept is
-    /// the chosen plan's.
+    /// short, breaks a duty or reverses the side held, and the best by
+    /// `rank::ranks_first_by_the_rules`. Once `deadline` has passed no
+    /// further search starts, but for the one without bounds where no plan
+    /// so far keeps every distance (Ds before the rules). The warm start
+    /// kept is the chosen plan's.
     pub(super) fn plan_by_the_rules(
         &mut self,
         problem: &Problem,
@@ -185,17 +193,15 @@ impl Pmp {
         deadline: Deadline<'_>,
     ) -> Plan {
         let before = self.warm.clone();
+        let held = side_held(before.as_ref(), problem, rules);
+        let ranks_before = |a: &Plan, b: &Plan| rank::ranks_first_by_the_rules(a, b, held);
         let mut chosen: Option<(Plan, Option<super::Warm>)> = None;
-        let mut tried = Limits::tried(problem, rules);
-        // Against a deadline the plan without bounds first (the last
-        // tried): whatever the time leaves, a plan that keeps every
-        // distance the search can keep is among those ranked.
-        if deadline.is_set() {
-            tried.rotate_right(1);
-        }
-        for limits in tried {
-            if chosen.is_some() && deadline.passed() {
-                break;
+        for limits in Limits::tried(problem, rules, held.map(|h| h.sign)) {
+            if let Some((c, _)) = &chosen
+                && deadline.passed()
+                && (c.feasible || limits.is_some())
+            {
+                continue;
             }
             // A wider turn only where the plan so far crosses ahead.
             let wide = limits.is_some_and(|l| l.min_alteration > rules.settings.min_alteration);
@@ -206,7 +212,9 @@ impl Pmp {
             self.warm = before.clone();
             let plan = self.plan_searched(problem, deadline, limits);
             let warm = self.warm.take();
-            let done = plan.feasible && plan.colregs.iter().all(|c| c.complies());
+            let done = plan.feasible
+                && plan.colregs.iter().all(|c| c.complies())
+                && !held.is_some_and(|h| h.reversed_by(&plan));
             if chosen.as_ref().is_none_or(|(c, _)| ranks_before(&plan, c)) {
                 chosen = Some((plan, warm));
             }
@@ -268,7 +276,7 @@ mod tests {
         let layout = Layout::legs(true, 2);
         let min = Settings::default().min_alteration;
         let p = problem(270.0);
-        let give_way = Limits::tried(&p, p.rules.as_ref().unwrap());
+        let give_way = Limits::tried(&p, p.rules.as_ref().unwrap(), None);
         assert_eq!(give_way.len(), 5, "{give_way:?}");
         assert_eq!(give_way[0].unwrap().of_layout(&layout), vec![(1, min, MAX_ALTERATION)]);
         assert_eq!(give_way[0].unwrap().sides(), &[1.0]);
@@ -278,7 +286,7 @@ mod tests {
         assert_eq!(give_way[4], None);
         // Stand-on: the hold first, then acting at once.
         let p = problem(90.0);
-        let stand_on = Limits::tried(&p, p.rules.as_ref().unwrap());
+        let stand_on = Limits::tried(&p, p.rules.as_ref().unwrap(), None);
         let hold = (1500.0 - crate::plan::colregs::rules::STAND_ON_HOLD_S) / HOLD_UNIT;
         assert_eq!(stand_on.len(), 4, "{stand_on:?}");
         assert!(stand_on[0].unwrap().of_layout(&layout).contains(&(0, hold, f64::INFINITY)));
@@ -290,9 +298,15 @@ mod tests {
         p.targets[0] = Target::new(1, Vec2::new(0.0, 3000.0), 2.5, 0.0);
         let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: p.speed };
         let r = Rules::classified(&own, &p.targets, Settings::default());
-        let overtaking = Limits::tried(&p, &r);
+        let overtaking = Limits::tried(&p, &r, None);
         assert_eq!(overtaking[0].unwrap().of_layout(&layout), vec![(1, min, MAX_ALTERATION)]);
         assert_eq!(overtaking[1].unwrap().of_layout(&layout), vec![(1, -MAX_ALTERATION, -min)]);
+        // The side held to port: port first; the same bounds in all.
+        let held = Limits::tried(&p, &r, Some(-1.0));
+        assert_eq!(held[0].unwrap().of_layout(&layout), vec![(1, -MAX_ALTERATION, -min)]);
+        assert_eq!(held[1].unwrap().of_layout(&layout), vec![(1, min, MAX_ALTERATION)]);
+        assert_eq!(held.len(), overtaking.len());
+        assert!(overtaking.iter().all(|l| held.contains(l)));
     }
 
     /// The search held to the duties: the give-way plan turns to starboard
@@ -317,6 +331,7 @@ mod tests {
 
     #[test]
     fn a_safe_plan_ranks_before_any_that_complies() {
+        let ranks_before = |a: &Plan, b: &Plan| rank::ranks_first_by_the_rules(a, b, None);
         let p = problem(270.0);
         let mut safe = Pmp::default().plan(&p);
         let mut short = safe.clone();
@@ -329,6 +344,37 @@ mod tests {
         assert!(ranks_before(&safe, &short));
         safe.colregs[0].breaches.push(crate::plan::colregs::judge::Breach::CrossesAhead);
         assert!(ranks_before(&short, &safe));
+    }
+
+    /// The side held: of two plans that keep every distance, the one that
+    /// heads to port of the course while starboard is held ranks after,
+    /// however little path it loses and whatever its duties; a plan short
+    /// of a distance still ranks after both (Ds is not traded for the side).
+    #[test]
+    fn a_plan_that_reverses_the_side_held_ranks_after_one_that_keeps_it() {
+        let p = problem(270.0);
+        let starboard = Pmp::default().plan(&p);
+        assert!(starboard.feasible && starboard.colregs[0].complies(), "{:?}", starboard.colregs);
+        let held = SideHeld { course: p.course, sign: 1.0 };
+        assert!(!held.reversed_by(&starboard));
+        let mut port = starboard.clone();
+        for s in &mut port.rows {
+            s.state.psi = 2.0 * p.course - s.state.psi;
+        }
+        port.path_loss = starboard.path_loss - 500.0;
+        assert!(held.reversed_by(&port));
+        let mut keeps = starboard.clone();
+        keeps.colregs[0].breaches.push(Breach::TooSmall);
+        let by = |a: &Plan, b: &Plan, h| rank::ranks_first_by_the_rules(a, b, h);
+        assert!(by(&keeps, &port, Some(held)) && !by(&port, &keeps, Some(held)));
+        // Without a side held, the duties and then the path loss decide.
+        assert!(by(&port, &keeps, None));
+        let mut short = starboard.clone();
+        short.feasible = false;
+        assert!(by(&port, &short, Some(held)));
+        // Held to port, the starboard plan is the reversal.
+        let to_port = SideHeld { sign: -1.0, ..held };
+        assert!(to_port.reversed_by(&starboard) && !to_port.reversed_by(&port));
     }
 
     /// Boxed in to starboard (a vessel on her course and speed 1.15 nm on
