@@ -2,8 +2,11 @@
 //! caller's deadline at any point, it still answers with a plan the
 //! independent check (`common::verify`) accepts, no worse than holding the
 //! course; with a deadline that never passes it plans exactly as without
-//! one; and a plan cut short is searched again the next cycle.
+//! one; and a plan cut short is searched again the next cycle. Held to the
+//! COLREGs, a plan cut short anywhere still keeps the duties the uncut
+//! plan keeps, as the independent checker of tests/colregs_check judges.
 
+mod colregs_check;
 mod common;
 
 use pontus::plan::deadline::AfterPolls;
@@ -103,7 +106,7 @@ fn a_crowd_cut_short_at_any_point_gets_a_verified_plan() {
 #[test]
 fn a_deadline_that_never_passes_plans_as_no_deadline_does() {
     let never = || false;
-    for p in [paper(2), paper(34), crowd()] {
+    for p in [paper(2), paper(34), crowd(), by_the_rules(paper(2))] {
         let a = Pmp::default().plan(&p);
         let b = Pmp::default().plan_within(&p, Deadline::new(&never));
         assert_eq!(a, b);
@@ -206,4 +209,51 @@ fn dp_polls_its_deadline_inside_a_stage_of_the_lattice() {
     // A deadline that never passes plans as none does.
     let never = || false;
     assert_eq!(Dp::default().plan_by(&p, Deadline::new(&never)), full);
+}
+
+/// `p` with the COLREGs duties of its targets (the shipped settings).
+fn by_the_rules(mut p: Problem) -> Problem {
+    let rules = pontus::plan::colregs::rules::Rules::of_problem(&p, Default::default());
+    p.rules = Some(rules);
+    p
+}
+
+/// j = 2 held to the rules (target 1 crosses from port: own ship stands on,
+/// and when she acts, not to port, Rule 17(c)) with a deadline cut at every
+/// count of polls up to the uncut plan's: each plan keeps every target at
+/// Dreq, alters to starboard by more than Rule 8's 30 deg and never heads
+/// more than a degree to port of the course, and complies as the
+/// independent checker judges it from the plan's CSV. The cheaper side is
+/// port (the plan without the rules), which a search that ran out of time
+/// on it used to answer with.
+#[test]
+fn j2_held_to_the_rules_and_cut_short_anywhere_alters_to_starboard() {
+    use colregs_check::{Track, alteration, judge, load};
+    let p = by_the_rules(paper(2));
+    let path = format!("{}/fixtures/scenarios/lisowski2024-j2.toml", env!("CARGO_MANIFEST_DIR"));
+    let situation = load(std::path::Path::new(&path));
+    let without = Pmp::default().plan(&paper(2));
+    let free = alteration(&situation, &Track::parse(&pontus::plan::output::csv(&without)));
+    assert!(free.first_side < 0.0, "the plan without the rules turns to starboard: no test");
+    let total = polls_of_uncut(&p);
+    assert!(total > 20, "only {total} polls in the uncut plan");
+    let mut cut = 0;
+    for n in 0..=total {
+        let (plan, passed) = cut_short_after(&p, n);
+        cut += passed as usize;
+        let name = format!("j = 2 by the rules, cut after {n} of {total} polls");
+        let c = common::verify(&p, &plan);
+        assert!(c.worst_shortfall <= 0.005 * p.safe_distance, "{name}: {:.1} m short", c.worst_shortfall);
+        let track = Track::parse(&pontus::plan::output::csv(&plan));
+        let a = alteration(&situation, &track);
+        assert!(a.first_side > 0.0 && a.largest_deg > 30.0, "{name}: {a:?}");
+        let course = situation.own.course_deg;
+        let port = track.rows.iter().map(|r| (r[3] - course + 180.0).rem_euclid(360.0) - 180.0);
+        let most_port = port.fold(0.0, f64::min);
+        assert!(most_port >= -1.0, "{name}: {most_port:.1} deg to port");
+        let verdicts = judge(&situation, &track);
+        assert!(!verdicts.is_empty() && verdicts.iter().all(|v| v.complies()), "{name}: {verdicts:?}");
+        assert!(plan.colregs.iter().all(|c| c.complies()), "{name}: {:?}", plan.colregs);
+    }
+    assert!(cut >= total, "{cut} of {} plans cut short", total + 1);
 }

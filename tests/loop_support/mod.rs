@@ -285,3 +285,29 @@ pub fn crowd(n: usize) -> Scenario {
     s.name = format!("j = 34's targets repeated to {n}");
     s
 }
+
+/// A planner whose every cycle's deadline passes after `polls` checks
+/// (`plan::deadline::AfterPolls`): the daemon's budget cut at a fixed point
+/// of the search, the same on any machine, so that a lock-step loop shows
+/// what a live loop whose budget runs out there does.
+pub struct CutAfterPolls {
+    pub inner: pontus::daemon::BoxPlanner,
+    pub polls: usize,
+    /// Cycles whose deadline passed before the search ended.
+    pub cut: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl Planner for CutAfterPolls {
+    fn method(&self) -> Method {
+        self.inner.method()
+    }
+    fn plan(&mut self, problem: &Problem) -> Plan {
+        let left = pontus::plan::deadline::AfterPolls::new(self.polls);
+        let check = || left.passed();
+        let plan = self.inner.plan_within(problem, pontus::plan::Deadline::new(&check));
+        if left.ran_out() {
+            self.cut.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        plan
+    }
+}
