@@ -95,10 +95,21 @@ fn pontus_demo_steers_j2_past_both_targets_and_draws_track_and_plan() {
     let o = closed::verdict(&s, &out, &plan, 0.02);
     assert!(o.back_on_course(), "{o:?}");
     // It ends a minute after settling, well before its 30 min: the turn
-    // the rules ask (to starboard, 56 deg) is back on course by about 560 s,
-    // the cheaper side by about 430 s, and the live loop's timing decides
-    // which the daemon's first plans take.
+    // the rules ask (to starboard, 56 deg) is back on course by about 560 s.
     assert!(o.duration < 720.0 && out.stats.stopped, "{o:?}");
+    // To starboard, as the rules ask (Rule 17(c): target 1 crosses from
+    // port), whatever the live loop's timing cuts each cycle's search at
+    // (`tests/closed_loop_colregs.rs` cuts it at fixed points in lock
+    // step): by more than Rule 8's 30 deg, and never to port of the course
+    // by more than the heading's settling wander.
+    let largest = text.lines().find_map(|l| {
+        let rest = l.split("largest alteration ").nth(1)?;
+        rest.split(" deg").next()?.parse::<f64>().ok()
+    });
+    assert!(largest.is_some_and(|a| a > 30.0), "largest alteration {largest:?} in {text}");
+    let off = |psi: f64| pontus::units::wrap_pi(psi - s.own_course).to_degrees();
+    let most_port = out.sim.track().iter().map(|p| off(p.state.psi)).fold(0.0, f64::min);
+    assert!(most_port >= -2.0, "{most_port:.1} deg to port of the course");
     assert!(
         text.lines().next().is_some_and(|l| l.starts_with("00:00:00 55°33.000'N 010°57.000'E HDG 000.0"))
     );
