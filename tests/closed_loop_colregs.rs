@@ -78,7 +78,8 @@ fn j2_held_to_the_rules_under_the_demo_s_deadline_never_alters_to_port() {
         let (inner, steering) = pontus::daemon::planner_for(&config).unwrap();
         let cut = Arc::new(AtomicUsize::new(0));
         let planner = Box::new(closed::CutAfterPolls { inner, polls, cut: cut.clone() });
-        let mut setup = pontus::sim::run::lockstep::Lockstep::new(s.clone(), config.clone(), planner, steering);
+        let mut setup =
+            pontus::sim::run::lockstep::Lockstep::new(s.clone(), config.clone(), planner, steering);
         setup.duration = 900.0;
         // The heading ordered, off the course, at every tick.
         let (mut most_port, mut orders) = (0.0f64, 0usize);

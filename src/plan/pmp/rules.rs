@@ -28,8 +28,8 @@
 //! ([`Limits::slower`], `speed.rs`), ranked as the rest.
 
 use super::manoeuvre::{HOLD_UNIT, Layout};
-use super::shooting::MAX_ALTERATION;
 use super::rank::{self, SideHeld};
+use super::shooting::MAX_ALTERATION;
 use super::{Pmp, Search};
 use crate::plan::colregs::Rule;
 use crate::plan::colregs::Side;
@@ -169,7 +169,8 @@ impl Search<'_> {
 pub(super) fn side_held(warm: Option<&super::Warm>, problem: &Problem, rules: &Rules) -> Option<SideHeld> {
     let w = warm?;
     let alterations = (0..w.layout.legs).map(|k| w.z[w.layout.alteration_index(k)]);
-    let largest = alterations.chain([w.hold_heading]).fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a });
+    let largest =
+        alterations.chain([w.hold_heading]).fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a });
     if largest.abs() <= rank::SIDE_REVERSED {
         return None;
     }
