@@ -378,6 +378,41 @@ mod tests {
         assert!(to_port.reversed_by(&starboard) && !to_port.reversed_by(&port));
     }
 
+    /// Overtaking a slow target dead ahead (Rule 13: either side): a cold
+    /// plan takes starboard, the side searched first. With a plan in
+    /// force on the port side (the warm start: here the plan without the
+    /// rules of the same target a little to starboard of the track), the
+    /// side is held: port, every distance kept, complying. A stale side
+    /// the duties forbid is not held: a give-way vessel alters to
+    /// starboard whatever the plan in force.
+    #[test]
+    fn the_side_taken_is_held_while_it_keeps_every_distance() {
+        let mut p = problem(0.0);
+        p.targets[0] = Target::new(1, Vec2::new(0.0, 3000.0), 2.5, 0.0);
+        let own = OwnShip { pos: Vec2::ZERO, course: 0.0, speed: p.speed };
+        p.rules = Some(Rules::classified(&own, &p.targets, Settings::default()));
+        let side = |plan: &Plan| {
+            let off = plan.rows.iter().map(|s| crate::units::wrap_pi(s.state.psi - p.course));
+            off.fold(0.0, |a: f64, x| if x.abs() > a.abs() { x } else { a }).signum()
+        };
+        let cold = Pmp::default().plan(&p);
+        assert!(cold.feasible && cold.colregs[0].complies() && side(&cold) > 0.0, "{:?}", cold.colregs);
+        let mut in_force = Pmp::default();
+        let mut to_starboard = Problem { rules: None, ..p.clone() };
+        to_starboard.targets[0].pos.east = 300.0;
+        let first = in_force.plan(&to_starboard);
+        assert!(first.feasible && side(&first) < 0.0, "the plan in force is not to port: no test");
+        let mut held = in_force.clone();
+        let plan = held.plan(&p);
+        assert!(plan.feasible && plan.colregs[0].complies(), "{:?}", plan.colregs);
+        assert!(side(&plan) < 0.0, "the side in force reversed");
+        // Give way to a crosser from starboard: starboard, port in force.
+        let crossing = problem(270.0);
+        let plan = in_force.plan(&crossing);
+        assert!(plan.feasible && plan.colregs[0].complies(), "{:?}", plan.colregs);
+        assert!(side(&plan) > 0.0);
+    }
+
     /// Boxed in to starboard (a vessel on her course and speed 1.15 nm on
     /// her starboard beam: no risk, but any turn to starboard closes it
     /// inside Ds), the give-way vessel keeps out of the way of a crosser
