@@ -5,7 +5,7 @@
 //! The reference course psi0 is the configured one, or else remembered
 //! from the start of a manoeuvre: when a plan that alters course is
 //! accepted it is held, so every later plan of the same manoeuvre returns
-//! to the same course, until own ship is back on it ([`COURSE_HELD_DEG`],
+//! to the same course, until own ship is back on it ([`ON_COURSE_HEADING_DEG`],
 //! steady), not merely until the plan's tf: a plan's tf is its model's,
 //! whose rudder is there at once, and a short trim's tf is over before the
 //! steering gear has moved (the ship would keep whatever heading it then
@@ -25,22 +25,17 @@ use crate::model::{Shape, ShipParams, ShipState, Target};
 use crate::orders::InForce;
 use crate::plan::TerminalMode;
 use crate::plan::colregs::{Classifier, OwnShip, rules::Rules};
+use crate::plan::problem::{ON_COURSE_HEADING_DEG, ON_COURSE_RATE_DEG_S};
 use crate::plan::{Plan, Problem};
 use crate::state::World;
 use crate::units::wrap_pi;
 use std::collections::BTreeMap;
 
-/// Own ship is on the course held while her heading is within this of it,
-/// degrees: PROBLEM.md's return-to-course tolerance, the one a plan's tf is
-/// judged by. Further off with no manoeuvre under way, the watch steers.
-pub const COURSE_HELD_DEG: f64 = 1.0;
-/// Below this turn rate own ship is steady, deg/s (PROBLEM.md's terminal
-/// rate): back on the course held only once she no longer swings past it.
-pub const STEADY_RATE_DEG_S: f64 = 0.05;
-
-/// Whether `heading` is on `course` ([`COURSE_HELD_DEG`]), radians.
+/// Whether `heading` is on `course`, radians: within PROBLEM.md's
+/// return-to-course tolerance, the one a plan's tf is judged by. Further
+/// off with no manoeuvre under way, the watch steers.
 fn on(heading: f64, course: f64) -> bool {
-    wrap_pi(heading - course).abs() <= COURSE_HELD_DEG.to_radians()
+    wrap_pi(heading - course).abs() <= ON_COURSE_HEADING_DEG.to_radians()
 }
 
 /// The course held after a manoeuvre: psi0 of every plan while `returning`
@@ -147,14 +142,14 @@ impl Steering {
     /// The course held once `plan`, made at `t0` for `reference`, is in
     /// force. A plan with rudder holds its reference, and own ship is
     /// returning to it when the plan leaves it (by more than
-    /// [`COURSE_HELD_DEG`]) or does not start back on it (on it and
+    /// [`ON_COURSE_HEADING_DEG`]) or does not start back on it (on it and
     /// steady); she stays returning until a plan starts back on it with
     /// the previous plan's manoeuvre over. A course she is not on, with
     /// nothing left to return for, is let go.
     fn held_after(&self, plan: &Plan, t0: f64, reference: f64) -> Option<Held> {
         let under_way = self.manoeuvring(t0);
         let start = plan.rows.first().map(|s| s.state);
-        let steady = STEADY_RATE_DEG_S.to_radians();
+        let steady = ON_COURSE_RATE_DEG_S.to_radians();
         let back = start.is_some_and(|x| on(x.psi, reference) && x.r.abs() < steady);
         let leaves = !on(crate::orders::alteration(plan, reference), 0.0);
         let was_returning = self.held.is_some_and(|h| h.returning);
@@ -317,7 +312,7 @@ mod tests {
     /// A manoeuvre's tf is its model's: the steering gear lags it, and the
     /// plan after it may be a trim whose tf (half a second) is over before
     /// the next cycle. Until own ship is back on the course she left
-    /// (within [`COURSE_HELD_DEG`], steady), that course stays psi0; back
+    /// (within [`ON_COURSE_HEADING_DEG`], steady), that course stays psi0; back
     /// on it, it stays psi0 while her heading is within the tolerance;
     /// only further off with no manoeuvre under way does psi0 follow her
     /// heading.

@@ -5,6 +5,13 @@
 use crate::geo::Vec2;
 use crate::model::{Domain, Shape, ShipParams, ShipState, Target};
 
+/// Own ship is back on course while her heading is within this of psi0,
+/// degrees (PROBLEM.md's return-to-course tolerance at tf).
+pub const ON_COURSE_HEADING_DEG: f64 = 1.0;
+/// ... and she is steady below this turn rate, deg/s (PROBLEM.md's r = 0 at
+/// tf): back on course only once she no longer swings past it.
+pub const ON_COURSE_RATE_DEG_S: f64 = 0.05;
+
 /// How a manoeuvre ends (PROBLEM.md, "Two terminal modes").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TerminalMode {

@@ -7,10 +7,7 @@ use super::simulation::Simulation;
 use crate::geo::cpa;
 use crate::units::wrap_pi;
 
-/// Back on course: heading within 1 deg and rate within 0.05 deg/s of
-/// steady on the original course (PROBLEM.md, return-to-course).
-pub const ON_COURSE_HEADING_DEG: f64 = 1.0;
-pub const ON_COURSE_RATE_DEG_S: f64 = 0.05;
+use crate::plan::problem::{ON_COURSE_HEADING_DEG, ON_COURSE_RATE_DEG_S};
 
 /// One target's closest approach in a run.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -294,7 +294,7 @@ fn clear_of_targets(sim: &Simulation, safe_distance: f64) -> bool {
 
 /// Steady on the original course: the terminal tolerance of PROBLEM.md.
 fn steady_on_course(sim: &Simulation) -> bool {
-    use crate::sim::outcome::{ON_COURSE_HEADING_DEG, ON_COURSE_RATE_DEG_S};
+    use crate::plan::problem::{ON_COURSE_HEADING_DEG, ON_COURSE_RATE_DEG_S};
     let own = sim.own();
     crate::units::wrap_pi(own.psi - sim.initial_course()).abs() <= ON_COURSE_HEADING_DEG.to_radians()
         && own.r.abs() <= ON_COURSE_RATE_DEG_S.to_radians()
