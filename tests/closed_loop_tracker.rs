@@ -124,8 +124,8 @@ struct Bar {
 /// achievable distance (and own ship back on course where the bar asks
 /// it); printed, and beside it the same seed without the margin where
 /// `compare` asks.
+/// (Lock-step loops keep no wall clock, so they run beside each other.)
 fn run(name: &str, duration: f64, seeds: &[u64], bar: Bar, compare: bool) {
-    let _one = closed::one_at_a_time();
     let s = closed::scenario(name);
     let offline = closed::offline_plan(&s);
     let reach = reach_through_the_gear(&s, &offline);

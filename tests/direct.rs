@@ -82,11 +82,31 @@ fn on_j34_no_direct_optimum_beats_the_maximum_principle_by_1_percent() {
 /// On 1008 (40 targets) dp's lattice weaves through the crowd 415 m short;
 /// dp's path smoothed clear of the domains first (`pmp::smooth`) seeds
 /// pmp's plan there.
+///
+/// In two halves of about equal work, so the test threads share it.
 #[test]
 fn the_seeded_family_is_within_1_percent_of_the_direct_optimum() {
-    for (i, &n) in common::SEEDED_TARGETS.iter().enumerate() {
-        assert_within_direct(1000 + i as u64, n, 0.01);
+    for (seed, n) in seeded_half(0) {
+        assert_within_direct(seed, n, 0.01);
     }
+}
+
+/// The other half of the seeded family (see above).
+#[test]
+fn the_rest_of_the_seeded_family_is_within_1_percent_of_the_direct_optimum() {
+    for (seed, n) in seeded_half(1) {
+        assert_within_direct(seed, n, 0.01);
+    }
+}
+
+/// Half `half` (0 or 1) of the seeded family 1000–1019 as (seed, targets):
+/// the situations by size, largest first, dealt alternately, so each half
+/// has about the same work.
+fn seeded_half(half: usize) -> Vec<(u64, usize)> {
+    let mut by_size: Vec<(u64, usize)> =
+        common::SEEDED_TARGETS.iter().enumerate().map(|(i, &n)| (1000 + i as u64, n)).collect();
+    by_size.sort_by_key(|&(seed, n)| (std::cmp::Reverse(n), seed));
+    by_size.into_iter().skip(half).step_by(2).collect()
 }
 
 /// Seeded situation `seed` of `n` targets: see [`assert_within_direct_of`].
