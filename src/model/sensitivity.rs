@@ -86,6 +86,15 @@ impl<const N: usize> Dual<N> {
         }
         Dual { v, d }
     }
+    /// This value with derivatives with respect to `M` parameters: its
+    /// own first, those it does not carry zero (beyond `M`, dropped).
+    pub fn widened<const M: usize>(self) -> Dual<M> {
+        let mut d = [0.0; M];
+        for (x, y) in d.iter_mut().zip(self.d) {
+            *x = y;
+        }
+        Dual { v: self.v, d }
+    }
     /// A value whose derivatives are `f'(v)` times this one's (chain rule).
     fn chain(self, v: f64, dv: f64) -> Self {
         let mut d = self.d;

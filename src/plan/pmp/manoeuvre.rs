@@ -22,6 +22,8 @@ use crate::model::integrate::{StateOf, rk4_held, sin_cos_on};
 use crate::model::sensitivity::Scalar;
 use crate::plan::Problem;
 use crate::units::wrap_pi;
+pub use ride::RIDE_PIECE_S;
+use ride::{RideLaw, ride_pieces};
 
 /// Seconds in one unit of a hold variable (keeps `z` well scaled).
 pub const HOLD_UNIT: f64 = 100.0;
@@ -34,15 +36,6 @@ const MAX_TURN_STEP_S: f64 = 3.0;
 const ARCS_PER_LEG: usize = 3;
 /// Within this of the course, rad, own ship needs no turn back to it.
 const ON_THE_COURSE: f64 = 1e-9;
-/// Most pieces of one boundary arc: a bound on a wild guess's ride (1e5
-/// pieces of 5 s is six days), not on any plan.
-const MAX_RIDE_PIECES: f64 = 1e5;
-/// A row's time within this of the arc's end, s, is its end: no piece of
-/// rounding's length.
-const ROW_CUT_S: f64 = 1e-9;
-/// Where the ride's law has no control over the distance's third
-/// derivative (under this), full rudder toward the wanted sign.
-const NO_CONTROL: f64 = 1e-12;
 /// RK4 steps of one arc at most (a bound on a wild guess's arcs), and the
 /// longest step on a straight leg that starts with a small rate, s: short
 /// against T, so RK4 stays stable.
@@ -153,17 +146,9 @@ fn push_legs<S: Scalar>(
     }
 }
 
-/// Longest piece of a boundary arc over which the law's rudder is held
-/// (and one RK4 step), seconds.
-const RIDE_PIECE_S: f64 = 5.0;
-/// Bandwidth of the ride's law, 1/s: the distance's error, its rate and
-/// its acceleration decay as a triple pole here (entering the boundary
-/// from a tangent approach, and against the integration's drift).
-const RIDE_BANDWIDTH: f64 = 0.05;
-
 /// Schedules and flies the manoeuvre of `layout` and `z` at `speed`: the
 /// arcs and every RK4 step point from t = 0. A boundary arc is flown under
-/// its control law ([`ride_rudder`], taken at the start of each piece and
+/// its control law ([`ride::RideLaw`], taken at the start of each piece and
 /// held over it, so over `Dual` the legs after it carry how the ride moves
 /// them) and recorded as those pieces; the legs after it are scheduled
 /// from the state where it ends.
@@ -186,6 +171,24 @@ pub fn flight_in<S: Scalar>(
     z: &[S],
     piece_s: f64,
 ) -> (Vec<Arc<S>>, Vec<Point<S>>) {
+    flight_with_head(problem, speed, layout, (z, |s| s), z, piece_s)
+}
+
+/// [`flight_in`] with its head flown over another scalar: the head (the
+/// legs before the first boundary arc, and that arc but its last piece)
+/// moves with no unknown of a later part, so over `Dual` it carries only
+/// zeros for those, and over a `Dual` of the head's unknowns alone it
+/// costs a fraction (a plan that rides a domain early spends most of its
+/// flight there). `head` is those unknowns (as `z`'s first) and how one of
+/// them widens to `S`, every sensitivity it lacks zero.
+pub fn flight_with_head<H: Scalar, S: Scalar>(
+    problem: &Problem,
+    speed: f64,
+    layout: &Layout,
+    head: (&[H], impl Fn(H) -> S),
+    z: &[S],
+    piece_s: f64,
+) -> (Vec<Arc<S>>, Vec<Point<S>>) {
     let Some(first) =
         layout.rides.get(0).filter(|_| layout.rides.iter().all(|r| r.legs_before <= layout.legs))
     else {
@@ -193,125 +196,78 @@ pub fn flight_in<S: Scalar>(
         let pts = fly(problem, speed, &sched);
         return (sched, pts);
     };
-    let mut sched = first_legs(problem, layout, z, first.legs_before, None);
+    let (head_z, lift) = head;
     // Room for every point at once: a ride's points are large in `Dual`,
     // and growing the vector would copy them.
     let pieces: usize = (0..layout.rides.len())
         .map(|i| {
-            (z[layout.ride_index(i)].value() * HOLD_UNIT / piece_s).clamp(0.0, MAX_RIDE_PIECES) as usize + 2
+            (z[layout.ride_index(i)].value() * HOLD_UNIT / piece_s).clamp(0.0, ride::MAX_RIDE_PIECES) as usize
+                + 2
         })
         .sum();
-    let mut pts = Vec::with_capacity(pieces + (ARCS_PER_LEG * layout.legs + 4) * TURN_STEPS);
-    fly_into(problem, speed, &sched, &mut pts);
-    let n = layout.rides.len();
-    for (i, ride) in layout.rides.iter().enumerate() {
-        let Some(&Point { mut t, mut x }) = pts.last() else { break };
-        let tau = z[layout.ride_index(i)] * HOLD_UNIT;
-        let pieces = ride_pieces(t, tau, piece_s);
-        // The legs up to the next arc, or to the end (then the turn back).
-        let until = layout.rides.get(i + 1).map_or(layout.legs, |r| r.legs_before);
-        let legs = until.saturating_sub(ride.legs_before);
-        sched.reserve(pieces.len() + ARCS_PER_LEG * legs + 2);
-        // The law's rudder is taken at each piece's start and held over it
-        // (a smooth function of z over `Dual`): in the search's pieces, and
-        // in the rows', as the rows hold it.
-        let limit = problem.ship.max_rudder;
-        let mut sc = x.psi.sin_cos();
-        for dt in pieces {
-            let rudder = ride_rudder(problem, ride, &x, sc, t, speed);
-            let next = rk4_held(&problem.ship, &x, sc, speed, rudder, dt);
-            sc = sin_cos_on(sc, x.psi, next.psi);
-            x = next;
-            t = t + dt;
-            pts.push(Point { t, x });
-            let applied = rudder.value().clamp(-limit, limit);
-            sched.push(Arc {
-                rudder: applied,
-                duration: dt,
-                straight: false,
-                ends_at_rest: false,
-                ride: true,
-            });
-        }
-        let from = sched.len();
-        let after: Vec<(S, S)> = (ride.legs_before..until).map(|k| layout.leg(z, k)).collect();
-        push_legs(problem, &mut sched, x.psi, x.r, &after, (i + 1 == n).then_some(true));
-        fly_on(problem, speed, &sched[from..], t, x, &mut pts);
+    let room = pieces + (ARCS_PER_LEG * layout.legs + 4) * TURN_STEPS;
+    let mut head_sched = first_legs(problem, layout, head_z, first.legs_before, None);
+    let mut head_pts = Vec::with_capacity(room);
+    fly_into(problem, speed, &head_sched, &mut head_pts);
+    let Some(&Point { t, x }) = head_pts.last() else { return (Vec::new(), Vec::new()) };
+    let mut pieces = ride_pieces(t.value(), z[layout.ride_index(0)] * HOLD_UNIT, piece_s);
+    let last = pieces.pop();
+    let law = RideLaw::new(problem, first, speed);
+    let mut at = ride::At { t, x, sc: x.psi.sin_cos() };
+    let whole = pieces.iter().map(|p| H::constant(p.value()));
+    ride::fly_pieces(problem, &law, whole, &mut at, &mut head_sched, &mut head_pts);
+    let mut sched = Vec::with_capacity(head_sched.len() + pieces.len() + ARCS_PER_LEG * layout.legs + 8);
+    sched.extend(head_sched.into_iter().map(|a| Arc {
+        rudder: a.rudder,
+        duration: lift(a.duration),
+        straight: a.straight,
+        ends_at_rest: a.ends_at_rest,
+        ride: a.ride,
+    }));
+    let mut pts = Vec::with_capacity(room);
+    pts.extend(head_pts.into_iter().map(|p| Point { t: lift(p.t), x: lifted(&p.x, &lift) }));
+    let mut at = ride::At { t: lift(at.t), x: lifted(&at.x, &lift), sc: (lift(at.sc.0), lift(at.sc.1)) };
+    ride::fly_pieces(problem, &law, last.into_iter(), &mut at, &mut sched, &mut pts);
+    fly_after_ride(problem, speed, layout, z, 0, at, &mut sched, &mut pts);
+    for i in 1..layout.rides.len() {
+        let Some(&Point { t, x }) = pts.last() else { break };
+        let Some(ride) = layout.rides.get(i) else { break };
+        let pieces = ride_pieces(t.value(), z[layout.ride_index(i)] * HOLD_UNIT, piece_s);
+        sched.reserve(pieces.len());
+        let mut at = ride::At { t, x, sc: x.psi.sin_cos() };
+        let law = RideLaw::new(problem, ride, speed);
+        ride::fly_pieces(problem, &law, pieces.into_iter(), &mut at, &mut sched, &mut pts);
+        fly_after_ride(problem, speed, layout, z, i, at, &mut sched, &mut pts);
     }
     (sched, pts)
 }
 
-/// The pieces of a boundary arc of `tau` seconds from `t`: in the search,
-/// pieces of [`RIDE_PIECE_S`] and the rest; for a plan's
-/// rows (`piece_s` a row), cut on the rows' own times, so that every row
-/// but the first and last of the arc holds one piece's rudder and flies it
-/// as the plan was scored.
-fn ride_pieces<S: Scalar>(t: S, tau: S, piece_s: f64) -> Vec<S> {
-    if piece_s < RIDE_PIECE_S {
-        let (start, end) = (t.value(), t.value() + tau.value().max(0.0));
-        let mut cuts = vec![start];
-        let mut c = (start / piece_s).floor() * piece_s + piece_s;
-        while c < end - ROW_CUT_S {
-            cuts.push(c);
-            c += piece_s;
-        }
-        let mut out: Vec<S> = cuts.windows(2).map(|w| S::constant(w[1] - w[0])).collect();
-        // The last piece takes what is left, so the arc keeps its duration.
-        let last = cuts.last().map_or(start, |c| *c);
-        out.push(tau + S::constant(start - last));
-        return out;
-    }
-    // Whole pieces, then what is left: the flight is continuous in `tau`
-    // (equal pieces would jump where their count changes, the law's rudder
-    // held from other states).
-    let whole = (tau.value().max(0.0) / piece_s).floor().min(MAX_RIDE_PIECES) as usize;
-    let mut out = vec![S::constant(piece_s); whole];
-    out.push(tau + (-(whole as f64 * piece_s)));
-    out
+/// `x` with every scalar widened by `lift`.
+fn lifted<H: Scalar, S: Scalar>(x: &StateOf<H>, lift: &impl Fn(H) -> S) -> StateOf<S> {
+    StateOf { east: lift(x.east), north: lift(x.north), psi: lift(x.psi), r: lift(x.r) }
 }
 
-/// The rudder that keeps own ship on target `ride.target`'s domain at
-/// `ride.rho`. With `h = |q|^2 - rho^2` (q own ship in the domain's unit
-/// measure), `h''' = A + B delta`: the constraint is of third order. The
-/// boundary arc's control makes `h''' = -(3w h'' + 3w^2 h' + w^3 h)`, which
-/// is `h''' = 0` on the boundary and pulls a path that arrives near it onto
-/// it. `(s, c)` is the sine and cosine of own heading. Unclamped (the
-/// integrator clamps).
-pub fn ride_rudder<S: Scalar>(
+/// The legs after boundary arc `i` of `layout`, up to the next arc or to
+/// the end (then the turn back), scheduled and flown on from `at`, where
+/// the arc ends.
+#[allow(clippy::too_many_arguments)]
+fn fly_after_ride<S: Scalar>(
     problem: &Problem,
-    ride: &Ride,
-    x: &StateOf<S>,
-    (s, c): (S, S),
-    t: S,
     speed: f64,
-) -> S {
-    let p = &problem.ship;
-    let tg = problem.targets[ride.target];
-    let map = domain_map(problem, ride.target);
-    let lin = |e: S, n: S| (e * map.1.east + n * map.2.east, e * map.1.north + n * map.2.north);
-    let dot = |a: (S, S), b: (S, S)| a.0 * b.0 + a.1 * b.1;
-    let q =
-        unit(&map, x.east - t * tg.vel.east + (-tg.pos.east), x.north - t * tg.vel.north + (-tg.pos.north));
-    let r = x.r;
-    // Own velocity relative to the target, its acceleration, and the part
-    // of the acceleration's rate that does not depend on the rudder.
-    let qv = lin(s * speed + (-tg.vel.east), c * speed + (-tg.vel.north));
-    let qa = lin(c * r * speed, -(s * r * speed));
-    let drift = (-r - r * r.abs() * p.nonlinearity) * (1.0 / p.time_constant);
-    let qj = lin((c * drift - s * r * r) * speed, (-(s * drift) - c * r * r) * speed);
-    let g = speed * p.gain / p.time_constant;
-    let qb = lin(c * g, -(s * g));
-    let h = dot(q, q) + (-ride.rho * ride.rho);
-    let h1 = dot(q, qv) * 2.0;
-    let h2 = dot(qv, qv) * 2.0 + dot(q, qa) * 2.0;
-    let a = dot(qv, qa) * 6.0 + dot(q, qj) * 2.0;
-    let b = dot(q, qb) * 2.0;
-    let w = RIDE_BANDWIDTH;
-    let want = -(a + h2 * (3.0 * w) + h1 * (3.0 * w * w) + h * (w * w * w));
-    if b.value().abs() < NO_CONTROL {
-        return S::constant(p.max_rudder.copysign(want.value() * b.value().signum()));
-    }
-    want / b
+    layout: &Layout,
+    z: &[S],
+    i: usize,
+    at: ride::At<S>,
+    sched: &mut Vec<Arc<S>>,
+    pts: &mut Vec<Point<S>>,
+) {
+    let Some(ride) = layout.rides.get(i) else { return };
+    let until = layout.rides.get(i + 1).map_or(layout.legs, |r| r.legs_before);
+    let from = sched.len();
+    let after: Vec<(S, S)> = (ride.legs_before..until).map(|k| layout.leg(z, k)).collect();
+    sched.reserve(ARCS_PER_LEG * after.len() + 2);
+    push_legs(problem, sched, at.x.psi, at.x.r, &after, (i + 1 == layout.rides.len()).then_some(true));
+    fly_on(problem, speed, &sched[from..], at.t, at.x, pts);
 }
 
 /// The manoeuvre of `layout` and `z` (flown as `sched`, its [`arcs`])
@@ -569,5 +525,6 @@ pub(super) fn unit<S: Scalar>(map: &(Vec2, Vec2, Vec2), e: S, n: S) -> (S, S) {
     (e * me.east + n * mn.east + o.east, e * me.north + n * mn.north + o.north)
 }
 
+mod ride;
 #[cfg(test)]
 mod tests;

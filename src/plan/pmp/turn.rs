@@ -245,7 +245,9 @@ struct RestTurns {
     ship: ShipParams,
     /// Spacing of the table in `u`, sqrt(rad).
     step: f64,
-    /// Peak rates at `u = i * step`.
+    /// Peak rates at `u = i * step`, each solved when first looked up
+    /// (NaN until then): a plan looks up a few tens of the entries, and
+    /// solving all of them took most of a small plan's first cold time.
     peaks: Vec<f64>,
     /// The antiderivatives of 1/Q and r/Q at r = 0 of the full-rudder arc
     /// and of the counter-rudder arc (every turn from rest starts and ends
@@ -278,14 +280,19 @@ const TABLE_MISS: f64 = 1e-7;
 impl RestTurns {
     fn new(p: &ShipParams) -> RestTurns {
         let step = REST_TABLE_MAX_CHANGE.sqrt() / (REST_TABLE_POINTS - 1) as f64;
-        let peaks = (0..REST_TABLE_POINTS)
-            .map(|i| {
-                let u = i as f64 * step;
-                if i == 0 { 0.0 } else { newton_peak(p, 0.0, u * u).0 }
-            })
-            .collect();
+        let mut peaks = vec![f64::NAN; REST_TABLE_POINTS];
+        peaks[0] = 0.0;
         let [up, down] = starboard_arcs(p);
         RestTurns { ship: *p, step, peaks, at_rest: [up.f01(0.0), down.f01(0.0)] }
+    }
+
+    /// Entry `i` of the table, solved now if it is not yet.
+    fn peak(&mut self, i: usize) -> f64 {
+        if self.peaks[i].is_nan() {
+            let u = i as f64 * self.step;
+            self.peaks[i] = newton_peak(&self.ship, 0.0, u * u).0;
+        }
+        self.peaks[i]
     }
 }
 
@@ -307,11 +314,11 @@ fn rest_peak(p: &ShipParams, change: f64) -> Option<(f64, [(f64, f64); 2])> {
         if cell.as_ref().is_none_or(|t| t.ship != *p) {
             *cell = Some(RestTurns::new(p));
         }
-        let t = cell.as_ref()?;
+        let t = cell.as_mut()?;
         let x = change.sqrt() / t.step;
         let i = (x as usize).min(t.peaks.len() - 2);
         let f = x - i as f64;
-        Some((t.peaks[i] * (1.0 - f) + t.peaks[i + 1] * f, t.at_rest))
+        Some((t.peak(i) * (1.0 - f) + t.peak(i + 1) * f, t.at_rest))
     })
 }
 

@@ -1,7 +1,7 @@
 //! A guess flown in Dual numbers: the objective, the constraints near
 //! binding with their exact gradients, and the merit the line search reads.
 
-use super::super::manoeuvre::{Point, flight};
+use super::super::manoeuvre::{Point, RIDE_PIECE_S, flight, flight_with_head};
 use super::super::touch::to_the_route;
 use super::super::touch::{PROMINENCE, Touch, final_deviation, path_loss, touch_points, touch_rho};
 use super::Spec;
@@ -39,6 +39,11 @@ pub(super) struct Eval {
     pub(super) touches: Vec<(usize, Touch)>,
 }
 
+/// The heads of a flight with a boundary arc flown over fewer derivatives
+/// ([`Spec::dual_flight`]), in unknowns: an initial hold and one leg, or
+/// two (where the search's plans first ride a domain).
+const HEAD_SMALL: usize = 3;
+const HEAD_LARGE: usize = 5;
 /// Constraints closer than this to binding (normalised units) are
 /// linearised in each step; the rest only count in the merit.
 const WATCH: f64 = 0.35;
@@ -87,11 +92,28 @@ impl Spec<'_> {
         }
     }
 
-    /// The flight of `z`'s layout unknowns in Dual numbers.
+    /// The flight of `z`'s layout unknowns in Dual numbers: its head (up
+    /// to the first boundary arc's last piece) in the fewest that carry
+    /// the head's unknowns, where those are few ([`flight_with_head`]).
     fn dual_flight<const N: usize>(&self, z: &[f64]) -> Vec<Point<Dual<N>>> {
-        let nl = self.layout.len();
+        let (problem, speed, layout) = (self.problem, self.speed, &self.layout);
+        let nl = layout.len();
         let zd: Vec<Dual<N>> = z[..nl].iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
-        flight(self.problem, self.speed, &self.layout, &zd).1
+        let head = layout.rides.get(0).map_or(nl, |r| layout.alteration_index(r.legs_before).min(nl));
+        fn params<const K: usize>(z: &[f64]) -> Vec<Dual<K>> {
+            z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect()
+        }
+        match head {
+            0..=HEAD_SMALL if N > HEAD_SMALL => {
+                let h = params::<HEAD_SMALL>(&z[..head]);
+                flight_with_head(problem, speed, layout, (&h, Dual::widened), &zd, RIDE_PIECE_S).1
+            }
+            0..=HEAD_LARGE if N > HEAD_LARGE => {
+                let h = params::<HEAD_LARGE>(&z[..head]);
+                flight_with_head(problem, speed, layout, (&h, Dual::widened), &zd, RIDE_PIECE_S).1
+            }
+            _ => flight(problem, speed, layout, &zd).1,
+        }
     }
 
     /// [`Self::eval`] of `z` flown as `pts` (its [`Self::dual_flight`]).
