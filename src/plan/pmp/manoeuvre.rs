@@ -80,9 +80,9 @@ fn first_legs<S: Scalar>(
     if let Some(i) = layout.initial_hold_index() {
         out.push(hold(z[i]));
     }
-    let legs: Vec<(S, S)> = (0..count).map(|k| layout.leg(z, k)).collect();
+    let legs = (0..count).map(|k| layout.leg(z, k));
     let (psi, r) = (S::constant(problem.start.psi), S::constant(problem.start.r));
-    push_legs(problem, &mut out, psi, r, &legs, back);
+    push_legs(problem, &mut out, psi, r, legs, back);
     out
 }
 
@@ -99,7 +99,7 @@ fn push_legs<S: Scalar>(
     out: &mut Vec<Arc<S>>,
     mut heading: S,
     mut rate: S,
-    legs: &[(S, S)],
+    legs: impl Iterator<Item = (S, S)>,
     back: Option<bool>,
 ) {
     let p = &problem.ship;
@@ -130,7 +130,7 @@ fn push_legs<S: Scalar>(
             ride: false,
         });
     };
-    for &(alteration, h) in legs {
+    for (alteration, h) in legs {
         let target = alteration + problem.course;
         push_turn(out, heading, rate, target);
         out.push(hold(h));
@@ -212,6 +212,7 @@ pub fn flight_with_head<H: Scalar, S: Scalar>(
     let Some(&Point { t, x }) = head_pts.last() else { return (Vec::new(), Vec::new()) };
     let mut pieces = ride_pieces(t.value(), z[layout.ride_index(0)] * HOLD_UNIT, piece_s);
     let last = pieces.pop();
+    head_sched.reserve(pieces.len());
     let law = RideLaw::new(problem, first, speed);
     let mut at = ride::At { t, x, sc: x.psi.sin_cos() };
     let whole = pieces.iter().map(|p| H::constant(p.value()));
@@ -264,9 +265,9 @@ fn fly_after_ride<S: Scalar>(
     let Some(ride) = layout.rides.get(i) else { return };
     let until = layout.rides.get(i + 1).map_or(layout.legs, |r| r.legs_before);
     let from = sched.len();
-    let after: Vec<(S, S)> = (ride.legs_before..until).map(|k| layout.leg(z, k)).collect();
+    let after = (ride.legs_before..until).map(|k| layout.leg(z, k));
     sched.reserve(ARCS_PER_LEG * after.len() + 2);
-    push_legs(problem, sched, at.x.psi, at.x.r, &after, (i + 1 == layout.rides.len()).then_some(true));
+    push_legs(problem, sched, at.x.psi, at.x.r, after, (i + 1 == layout.rides.len()).then_some(true));
     fly_on(problem, speed, &sched[from..], at.t, at.x, pts);
 }
 

@@ -32,7 +32,8 @@ const NO_CONTROL: f64 = 1e-12;
 pub(super) fn ride_pieces<S: Scalar>(start: f64, tau: S, piece_s: f64) -> Vec<S> {
     if piece_s < RIDE_PIECE_S {
         let end = start + tau.value().max(0.0);
-        let mut cuts = vec![start];
+        let mut cuts = Vec::with_capacity((tau.value().max(0.0) / piece_s).min(MAX_RIDE_PIECES) as usize + 2);
+        cuts.push(start);
         let mut c = (start / piece_s).floor() * piece_s + piece_s;
         while c < end - ROW_CUT_S {
             cuts.push(c);

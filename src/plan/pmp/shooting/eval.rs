@@ -130,9 +130,10 @@ impl Spec<'_> {
             f += SHORTFALL_WEIGHT * s;
             grad[nl] = SHORTFALL_WEIGHT;
         }
-        let mut cons = Vec::new();
         let mut violation = 0.0;
         let local = touch_points(self.problem, &pts_f, |j| self.wanted(j) - self.slack(j, s) + WATCH);
+        // Room for every touch, the route and a bound on each unknown.
+        let mut cons = Vec::with_capacity(local.len() + 1 + n);
         // Every shortfall is at a touch point within the watch; with none
         // there, every target is at least that far beyond its requirement.
         let worst = local.iter().map(|(_, t)| self.required[t.target] - t.rho).fold(-WATCH, f64::max);

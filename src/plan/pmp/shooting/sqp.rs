@@ -284,8 +284,12 @@ fn bfgs_update(b: &mut DMatrix<f64>, s: &[f64], y: &[f64]) {
     if sy <= CURVATURE_FLOOR {
         return;
     }
-    let upd = -(&bs * bs.transpose()) / sbs + (&yv * yv.transpose()) / sy;
-    *b += upd;
+    // The rank-two update in place (no matrix of it built apart).
+    for j in 0..n {
+        for i in 0..n {
+            b[(i, j)] += -(bs[i] * bs[j]) / sbs + yv[i] * yv[j] / sy;
+        }
+    }
     for i in 0..n {
         b[(i, i)] = b[(i, i)].max(DIAGONAL_FLOOR);
     }
