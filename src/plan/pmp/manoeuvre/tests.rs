@@ -215,6 +215,42 @@ fn a_boundary_arc_s_sensitivities_are_its_derivatives() {
     derivatives_are_differences(&p, &layout, &z);
 }
 
+/// The head of a boundary arc's flight (the legs before it, the arc but
+/// its last piece) flown over a `Dual` of the head's unknowns and widened
+/// is the flight over every unknown, bit for bit: values, derivatives and
+/// the schedule, in the search's pieces and in the rows'.
+#[test]
+fn a_head_flown_over_fewer_derivatives_is_the_same_flight() {
+    use crate::model::sensitivity::Dual;
+    let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 2.0, std::f64::consts::PI)]);
+    let layout = Layout {
+        initial_hold: true,
+        legs: 2,
+        rides: Rides::one(Ride { legs_before: 1, target: 0, rho: 1.0 }),
+    };
+    let z = [0.5, 0.05, 2.0, -0.3, 1.0, 1.23];
+    let zd: Vec<Dual<6>> = z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
+    let head: Vec<Dual<3>> = z[..3].iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
+    // (A derivative no unknown moves is zero either way; its sign is the
+    // only thing that may differ, and nothing downstream reads it.)
+    let bits = |d: &Dual<6>| (d.v.to_bits(), d.d.map(|x| if x == 0.0 { 0 } else { x.to_bits() }));
+    for piece_s in [RIDE_PIECE_S, crate::plan::ROW_STEP_S] {
+        let (sched, pts) = flight_in(&p, p.speed, &layout, &zd, piece_s);
+        let (hs, hp) = flight_with_head(&p, p.speed, &layout, (&head, Dual::widened), &zd, piece_s);
+        assert!(pts.len() > 50 && pts.len() == hp.len() && sched.len() == hs.len());
+        for (a, b) in pts.iter().zip(&hp) {
+            for (x, y) in
+                [(a.t, b.t), (a.x.east, b.x.east), (a.x.north, b.x.north), (a.x.psi, b.x.psi), (a.x.r, b.x.r)]
+            {
+                assert_eq!(bits(&x), bits(&y), "at {} s", a.t.v);
+            }
+        }
+        for (a, b) in sched.iter().zip(&hs) {
+            assert_eq!((a.rudder.to_bits(), bits(&a.duration)), (b.rudder.to_bits(), bits(&b.duration)));
+        }
+    }
+}
+
 /// Own ship's final east and the path loss flown from `z` over `Dual`:
 /// each derivative matches central differences (1e-3 relative).
 fn derivatives_are_differences(p: &Problem, layout: &Layout, z: &[f64]) {
