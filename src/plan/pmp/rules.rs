@@ -179,6 +179,17 @@ pub(super) fn side_held(warm: Option<&super::Warm>, problem: &Problem, rules: &R
     allowed.then_some(SideHeld { course: problem.course, sign: largest.signum() })
 }
 
+/// Whether some target is beyond escape at every speed the search tries:
+/// the best manoeuvre against it alone falls short of its Dreq by more than
+/// PROBLEM.md's tolerance, so no plan keeps every distance.
+fn beyond_escape(problem: &Problem, settings: &super::Settings) -> bool {
+    let mut search = Search::of(problem, settings);
+    let v0 = problem.speed;
+    let speeds = std::iter::once(1.0).chain(settings.speed_factors.iter().copied().filter(|&f| f < 1.0));
+    speeds.map(|f| rank::lead(&search.escape_bounds(v0 * f))).fold(f64::INFINITY, f64::min)
+        > search.feasibility
+}
+
 impl Pmp {
     /// The plan of `problem` held to `rules`: the search with the duties as
     /// bounds, again with fewer of them while its plan leaves a distance
@@ -193,6 +204,13 @@ impl Pmp {
         rules: &Rules,
         deadline: Deadline<'_>,
     ) -> Plan {
+        // Ds is never traded for a rule: where a target is beyond escape no
+        // plan keeps every distance, and the duties' bounds only narrow the
+        // search for the least shortfall (Rule 2(b)). The plan is the one
+        // without them, its duties judged.
+        if beyond_escape(problem, &self.settings) {
+            return self.plan_searched(problem, deadline, None);
+        }
         let before = self.warm.clone();
         let held = side_held(before.as_ref(), problem, rules);
         let ranks_before = |a: &Plan, b: &Plan| rank::ranks_first_by_the_rules(a, b, held);
@@ -440,5 +458,29 @@ mod tests {
         assert!(plan.feasible, "{:?}", plan.passings);
         assert!(plan.speed <= (1.0 - SPEED_CHANGE) * p.speed + 1e-9, "speed {}", plan.speed);
         assert!(plan.colregs.iter().all(|c| c.complies()), "{:?}", plan.colregs);
+    }
+
+    /// j = 34, where target 13 is beyond escape: no bound of the duties is
+    /// searched, and the plan held to the rules is the plan without them,
+    /// its duties judged. j = 2, where every distance can be kept, is not.
+    #[test]
+    fn beyond_escape_the_plan_is_searched_without_the_duties_bounds() {
+        let load = |name: &str| {
+            let path = format!("{}/fixtures/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+            let s = crate::scenario::Scenario::load(std::path::Path::new(&path)).map_err(|e| e.to_string());
+            Problem::from_scenario(&s.unwrap_or_else(|e| panic!("{e}")))
+        };
+        let settings = super::super::Settings::default();
+        assert!(!beyond_escape(&load("lisowski2024-j2"), &settings));
+        let mut p = load("lisowski2024-j34");
+        assert!(beyond_escape(&p, &settings));
+        let without = Pmp::default().plan(&p);
+        let own = OwnShip { pos: p.start.pos, course: p.course, speed: p.speed };
+        p.rules = Some(Rules::classified(&own, &p.targets, Settings::default()));
+        let held = Pmp::default().plan(&p);
+        assert!(!held.colregs.is_empty());
+        assert_eq!(held.rows.len(), without.rows.len());
+        assert!(held.rows.iter().zip(&without.rows).all(|(a, b)| a.state.pos == b.state.pos));
+        assert_eq!(held.smallest_margin(), without.smallest_margin());
     }
 }
