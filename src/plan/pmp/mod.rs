@@ -51,6 +51,7 @@ mod escape;
 mod numeric;
 mod polish;
 mod rank;
+mod repair;
 pub mod report;
 mod rules;
 mod search;
@@ -362,6 +363,7 @@ impl Pmp {
                 mirror_image = true;
             }
         }
+        let best = search.repaired(best);
         self.unavoidable_m = search.escape_shortfall() * problem.domain.nominal_radius();
         let complete = !deadline.passed();
         let flight = search.row_flight(&best.layout, best.speed, &best.z);

@@ -125,6 +125,14 @@ pub(super) fn ranks_first(a: &Outcome, b: &Outcome, tol: f64) -> bool {
     ranks_before(a, b, tol, Reading::Final)
 }
 
+/// Whether `a` ranks first ([`Reading::Final`]) and falls short by no
+/// more than `b` at its largest (within [`SHORTFALL_TIE`]): a repair of
+/// the best effort that moves the shortfall vector down, not one that
+/// trades the largest shortfall for keeping the rest.
+pub(super) fn lowers_the_largest(a: &Outcome, b: &Outcome, tol: f64) -> bool {
+    ranks_first(a, b, tol) && a.worst <= b.worst + SHORTFALL_TIE
+}
+
 /// Two plans' shortfalls below a target's Dreq within this of each other,
 /// as a fraction of Ds, are the same entry of the shortfall vector: the
 /// ranking tolerance (a metre of a 1 nm Ds), within the rows' rounding.
