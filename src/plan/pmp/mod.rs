@@ -138,6 +138,11 @@ pub struct Settings {
     /// image, its plan reflected back (see `Pmp::plan`): about twice the
     /// time of such a plan.
     pub mirror_when_short: bool,
+    /// Whether a cold plan still short beyond PROBLEM.md's tolerance is
+    /// repaired at the end: its structure's best effort at the other
+    /// speeds asked, then a leg more while that lowers its largest
+    /// shortfall (`repair.rs`).
+    pub repair_when_short: bool,
 }
 
 impl Default for Settings {
@@ -155,6 +160,7 @@ impl Default for Settings {
             tail_leg: true,
             lattice_seed: true,
             mirror_when_short: true,
+            repair_when_short: true,
         }
     }
 }

@@ -40,7 +40,8 @@ impl Search<'_> {
     /// structure, and the duties' bounds fix the sides), and each step only
     /// while the deadline allows.
     pub(super) fn repaired(&mut self, best: Outcome) -> Outcome {
-        if best.worst <= self.feasibility || self.replanning || self.limits.is_some() {
+        let asked = self.settings.repair_when_short;
+        if !asked || best.worst <= self.feasibility || self.replanning || self.limits.is_some() {
             return best;
         }
         let mut best = self.at_the_other_speeds(self.rescored(&best));
