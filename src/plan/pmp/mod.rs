@@ -34,8 +34,9 @@
 //! one speed, `polish.rs` the boundary arcs and the tail leg of the plan
 //! chosen, `speed.rs` the whole search and the speed-change branch,
 //! `escape.rs` the targets beyond escape and the best effort, `seed.rs` dp's
-//! lattice paths as seeds, `warm.rs` the warm start. `Pmp::plan` below
-//! runs them, and searches a plan still short again in the mirror image.
+//! lattice paths as seeds, `warm.rs` the warm start, `repair.rs` the
+//! repair of a plan still short at the end. `Pmp::plan` below runs them,
+//! and searches a plan still short again in the mirror image.
 
 pub mod costate;
 pub mod lattice;
@@ -271,7 +272,7 @@ impl Planner for Pmp {
     }
 
     /// The search's phases in order (warm start, staged search, lattice
-    /// seed, best effort, mirror image), each skipped once `deadline` has
+    /// seed, best effort, mirror image, repair), each skipped once `deadline` has
     /// passed: the plan is then the best candidate so far, ranked as the
     /// search ranks (every distance kept first, then the least shortfall,
     /// then the least path loss). A plan cut short leaves its warm start
