@@ -809,18 +809,39 @@ fn a_best_effort_asks_dreq_of_the_targets_that_do_not_set_its_shortfall() {
 /// staged search runs once more, those that set the shortfall asked only
 /// what the plan keeps of them (3043 to the route, 22 targets: short of
 /// target 7 alone). Each within its bound, every other target at Dreq,
-/// re-flown here.
+/// re-flown here. (Planned without the repair at the end, which on 3043
+/// to the route finds every distance kept:
+/// `the_repair_keeps_every_distance_where_the_best_effort_fell_short`.)
 #[test]
 fn a_best_effort_keeps_the_targets_that_do_not_set_its_shortfall_however_short() {
+    let settings = pontus::plan::pmp::Settings { repair_when_short: false, ..Default::default() };
     for (p, name, at_most) in [
         (to_the_route(random_scenario(2034, 39)), "2034 to the route", 725.0),
         (Problem::from_scenario(&random_scenario(3062, 35)), "3062", 460.0),
         (to_the_route(random_scenario(3043, 22)), "3043 to the route", 175.0),
     ] {
-        let c = verify(&p, &plan(&p));
+        let c = verify(&p, &Pmp::new(settings.clone()).plan(&p));
         common::assert_a_best_effort_keeping_the_rest(&p, &c, name);
         assert!(c.worst_shortfall <= at_most, "{name}: {:.1} m short", c.worst_shortfall);
     }
+}
+
+/// 3043 to the route (22 targets): the phases before the repair end short
+/// of target 7 alone; the repair of that plan (its structure at the other
+/// speeds, a leg more) keeps every distance, as re-flown here.
+#[test]
+fn the_repair_keeps_every_distance_where_the_best_effort_fell_short() {
+    let p = to_the_route(random_scenario(3043, 22));
+    let unrepaired = pontus::plan::pmp::Settings { repair_when_short: false, ..Default::default() };
+    assert!(!Pmp::new(unrepaired).plan(&p).feasible, "3043 to the route: feasible without the repair");
+    let planned = plan(&p);
+    let c = verify(&p, &planned);
+    assert!(planned.feasible, "3043 to the route: {:.1} m short", c.worst_shortfall);
+    assert!(
+        c.worst_shortfall <= 0.005 * p.safe_distance,
+        "3043 to the route: {:.1} m short",
+        c.worst_shortfall
+    );
 }
 
 /// Where no way past a target beyond escape keeps the rest at Dreq (the
