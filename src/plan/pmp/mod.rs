@@ -34,8 +34,9 @@
 //! one speed, `polish.rs` the boundary arcs and the tail leg of the plan
 //! chosen, `speed.rs` the whole search and the speed-change branch,
 //! `escape.rs` the targets beyond escape and the best effort, `seed.rs` dp's
-//! lattice paths as seeds, `warm.rs` the warm start. `Pmp::plan` below
-//! runs them, and searches a plan still short again in the mirror image.
+//! lattice paths as seeds, `warm.rs` the warm start, `repair.rs` the
+//! repair of a plan still short at the end. `Pmp::plan` below runs them,
+//! and searches a plan still short again in the mirror image.
 
 pub mod costate;
 pub mod lattice;
@@ -51,6 +52,7 @@ mod escape;
 mod numeric;
 mod polish;
 mod rank;
+mod repair;
 pub mod report;
 mod rules;
 mod search;
@@ -137,6 +139,11 @@ pub struct Settings {
     /// image, its plan reflected back (see `Pmp::plan`): about twice the
     /// time of such a plan.
     pub mirror_when_short: bool,
+    /// Whether a cold plan still short beyond PROBLEM.md's tolerance is
+    /// repaired at the end: its structure's best effort at the other
+    /// speeds asked, then a leg more while that lowers its largest
+    /// shortfall (`repair.rs`).
+    pub repair_when_short: bool,
 }
 
 impl Default for Settings {
@@ -154,6 +161,7 @@ impl Default for Settings {
             tail_leg: true,
             lattice_seed: true,
             mirror_when_short: true,
+            repair_when_short: true,
         }
     }
 }
@@ -264,7 +272,7 @@ impl Planner for Pmp {
     }
 
     /// The search's phases in order (warm start, staged search, lattice
-    /// seed, best effort, mirror image), each skipped once `deadline` has
+    /// seed, best effort, mirror image, repair), each skipped once `deadline` has
     /// passed: the plan is then the best candidate so far, ranked as the
     /// search ranks (every distance kept first, then the least shortfall,
     /// then the least path loss). A plan cut short leaves its warm start
@@ -362,6 +370,7 @@ impl Pmp {
                 mirror_image = true;
             }
         }
+        let best = search.repaired(best);
         self.unavoidable_m = search.escape_shortfall() * problem.domain.nominal_radius();
         let complete = !deadline.passed();
         let flight = search.row_flight(&best.layout, best.speed, &best.z);
