@@ -148,7 +148,7 @@ fn push_legs<S: Scalar>(
 
 /// Schedules and flies the manoeuvre of `layout` and `z` at `speed`: the
 /// arcs and every RK4 step point from t = 0. A boundary arc is flown under
-/// its control law ([`ride::RideLaw`], taken at the start of each piece and
+/// its control law (`ride::RideLaw`, taken at the start of each piece and
 /// held over it, so over `Dual` the legs after it carry how the ride moves
 /// them) and recorded as those pieces; the legs after it are scheduled
 /// from the state where it ends.
