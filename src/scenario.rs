@@ -271,6 +271,14 @@ impl Scenario {
     pub fn load(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
         toml_check::load(path, Scenario::from_toml)
     }
+
+    /// The shipped scenario `fixtures/scenarios/NAME.toml`, for the unit
+    /// tests (it panics, naming the file, where that does not load).
+    #[cfg(test)]
+    pub fn shipped(name: &str) -> Scenario {
+        let path = format!("{}/fixtures/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        Scenario::load(std::path::Path::new(&path)).unwrap_or_else(|e| panic!("{e}"))
+    }
 }
 
 impl Problem {

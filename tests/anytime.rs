@@ -224,8 +224,8 @@ fn by_the_rules(mut p: Problem) -> Problem {
 /// Dreq, alters to starboard by more than Rule 8's 30 deg and never heads
 /// more than a degree to port of the course, and complies as the
 /// independent checker judges it from the plan's CSV. The cheaper side is
-/// port (the plan without the rules), which a search that ran out of time
-/// on it used to answer with.
+/// port (the plan without the rules): a search cut short must still not
+/// answer with it.
 #[test]
 fn j2_held_to_the_rules_and_cut_short_anywhere_alters_to_starboard() {
     use colregs_check::{Track, alteration, judge, load};

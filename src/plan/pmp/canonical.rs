@@ -97,9 +97,7 @@ mod tests {
     /// much): the cold plan is not searched a second time.
     #[test]
     fn a_shortfall_one_target_sets_by_itself_is_searched_once() {
-        let path = format!("{}/fixtures/scenarios/lisowski2024-j34.toml", env!("CARGO_MANIFEST_DIR"));
-        let s = crate::scenario::Scenario::load(std::path::Path::new(&path)).map_err(|e| e.to_string());
-        let p = Problem::from_scenario(&s.unwrap_or_else(|e| panic!("{e}")));
+        let p = Problem::from_scenario(&crate::scenario::Scenario::shipped("lisowski2024-j34"));
         let mut pmp = Pmp::default();
         let plan = pmp.plan(&p);
         assert!(!plan.feasible);

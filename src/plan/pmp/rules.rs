@@ -185,9 +185,10 @@ pub(super) fn side_held(warm: Option<&super::Warm>, problem: &Problem, rules: &R
 fn beyond_escape(problem: &Problem, settings: &super::Settings) -> bool {
     let mut search = Search::of(problem, settings);
     let v0 = problem.speed;
-    let speeds = std::iter::once(1.0).chain(settings.speed_factors.iter().copied().filter(|&f| f < 1.0));
-    speeds.map(|f| rank::lead(&search.escape_bounds(v0 * f))).fold(f64::INFINITY, f64::min)
-        > search.feasibility
+    let tolerance = search.feasibility;
+    let mut speeds = std::iter::once(1.0).chain(settings.speed_factors.iter().copied().filter(|&f| f < 1.0));
+    // (Asked every cycle: the first speed that escapes every target ends it.)
+    speeds.all(|f| rank::lead(&search.escape_bounds(v0 * f)) > tolerance)
 }
 
 impl Pmp {
@@ -465,11 +466,7 @@ mod tests {
     /// its duties judged. j = 2, where every distance can be kept, is not.
     #[test]
     fn beyond_escape_the_plan_is_searched_without_the_duties_bounds() {
-        let load = |name: &str| {
-            let path = format!("{}/fixtures/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
-            let s = crate::scenario::Scenario::load(std::path::Path::new(&path)).map_err(|e| e.to_string());
-            Problem::from_scenario(&s.unwrap_or_else(|e| panic!("{e}")))
-        };
+        let load = |name: &str| Problem::from_scenario(&crate::scenario::Scenario::shipped(name));
         let settings = super::super::Settings::default();
         assert!(!beyond_escape(&load("lisowski2024-j2"), &settings));
         let mut p = load("lisowski2024-j34");

@@ -202,17 +202,21 @@ fn a_boundary_arc_rides_the_domain_and_flies_as_recorded() {
 /// scheduled from where it ends) agrees with central differences.
 #[test]
 fn a_boundary_arc_s_sensitivities_are_its_derivatives() {
-    // A target coming down to starboard, met near a tangent at 250 s and
-    // ridden for two minutes; then a leg 17 deg to port, and back. (Not a
-    // zero alteration: a turn of nothing has an infinite derivative.)
+    let (p, layout, z) = a_ridden_target();
+    derivatives_are_differences(&p, &layout, &z);
+}
+
+/// A target coming down to starboard, met near a tangent at 250 s and
+/// ridden for two minutes; then a leg 17 deg to port, and back. (Not a
+/// zero alteration: a turn of nothing has an infinite derivative.)
+fn a_ridden_target() -> (Problem, Layout, [f64; 6]) {
     let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 2.0, std::f64::consts::PI)]);
     let layout = Layout {
         initial_hold: true,
         legs: 2,
         rides: Rides::one(Ride { legs_before: 1, target: 0, rho: 1.0 }),
     };
-    let z = [0.5, 0.05, 2.0, -0.3, 1.0, 1.23];
-    derivatives_are_differences(&p, &layout, &z);
+    (p, layout, [0.5, 0.05, 2.0, -0.3, 1.0, 1.23])
 }
 
 /// The head of a boundary arc's flight (the legs before it, the arc but
@@ -222,13 +226,7 @@ fn a_boundary_arc_s_sensitivities_are_its_derivatives() {
 #[test]
 fn a_head_flown_over_fewer_derivatives_is_the_same_flight() {
     use crate::model::sensitivity::Dual;
-    let p = problem(vec![Target::new(1, Vec2::new(1000.0, 3000.0), 2.0, std::f64::consts::PI)]);
-    let layout = Layout {
-        initial_hold: true,
-        legs: 2,
-        rides: Rides::one(Ride { legs_before: 1, target: 0, rho: 1.0 }),
-    };
-    let z = [0.5, 0.05, 2.0, -0.3, 1.0, 1.23];
+    let (p, layout, z) = a_ridden_target();
     let zd: Vec<Dual<6>> = z.iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
     let head: Vec<Dual<3>> = z[..3].iter().enumerate().map(|(i, &v)| Dual::param(v, i)).collect();
     // (A derivative no unknown moves is zero either way; its sign is the
